@@ -1,0 +1,40 @@
+# The README's commands. Everything the project needs is installed from here.
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+export VIRTUAL_ENV := $(abspath $(VENV))
+
+.PHONY: demo test bench build lint rust-test py-test clean
+
+$(PY):
+	python3 -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q "maturin>=1.5,<2.0"
+
+# One release build of the extension, installed into the venv with the test extras.
+build: $(PY)
+	$(VENV)/bin/maturin develop --release --extras test -q
+
+demo: build
+	$(PY) -m iavoid demo
+
+lint: $(PY)
+	cargo fmt --all --check
+	cargo clippy --workspace --all-targets -- -D warnings
+	cargo clippy -p iavoid --all-targets --features python -- -D warnings
+
+rust-test:
+	cargo test --workspace
+
+py-test: build
+	$(VENV)/bin/ruff check python tests benches
+	$(VENV)/bin/mypy
+	$(PY) -m pytest -q
+
+test: lint rust-test py-test
+
+bench: build
+	cargo bench -p iavoid-benches
+	$(PY) benches/compare_pyrvo.py
+
+clean:
+	rm -rf $(VENV) target

@@ -1,0 +1,56 @@
+//! The one Rust → Python error mapping.
+//!
+//! * [`InvalidArgument`] → `iavoid.InvalidArgumentError` (a `ValueError`
+//!   subclass) with `.argument` (the argument's name) and `.index` (the first
+//!   bad element, or `None`).
+//! * A panic caught at the boundary → `iavoid.InternalError` (a
+//!   `RuntimeError` subclass), never an abort.
+
+use crate::error::InvalidArgument;
+use pyo3::create_exception;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+
+create_exception!(
+    iavoid,
+    InvalidArgumentError,
+    PyValueError,
+    "An argument failed validation; `.argument` names it, `.index` is the first bad element."
+);
+create_exception!(
+    iavoid,
+    InternalError,
+    PyRuntimeError,
+    "A bug inside iavoid (a caught panic); please report it with the message."
+);
+
+/// Add the exception types to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("InvalidArgumentError", py.get_type::<InvalidArgumentError>())?;
+    m.add("InternalError", py.get_type::<InternalError>())?;
+    Ok(())
+}
+
+/// Convert a validation error to the Python exception, with attributes set.
+pub fn to_py(py: Python<'_>, e: &InvalidArgument) -> PyErr {
+    let err = InvalidArgumentError::new_err(e.to_string());
+    let value = err.value(py);
+    // Attribute setting on a fresh exception instance cannot fail in practice;
+    // if it does, the message still names the argument.
+    let _ = value.setattr("argument", e.name);
+    let _ = value.setattr("index", e.index.clone());
+    err
+}
+
+/// Run `f`, turning a panic into `InternalError` with its message.
+pub fn catch_panic<T>(context: &str, f: impl FnOnce() -> T + std::panic::UnwindSafe) -> PyResult<T> {
+    std::panic::catch_unwind(f).map_err(|payload| {
+        let msg = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown panic".to_string());
+        InternalError::new_err(format!("{context}: {msg}"))
+    })
+}

@@ -1,0 +1,17 @@
+//! The Python extension module `iavoid._native` (cargo feature `python`).
+//!
+//! Each submodule registers one family of functions; `errors` is the single
+//! place where Rust errors become Python exceptions.
+
+use pyo3::prelude::*;
+
+pub mod errors;
+
+/// The `iavoid._native` module.
+#[pymodule]
+#[pyo3(name = "_native")]
+fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    errors::register(m)?;
+    Ok(())
+}
