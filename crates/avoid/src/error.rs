@@ -7,7 +7,7 @@ use std::fmt;
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct InvalidArgument {
     /// The argument's name as the user wrote it (e.g. `"radius"`).
-    pub name: &'static str,
+    pub name: String,
     /// Flat index of the first bad element, when it concerns one element.
     pub index: Option<Vec<usize>>,
     /// What is wrong, in words.
@@ -22,9 +22,9 @@ impl InvalidArgument {
     /// let e = InvalidArgument::new("dt", "must be > 0");
     /// assert_eq!(e.to_string(), "dt: must be > 0");
     /// ```
-    pub fn new(name: &'static str, reason: impl Into<String>) -> Self {
+    pub fn new(name: impl Into<String>, reason: impl Into<String>) -> Self {
         InvalidArgument {
-            name,
+            name: name.into(),
             index: None,
             reason: reason.into(),
         }

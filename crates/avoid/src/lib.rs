@@ -9,6 +9,11 @@
 
 pub mod agent;
 pub mod error;
+pub mod ia;
+pub mod orca;
+pub mod params;
+pub mod vo;
+pub mod vs;
 
 #[cfg(feature = "python")]
 mod python;

@@ -27,7 +27,10 @@ create_exception!(
 /// Add the exception types to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
-    m.add("InvalidArgumentError", py.get_type::<InvalidArgumentError>())?;
+    m.add(
+        "InvalidArgumentError",
+        py.get_type::<InvalidArgumentError>(),
+    )?;
     m.add("InternalError", py.get_type::<InternalError>())?;
     Ok(())
 }
@@ -38,13 +41,16 @@ pub fn to_py(py: Python<'_>, e: &InvalidArgument) -> PyErr {
     let value = err.value(py);
     // Attribute setting on a fresh exception instance cannot fail in practice;
     // if it does, the message still names the argument.
-    let _ = value.setattr("argument", e.name);
+    let _ = value.setattr("argument", e.name.as_str());
     let _ = value.setattr("index", e.index.clone());
     err
 }
 
 /// Run `f`, turning a panic into `InternalError` with its message.
-pub fn catch_panic<T>(context: &str, f: impl FnOnce() -> T + std::panic::UnwindSafe) -> PyResult<T> {
+pub fn catch_panic<T>(
+    context: &str,
+    f: impl FnOnce() -> T + std::panic::UnwindSafe,
+) -> PyResult<T> {
     std::panic::catch_unwind(f).map_err(|payload| {
         let msg = payload
             .downcast_ref::<&str>()
