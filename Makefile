@@ -27,6 +27,7 @@ rust-test:
 
 py-test: build
 	$(VENV)/bin/ruff check python tests benches
+	$(VENV)/bin/ruff format --check python tests benches
 	$(VENV)/bin/mypy
 	$(PY) -m pytest -q
 

@@ -9,5 +9,20 @@ True
 """
 
 from iavoid._native import InternalError, InvalidArgumentError, __version__
+from iavoid.observations import Observations
+from iavoid.solvers import METHODS, avoid, hrvo, ia_explain, neighbors, orca, rvo, vo
 
-__all__ = ["InternalError", "InvalidArgumentError", "__version__"]
+__all__ = [
+    "METHODS",
+    "InternalError",
+    "InvalidArgumentError",
+    "Observations",
+    "__version__",
+    "avoid",
+    "hrvo",
+    "ia_explain",
+    "neighbors",
+    "orca",
+    "rvo",
+    "vo",
+]

@@ -8,8 +8,11 @@
 //! depend on agent order or thread count.
 
 pub mod agent;
+pub mod batch;
 pub mod error;
 pub mod ia;
+pub mod method;
+pub mod neighbors;
 pub mod orca;
 pub mod params;
 pub mod vo;

@@ -5,7 +5,9 @@
 
 use pyo3::prelude::*;
 
+pub mod arrays;
 pub mod errors;
+pub mod solvers;
 
 /// The `iavoid._native` module.
 #[pymodule]
@@ -13,5 +15,6 @@ pub mod errors;
 fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
+    solvers::register(m)?;
     Ok(())
 }

@@ -1,0 +1,176 @@
+//! numpy in, Rust-owned buffers out: dtype and shape checks up front.
+//!
+//! Anything array-like is accepted if numpy sees it as numbers: float and
+//! integer dtypes convert to `f64`; booleans, strings and objects are rejected
+//! (strings would otherwise convert silently). Non-contiguous and read-only
+//! arrays work: `ascontiguousarray` makes a C-ordered view or copy, which is
+//! then copied once into a `Vec` the compute owns (so the GIL can be released).
+
+use super::errors::to_py;
+use crate::error::InvalidArgument;
+use numpy::{
+    PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
+};
+use pyo3::prelude::*;
+
+/// A float64 array copied out of Python.
+pub struct FloatArray {
+    /// Row-major values.
+    pub data: Vec<f64>,
+    /// numpy shape.
+    pub shape: Vec<usize>,
+}
+
+fn bad(py: Python<'_>, name: &str, reason: String) -> PyErr {
+    to_py(py, &InvalidArgument::new(name, reason))
+}
+
+fn as_ndarray<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, PyUntypedArray>> {
+    let py = obj.py();
+    let np = py.import("numpy")?;
+    let arr = np
+        .call_method1("asarray", (obj,))
+        .map_err(|e| bad(py, name, format!("cannot be read as an array: {e}")))?;
+    arr.cast_into::<PyUntypedArray>()
+        .map_err(|_| bad(py, name, "cannot be read as an array".to_string()))
+}
+
+/// `obj` as float64 with its shape. Integers convert; other dtypes are errors.
+pub fn float_array(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<FloatArray> {
+    let py = obj.py();
+    let arr = as_ndarray(obj, name)?;
+    let dtype = arr.dtype();
+    let kind = dtype.kind();
+    if !matches!(kind, b'f' | b'i' | b'u') {
+        return Err(bad(
+            py,
+            name,
+            format!(
+                "must hold numbers (float or int), got dtype {}",
+                dtype.str()?
+            ),
+        ));
+    }
+    let np = py.import("numpy")?;
+    let f = np.call_method1("ascontiguousarray", (&arr, "float64"))?;
+    let f = f
+        .cast::<PyArrayDyn<f64>>()
+        .map_err(|_| bad(py, name, "could not convert to float64".to_string()))?;
+    let ro = f.readonly();
+    Ok(FloatArray {
+        data: ro.as_slice()?.to_vec(),
+        shape: arr.shape().to_vec(),
+    })
+}
+
+/// `obj` as a bool array with its shape (bool dtype, or integers 0/1).
+pub fn bool_array(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<bool>, Vec<usize>)> {
+    let py = obj.py();
+    let arr = as_ndarray(obj, name)?;
+    let dtype = arr.dtype();
+    let kind = dtype.kind();
+    if kind == b'b' {
+        let np = py.import("numpy")?;
+        let b = np.call_method1("ascontiguousarray", (&arr, "bool"))?;
+        let b = b
+            .cast::<PyArrayDyn<bool>>()
+            .map_err(|_| bad(py, name, "could not convert to bool".to_string()))?;
+        let ro = b.readonly();
+        return Ok((ro.as_slice()?.to_vec(), arr.shape().to_vec()));
+    }
+    if matches!(kind, b'i' | b'u') {
+        let f = float_array(obj, name)?;
+        if let Some(i) = f.data.iter().position(|&x| x != 0.0 && x != 1.0) {
+            let e =
+                InvalidArgument::new(name, format!("must be boolean (0 or 1), got {}", f.data[i]))
+                    .at(crate::batch::unravel(i, &f.shape));
+            return Err(to_py(py, &e));
+        }
+        return Ok((f.data.iter().map(|&x| x == 1.0).collect(), f.shape));
+    }
+    Err(bad(
+        py,
+        name,
+        format!("must be a boolean array, got dtype {}", dtype.str()?),
+    ))
+}
+
+/// A real scalar (0-d) argument.
+pub fn scalar(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
+    let a = float_array(obj, name)?;
+    if !a.shape.is_empty() {
+        return Err(bad(
+            obj.py(),
+            name,
+            format!("must be a scalar, got shape {:?}", a.shape),
+        ));
+    }
+    Ok(a.data[0])
+}
+
+/// A non-negative integer count argument.
+pub fn count(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<usize> {
+    let x = scalar(obj, name)?;
+    if !(x >= 0.0 && x.fract() == 0.0 && x <= u32::MAX as f64) {
+        return Err(bad(
+            obj.py(),
+            name,
+            format!("must be an integer >= 0, got {x}"),
+        ));
+    }
+    Ok(x as usize)
+}
+
+/// A per-agent parameter: scalar, `(N,)` (shared by every world) or `(B, N)`,
+/// expanded to `B·N` values. `batched` says whether the call has a B axis.
+pub fn per_agent(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    worlds: usize,
+    agents: usize,
+    batched: bool,
+) -> PyResult<Vec<f64>> {
+    let a = float_array(obj, name)?;
+    let total = worlds * agents;
+    match a.shape.as_slice() {
+        [] => Ok(vec![a.data[0]; total]),
+        [n] if *n == agents => Ok(a.data.iter().copied().cycle().take(total).collect()),
+        [b, n] if batched && *b == worlds && *n == agents => Ok(a.data),
+        shape => {
+            let want = if batched {
+                format!("a scalar, ({agents},) or ({worlds}, {agents})")
+            } else {
+                format!("a scalar or ({agents},)")
+            };
+            Err(bad(
+                obj.py(),
+                name,
+                format!("must be {want}, got shape {shape:?}"),
+            ))
+        }
+    }
+}
+
+/// Check that `shape` is `want` (with `None` entries free), naming `name`.
+pub fn expect_shape(
+    py: Python<'_>,
+    name: &str,
+    shape: &[usize],
+    want: &[Option<usize>],
+    what: &str,
+) -> PyResult<()> {
+    let ok = shape.len() == want.len()
+        && shape
+            .iter()
+            .zip(want)
+            .all(|(s, w)| w.is_none_or(|w| *s == w));
+    if ok {
+        Ok(())
+    } else {
+        Err(bad(
+            py,
+            name,
+            format!("must have shape {what}, got {shape:?}"),
+        ))
+    }
+}

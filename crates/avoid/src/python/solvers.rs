@@ -1,0 +1,595 @@
+//! `_native.neighbors`, `_native.avoid_world`, `_native.avoid`,
+//! `_native.ia_explain`: validate, copy, release the GIL, compute, wrap.
+//!
+//! The friendly signatures (keyword names, defaults, docstrings) live in
+//! `python/iavoid/solvers.py`; these functions take everything explicitly.
+
+use super::arrays::{bool_array, count, expect_shape, float_array, per_agent, scalar, FloatArray};
+use super::errors::{catch_panic, to_py};
+use crate::batch::{self, DecisionBatch, Dims, ObservationBatch, WorldBatch};
+use crate::error::InvalidArgument;
+use crate::ia::Explanation;
+use crate::method::{Method, Solver};
+use crate::orca::Obstacles;
+use crate::params::ParamValue;
+use numpy::{PyArray, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyList, PyString};
+
+fn err(py: Python<'_>, e: InvalidArgument) -> PyErr {
+    to_py(py, &e)
+}
+
+/// A core error for a call without a B axis: drop the world index (always 0).
+fn core_err(py: Python<'_>, mut e: InvalidArgument, batched: bool) -> PyErr {
+    if !batched {
+        if let Some(ix) = e.index.as_mut().filter(|ix| ix.len() > 1) {
+            ix.remove(0);
+        }
+    }
+    to_py(py, &e)
+}
+
+/// A new numpy array of `shape` owning `data` (no copy).
+fn array<'py, T: numpy::Element>(
+    py: Python<'py>,
+    data: Vec<T>,
+    shape: &[usize],
+) -> PyResult<Bound<'py, PyAny>> {
+    Ok(PyArray::from_vec(py, data)
+        .reshape(shape.to_vec())?
+        .into_any())
+}
+
+/// Named solver parameters from a dict; `common` (like `dt`) are forwarded
+/// only to methods that have them.
+fn solver(
+    py: Python<'_>,
+    method: &str,
+    dim: usize,
+    common: &[(&str, Option<f64>)],
+    params: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Solver> {
+    let m = Method::parse(method).map_err(|e| err(py, e))?;
+    if !m.supports_dim(dim) {
+        return Err(err(
+            py,
+            InvalidArgument::new(
+                "method",
+                format!("{method} exists in 2D only (the thesis has no 3D RVO/HRVO; use vo)"),
+            ),
+        ));
+    }
+    let mut named: Vec<(String, ParamValue)> = common
+        .iter()
+        .filter(|(name, v)| v.is_some() && m.param_names().contains(name))
+        .map(|(name, v)| (name.to_string(), ParamValue::Float(v.unwrap_or_default())))
+        .collect();
+    if let Some(params) = params {
+        for (k, v) in params.iter() {
+            let name: String = k.extract()?;
+            let value = if v.is_instance_of::<PyBool>() {
+                ParamValue::Bool(v.extract()?)
+            } else if v.is_instance_of::<PyString>() {
+                ParamValue::Str(v.extract()?)
+            } else if let Ok(x) = v.extract::<f64>() {
+                ParamValue::Float(x)
+            } else {
+                return Err(err(
+                    py,
+                    InvalidArgument::new(name, "must be a number, a string or a bool"),
+                ));
+            };
+            named.push((name, value));
+        }
+    }
+    Solver::new(m, &named).map_err(|e| err(py, e))
+}
+
+fn obstacles(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Obstacles> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(Obstacles::empty());
+    };
+    let list = obj.cast::<PyList>().map_err(|_| {
+        err(
+            py,
+            InvalidArgument::new("obstacles", "must be a list of (M, 2) vertex arrays"),
+        )
+    })?;
+    let mut polygons = Vec::with_capacity(list.len());
+    for (p, poly) in list.iter().enumerate() {
+        let a = float_array(&poly, "obstacles")?;
+        if a.shape.len() != 2 || a.shape[1] != 2 {
+            return Err(err(
+                py,
+                InvalidArgument::new(
+                    "obstacles",
+                    format!("polygon must have shape (M, 2), got {:?}", a.shape),
+                )
+                .at(vec![p]),
+            ));
+        }
+        polygons.push(a.data.chunks_exact(2).map(|c| [c[0], c[1]]).collect());
+    }
+    Obstacles::new(&polygons).map_err(|e| err(py, e))
+}
+
+/// Run `f` without the GIL, turning a panic into `InternalError`.
+fn compute<T: Send>(
+    py: Python<'_>,
+    context: &str,
+    f: impl FnOnce() -> T + Send + std::panic::UnwindSafe,
+) -> PyResult<T> {
+    py.detach(|| catch_panic(context, f))
+}
+
+fn info<'py>(py: Python<'py>, out: DecisionBatch, lead: &[usize]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let wide = |v: Vec<u32>| v.into_iter().map(i64::from).collect::<Vec<_>>();
+    d.set_item("threats", array(py, wide(out.threats), lead)?)?;
+    d.set_item(
+        "threats_skipped",
+        array(py, wide(out.threats_skipped), lead)?,
+    )?;
+    d.set_item("region_empty", array(py, out.region_empty, lead)?)?;
+    Ok(d)
+}
+
+/// `(B, N, D)` or `(N, D)` positions → (worlds, agents, dim, batched).
+fn world_dims(py: Python<'_>, name: &str, a: &FloatArray) -> PyResult<(usize, usize, usize, bool)> {
+    match a.shape.as_slice() {
+        [n, d] => Ok((1, *n, *d, false)),
+        [b, n, d] => Ok((*b, *n, *d, true)),
+        s => Err(err(
+            py,
+            InvalidArgument::new(
+                name,
+                format!("must have shape (N, D) or (B, N, D), got {s:?}"),
+            ),
+        )),
+    }
+}
+
+fn check_dim(py: Python<'_>, name: &str, d: usize) -> PyResult<()> {
+    if d == 2 || d == 3 {
+        Ok(())
+    } else {
+        Err(err(
+            py,
+            InvalidArgument::new(name, format!("last axis must be D = 2 or 3, got {d}")),
+        ))
+    }
+}
+
+/// `_native.neighbors(positions, neighbor_dist, max_neighbors)`.
+#[pyfunction]
+pub fn neighbors<'py>(
+    py: Python<'py>,
+    positions: &Bound<'py, PyAny>,
+    neighbor_dist: &Bound<'py, PyAny>,
+    max_neighbors: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let p = float_array(positions, "positions")?;
+    let (b, n, d, batched) = world_dims(py, "positions", &p)?;
+    check_dim(py, "positions", d)?;
+    let nd = scalar(neighbor_dist, "neighbor_dist")?;
+    let k = count(max_neighbors, "max_neighbors")?;
+    let table = compute(py, "neighbors", || {
+        batch::neighbors(&p.data, b, n, d, nd, k)
+    })?
+    .map_err(|e| core_err(py, e, batched))?;
+    let shape: Vec<usize> = if batched { vec![b, n, k] } else { vec![n, k] };
+    array(py, table, &shape)
+}
+
+/// `_native.avoid_world(method, positions, velocities, pref_velocities, radius,
+/// max_speed, neighbor_dist, max_neighbors, dt, time_horizon, time_horizon_obst,
+/// obstacles, params)` → `(v_new, info)`.
+#[pyfunction]
+#[pyo3(signature = (method, positions, velocities, pref_velocities, radius, max_speed,
+    neighbor_dist, max_neighbors, dt, time_horizon=None, time_horizon_obst=None,
+    obstacles=None, params=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn avoid_world<'py>(
+    py: Python<'py>,
+    method: &str,
+    positions: &Bound<'py, PyAny>,
+    velocities: &Bound<'py, PyAny>,
+    pref_velocities: &Bound<'py, PyAny>,
+    radius: &Bound<'py, PyAny>,
+    max_speed: &Bound<'py, PyAny>,
+    neighbor_dist: &Bound<'py, PyAny>,
+    max_neighbors: &Bound<'py, PyAny>,
+    dt: &Bound<'py, PyAny>,
+    time_horizon: Option<&Bound<'py, PyAny>>,
+    time_horizon_obst: Option<&Bound<'py, PyAny>>,
+    obstacles: Option<&Bound<'py, PyAny>>,
+    params: Option<&Bound<'py, PyDict>>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
+    let p = float_array(positions, "positions")?;
+    let (b, n, d, batched) = world_dims(py, "positions", &p)?;
+    check_dim(py, "positions", d)?;
+    let v = float_array(velocities, "velocities")?;
+    let pv = float_array(pref_velocities, "pref_velocities")?;
+    for (name, a) in [("velocities", &v), ("pref_velocities", &pv)] {
+        if a.shape != p.shape {
+            return Err(err(
+                py,
+                InvalidArgument::new(
+                    name,
+                    format!(
+                        "must have the shape of positions {:?}, got {:?}",
+                        p.shape, a.shape
+                    ),
+                ),
+            ));
+        }
+    }
+    let radius = per_agent(radius, "radius", b, n, batched)?;
+    let max_speed = per_agent(max_speed, "max_speed", b, n, batched)?;
+    let nd = scalar(neighbor_dist, "neighbor_dist")?;
+    let k = count(max_neighbors, "max_neighbors")?;
+    let opt = |o: Option<&Bound<'py, PyAny>>, name: &str| -> PyResult<Option<f64>> {
+        o.filter(|x| !x.is_none())
+            .map(|x| scalar(x, name))
+            .transpose()
+    };
+    let dt = scalar(dt, "dt")?;
+    let th = opt(time_horizon, "time_horizon")?;
+    let tho = opt(time_horizon_obst, "time_horizon_obst")?.or(th);
+    let common = [
+        ("dt", Some(dt)),
+        ("time_horizon", th),
+        ("time_horizon_obst", tho),
+    ];
+    let solver = solver(py, method, d, &common, params)?;
+    let obstacles = self::obstacles(py, obstacles)?;
+    let world = WorldBatch {
+        dims: Dims {
+            worlds: b,
+            agents: n,
+            slots: k,
+            dim: d,
+        },
+        positions: &p.data,
+        velocities: &v.data,
+        pref_velocities: &pv.data,
+        radius: &radius,
+        max_speed: &max_speed,
+        neighbor_dist: nd,
+        max_neighbors: k,
+    };
+    let out = compute(py, method, || {
+        batch::avoid_world(&solver, &world, &obstacles)
+    })?
+    .map_err(|e| core_err(py, e, batched))?;
+    let lead: Vec<usize> = if batched { vec![b, n] } else { vec![n] };
+    let velocity = array(py, out.velocity.clone(), &p.shape)?;
+    Ok((velocity, info(py, out, &lead)?))
+}
+
+/// The observation arrays, copied and shape-checked against each other.
+struct Observed {
+    dims: Dims,
+    batched: bool,
+    velocity: Vec<f64>,
+    pref_velocity: Vec<f64>,
+    rel_position: Vec<f64>,
+    rel_velocity: Vec<f64>,
+    neighbor_radius: Vec<f64>,
+    mask: Vec<bool>,
+    position: Option<Vec<f64>>,
+    radius: Vec<f64>,
+    max_speed: Vec<f64>,
+}
+
+impl Observed {
+    #[allow(clippy::too_many_arguments)]
+    fn read(
+        py: Python<'_>,
+        velocity: &Bound<'_, PyAny>,
+        pref_velocity: &Bound<'_, PyAny>,
+        rel_position: &Bound<'_, PyAny>,
+        rel_velocity: &Bound<'_, PyAny>,
+        neighbor_radius: &Bound<'_, PyAny>,
+        mask: &Bound<'_, PyAny>,
+        position: Option<&Bound<'_, PyAny>>,
+        radius: &Bound<'_, PyAny>,
+        max_speed: &Bound<'_, PyAny>,
+    ) -> PyResult<Observed> {
+        let v = float_array(velocity, "velocity")?;
+        let (lead, d) = match v.shape.as_slice() {
+            [n, d, 2] => (vec![*n], *d),
+            [b, n, d, 2] => (vec![*b, *n], *d),
+            s => {
+                return Err(err(
+                    py,
+                    InvalidArgument::new(
+                        "velocity",
+                        format!("must have shape (B, N, D, 2) or (N, D, 2), got {s:?}"),
+                    ),
+                ))
+            }
+        };
+        check_dim(py, "velocity", d)?;
+        let batched = lead.len() == 2;
+        let (b, n) = if batched {
+            (lead[0], lead[1])
+        } else {
+            (1, lead[0])
+        };
+        let with = |tail: &[Option<usize>]| -> Vec<Option<usize>> {
+            lead.iter()
+                .map(|&x| Some(x))
+                .chain(tail.iter().copied())
+                .collect()
+        };
+        let pre = if batched { "(B, N" } else { "(N" };
+        let pv = float_array(pref_velocity, "pref_velocity")?;
+        expect_shape(
+            py,
+            "pref_velocity",
+            &pv.shape,
+            &with(&[Some(d)]),
+            &format!("{pre}, D)"),
+        )?;
+        let (m, mshape) = bool_array(mask, "mask")?;
+        expect_shape(py, "mask", &mshape, &with(&[None]), &format!("{pre}, K)"))?;
+        let k = mshape.last().copied().unwrap_or(0);
+        let rp = float_array(rel_position, "rel_position")?;
+        let kd2 = [Some(k), Some(d), Some(2)];
+        expect_shape(
+            py,
+            "rel_position",
+            &rp.shape,
+            &with(&kd2),
+            &format!("{pre}, K, D, 2) with K = {k}"),
+        )?;
+        let rv = float_array(rel_velocity, "rel_velocity")?;
+        expect_shape(
+            py,
+            "rel_velocity",
+            &rv.shape,
+            &with(&kd2),
+            &format!("{pre}, K, D, 2) with K = {k}"),
+        )?;
+        let nr = float_array(neighbor_radius, "neighbor_radius")?;
+        expect_shape(
+            py,
+            "neighbor_radius",
+            &nr.shape,
+            &with(&[Some(k), Some(2)]),
+            &format!("{pre}, K, 2)"),
+        )?;
+        let position = match position.filter(|p| !p.is_none()) {
+            Some(p) => {
+                let a = float_array(p, "position")?;
+                expect_shape(
+                    py,
+                    "position",
+                    &a.shape,
+                    &with(&[Some(d)]),
+                    &format!("{pre}, D)"),
+                )?;
+                Some(a.data)
+            }
+            None => None,
+        };
+        Ok(Observed {
+            dims: Dims {
+                worlds: b,
+                agents: n,
+                slots: k,
+                dim: d,
+            },
+            batched,
+            velocity: v.data,
+            pref_velocity: pv.data,
+            rel_position: rp.data,
+            rel_velocity: rv.data,
+            neighbor_radius: nr.data,
+            mask: m,
+            position,
+            radius: per_agent(radius, "radius", b, n, batched)?,
+            max_speed: per_agent(max_speed, "max_speed", b, n, batched)?,
+        })
+    }
+
+    fn batch(&self) -> ObservationBatch<'_> {
+        ObservationBatch {
+            dims: self.dims,
+            velocity: &self.velocity,
+            pref_velocity: &self.pref_velocity,
+            rel_position: &self.rel_position,
+            rel_velocity: &self.rel_velocity,
+            neighbor_radius: &self.neighbor_radius,
+            mask: &self.mask,
+            position: self.position.as_deref(),
+            radius: &self.radius,
+            max_speed: &self.max_speed,
+        }
+    }
+
+    /// `(B, N)` or `(N,)`, followed by `tail`.
+    fn shape(&self, tail: &[usize]) -> Vec<usize> {
+        let lead = if self.batched {
+            vec![self.dims.worlds, self.dims.agents]
+        } else {
+            vec![self.dims.agents]
+        };
+        lead.into_iter().chain(tail.iter().copied()).collect()
+    }
+}
+
+/// `_native.avoid(method, velocity, pref_velocity, rel_position, rel_velocity,
+/// neighbor_radius, mask, radius, max_speed, dt, position, obstacles, params)`.
+#[pyfunction]
+#[pyo3(signature = (method, velocity, pref_velocity, rel_position, rel_velocity,
+    neighbor_radius, mask, radius, max_speed, dt, position=None, obstacles=None, params=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn avoid<'py>(
+    py: Python<'py>,
+    method: &str,
+    velocity: &Bound<'py, PyAny>,
+    pref_velocity: &Bound<'py, PyAny>,
+    rel_position: &Bound<'py, PyAny>,
+    rel_velocity: &Bound<'py, PyAny>,
+    neighbor_radius: &Bound<'py, PyAny>,
+    mask: &Bound<'py, PyAny>,
+    radius: &Bound<'py, PyAny>,
+    max_speed: &Bound<'py, PyAny>,
+    dt: &Bound<'py, PyAny>,
+    position: Option<&Bound<'py, PyAny>>,
+    obstacles: Option<&Bound<'py, PyAny>>,
+    params: Option<&Bound<'py, PyDict>>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
+    let o = Observed::read(
+        py,
+        velocity,
+        pref_velocity,
+        rel_position,
+        rel_velocity,
+        neighbor_radius,
+        mask,
+        position,
+        radius,
+        max_speed,
+    )?;
+    let dt = scalar(dt, "dt")?;
+    let solver = solver(py, method, o.dims.dim, &[("dt", Some(dt))], params)?;
+    let obstacles = self::obstacles(py, obstacles)?;
+    let obs = o.batch();
+    let out = compute(py, method, || {
+        batch::avoid_observations(&solver, &obs, &obstacles)
+    })?
+    .map_err(|e| core_err(py, e, o.batched))?;
+    let velocity = array(py, out.velocity.clone(), &o.shape(&[o.dims.dim]))?;
+    Ok((velocity, info(py, out, &o.shape(&[]))?))
+}
+
+/// Flatten IA's per-agent explanations into `(…, K, …)` arrays (NaN where a
+/// slot holds no neighbour; empty intervals as `[inf, -inf]`).
+fn explanation_arrays<'py, const D: usize>(
+    py: Python<'py>,
+    o: &Observed,
+    rows: Vec<(crate::agent::Decision<D>, Explanation<D>, Vec<usize>)>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let k = o.dims.slots;
+    let total = rows.len();
+    let nan = f64::NAN;
+    let mut tau = vec![nan; total * k * 2];
+    let mut resolution = vec![nan; total * k * 2];
+    let mut miss = vec![nan; total * k * D * 2];
+    let mut region = vec![nan; total * k * D * 2];
+    let mut threat = vec![false; total * k];
+    let mut skipped = vec![false; total * k];
+    let mut priority = vec![-1i64; total * k];
+    let mut final_region = vec![nan; total * D * 2];
+    let mut selected = vec![nan; total * D];
+    let mut decisions = DecisionBatch::default();
+    let put = |dst: &mut [f64], at: usize, x: iavoid_interval::Interval| {
+        dst[2 * at] = x.inf();
+        dst[2 * at + 1] = x.sup();
+    };
+    for (i, (dec, ex, slots)) in rows.into_iter().enumerate() {
+        for (nb, &slot) in ex.neighbors.iter().zip(&slots) {
+            let s = i * k + slot;
+            put(&mut tau, s, nb.tau);
+            put(&mut resolution, s, nb.resolution);
+            for a in 0..D {
+                put(&mut miss, s * D + a, nb.miss[a]);
+                put(&mut region, s * D + a, nb.region[a]);
+            }
+            threat[s] = nb.threat;
+            skipped[s] = nb.skipped;
+            priority[s] = nb.priority.map_or(-1, i64::from);
+        }
+        for a in 0..D {
+            put(&mut final_region, i * D + a, ex.final_region[a]);
+            selected[i * D + a] = ex.selected[a];
+        }
+        decisions
+            .velocity
+            .extend_from_slice(dec.velocity.as_slice());
+        decisions.threats.push(dec.threats);
+        decisions.threats_skipped.push(dec.threats_skipped);
+        decisions.region_empty.push(dec.region_empty);
+    }
+    let d = PyDict::new(py);
+    d.set_item("tau", array(py, tau, &o.shape(&[k, 2]))?)?;
+    d.set_item("miss", array(py, miss, &o.shape(&[k, D, 2]))?)?;
+    d.set_item("resolution", array(py, resolution, &o.shape(&[k, 2]))?)?;
+    d.set_item("region", array(py, region, &o.shape(&[k, D, 2]))?)?;
+    d.set_item("threat", array(py, threat, &o.shape(&[k]))?)?;
+    d.set_item("skipped", array(py, skipped, &o.shape(&[k]))?)?;
+    d.set_item("priority", array(py, priority, &o.shape(&[k]))?)?;
+    d.set_item("final_region", array(py, final_region, &o.shape(&[D, 2]))?)?;
+    d.set_item("selected", array(py, selected, &o.shape(&[D]))?)?;
+    d.set_item(
+        "velocity",
+        array(py, decisions.velocity.clone(), &o.shape(&[D]))?,
+    )?;
+    for (key, value) in info(py, decisions, &o.shape(&[]))?.iter() {
+        d.set_item(key, value)?;
+    }
+    Ok(d)
+}
+
+/// `_native.ia_explain(velocity, …, radius, max_speed, dt, params)` → dict.
+#[pyfunction]
+#[pyo3(signature = (velocity, pref_velocity, rel_position, rel_velocity, neighbor_radius,
+    mask, radius, max_speed, dt, params=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn ia_explain<'py>(
+    py: Python<'py>,
+    velocity: &Bound<'py, PyAny>,
+    pref_velocity: &Bound<'py, PyAny>,
+    rel_position: &Bound<'py, PyAny>,
+    rel_velocity: &Bound<'py, PyAny>,
+    neighbor_radius: &Bound<'py, PyAny>,
+    mask: &Bound<'py, PyAny>,
+    radius: &Bound<'py, PyAny>,
+    max_speed: &Bound<'py, PyAny>,
+    dt: &Bound<'py, PyAny>,
+    params: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let o = Observed::read(
+        py,
+        velocity,
+        pref_velocity,
+        rel_position,
+        rel_velocity,
+        neighbor_radius,
+        mask,
+        None,
+        radius,
+        max_speed,
+    )?;
+    let dt = scalar(dt, "dt")?;
+    let Solver::Ia(p) = solver(py, "ia", o.dims.dim, &[("dt", Some(dt))], params)? else {
+        unreachable!("Method::Ia always configures Solver::Ia")
+    };
+    let obs = o.batch();
+    if o.dims.dim == 2 {
+        let rows = compute(py, "ia_explain", || {
+            batch::explain_observations::<2>(&p, &obs)
+        })?
+        .map_err(|e| core_err(py, e, o.batched))?;
+        explanation_arrays::<2>(py, &o, rows)
+    } else {
+        let rows = compute(py, "ia_explain", || {
+            batch::explain_observations::<3>(&p, &obs)
+        })?
+        .map_err(|e| core_err(py, e, o.batched))?;
+        explanation_arrays::<3>(py, &o, rows)
+    }
+}
+
+/// Add the functions to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(neighbors, m)?)?;
+    m.add_function(wrap_pyfunction!(avoid_world, m)?)?;
+    m.add_function(wrap_pyfunction!(avoid, m)?)?;
+    m.add_function(wrap_pyfunction!(ia_explain, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,272 @@
+"""The solvers: world-state entry points and the observation API.
+
+Every method has one implementation in Rust. ``orca``/``vo``/``rvo``/``hrvo``
+take the true world state, search neighbours in Rust and feed exact
+observations to the same solver core that ``avoid`` runs on per-agent
+observations. All calls release the GIL and run in parallel over every agent of
+every world; results never depend on agent order or thread count.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Optional, Union
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from iavoid import _native
+from iavoid.observations import Observations
+
+__all__ = ["METHODS", "avoid", "hrvo", "ia_explain", "neighbors", "orca", "rvo", "vo"]
+
+METHODS = ("vo", "rvo", "hrvo", "orca", "vs", "ia")
+"""Method names accepted by :func:`avoid`."""
+
+Param = Union[float, int, str, bool]
+
+
+def neighbors(positions: ArrayLike, neighbor_dist: float, max_neighbors: int) -> np.ndarray:
+    """Indices of each agent's ``max_neighbors`` nearest others within ``neighbor_dist``.
+
+    ``positions`` is ``(N, D)`` or ``(B, N, D)``; the result is ``(N, K)`` or
+    ``(B, N, K)`` int64 with ``K = max_neighbors``, nearest first, padded with -1.
+    A neighbour is strictly closer than ``neighbor_dist`` (RVO2's rule); equal
+    distances go to the smaller index.
+
+    >>> import numpy as np
+    >>> neighbors(np.array([[0.0, 0.0], [1.0, 0.0], [9.0, 0.0]]), 5.0, 2).tolist()
+    [[1, -1], [0, -1], [-1, -1]]
+    """
+    return _native.neighbors(positions, neighbor_dist, max_neighbors)
+
+
+def _world(
+    method: str,
+    positions: ArrayLike,
+    velocities: ArrayLike,
+    pref_velocities: ArrayLike,
+    radius: ArrayLike,
+    max_speed: ArrayLike,
+    neighbor_dist: float,
+    max_neighbors: int,
+    time_horizon: Optional[float],
+    time_horizon_obst: Optional[float],
+    dt: float,
+    obstacles: Optional[list[ArrayLike]],
+    params: dict[str, Param],
+) -> np.ndarray:
+    v, _ = _native.avoid_world(
+        method,
+        positions,
+        velocities,
+        pref_velocities,
+        radius,
+        max_speed,
+        neighbor_dist,
+        max_neighbors,
+        dt,
+        time_horizon,
+        time_horizon_obst,
+        obstacles,
+        params,
+    )
+    return v
+
+
+def orca(
+    positions: ArrayLike,
+    velocities: ArrayLike,
+    pref_velocities: ArrayLike,
+    *,
+    radius: ArrayLike,
+    max_speed: ArrayLike,
+    neighbor_dist: float,
+    max_neighbors: int,
+    time_horizon: float,
+    time_horizon_obst: Optional[float] = None,
+    dt: float,
+    obstacles: Optional[list[ArrayLike]] = None,
+) -> np.ndarray:
+    """ORCA (RVO2 semantics): new velocities for every agent, same shape as ``positions``.
+
+    Args:
+        positions, velocities, pref_velocities: ``(N, D)`` or ``(B, N, D)``, D = 2 or 3.
+        radius, max_speed: scalar, ``(N,)`` or ``(B, N)``.
+        neighbor_dist, max_neighbors: neighbour search (RVO2's meaning).
+        time_horizon: τ for agents; ``time_horizon_obst`` for obstacles
+            (defaults to ``time_horizon``).
+        dt: the time step (used when agents already overlap).
+        obstacles: 2D only; a list of ``(M, 2)`` polygons, counter-clockwise
+            like RVO2's ``addObstacle``, shared by all worlds.
+
+    Raises:
+        iavoid.InvalidArgumentError: a ValueError naming the bad argument.
+
+    >>> import numpy as np
+    >>> p = np.array([[-5.0, 0.0], [5.0, 0.0]]); v = np.array([[1.0, 0.0], [-1.0, 0.0]])
+    >>> out = orca(p, v, v, radius=0.5, max_speed=2.0, neighbor_dist=15.0,
+    ...            max_neighbors=10, time_horizon=10.0, dt=0.25)
+    >>> out.shape
+    (2, 2)
+    """
+    return _world(
+        "orca",
+        positions,
+        velocities,
+        pref_velocities,
+        radius,
+        max_speed,
+        neighbor_dist,
+        max_neighbors,
+        time_horizon,
+        time_horizon_obst,
+        dt,
+        obstacles,
+        {},
+    )
+
+
+def _vo_family(method: str, doc: str) -> Any:
+    def solve(
+        positions: ArrayLike,
+        velocities: ArrayLike,
+        pref_velocities: ArrayLike,
+        *,
+        radius: ArrayLike,
+        max_speed: ArrayLike,
+        neighbor_dist: float,
+        max_neighbors: int,
+        time_horizon: Optional[float] = None,
+        time_horizon_obst: Optional[float] = None,
+        dt: float,
+        **params: Param,
+    ) -> np.ndarray:
+        return _world(
+            method,
+            positions,
+            velocities,
+            pref_velocities,
+            radius,
+            max_speed,
+            neighbor_dist,
+            max_neighbors,
+            time_horizon,
+            time_horizon_obst,
+            dt,
+            None,
+            params,
+        )
+
+    solve.__name__ = solve.__qualname__ = method
+    solve.__doc__ = doc
+    return solve
+
+
+_VO_DOC = """{title}: new velocities for every agent, same shape as ``positions``.
+
+Same arguments as :func:`orca` but no obstacles; {dims}. The time horizons
+and ``dt`` are passed on when the method has such parameters and ignored
+otherwise; further keyword arguments are the method's own parameters.
+
+>>> import numpy as np
+>>> p = np.array([[-5.0, 0.0], [5.0, 0.0]]); v = np.array([[1.0, 0.0], [-1.0, 0.0]])
+>>> {name}(p, v, v, radius=0.5, max_speed=2.0, neighbor_dist=15.0, max_neighbors=10,
+...     dt=0.25).shape
+(2, 2)
+"""
+
+vo = _vo_family("vo", _VO_DOC.format(title="Velocity Obstacle", dims="2D or 3D", name="vo"))
+rvo = _vo_family(
+    "rvo", _VO_DOC.format(title="Reciprocal Velocity Obstacle", dims="2D only", name="rvo")
+)
+hrvo = _vo_family(
+    "hrvo",
+    _VO_DOC.format(title="Hybrid Reciprocal Velocity Obstacle", dims="2D only", name="hrvo"),
+)
+
+
+def avoid(
+    method: str,
+    obs: Observations,
+    *,
+    radius: ArrayLike,
+    max_speed: ArrayLike,
+    dt: float,
+    obstacles: Optional[list[ArrayLike]] = None,
+    **params: Param,
+) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """Run ``method`` from per-agent observations.
+
+    ``method`` is one of :data:`METHODS`. Point methods (VO, RVO, HRVO, ORCA,
+    VS) use the box midpoints; IA uses the boxes. ``params`` are the method's
+    own parameters (e.g. ``time_horizon`` for ORCA, ``share`` for IA); unknown
+    names are errors.
+
+    Returns ``(v_new, info)``: ``v_new`` is ``(B, N, D)`` (or ``(N, D)``);
+    ``info`` maps ``threats``, ``threats_skipped`` (int64) and
+    ``region_empty`` (bool) to ``(B, N)`` arrays.
+
+    >>> import numpy as np
+    >>> obs = Observations.exact(
+    ...     velocity=[[1.0, 0.0], [-1.0, 0.0]], pref_velocity=[[1.0, 0.0], [-1.0, 0.0]],
+    ...     rel_position=[[[10.0, 0.0]], [[-10.0, 0.0]]],
+    ...     rel_velocity=[[[-2.0, 0.0]], [[2.0, 0.0]]],
+    ...     neighbor_radius=[[0.5], [0.5]], mask=[[True], [True]])
+    >>> v, info = avoid("orca", obs, radius=0.5, max_speed=2.0, dt=0.25, time_horizon=10.0)
+    >>> v.shape, sorted(info)
+    ((2, 2), ['region_empty', 'threats', 'threats_skipped'])
+    """
+    return _native.avoid(
+        method,
+        obs.velocity,
+        obs.pref_velocity,
+        obs.rel_position,
+        obs.rel_velocity,
+        obs.neighbor_radius,
+        obs.mask,
+        radius,
+        max_speed,
+        dt,
+        obs.position,
+        obstacles,
+        dict(params),
+    )
+
+
+def ia_explain(
+    obs: Observations,
+    *,
+    radius: ArrayLike,
+    max_speed: ArrayLike,
+    dt: float,
+    **params: Param,
+) -> dict[str, np.ndarray]:
+    """Interval Avoidance's working, the same numbers ``avoid("ia", ...)`` uses.
+
+    Per ``(B, N, K)``: ``tau``, ``resolution`` (``[..., 2]`` intervals), ``miss``
+    and ``region`` (``[..., D, 2]`` boxes), the flags ``threat`` and
+    ``skipped``, and ``priority`` (processing rank, -1 for non-threats). Per
+    ``(B, N)``: ``final_region`` (``[..., D, 2]``), ``selected`` and
+    ``velocity`` (``[..., D]``), and the ``info`` arrays of :func:`avoid`.
+    Slots without a neighbour hold NaN; an empty interval is ``[inf, -inf]``.
+
+    >>> import numpy as np
+    >>> obs = Observations.exact(
+    ...     velocity=[[1.0, 0.0]], pref_velocity=[[1.0, 0.0]],
+    ...     rel_position=[[[10.0, 0.0]]], rel_velocity=[[[-2.0, 0.0]]],
+    ...     neighbor_radius=[[0.5]], mask=[[True]])
+    >>> ia_explain(obs, radius=0.5, max_speed=2.0, dt=0.25)["tau"].shape
+    (1, 1, 2)
+    """
+    return _native.ia_explain(
+        obs.velocity,
+        obs.pref_velocity,
+        obs.rel_position,
+        obs.rel_velocity,
+        obs.neighbor_radius,
+        obs.mask,
+        radius,
+        max_speed,
+        dt,
+        dict(params),
+    )
