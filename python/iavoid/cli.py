@@ -11,8 +11,9 @@ import iavoid
 def main(argv: Sequence[str] | None = None) -> int:
     """Parse `argv` and run the chosen command; returns the exit status.
 
-    >>> main(["--version"]) == 0
-    True
+    >>> main(["--version"])  # doctest: +ELLIPSIS
+    iavoid ...
+    0
     """
     parser = argparse.ArgumentParser(prog="iavoid", description=iavoid.__doc__)
     parser.add_argument("--version", action="store_true", help="print the version")
