@@ -1,0 +1,342 @@
+//! Interval vectors (boxes) [`IVec<D>`]: `dot norm norm_sqr normalize cross
+//! det hull intersection mid from_point contains is_empty`.
+//!
+//! A box is the Cartesian product of its components; a box with an empty
+//! component is the empty set, and the set-valued functions here return it
+//! with every component empty.
+
+use crate::rounding::{add_down, add_up, div_down, div_up, mul_down, mul_up, sqrt_down, sqrt_up};
+use crate::{IVec, Interval};
+use nalgebra::SVector;
+
+/// The point box `[p, p]` (components empty where `p` is NaN or ±inf).
+///
+/// ```
+/// use iavoid_interval::{from_point, Interval};
+/// let v = from_point(&nalgebra::Vector2::new(1.0, 2.0));
+/// assert_eq!(v[1], Interval::point(2.0));
+/// ```
+pub fn from_point<const D: usize>(p: &SVector<f64, D>) -> IVec<D> {
+    p.map(Interval::point)
+}
+
+/// Whether the box is empty (some component is empty).
+///
+/// ```
+/// use iavoid_interval::{is_empty, IVec, Interval};
+/// assert!(is_empty(&IVec::<2>::new(Interval::point(1.0), Interval::EMPTY)));
+/// ```
+pub fn is_empty<const D: usize>(v: &IVec<D>) -> bool {
+    v.iter().any(|x| x.is_empty())
+}
+
+/// The all-empty box.
+fn empty_box<const D: usize>() -> IVec<D> {
+    IVec::<D>::from_element(Interval::EMPTY)
+}
+
+/// Whether the point `p` is in the box.
+///
+/// ```
+/// use iavoid_interval::{contains, IVec, Interval};
+/// let b = IVec::<2>::new(Interval::new(0.0, 1.0).unwrap(), Interval::new(0.0, 1.0).unwrap());
+/// assert!(contains(&b, &nalgebra::Vector2::new(0.5, 1.0)));
+/// assert!(!contains(&b, &nalgebra::Vector2::new(0.5, 1.5)));
+/// ```
+pub fn contains<const D: usize>(v: &IVec<D>, p: &SVector<f64, D>) -> bool {
+    v.iter().zip(p.iter()).all(|(x, &c)| x.contains(c))
+}
+
+/// The componentwise midpoint ([`Interval::mid`]; NaN components for an
+/// empty box).
+///
+/// ```
+/// use iavoid_interval::{mid, IVec, Interval};
+/// let b = IVec::<2>::new(Interval::new(0.0, 1.0).unwrap(), Interval::point(2.0));
+/// assert_eq!(mid(&b), nalgebra::Vector2::new(0.5, 2.0));
+/// ```
+pub fn mid<const D: usize>(v: &IVec<D>) -> SVector<f64, D> {
+    v.map(Interval::mid)
+}
+
+/// The smallest box containing both boxes.
+///
+/// ```
+/// use iavoid_interval::{hull, IVec, Interval};
+/// let a = IVec::<2>::new(Interval::point(0.0), Interval::point(1.0));
+/// let b = IVec::<2>::new(Interval::point(2.0), Interval::point(-1.0));
+/// let h = hull(&a, &b);
+/// assert_eq!(h[0], Interval::new(0.0, 2.0).unwrap());
+/// assert_eq!(h[1], Interval::new(-1.0, 1.0).unwrap());
+/// ```
+pub fn hull<const D: usize>(a: &IVec<D>, b: &IVec<D>) -> IVec<D> {
+    if is_empty(a) {
+        return *b;
+    }
+    if is_empty(b) {
+        return *a;
+    }
+    a.zip_map(b, Interval::hull)
+}
+
+/// The intersection of two boxes (the all-empty box when they are disjoint
+/// in any component).
+///
+/// ```
+/// use iavoid_interval::{intersection, is_empty, IVec, Interval};
+/// let i = |a, b| Interval::new(a, b).unwrap();
+/// let a = IVec::<2>::new(i(0.0, 2.0), i(0.0, 2.0));
+/// let b = IVec::<2>::new(i(1.0, 3.0), i(1.0, 3.0));
+/// assert_eq!(intersection(&a, &b)[0], i(1.0, 2.0));
+/// let c = IVec::<2>::new(i(5.0, 6.0), i(0.0, 1.0));
+/// assert!(is_empty(&intersection(&a, &c)));
+/// ```
+pub fn intersection<const D: usize>(a: &IVec<D>, b: &IVec<D>) -> IVec<D> {
+    let r = a.zip_map(b, Interval::intersection);
+    if is_empty(&r) {
+        empty_box()
+    } else {
+        r
+    }
+}
+
+/// The dot product `Σ aₖ·bₖ`, each operation rounded outward.
+///
+/// ```
+/// use iavoid_interval::{dot, IVec, Interval};
+/// let a = IVec::<2>::new(Interval::point(1.0), Interval::point(2.0));
+/// let b = IVec::<2>::new(Interval::point(3.0), Interval::new(-1.0, 1.0).unwrap());
+/// assert_eq!(dot(&a, &b), Interval::new(1.0, 5.0).unwrap());
+/// ```
+pub fn dot<const D: usize>(a: &IVec<D>, b: &IVec<D>) -> Interval {
+    a.iter()
+        .zip(b.iter())
+        .fold(Interval::ZERO, |acc, (x, y)| acc + *x * *y)
+}
+
+/// `Σ vₖ²` with the tight square of each component (exact range of the sum
+/// of squares, rounded outward: components are independent).
+///
+/// ```
+/// use iavoid_interval::{norm_sqr, IVec, Interval};
+/// let v = IVec::<2>::new(Interval::new(-1.0, 2.0).unwrap(), Interval::point(1.0));
+/// assert_eq!(norm_sqr(&v), Interval::new(1.0, 5.0).unwrap());
+/// ```
+pub fn norm_sqr<const D: usize>(v: &IVec<D>) -> Interval {
+    v.iter().fold(Interval::ZERO, |acc, x| acc + x.sqr())
+}
+
+/// The Euclidean norm `√(Σ vₖ²)`: the range of `‖v‖` over the box, rounded
+/// outward.
+///
+/// ```
+/// use iavoid_interval::{norm, IVec, Interval};
+/// let v = IVec::<2>::new(Interval::new(-3.0, 3.0).unwrap(), Interval::point(4.0));
+/// assert_eq!(norm(&v), Interval::new(4.0, 5.0).unwrap());
+/// ```
+pub fn norm<const D: usize>(v: &IVec<D>) -> Interval {
+    norm_sqr(v).sqrt()
+}
+
+/// The 2D determinant (z of the cross product) `a.x·b.y − a.y·b.x`.
+///
+/// ```
+/// use iavoid_interval::{det, IVec, Interval};
+/// let a = IVec::<2>::new(Interval::point(1.0), Interval::point(0.0));
+/// let b = IVec::<2>::new(Interval::point(0.0), Interval::new(1.0, 2.0).unwrap());
+/// assert_eq!(det(&a, &b), Interval::new(1.0, 2.0).unwrap());
+/// ```
+pub fn det(a: &IVec<2>, b: &IVec<2>) -> Interval {
+    a[0] * b[1] - a[1] * b[0]
+}
+
+/// The 3D cross product `a × b`.
+///
+/// ```
+/// use iavoid_interval::{cross, IVec, Interval};
+/// let p = |x: f64| Interval::point(x);
+/// let c = cross(&IVec::<3>::new(p(1.0), p(0.0), p(0.0)), &IVec::<3>::new(p(0.0), p(1.0), p(0.0)));
+/// assert_eq!(c, IVec::<3>::new(p(0.0), p(0.0), p(1.0)));
+/// ```
+pub fn cross(a: &IVec<3>, b: &IVec<3>) -> IVec<3> {
+    IVec::<3>::new(
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    )
+}
+
+/// The range of the unit vector `v/‖v‖` over the box (componentwise hull),
+/// over the box's nonzero points.
+///
+/// Much tighter than `v / norm(v)` on wide boxes: component `k` is
+/// `u = x / √(x² + s)` with `x = vₖ` and `s` the sum of squares of the other
+/// components; `x` and `s` range independently over `vₖ` and `[s₁, s₂] =
+/// norm_sqr(others)`. `u` increases with `x`, and in `s` it decreases for
+/// `x > 0` and increases for `x < 0`, so
+/// `max u = u(x₂, s₁)` if `x₂ > 0` else `u(x₂, s₂)`, and
+/// `min u = u(x₁, s₁)` if `x₁ < 0` else `u(x₁, s₂)`,
+/// each evaluated with outward rounding and clamped to `[-1, 1]`.
+/// Where the formula meets the excluded zero vector (all other components are
+/// `[0, 0]` and `x` reaches 0), the direction is undefined and the bound
+/// falls back to ±1; the zero box gives `[-1, 1]` in every component. An
+/// empty box gives the empty box.
+///
+/// ```
+/// use iavoid_interval::{normalize, norm, IVec, Interval};
+/// let i = |a, b| Interval::new(a, b).unwrap();
+/// let v = IVec::<2>::new(i(1.0, 2.0), i(1.0, 2.0));
+/// let u = normalize(&v);
+/// // Exact range: x/‖v‖ ∈ [1/√5, 2/√5].
+/// assert!(u[0].contains(1.0 / 5f64.sqrt()) && u[0].contains(2.0 / 5f64.sqrt()));
+/// assert!(u[0].sup() < 0.9);
+/// let naive = v[0] / norm(&v);
+/// assert!(u[0].wid() < naive.wid());
+/// ```
+pub fn normalize<const D: usize>(v: &IVec<D>) -> IVec<D> {
+    if is_empty(v) {
+        return empty_box();
+    }
+    let sq: [Interval; D] = std::array::from_fn(|k| v[k].sqr());
+    IVec::<D>::from_fn(|k, _| {
+        let s = (0..D)
+            .filter(|&j| j != k)
+            .fold(Interval::ZERO, |acc, j| acc + sq[j]);
+        unit_component_range(v[k], s)
+    })
+}
+
+/// Range of `x / √(x² + s)` over `x ∈ xs`, `s ∈ ss` (`ss ⊆ [0, ∞]`), see
+/// [`normalize`].
+fn unit_component_range(xs: Interval, ss: Interval) -> Interval {
+    let (x1, x2) = (xs.inf(), xs.sup());
+    let (s1, s2) = (ss.inf(), ss.sup());
+    let hi = if x2 > 0.0 {
+        unit_up(x2, s1)
+    } else if s2 > 0.0 {
+        unit_up(x2, s2)
+    } else if x1 < 0.0 {
+        -1.0 // others are all zero: u = -1 wherever x < 0
+    } else {
+        1.0 // the zero box: undefined direction
+    };
+    let lo = if x1 < 0.0 {
+        unit_down(x1, s1)
+    } else if s2 > 0.0 {
+        unit_down(x1, s2)
+    } else if x2 > 0.0 {
+        1.0
+    } else {
+        -1.0
+    };
+    Interval::raw(lo.max(-1.0), hi.min(1.0))
+}
+
+/// 2^±500: beyond this, squares under- or overflow; rescale first.
+const BIG: f64 = f64::from_bits(((1023 + 500) as u64) << 52);
+const SMALL: f64 = f64::from_bits(((1023 - 500) as u64) << 52);
+const DOWN_600: f64 = f64::from_bits(((1023 - 600) as u64) << 52);
+const UP_600: f64 = f64::from_bits(((1023 + 600) as u64) << 52);
+
+/// An upper bound of `u(x, s) = x / √(x² + s)` for `s ≥ 0`, `(x, s) ≠ (0, 0)`.
+///
+/// `u` is homogeneous (`u(cx, c²s) = u(x, s)`), so huge or tiny arguments are
+/// rescaled by `c = 2^∓600`, rounding `x·c` up (u increases with x) and
+/// `s·c²` toward the side that raises `u` (down for `x > 0`, up for `x < 0`).
+fn unit_up(x: f64, s: f64) -> f64 {
+    if x == f64::INFINITY {
+        return 1.0;
+    }
+    if x == f64::NEG_INFINITY {
+        return -1.0; // the limit as x → −∞, whatever s is
+    }
+    if s == f64::INFINITY || x == 0.0 {
+        return 0.0;
+    }
+    let big = x.abs().max(s.sqrt());
+    let c = if big > BIG {
+        DOWN_600
+    } else if big < SMALL {
+        UP_600
+    } else {
+        1.0
+    };
+    let (x, s) = if c == 1.0 {
+        (x, s)
+    } else if x > 0.0 {
+        (mul_up(x, c), mul_down(mul_down(s, c), c))
+    } else {
+        (mul_up(x, c), mul_up(mul_up(s, c), c))
+    };
+    if x > 0.0 {
+        let den = sqrt_down(add_down(mul_down(x, x), s));
+        if den == 0.0 {
+            1.0
+        } else {
+            div_up(x, den)
+        }
+    } else {
+        // x ≤ 0: u = −|x|/den ≤ −(|x| / den↑)↓.
+        let den = sqrt_up(add_up(mul_up(x, x), s));
+        if den == 0.0 {
+            0.0
+        } else {
+            -div_down(-x, den)
+        }
+    }
+}
+
+/// A lower bound of `x / √(x² + s)` for a nonzero `x` or a positive `s`.
+fn unit_down(x: f64, s: f64) -> f64 {
+    -unit_up(-x, s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn i(a: f64, b: f64) -> Interval {
+        Interval::new(a, b).unwrap()
+    }
+
+    #[test]
+    fn normalize_boundary_zero_is_quarter_circle() {
+        let u = normalize(&IVec::<2>::new(i(0.0, 1.0), i(0.0, 1.0)));
+        assert_eq!(u[0], i(0.0, 1.0));
+        assert_eq!(u[1], i(0.0, 1.0));
+    }
+
+    #[test]
+    fn normalize_straddling_zero_is_full_range() {
+        let u = normalize(&IVec::<3>::new(i(-1.0, 1.0), i(-1.0, 1.0), i(-1.0, 1.0)));
+        for k in 0..3 {
+            assert_eq!(u[k], i(-1.0, 1.0));
+        }
+    }
+
+    #[test]
+    fn normalize_axis_box() {
+        // v = (x, 0) with x ∈ [-2, -1]: direction (−1, 0) exactly.
+        let u = normalize(&IVec::<2>::new(i(-2.0, -1.0), i(0.0, 0.0)));
+        assert_eq!(u[0], i(-1.0, -1.0));
+        assert_eq!(u[1], i(0.0, 0.0));
+        let z = normalize(&IVec::<2>::new(i(0.0, 0.0), i(0.0, 0.0)));
+        assert_eq!(z[0], i(-1.0, 1.0));
+    }
+
+    #[test]
+    fn normalize_unbounded() {
+        let u = normalize(&IVec::<2>::new(i(1.0, f64::INFINITY), i(1.0, 1.0)));
+        assert_eq!(u[0].sup(), 1.0);
+        assert!(u[1].inf() == 0.0 && u[1].contains(0.5f64.sqrt()));
+    }
+
+    #[test]
+    fn empty_boxes() {
+        let e = IVec::<2>::new(Interval::EMPTY, i(0.0, 1.0));
+        assert!(is_empty(&normalize(&e)));
+        assert!(norm(&e).is_empty());
+        let a = IVec::<2>::new(i(0.0, 1.0), i(0.0, 1.0));
+        assert_eq!(hull(&e, &a), a);
+    }
+}
