@@ -20,11 +20,13 @@
 //! functions re-exported at the crate root).
 
 mod arithmetic;
+mod elementary;
 mod interval;
 mod rounding;
 mod set_ops;
 mod vector;
 
+pub use elementary::{atan2, LIBM_ULPS};
 pub use interval::Interval;
 pub use vector::{
     contains, cross, det, dot, from_point, hull, intersection, is_empty, mid, norm, norm_sqr,

@@ -1,0 +1,667 @@
+//! Elementary functions: `exp log sin cos tan asin acos atan atan2 abs min max`.
+//!
+//! # Error argument
+//!
+//! Point values come from the platform libm through `f64::{exp, ln, sin, ...}`
+//! (glibc on Linux). The glibc manual ("Known Maximum Errors in Math
+//! Functions") lists, for x86_64 in round-to-nearest, at most 1 ulp for each
+//! of exp, log, sin, cos, tan, asin, acos, atan and atan2, measured against
+//! the correctly rounded result; so the returned value is within 1.5 ulp of
+//! the exact one. Each bound is therefore moved outward by [`LIBM_ULPS`] = 2
+//! ulps (a margin of half an ulp over the documented bound, and one full ulp
+//! over glibc's actual errors, which are below 1 ulp): `exact ≥ next_down²(f̃)`
+//! and `exact ≤ next_up²(f̃)` hold across binade boundaries as well, since a
+//! step below a power of two is half an ulp of the value above it, and the
+//! error bound is in ulps of the larger. Results are then clamped to the
+//! function's known range (e.g. `[-1, 1]`, or `≤ π/2` rounded up), which
+//! removes the widening where the exact bound is a range end. Exact special
+//! values (`exp 0 = 1`, `sin 0 = 0`, ...) are not widened. The ITF1788 vectors
+//! and the mpmath comparisons in the test suites check the assumption on the
+//! platform where they run.
+//!
+//! # Range reduction for sin, cos, tan
+//!
+//! The endpoint values come from libm (whose own reduction is rigorous for
+//! every double). What we must decide ourselves is which extrema (or poles)
+//! lie between the endpoints, i.e. the exact quadrant `n = ⌊x / (π/2)⌋` of each
+//! endpoint. For `|x| < 2^19`, `k = round(x·2/π)` and `r = x − k·π/2` are
+//! computed with a three-part `π/2 = P1 + P2 + P3 + δ` (`P1`, `P2` of 33 bits,
+//! so `k·P1`, `k·P2` are exact for `|k| < 2^20` and `x − k·P1` is exact by
+//! Sterbenz; `|δ| < 1.1·10⁻³⁷`). The two remaining roundings add at most
+//! `2^-53·(|r₁| + |r|)`, so `|r − r_exact| ≤ 2^-51·|r| + 10⁻³⁰`; when `|r|`
+//! exceeds that bound its sign is certain and `n = k` (r > 0) or `k − 1`.
+//! Otherwise (x within ~10⁻³⁰ of a multiple of π/2, or |x| ≥ 2^19) the quadrant
+//! modulo 4 is read from the signs of libm's `sin x` and `cos x` (a faithful
+//! result has the sign of the exact value, which is never 0 for a nonzero
+//! double), and the quadrant difference of the two endpoints is the unique
+//! integer with that residue in `(w·2/π − 1, w·2/π + 1)`, `w` the width.
+
+use crate::rounding::{add_up, mul_down, mul_up, sub_down};
+use crate::Interval;
+use std::f64::consts::{FRAC_2_PI, FRAC_PI_2, PI};
+
+/// Ulps of outward widening applied to libm results (see the module docs).
+pub const LIBM_ULPS: u32 = 2;
+
+/// π/2 rounded down and up (RN(π/2) is below π/2).
+const HALF_PI_DOWN: f64 = FRAC_PI_2;
+const HALF_PI_UP: f64 = f64::from_bits(FRAC_PI_2.to_bits() + 1);
+/// π rounded down and up (RN(π) is below π).
+const PI_DOWN: f64 = PI;
+const PI_UP: f64 = f64::from_bits(PI.to_bits() + 1);
+
+/// π/2 = P1 + P2 + P3 + δ, |δ| < 1.1e-37; P1 and P2 have 33 significant bits.
+const P1: f64 = f64::from_bits(0x3FF9_21FB_5440_0000);
+const P2: f64 = f64::from_bits(0x3DD0_B461_1A60_0000);
+const P3: f64 = f64::from_bits(0x3BA3_198A_2E03_7073);
+/// 2^19: the limit of the fast quadrant computation.
+const QUADRANT_FAST_LIMIT: f64 = 524_288.0;
+
+#[inline(always)]
+fn down(mut x: f64) -> f64 {
+    for _ in 0..LIBM_ULPS {
+        x = x.next_down();
+    }
+    x
+}
+
+#[inline(always)]
+fn up(mut x: f64) -> f64 {
+    for _ in 0..LIBM_ULPS {
+        x = x.next_up();
+    }
+    x
+}
+
+/// `⌊x / (π/2)⌋` when it can be certified cheaply (see the module docs).
+#[inline]
+fn quadrant_fast(x: f64) -> Option<i64> {
+    if x.abs() >= QUADRANT_FAST_LIMIT {
+        return None;
+    }
+    let k = (x * FRAC_2_PI).round();
+    if k == 0.0 {
+        // r = x exactly.
+        return Some(if x < 0.0 { -1 } else { 0 });
+    }
+    let r1 = (-k).mul_add(P1, x) - k * P2;
+    let r = (-k).mul_add(P3, r1);
+    let err = r.abs() * f64::EPSILON * 0.5 + 1e-30;
+    if r.abs() <= err {
+        return None;
+    }
+    Some(if r > 0.0 { k as i64 } else { k as i64 - 1 })
+}
+
+/// The quadrant of `x` modulo 4, from the signs of libm's sin and cos.
+fn quadrant_mod4(x: f64) -> i64 {
+    let (s, c) = (x.sin(), x.cos());
+    match (s >= 0.0, c > 0.0) {
+        (true, true) => 0,
+        (true, false) => 1,
+        (false, false) => 2,
+        (false, true) => 3,
+    }
+}
+
+/// Quadrants `(n_a, n_b)` of finite `a ≤ b`, or `None` when they are at
+/// least 4 apart (a full period or more). `n_a` may be relative (only the
+/// residues modulo 4 and the difference are meaningful).
+fn quadrants(a: f64, b: f64) -> Option<(i64, i64)> {
+    if let (Some(na), Some(nb)) = (quadrant_fast(a), quadrant_fast(b)) {
+        return (nb - na < 4).then_some((na, nb));
+    }
+    quadrants_slow(a, b)
+}
+
+/// [`quadrants`] from libm's signs and the width (any finite `a ≤ b`).
+fn quadrants_slow(a: f64, b: f64) -> Option<(i64, i64)> {
+    let w_up = add_up(b, -a);
+    let w_down = sub_down(b, a);
+    if w_down >= 7.0 {
+        return None; // more than 2π: a full period
+    }
+    let qa = quadrant_mod4(a);
+    let qb = quadrant_mod4(b);
+    let d = (qb - qa).rem_euclid(4);
+    // n_b − n_a lies strictly inside (w·2/π − 1, w·2/π + 1). The ends below
+    // are rounded outward by a few ulps only, so the open interval stays
+    // shorter than 3 and holds at most 3 integers, of distinct residues
+    // modulo 4: the one with residue d is the difference.
+    let t_lo = sub_down(mul_down(w_down, FRAC_2_PI.next_down()), 1.0);
+    let t_hi = add_up(mul_up(w_up, FRAC_2_PI.next_up()), 1.0);
+    let first = t_lo.floor() as i64 + 1;
+    let last = t_hi.ceil() as i64 - 1;
+    let m = (first.max(0)..=last).find(|m| m.rem_euclid(4) == d)?;
+    (m < 4).then_some((qa, qa + m))
+}
+
+/// Whether some `n` in `(na, nb]` has `n ≡ r (mod 4)`.
+#[inline]
+fn crosses(na: i64, nb: i64, r: i64) -> bool {
+    (na + 1..=nb).any(|n| n.rem_euclid(4) == r)
+}
+
+/// Whether the libm value at `x` must be widened (not an exact special case).
+#[inline(always)]
+fn lo_of(v: f64, exact: bool) -> f64 {
+    if exact {
+        v
+    } else {
+        down(v)
+    }
+}
+
+#[inline(always)]
+fn hi_of(v: f64, exact: bool) -> f64 {
+    if exact {
+        v
+    } else {
+        up(v)
+    }
+}
+
+impl Interval {
+    /// `{eˣ : x ∈ self}`.
+    ///
+    /// ```
+    /// use iavoid_interval::Interval;
+    /// let e = Interval::point(1.0).exp();
+    /// assert!(e.contains(std::f64::consts::E) && e.wid() < 1e-14);
+    /// assert_eq!(Interval::point(0.0).exp(), Interval::point(1.0));
+    /// ```
+    pub fn exp(self) -> Interval {
+        if self.is_empty() {
+            return self;
+        }
+        let (a, b) = (self.inf(), self.sup());
+        let lo = if a == f64::NEG_INFINITY {
+            0.0
+        } else {
+            lo_of(a.exp(), a == 0.0).max(0.0)
+        };
+        let hi = if b == f64::INFINITY {
+            f64::INFINITY
+        } else {
+            hi_of(b.exp(), b == 0.0)
+        };
+        Interval::raw(lo, hi)
+    }
+
+    /// `{ln x : x ∈ self, x > 0}` (empty if `self ≤ 0`).
+    ///
+    /// ```
+    /// use iavoid_interval::Interval;
+    /// let l = Interval::new(0.0, 1.0).unwrap().ln();
+    /// assert_eq!(l, Interval::new(f64::NEG_INFINITY, 0.0).unwrap());
+    /// assert!(Interval::point(-1.0).ln().is_empty());
+    /// ```
+    pub fn ln(self) -> Interval {
+        if self.is_empty() || self.sup() <= 0.0 {
+            return Interval::EMPTY;
+        }
+        let (a, b) = (self.inf(), self.sup());
+        let lo = if a <= 0.0 {
+            f64::NEG_INFINITY
+        } else {
+            lo_of(a.ln(), a == 1.0)
+        };
+        let hi = if b == f64::INFINITY {
+            f64::INFINITY
+        } else {
+            hi_of(b.ln(), b == 1.0)
+        };
+        Interval::raw(lo, hi)
+    }
+
+    /// Natural logarithm (IEEE 1788 name `log`; same as [`Interval::ln`]).
+    pub fn log(self) -> Interval {
+        self.ln()
+    }
+
+    /// `{sin x : x ∈ self}`.
+    ///
+    /// ```
+    /// use iavoid_interval::Interval;
+    /// let s = Interval::new(0.0, 2.0).unwrap().sin();
+    /// assert_eq!((s.inf(), s.sup()), (0.0, 1.0));
+    /// assert_eq!(Interval::ENTIRE.sin(), Interval::new(-1.0, 1.0).unwrap());
+    /// ```
+    pub fn sin(self) -> Interval {
+        if self.is_empty() {
+            return self;
+        }
+        let (a, b) = (self.inf(), self.sup());
+        let full = Interval::raw(-1.0, 1.0);
+        if !(a.is_finite() && b.is_finite()) {
+            return full;
+        }
+        let Some((na, nb)) = quadrants(a, b) else {
+            return full;
+        };
+        let (sa, sb) = (a.sin(), b.sin());
+        // sin 0 = 0 exactly: no widening at a zero endpoint.
+        let hi = if crosses(na, nb, 1) {
+            1.0
+        } else {
+            hi_of(sa, a == 0.0).max(hi_of(sb, b == 0.0)).min(1.0)
+        };
+        let lo = if crosses(na, nb, 3) {
+            -1.0
+        } else {
+            lo_of(sa, a == 0.0).min(lo_of(sb, b == 0.0)).max(-1.0)
+        };
+        Interval::raw(lo, hi)
+    }
+
+    /// `{cos x : x ∈ self}`.
+    ///
+    /// ```
+    /// use iavoid_interval::Interval;
+    /// let c = Interval::new(-1.0, 1.0).unwrap().cos();
+    /// assert_eq!(c.sup(), 1.0);
+    /// assert!(c.contains(1f64.cos()));
+    /// ```
+    pub fn cos(self) -> Interval {
+        if self.is_empty() {
+            return self;
+        }
+        let (a, b) = (self.inf(), self.sup());
+        let full = Interval::raw(-1.0, 1.0);
+        if !(a.is_finite() && b.is_finite()) {
+            return full;
+        }
+        let Some((na, nb)) = quadrants(a, b) else {
+            return full;
+        };
+        let (ca, cb) = (a.cos(), b.cos());
+        let hi = if crosses(na, nb, 0) {
+            1.0
+        } else {
+            hi_of(ca.max(cb), false).min(1.0)
+        };
+        let lo = if crosses(na, nb, 2) {
+            -1.0
+        } else {
+            lo_of(ca.min(cb), false).max(-1.0)
+        };
+        Interval::raw(lo, hi)
+    }
+
+    /// `{tan x : x ∈ self}`: the whole line when the interval contains a pole
+    /// (an odd multiple of π/2).
+    ///
+    /// ```
+    /// use iavoid_interval::Interval;
+    /// let t = Interval::new(0.0, 1.0).unwrap().tan();
+    /// assert!(t.inf() == 0.0 && t.contains(1f64.tan()));
+    /// assert!(Interval::new(1.0, 2.0).unwrap().tan().is_entire());
+    /// ```
+    pub fn tan(self) -> Interval {
+        if self.is_empty() {
+            return self;
+        }
+        let (a, b) = (self.inf(), self.sup());
+        if !(a.is_finite() && b.is_finite()) {
+            return Interval::ENTIRE;
+        }
+        let Some((na, nb)) = quadrants(a, b) else {
+            return Interval::ENTIRE;
+        };
+        if crosses(na, nb, 1) || crosses(na, nb, 3) {
+            return Interval::ENTIRE;
+        }
+        let (ta, tb) = (a.tan(), b.tan());
+        Interval::checked(lo_of(ta, a == 0.0), hi_of(tb, b == 0.0))
+    }
+
+    /// `{asin x : x ∈ self ∩ [-1, 1]}`.
+    ///
+    /// ```
+    /// use iavoid_interval::Interval;
+    /// let s = Interval::new(0.0, 2.0).unwrap().asin();
+    /// assert!(s.inf() == 0.0 && s.contains(std::f64::consts::FRAC_PI_2));
+    /// assert!(Interval::point(2.0).asin().is_empty());
+    /// ```
+    pub fn asin(self) -> Interval {
+        let x = self.intersection(Interval::raw(-1.0, 1.0));
+        if x.is_empty() {
+            return x;
+        }
+        let (a, b) = (x.inf(), x.sup());
+        Interval::raw(
+            lo_of(a.asin(), a == 0.0).max(-HALF_PI_UP),
+            hi_of(b.asin(), b == 0.0).min(HALF_PI_UP),
+        )
+    }
+
+    /// `{acos x : x ∈ self ∩ [-1, 1]}`.
+    ///
+    /// ```
+    /// use iavoid_interval::Interval;
+    /// let c = Interval::new(-1.0, 1.0).unwrap().acos();
+    /// assert!(c.inf() == 0.0 && c.contains(std::f64::consts::PI));
+    /// ```
+    pub fn acos(self) -> Interval {
+        let x = self.intersection(Interval::raw(-1.0, 1.0));
+        if x.is_empty() {
+            return x;
+        }
+        let (a, b) = (x.inf(), x.sup());
+        Interval::raw(
+            lo_of(b.acos(), b == 1.0).max(0.0),
+            hi_of(a.acos(), a == 1.0).min(PI_UP),
+        )
+    }
+
+    /// `{atan x : x ∈ self}`.
+    ///
+    /// ```
+    /// use iavoid_interval::Interval;
+    /// let t = Interval::ENTIRE.atan();
+    /// assert!(t.contains(std::f64::consts::FRAC_PI_2) && t.sup() < 1.5708);
+    /// ```
+    pub fn atan(self) -> Interval {
+        if self.is_empty() {
+            return self;
+        }
+        let (a, b) = (self.inf(), self.sup());
+        Interval::raw(
+            lo_of(a.atan(), a == 0.0).max(-HALF_PI_UP),
+            hi_of(b.atan(), b == 0.0).min(HALF_PI_UP),
+        )
+    }
+
+    /// `{atan2(y, x) : y ∈ self, x ∈ x_, (x, y) ≠ (0, 0)}` with values in
+    /// `(-π, π]`, like `f64::atan2` (`self` is `y`). A box that meets the
+    /// negative x-axis and the lower half-plane gives `[-π, π]`; the box
+    /// `{(0, 0)}` gives the empty set.
+    ///
+    /// ```
+    /// use iavoid_interval::Interval;
+    /// let i = |a, b| Interval::new(a, b).unwrap();
+    /// let t = i(1.0, 1.0).atan2(i(1.0, 1.0));
+    /// assert!(t.contains(std::f64::consts::FRAC_PI_4));
+    /// assert!(i(-1.0, 1.0).atan2(i(-1.0, -0.5)).contains(3.14159));
+    /// assert!(Interval::ZERO.atan2(Interval::ZERO).is_empty());
+    /// ```
+    pub fn atan2(self, x: Interval) -> Interval {
+        atan2(self, x)
+    }
+
+    /// `{|x| : x ∈ self}`.
+    ///
+    /// ```
+    /// use iavoid_interval::Interval;
+    /// assert_eq!(Interval::new(-3.0, 2.0).unwrap().abs(), Interval::new(0.0, 3.0).unwrap());
+    /// ```
+    pub fn abs(self) -> Interval {
+        if self.is_empty() {
+            return self;
+        }
+        Interval::raw(self.mig(), self.mag())
+    }
+
+    /// `{min(x, y) : x ∈ self, y ∈ other}`.
+    ///
+    /// ```
+    /// use iavoid_interval::Interval;
+    /// let i = |a, b| Interval::new(a, b).unwrap();
+    /// assert_eq!(i(0.0, 3.0).min(i(1.0, 2.0)), i(0.0, 2.0));
+    /// ```
+    pub fn min(self, other: Interval) -> Interval {
+        if self.is_empty() || other.is_empty() {
+            return Interval::EMPTY;
+        }
+        Interval::raw(self.inf().min(other.inf()), self.sup().min(other.sup()))
+    }
+
+    /// `{max(x, y) : x ∈ self, y ∈ other}`.
+    ///
+    /// ```
+    /// use iavoid_interval::Interval;
+    /// let i = |a, b| Interval::new(a, b).unwrap();
+    /// assert_eq!(i(0.0, 3.0).max(i(1.0, 2.0)), i(1.0, 3.0));
+    /// ```
+    pub fn max(self, other: Interval) -> Interval {
+        if self.is_empty() || other.is_empty() {
+            return Interval::EMPTY;
+        }
+        Interval::raw(self.inf().max(other.inf()), self.sup().max(other.sup()))
+    }
+}
+
+/// Lower and upper bounds of the angle of the point `(x, y) ≠ (0, 0)`, with
+/// exact values on the axes.
+#[inline]
+fn angle_down(y: f64, x: f64) -> f64 {
+    if y == 0.0 {
+        if x > 0.0 {
+            0.0
+        } else {
+            PI_DOWN
+        }
+    } else if x == 0.0 {
+        if y > 0.0 {
+            HALF_PI_DOWN
+        } else {
+            -HALF_PI_UP
+        }
+    } else {
+        down(y.atan2(x)).max(-PI_UP)
+    }
+}
+
+#[inline]
+fn angle_up(y: f64, x: f64) -> f64 {
+    if y == 0.0 {
+        if x > 0.0 {
+            0.0
+        } else {
+            PI_UP
+        }
+    } else if x == 0.0 {
+        if y > 0.0 {
+            HALF_PI_UP
+        } else {
+            -HALF_PI_DOWN
+        }
+    } else {
+        up(y.atan2(x)).min(PI_UP)
+    }
+}
+
+/// `atan2` over the box `y × x` (see [`Interval::atan2`]).
+///
+/// ```
+/// use iavoid_interval::{atan2, Interval};
+/// let i = |a, b| Interval::new(a, b).unwrap();
+/// let t = atan2(i(0.0, 1.0), i(0.0, 1.0));
+/// assert_eq!(t.inf(), 0.0);
+/// assert!(t.contains(std::f64::consts::FRAC_PI_2) && t.sup() < 1.5708);
+/// ```
+pub fn atan2(y: Interval, x: Interval) -> Interval {
+    if y.is_empty() || x.is_empty() {
+        return Interval::EMPTY;
+    }
+    let (y1, y2, x1, x2) = (y.inf(), y.sup(), x.inf(), x.sup());
+    if y1 > 0.0 {
+        return upper_half(y1, y2, x1, x2);
+    }
+    if y2 < 0.0 {
+        // θ(x, y) = −θ(x, −y) off the negative x-axis.
+        return -upper_half(-y2, -y1, x1, x2);
+    }
+    // y1 ≤ 0 ≤ y2.
+    if x1 > 0.0 {
+        // Right half-plane: θ increases with y; extremes at the nearest x.
+        return Interval::raw(angle_down(y1, x1), angle_up(y2, x1));
+    }
+    let full = Interval::raw(-PI_UP, PI_UP);
+    if x2 < 0.0 {
+        // Left half-plane, the box meets the negative x-axis (θ = π).
+        return if y1 < 0.0 {
+            full
+        } else if y2 == 0.0 {
+            Interval::raw(PI_DOWN, PI_UP)
+        } else {
+            Interval::raw(angle_down(y2, x2), PI_UP)
+        };
+    }
+    // x1 ≤ 0 ≤ x2 and y1 ≤ 0 ≤ y2: the box contains the origin.
+    if x1 < 0.0 && y1 < 0.0 {
+        return full; // meets the negative x-axis and the third quadrant
+    }
+    let (y_neg, y_pos) = (y1 < 0.0, y2 > 0.0);
+    let (x_neg, x_pos) = (x1 < 0.0, x2 > 0.0);
+    // The angles present, as the hull of the reachable directions.
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    let mut take = |l: f64, h: f64| {
+        lo = lo.min(l);
+        hi = hi.max(h);
+    };
+    if x_pos {
+        take(0.0, 0.0); // positive x-axis
+    }
+    if x_neg {
+        take(PI_DOWN, PI_UP); // negative x-axis (y1 = 0 here)
+    }
+    if y_pos {
+        take(HALF_PI_DOWN, HALF_PI_UP);
+        if x_pos {
+            take(0.0, HALF_PI_UP); // first quadrant
+        }
+        if x_neg {
+            take(HALF_PI_DOWN, PI_UP); // second quadrant
+        }
+    }
+    if y_neg {
+        take(-HALF_PI_UP, -HALF_PI_DOWN);
+        if x_pos {
+            take(-HALF_PI_UP, 0.0); // fourth quadrant (x1 = 0 here)
+        }
+    }
+    Interval::checked(lo, hi)
+}
+
+/// `atan2` over a box with `y1 > 0` (the open upper half-plane).
+fn upper_half(y1: f64, y2: f64, x1: f64, x2: f64) -> Interval {
+    // θ decreases with x; in y it increases for x > 0 and decreases for x < 0.
+    let lo = if x2 > 0.0 {
+        angle_down(y1, x2)
+    } else {
+        angle_down(y2, x2)
+    };
+    let hi = if x1 < 0.0 {
+        angle_up(y1, x1)
+    } else {
+        angle_up(y2, x1)
+    };
+    Interval::raw(lo.max(0.0), hi.min(PI_UP))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn i(a: f64, b: f64) -> Interval {
+        Interval::new(a, b).unwrap()
+    }
+
+    #[test]
+    fn quadrants_of_known_points() {
+        assert_eq!(quadrant_fast(0.0), Some(0));
+        assert_eq!(quadrant_fast(-0.1), Some(-1));
+        assert_eq!(quadrant_fast(1.6), Some(1));
+        assert_eq!(quadrant_fast(3.2), Some(2));
+        assert_eq!(quadrant_fast(-1.6), Some(-2));
+        assert_eq!(quadrant_fast(FRAC_PI_2), Some(0)); // RN(π/2) < π/2
+        assert_eq!(quadrant_fast(HALF_PI_UP), Some(1));
+        for x in [0.3, 2.0, 4.0, 5.0, 100.0, -7.0, 1e5] {
+            assert_eq!(
+                quadrant_fast(x).unwrap().rem_euclid(4),
+                quadrant_mod4(x),
+                "{x}"
+            );
+        }
+    }
+
+    #[test]
+    fn slow_quadrants_agree_with_fast() {
+        // A deterministic grid of pairs, including near multiples of π/2.
+        let mut pts: Vec<f64> = (-80..=80).map(|k| k as f64 * 0.1).collect();
+        pts.extend((-8..=8).flat_map(|k| {
+            let m = k as f64 * FRAC_PI_2;
+            [m.next_down(), m, m.next_up(), m + 1e-9, m - 1e-9]
+        }));
+        for &a in &pts {
+            for &b in &pts {
+                if a > b {
+                    continue;
+                }
+                let fast = (quadrant_fast(a), quadrant_fast(b));
+                let (Some(na), Some(nb)) = fast else { continue };
+                let slow = quadrants_slow(a, b);
+                if nb - na >= 4 {
+                    assert!(slow.is_none_or(|(sa, sb)| sb - sa >= 4), "{a} {b}");
+                } else {
+                    let (sa, sb) = slow.unwrap_or_else(|| panic!("{a} {b} {na} {nb}"));
+                    assert_eq!(
+                        (sa.rem_euclid(4), sb - sa),
+                        (na.rem_euclid(4), nb - na),
+                        "{a} {b}"
+                    );
+                }
+            }
+        }
+        let big = 1e17;
+        let s = Interval::point(big).sin();
+        assert!(s.contains(big.sin()) && s.wid() < 1e-15);
+        assert_eq!(i(1e10, 1e10 + 10.0).sin(), i(-1.0, 1.0));
+    }
+
+    #[test]
+    fn trig_extrema() {
+        assert_eq!(i(1.0, 2.0).sin().sup(), 1.0);
+        assert_eq!(i(4.0, 5.0).sin().inf(), -1.0);
+        assert_eq!(i(3.0, 3.5).cos().inf(), -1.0);
+        assert_eq!(i(-0.5, 0.5).cos().sup(), 1.0);
+        let c = i(0.5, 1.0).cos();
+        assert!(c.contains(1f64.cos()) && c.contains(0.5f64.cos()) && c.sup() < 1.0);
+        assert!(i(-2.0, -1.0).tan().is_entire());
+        assert!(!i(-1.0, 1.0).tan().is_entire());
+    }
+
+    #[test]
+    fn atan2_cases() {
+        let full = Interval::raw(-PI_UP, PI_UP);
+        assert_eq!(i(-1.0, 1.0).atan2(i(-1.0, 1.0)), full);
+        assert_eq!(
+            i(0.0, 0.0).atan2(i(-2.0, -1.0)),
+            Interval::raw(PI_DOWN, PI_UP)
+        );
+        assert_eq!(i(0.0, 0.0).atan2(i(1.0, 2.0)), i(0.0, 0.0));
+        assert_eq!(i(0.0, 1.0).atan2(i(-1.0, 1.0)), i(0.0, PI_UP));
+        assert_eq!(i(-1.0, 0.0).atan2(i(-1.0, 1.0)), full);
+        assert_eq!(i(-1.0, 1.0).atan2(i(0.0, 1.0)), i(-HALF_PI_UP, HALF_PI_UP));
+        assert_eq!(
+            i(-1.0, 0.0).atan2(i(0.0, 0.0)),
+            i(-HALF_PI_UP, -HALF_PI_DOWN)
+        );
+        let q = i(1.0, 2.0).atan2(i(1.0, 2.0));
+        assert!(q.contains(0.5f64.atan()) && q.contains(2f64.atan()));
+        let l = i(-2.0, -1.0).atan2(i(-2.0, -1.0));
+        assert!(l.contains((-1.0f64).atan2(-2.0)) && l.contains((-2.0f64).atan2(-1.0)));
+    }
+
+    #[test]
+    fn exp_log_edges() {
+        assert_eq!(Interval::ENTIRE.exp(), i(0.0, f64::INFINITY));
+        assert_eq!(i(1000.0, 1000.0).exp().sup(), f64::INFINITY);
+        assert_eq!(i(-1000.0, -1000.0).exp().inf(), 0.0);
+        assert_eq!(i(0.0, f64::INFINITY).ln(), Interval::ENTIRE);
+        assert!(Interval::ZERO.ln().is_empty());
+        assert_eq!(Interval::point(1.0).ln(), Interval::ZERO);
+    }
+}
