@@ -1,0 +1,331 @@
+//! VO, RVO and HRVO in 2D and VO/RVO in 3D, with clear-path selection
+//! (thesis §6.2–6.3; HRVO after Snape et al. 2011).
+//!
+//! **Cones.** Each neighbour j gives a cone of velocities that would bring the
+//! two discs/spheres (combined radius R = r_i + r_j) into contact if both kept
+//! their velocities: axis along the relative position p = p_j − p_i,
+//! half-angle asin(R/‖p‖), apex
+//! - [`ConeKind::Vo`]: v_j (the agent avoids alone);
+//! - [`ConeKind::Rvo`]: (v_i + v_j)/2 (each agent takes half);
+//! - [`ConeKind::Hrvo`]: one edge of the VO and the other of the RVO, crossing
+//!   at the apex, chosen so the agent keeps to the side of the RVO's centre
+//!   line its velocity is already on (2D only).
+//!
+//! Cones are not truncated by a time horizon: the thesis's VO family (and its
+//! reference code) uses untruncated cones, and so do we. Overlapping agents
+//! (‖p‖ ≤ R) get a half-plane/half-space instead of a cone, like RVO2 and
+//! HRVO: the allowed velocities separate the pair by the overlap within one
+//! time step [`VoParams::dt`] (the agent's share: all of it for VO, half for
+//! RVO/HRVO). Coincident agents (‖p‖ < 1e-12 m) take the direction of
+//! v_i − v_j as the axis, or +x if that is zero too, so the output stays
+//! finite.
+//!
+//! **Clear path.** The new velocity is the candidate closest to the preferred
+//! velocity among those inside the speed limit and outside every cone
+//! (outside up to [`INSIDE_TOLERANCE`]: a velocity on a cone's surface is a
+//! grazing pass and counts as outside). In 2D the candidate set is complete —
+//! the chosen velocity is the exact closest free velocity (module
+//! `candidates2`); in 3D it is exact on single surfaces and approximate on
+//! surface intersections (module `candidates3`). Candidates within a relative
+//! 1e-9 of the best squared distance are tied; in 2D the one most to the
+//! right of the preferred velocity wins (a right-hand rule: two mirror-image
+//! agents, e.g. exactly head-on, then pass on consistent sides instead of by
+//! rounding noise or by world coordinates), then the smallest coordinates.
+//! The choice is a function of the candidate set, so it does not depend on
+//! the order of neighbours.
+//! When no free candidate exists, [`VoParams::fallback`] decides.
+//!
+//! **Diagnostics** ([`Decision`]): `threats` = cones that contain the
+//! preferred velocity clipped to the speed limit (neighbours that forced a
+//! deviation); `threats_skipped` = cones the chosen velocity is inside of (0
+//! unless the fallback ran); `region_empty` = no free candidate existed.
+//!
+//! **Input.** Inputs are assumed finite and validated by the caller (the batch
+//! layer); a neighbour with a non-finite field is ignored, a non-finite
+//! preferred velocity counts as zero and a non-positive or NaN speed limit as
+//! zero, so the output is always finite with speed ≤ `max_speed`.
+
+mod apex;
+mod candidates2;
+mod candidates3;
+mod cone;
+mod select;
+
+pub use apex::COINCIDENT_DISTANCE;
+pub use candidates3::RING;
+pub use cone::INSIDE_TOLERANCE;
+
+use crate::agent::{Decision, PointAgent, PointNeighbor, Vector};
+use crate::error::InvalidArgument;
+use crate::params::{ParamValue, Params};
+use apex::Base;
+use cone::Cone;
+
+/// Which cone apex to use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ConeKind {
+    /// Apex at v_j (velocity obstacle).
+    Vo,
+    /// Apex at (v_i + v_j)/2 (reciprocal VO).
+    Rvo,
+    /// Hybrid reciprocal VO (Snape et al. 2011). 2D only: in 3D there is no
+    /// left/right of the centre line and [`vo3`] runs it as [`ConeKind::Rvo`].
+    Hrvo,
+}
+
+/// What to command when no candidate is free.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fallback {
+    /// The candidate whose deepest penetration into any cone is least (ties
+    /// by distance to the preferred velocity). Default.
+    LeastPenetration,
+    /// Zero velocity (what the thesis's reference code does).
+    Stop,
+}
+
+/// Parameters of the VO family.
+///
+/// ```
+/// use iavoid::params::{ParamValue, Params};
+/// use iavoid::vo::{ConeKind, Fallback, VoParams};
+/// let mut p = VoParams::default();
+/// assert_eq!((p.kind, p.dt, p.fallback), (ConeKind::Vo, 0.25, Fallback::LeastPenetration));
+/// p.set("kind", &ParamValue::Str("hrvo".into())).unwrap();
+/// p.set("fallback", &ParamValue::Str("stop".into())).unwrap();
+/// assert_eq!((p.kind, p.fallback), (ConeKind::Hrvo, Fallback::Stop));
+/// assert!(p.set("dt", &ParamValue::Float(0.0)).is_err());
+/// assert!(p.set("time_horizon", &ParamValue::Float(5.0)).is_err());
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct VoParams {
+    /// Which apex (`"kind"`: `"vo"`, `"rvo"`, `"hrvo"`). Default VO.
+    pub kind: ConeKind,
+    /// Time step (s, > 0; `"dt"`) in which overlapping agents are to separate.
+    /// Default 0.25, the thesis's Δt (Table 6.1). Used only when agents
+    /// overlap; a non-positive value is treated as 1e-9.
+    pub dt: f64,
+    /// What to do when no free candidate exists (`"fallback"`:
+    /// `"least_penetration"`, `"stop"`). Default least penetration.
+    pub fallback: Fallback,
+}
+
+impl Default for VoParams {
+    fn default() -> Self {
+        VoParams {
+            kind: ConeKind::Vo,
+            dt: 0.25,
+            fallback: Fallback::LeastPenetration,
+        }
+    }
+}
+
+impl Params for VoParams {
+    fn set(&mut self, name: &str, value: &ParamValue) -> Result<(), InvalidArgument> {
+        match name {
+            "kind" => {
+                self.kind = match value.choice(name)? {
+                    "vo" => ConeKind::Vo,
+                    "rvo" => ConeKind::Rvo,
+                    "hrvo" => ConeKind::Hrvo,
+                    other => {
+                        return Err(InvalidArgument::new(
+                            name,
+                            format!("must be \"vo\", \"rvo\" or \"hrvo\", got {other:?}"),
+                        ))
+                    }
+                }
+            }
+            "dt" => self.dt = value.positive(name, false)?,
+            "fallback" => {
+                self.fallback = match value.choice(name)? {
+                    "least_penetration" => Fallback::LeastPenetration,
+                    "stop" => Fallback::Stop,
+                    other => {
+                        return Err(InvalidArgument::new(
+                            name,
+                            format!("must be \"least_penetration\" or \"stop\", got {other:?}"),
+                        ))
+                    }
+                }
+            }
+            _ => {
+                return Err(InvalidArgument::new(
+                    name,
+                    format!("unknown VO parameter (known: {:?})", Self::names()),
+                ))
+            }
+        }
+        Ok(())
+    }
+    fn names() -> &'static [&'static str] {
+        &["kind", "dt", "fallback"]
+    }
+}
+
+/// Reusable buffers for one thread's VO calls: once they have grown to the
+/// largest neighbourhood seen, calls allocate nothing.
+#[derive(Clone, Debug, Default)]
+pub struct VoScratch {
+    cones2: Vec<Cone<2>>,
+    candidates2: Vec<Vector<2>>,
+    cones3: Vec<Cone<3>>,
+    candidates3: Vec<Vector<3>>,
+}
+
+/// VO / RVO / HRVO in 2D: the new velocity for `agent` given its neighbours.
+///
+/// Head-on at 2 m/s, the neighbour 4 m ahead coming at 2 m/s, radii 0.5:
+/// the VO's apex is v_j = (−2, 0), half-angle asin(1/4); the preferred
+/// velocity (2, 0) is inside it, so the agent turns to an edge.
+///
+/// ```
+/// use iavoid::agent::{PointAgent, PointNeighbor, Vector};
+/// use iavoid::vo::{vo2, VoParams, VoScratch};
+/// let agent = PointAgent::<2> {
+///     position: Vector::<2>::zeros(),
+///     velocity: Vector::<2>::new(2.0, 0.0),
+///     pref_velocity: Vector::<2>::new(2.0, 0.0),
+///     radius: 0.5,
+///     max_speed: 4.0,
+/// };
+/// let j = PointNeighbor::<2> {
+///     rel_position: Vector::<2>::new(4.0, 0.0),
+///     rel_velocity: Vector::<2>::new(-4.0, 0.0),
+///     radius: 0.5,
+/// };
+/// let d = vo2(&agent, &[j], &VoParams::default(), &mut VoScratch::default());
+/// assert_eq!((d.threats, d.threats_skipped, d.region_empty), (1, 0, false));
+/// // On an edge: the angle of v − v_j from the axis is the half-angle.
+/// let rel = d.velocity - Vector::<2>::new(-2.0, 0.0);
+/// assert!((rel.y.abs() / rel.norm() - 0.25).abs() < 1e-12);
+/// assert!(d.velocity.norm() <= 4.0);
+/// ```
+pub fn vo2(
+    agent: &PointAgent<2>,
+    neighbors: &[PointNeighbor<2>],
+    params: &VoParams,
+    scratch: &mut VoScratch,
+) -> Decision<2> {
+    let base = base(params.kind);
+    let dt = usable_dt(params.dt);
+    scratch.cones2.clear();
+    for nb in neighbors.iter().filter(|nb| is_finite(nb)) {
+        let c = apex::cone(&agent.velocity, agent.radius, nb, base, dt);
+        let c = if params.kind == ConeKind::Hrvo {
+            apex::hrvo(&c, &agent.velocity, &(agent.velocity + nb.rel_velocity))
+        } else {
+            c
+        };
+        scratch.cones2.push(c);
+    }
+    solve(
+        &scratch.cones2,
+        agent,
+        params.fallback,
+        &mut scratch.candidates2,
+        candidates2::collect,
+        |pref, c| -apex::det(pref, c),
+    )
+}
+
+/// VO in 3D: the new velocity for `agent` given its neighbours.
+///
+/// The thesis has no 3D RVO/HRVO (its code ran them as VO). Here
+/// [`ConeKind::Rvo`] uses the reciprocal apex (v_i + v_j)/2, which is
+/// well-defined in 3D, and [`ConeKind::Hrvo`] runs as RVO (HRVO's side rule
+/// needs a plane). The candidate set is described in module `candidates3`.
+///
+/// ```
+/// use iavoid::agent::{PointAgent, PointNeighbor, Vector};
+/// use iavoid::vo::{vo3, VoParams, VoScratch};
+/// let agent = PointAgent::<3> {
+///     position: Vector::<3>::zeros(),
+///     velocity: Vector::<3>::new(2.0, 0.0, 0.0),
+///     pref_velocity: Vector::<3>::new(2.0, 0.0, 0.0),
+///     radius: 0.5,
+///     max_speed: 4.0,
+/// };
+/// // A neighbour hovering 4 m ahead, 0.5 m above the line.
+/// let j = PointNeighbor::<3> {
+///     rel_position: Vector::<3>::new(4.0, 0.0, 0.5),
+///     rel_velocity: Vector::<3>::new(-2.0, 0.0, 0.0),
+///     radius: 0.5,
+/// };
+/// let d = vo3(&agent, &[j], &VoParams::default(), &mut VoScratch::default());
+/// assert_eq!((d.threats, d.region_empty), (1, false));
+/// // It dips below rather than turning sideways: the nearest way out.
+/// assert!(d.velocity.z < 0.0 && d.velocity.y.abs() < 1e-12);
+/// ```
+pub fn vo3(
+    agent: &PointAgent<3>,
+    neighbors: &[PointNeighbor<3>],
+    params: &VoParams,
+    scratch: &mut VoScratch,
+) -> Decision<3> {
+    let base = base(params.kind);
+    let dt = usable_dt(params.dt);
+    scratch.cones3.clear();
+    for nb in neighbors.iter().filter(|nb| is_finite(nb)) {
+        scratch
+            .cones3
+            .push(apex::cone(&agent.velocity, agent.radius, nb, base, dt));
+    }
+    solve(
+        &scratch.cones3,
+        agent,
+        params.fallback,
+        &mut scratch.candidates3,
+        candidates3::collect,
+        |_, _| 0.0,
+    )
+}
+
+fn base(kind: ConeKind) -> Base {
+    match kind {
+        ConeKind::Vo => Base::Velocity,
+        ConeKind::Rvo | ConeKind::Hrvo => Base::Reciprocal,
+    }
+}
+
+fn usable_dt(dt: f64) -> f64 {
+    if dt > 1e-9 {
+        dt
+    } else {
+        1e-9
+    }
+}
+
+fn is_finite<const D: usize>(nb: &PointNeighbor<D>) -> bool {
+    nb.radius.is_finite()
+        && nb.rel_position.iter().all(|x| x.is_finite())
+        && nb.rel_velocity.iter().all(|x| x.is_finite())
+}
+
+/// The shared clear-path step: keep the preferred velocity when it is free,
+/// else build the candidates and select.
+fn solve<const D: usize>(
+    cones: &[Cone<D>],
+    agent: &PointAgent<D>,
+    fallback: Fallback,
+    candidates: &mut Vec<Vector<D>>,
+    collect: fn(&[Cone<D>], &Vector<D>, f64, &mut Vec<Vector<D>>),
+    side: select::Side<D>,
+) -> Decision<D> {
+    let max_speed = if agent.max_speed > 0.0 {
+        agent.max_speed
+    } else {
+        0.0
+    };
+    let pref = if agent.pref_velocity.iter().all(|x| x.is_finite()) {
+        agent.pref_velocity
+    } else {
+        Vector::<D>::zeros()
+    };
+    let wanted = select::clip(&pref, max_speed);
+    let threats = select::penetrated(cones, &wanted);
+    if threats == 0 {
+        return Decision::free(wanted);
+    }
+    collect(cones, &pref, max_speed, candidates);
+    select::select(candidates, cones, &pref, fallback, threats, side)
+}

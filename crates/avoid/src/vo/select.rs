@@ -1,0 +1,147 @@
+//! Clear-path selection (thesis §6.2.5): among the candidates, the one
+//! closest to the preferred velocity that lies outside every cone; when none
+//! does, the fallback.
+
+use super::cone::Cone;
+use super::Fallback;
+use crate::agent::{Decision, Vector};
+use std::cmp::Ordering;
+
+/// Relative slack with which a candidate computed on the speed circle/sphere
+/// still counts as inside the speed limit (it is then scaled onto it).
+const SPEED_SLACK: f64 = 1e-12;
+
+/// `v` scaled down to speed `max_speed` if it is faster.
+pub(crate) fn clip<const D: usize>(v: &Vector<D>, max_speed: f64) -> Vector<D> {
+    let s = v.norm();
+    if s > max_speed {
+        v * (max_speed / s)
+    } else {
+        *v
+    }
+}
+
+/// The point of the speed circle/sphere in the direction of `v` (none for
+/// v = 0, where every direction is as good).
+pub(crate) fn on_speed_limit<const D: usize>(v: &Vector<D>, max_speed: f64) -> Option<Vector<D>> {
+    let s = v.norm();
+    (s > 0.0).then(|| (v / s) * max_speed)
+}
+
+/// Appends `c` (clipped onto the speed limit) when it is within it, up to
+/// rounding; so every stored candidate is exactly a velocity we may output.
+pub(crate) fn push<const D: usize>(out: &mut Vec<Vector<D>>, c: Vector<D>, max_speed: f64) {
+    let s = c.norm();
+    if s <= max_speed * (1.0 + SPEED_SLACK) {
+        out.push(clip(&c, max_speed));
+    }
+}
+
+/// Relative width of a near-tie in squared distance: candidates this close to
+/// the best are equally good, and the tie rule decides. Mirror-symmetric
+/// situations produce mirror candidates whose distances differ only by
+/// rounding; an exact comparison would pick a side by rounding noise.
+const TIE: f64 = 1e-9;
+
+/// Scores how far `c` lies to the right of `pref` (2D: −det(pref, c); 3D: 0).
+pub(crate) type Side<const D: usize> = fn(&Vector<D>, &Vector<D>) -> f64;
+
+/// Orders candidates by distance to `pref`, ties broken by coordinates, so
+/// that the choice never depends on the order candidates were generated in.
+fn closer<const D: usize>(a: &(f64, Vector<D>), b: &(f64, Vector<D>)) -> Ordering {
+    a.0.total_cmp(&b.0).then_with(|| lexicographic(&a.1, &b.1))
+}
+
+/// Among near-tied candidates: more to the right first (a right-hand rule,
+/// so two mirror-image agents pass each other on consistent sides), then by
+/// coordinates.
+fn preferred<const D: usize>(a: &(f64, Vector<D>), b: &(f64, Vector<D>)) -> Ordering {
+    b.0.total_cmp(&a.0).then_with(|| lexicographic(&a.1, &b.1))
+}
+
+fn lexicographic<const D: usize>(a: &Vector<D>, b: &Vector<D>) -> Ordering {
+    a.iter()
+        .zip(b.iter())
+        .map(|(x, y)| x.total_cmp(y))
+        .find(|o| o.is_ne())
+        .unwrap_or(Ordering::Equal)
+}
+
+/// Number of cones `v` is inside of (beyond the tolerance).
+pub(crate) fn penetrated<const D: usize>(cones: &[Cone<D>], v: &Vector<D>) -> u32 {
+    cones.iter().filter(|c| c.penetrated_by(v)).count() as u32
+}
+
+/// Picks the velocity from `candidates` (all within the speed limit).
+///
+/// Free candidates (outside every cone) win by distance to `pref`; those
+/// within a relative [`TIE`] of the best are equal, and among them the one
+/// most to the right of `pref` (`side`), then the smallest coordinates, wins.
+/// The result is a function of the candidate *set*, so it never depends on
+/// neighbour order. With no free candidate, [`Fallback::LeastPenetration`]
+/// takes the candidate whose deepest penetration (max over cones of the depth)
+/// is least — max, not sum, so the result is exact and order-independent —
+/// ties by distance then coordinates; [`Fallback::Stop`] commands zero.
+pub(crate) fn select<const D: usize>(
+    candidates: &[Vector<D>],
+    cones: &[Cone<D>],
+    pref: &Vector<D>,
+    fallback: Fallback,
+    threats: u32,
+    side: Side<D>,
+) -> Decision<D> {
+    let is_free = |c: &Vector<D>| cones.iter().all(|k| !k.penetrated_by(c));
+    let mut nearest: Option<(f64, Vector<D>)> = None;
+    for c in candidates {
+        let key = ((c - pref).norm_squared(), *c);
+        if nearest.as_ref().is_some_and(|b| closer(&key, b).is_ge()) {
+            continue;
+        }
+        if is_free(c) {
+            nearest = Some(key);
+        }
+    }
+    if let Some((best, _)) = nearest {
+        let window = best + TIE * (1.0 + best);
+        let velocity = candidates
+            .iter()
+            .filter(|c| (*c - pref).norm_squared() <= window && is_free(c))
+            .map(|c| (side(pref, c), *c))
+            .min_by(preferred)
+            .map_or_else(Vector::<D>::zeros, |(_, c)| c);
+        return Decision {
+            velocity,
+            threats,
+            threats_skipped: 0,
+            region_empty: false,
+        };
+    }
+    let velocity = match fallback {
+        Fallback::Stop => Vector::<D>::zeros(),
+        Fallback::LeastPenetration => least_penetration(candidates, cones, pref),
+    };
+    Decision {
+        velocity,
+        threats,
+        threats_skipped: penetrated(cones, &velocity),
+        region_empty: true,
+    }
+}
+
+fn least_penetration<const D: usize>(
+    candidates: &[Vector<D>],
+    cones: &[Cone<D>],
+    pref: &Vector<D>,
+) -> Vector<D> {
+    let worst = |c: &Vector<D>| {
+        cones
+            .iter()
+            .map(|k| k.depth(c).max(0.0))
+            .fold(0.0, f64::max)
+    };
+    candidates
+        .iter()
+        .map(|c| (worst(c), ((c - pref).norm_squared(), *c)))
+        .min_by(|a, b| a.0.total_cmp(&b.0).then_with(|| closer(&a.1, &b.1)))
+        .map_or_else(Vector::<D>::zeros, |(_, (_, c))| c)
+}
