@@ -1,12 +1,50 @@
-//! ORCA (RVO2 / RVO2-3D semantics). CONTRACT PLACEHOLDER: the signatures below
-//! are fixed for the batch layer; the bodies are replaced by the ORCA work (issue 3).
+//! ORCA, optimal reciprocal collision avoidance (van den Berg et al. 2011),
+//! with RVO2's semantics in 2D (agent and static-obstacle half-planes,
+//! linear programs 1–3) and RVO2-3D's in 3D (agent half-spaces, linear
+//! programs 1–4, no obstacles).
+//!
+//! Per neighbour j, with relative position `p = p_j − p_i`, relative
+//! velocity `v = v_i − v_j` and combined radius `R = r_i + r_j`, the
+//! velocity obstacle is the cone of relative velocities that collide within
+//! the time horizon τ, truncated by the disc of radius `R/τ` around `p/τ`.
+//! `u` is the smallest change of `v` that leaves it; agent i takes half
+//! (`v_i + u/2`) and the constraint is the half-plane (half-space) through
+//! that point with normal `u`. Agents already overlapping use the time step
+//! `dt` instead of τ, which pushes them apart within one step. Obstacles are
+//! hard constraints (horizon `time_horizon_obst`, agent takes all of `u`).
+//! The new velocity is the one closest to the preferred velocity that
+//! satisfies every constraint within the speed limit; if none does, the
+//! velocity minimising the largest violation of the agent constraints while
+//! keeping the obstacle ones.
+//!
+//! Degenerate cases RVO2 leaves undefined are decided as follows, so the
+//! output is always finite:
+//! - overlapping agents whose relative velocity sits exactly on the
+//!   `p/dt` cut-off centre (e.g. coincident agents with equal velocities):
+//!   push directly away from the neighbour, or along +x when the positions
+//!   coincide too;
+//! - 3D, relative velocity exactly on the cone's axis (a head-on course):
+//!   RVO2-3D divides by zero there; we project on the cone's side to the
+//!   right of the line of sight (`p × ẑ`, or `p × x̂` when `p` is vertical),
+//!   which matches RVO2 2D's choice of the right leg in that case;
+//! - `max_speed ≤ 0` gives the zero velocity.
 
 use crate::agent::{Decision, PointAgent, PointNeighbor};
 use crate::error::InvalidArgument;
 use crate::params::{ParamValue, Params};
 
+pub mod lp2;
+pub mod lp3;
 pub mod obstacles;
 pub use obstacles::Obstacles;
+
+use lp2::{Line, V2};
+use lp3::{Plane, V3};
+use obstacles::unit_or;
+
+/// A constraint counts as relaxed by the fallback when the final velocity
+/// violates it by more than this (m/s).
+const RELAXED_TOL: f64 = 1e-9;
 
 /// ORCA parameters (RVO2 names).
 #[derive(Clone, Debug, PartialEq)]
@@ -44,28 +82,349 @@ impl Params for OrcaParams {
     }
 }
 
-/// Reusable buffers for one thread's ORCA calls (no allocation per call).
+/// Reusable buffers for one thread's ORCA calls (no allocation per call once
+/// they have grown to the largest neighbourhood seen).
 #[derive(Clone, Debug, Default)]
-pub struct OrcaScratch {}
+pub struct OrcaScratch {
+    lines: Vec<Line>,
+    proj_lines: Vec<Line>,
+    planes: Vec<Plane>,
+    proj_planes: Vec<Plane>,
+    edges: Vec<(f64, u32)>,
+    stack: Vec<(u32, bool)>,
+}
+
+impl OrcaScratch {
+    /// Empty buffers.
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+/// Unit vector pointing from the neighbour at `rel_position` to the agent,
+/// or `fallback` when they coincide.
+#[inline]
+fn away_from<const D: usize>(
+    rel_position: nalgebra::SVector<f64, D>,
+    fallback: nalgebra::SVector<f64, D>,
+) -> nalgebra::SVector<f64, D> {
+    let len_sq = rel_position.norm_squared();
+    if len_sq > f64::MIN_POSITIVE {
+        -rel_position / len_sq.sqrt()
+    } else {
+        fallback
+    }
+}
+
+/// The ORCA half-plane agent i gets from neighbour `nb` (RVO2's agent
+/// branch). Allowed velocities lie left of the line's direction.
+#[inline]
+fn agent_line(agent: &PointAgent<2>, nb: &PointNeighbor<2>, inv_tau: f64, inv_dt: f64) -> Line {
+    let rel_pos = nb.rel_position;
+    let rel_vel = -nb.rel_velocity;
+    let dist_sq = rel_pos.norm_squared();
+    let r = agent.radius + nb.radius;
+    let r_sq = r * r;
+    let direction;
+    let u;
+    if dist_sq > r_sq {
+        // w: from the cut-off centre p/τ to the relative velocity.
+        let w = rel_vel - inv_tau * rel_pos;
+        let w_sq = w.norm_squared();
+        let along = w.dot(&rel_pos);
+        if along < 0.0 && along * along > r_sq * w_sq {
+            // Nearest boundary point is on the cut-off circle.
+            let w_len = w_sq.sqrt();
+            let unit_w = w / w_len;
+            direction = V2::new(unit_w.y, -unit_w.x);
+            u = (r * inv_tau - w_len) * unit_w;
+        } else {
+            // Nearest boundary point is on a leg of the cone.
+            let leg = (dist_sq - r_sq).sqrt();
+            direction = if lp2::det(rel_pos, w) > 0.0 {
+                V2::new(
+                    rel_pos.x * leg - rel_pos.y * r,
+                    rel_pos.x * r + rel_pos.y * leg,
+                ) / dist_sq
+            } else {
+                -V2::new(
+                    rel_pos.x * leg + rel_pos.y * r,
+                    -rel_pos.x * r + rel_pos.y * leg,
+                ) / dist_sq
+            };
+            u = rel_vel.dot(&direction) * direction - rel_vel;
+        }
+    } else {
+        // Overlapping: leave the cut-off circle of horizon dt.
+        let w = rel_vel - inv_dt * rel_pos;
+        let w_len = w.norm();
+        let unit_w = unit_or(w, away_from(rel_pos, V2::x()));
+        direction = V2::new(unit_w.y, -unit_w.x);
+        u = (r * inv_dt - w_len) * unit_w;
+    }
+    Line {
+        point: agent.velocity + 0.5 * u,
+        direction,
+    }
+}
+
+/// The ORCA half-space agent i gets from neighbour `nb` (RVO2-3D's agent
+/// branch, with the cone projection computed in the plane of the axis and
+/// the relative velocity, which is exact where RVO2-3D's closed form loses
+/// precision or divides by zero on the axis).
+#[inline]
+fn agent_plane(agent: &PointAgent<3>, nb: &PointNeighbor<3>, inv_tau: f64, inv_dt: f64) -> Plane {
+    let rel_pos = nb.rel_position;
+    let rel_vel = -nb.rel_velocity;
+    let dist_sq = rel_pos.norm_squared();
+    let r = agent.radius + nb.radius;
+    let r_sq = r * r;
+    let normal;
+    let u;
+    if dist_sq > r_sq {
+        let w = rel_vel - inv_tau * rel_pos;
+        let w_sq = w.norm_squared();
+        let along = w.dot(&rel_pos);
+        if along < 0.0 && along * along > r_sq * w_sq {
+            // Cut-off sphere.
+            let w_len = w_sq.sqrt();
+            normal = w / w_len;
+            u = (r * inv_tau - w_len) * normal;
+        } else {
+            // Cone: in the plane spanned by the axis and the relative
+            // velocity, the nearest side line is the 2D leg on the velocity's
+            // side; its outward normal is the plane's normal.
+            let dist = dist_sq.sqrt();
+            let axis = rel_pos / dist;
+            let across = rel_vel - rel_vel.dot(&axis) * axis;
+            let side = if across.norm_squared() > 1e-24 * rel_vel.norm_squared() {
+                across.normalize()
+            } else {
+                right_of_sight(axis)
+            };
+            let leg = (dist_sq - r_sq).sqrt();
+            normal = (leg * side - r * axis) / dist;
+            u = -rel_vel.dot(&normal) * normal;
+        }
+    } else {
+        let w = rel_vel - inv_dt * rel_pos;
+        let w_len = w.norm();
+        normal = if w.norm_squared() > f64::MIN_POSITIVE {
+            w / w_len
+        } else {
+            away_from(rel_pos, V3::x())
+        };
+        u = (r * inv_dt - w_len) * normal;
+    }
+    Plane {
+        point: agent.velocity + 0.5 * u,
+        normal,
+    }
+}
+
+/// A unit vector perpendicular to the unit `axis`, to its right seen from
+/// above (`axis × ẑ`), or `axis × x̂` when `axis` is vertical.
+#[inline]
+fn right_of_sight(axis: V3) -> V3 {
+    let right = axis.cross(&V3::z());
+    if right.norm_squared() > 1e-24 {
+        right.normalize()
+    } else {
+        axis.cross(&V3::x()).normalize()
+    }
+}
+
+/// Speed limit as used by the programs (non-positive or NaN → 0).
+#[inline]
+fn speed_limit(max_speed: f64) -> f64 {
+    if max_speed > 0.0 {
+        max_speed
+    } else {
+        0.0
+    }
+}
+
+/// Clip rounding overshoot of the speed limit; non-finite (only reachable
+/// with invalid parameters, e.g. τ = 0) becomes zero.
+#[inline]
+fn finish<const D: usize>(
+    v: nalgebra::SVector<f64, D>,
+    max_speed: f64,
+) -> Option<nalgebra::SVector<f64, D>> {
+    if !v.iter().all(|c| c.is_finite()) {
+        return None;
+    }
+    let speed_sq = v.norm_squared();
+    if speed_sq > max_speed * max_speed {
+        if max_speed == 0.0 {
+            return Some(nalgebra::SVector::<f64, D>::zeros());
+        }
+        return Some(v * (max_speed / speed_sq.sqrt()));
+    }
+    Some(v)
+}
 
 /// ORCA 2D: new velocity for `agent` given its neighbours (nearest first) and
 /// the static obstacles.
+///
+/// Obstacle edges are selected as RVO2 does: those within
+/// `time_horizon_obst · max_speed + radius` of the agent with the agent on
+/// their outside, nearest first. `threats` counts the constraints built
+/// (obstacle + agent), `region_empty` says the constraints were infeasible
+/// within the speed limit and the least-violation fallback ran, and
+/// `threats_skipped` counts the constraints its result still violates (by
+/// more than 1e-9 m/s).
+///
+/// ```
+/// use iavoid::agent::{PointAgent, PointNeighbor, Vector};
+/// use iavoid::orca::{orca2, Obstacles, OrcaParams, OrcaScratch};
+/// // Head-on: a neighbour 4 m ahead coming at us, both at 1 m/s.
+/// let agent = PointAgent::<2> {
+///     position: Vector::<2>::zeros(),
+///     velocity: Vector::<2>::new(1.0, 0.0),
+///     pref_velocity: Vector::<2>::new(1.0, 0.0),
+///     radius: 0.5,
+///     max_speed: 2.0,
+/// };
+/// let nb = PointNeighbor::<2> {
+///     rel_position: Vector::<2>::new(4.0, 0.0),
+///     rel_velocity: Vector::<2>::new(-2.0, 0.0),
+///     radius: 0.5,
+/// };
+/// let d = orca2(&agent, &[nb], &Obstacles::empty(), &OrcaParams::default(), &mut OrcaScratch::new());
+/// assert_eq!(d.threats, 1);
+/// assert!(d.velocity.y < 0.0); // swerves right, as RVO2 does
+/// assert!(d.velocity.norm() <= 2.0);
+/// ```
 pub fn orca2(
     agent: &PointAgent<2>,
-    _neighbors: &[PointNeighbor<2>],
-    _obstacles: &Obstacles,
-    _params: &OrcaParams,
-    _scratch: &mut OrcaScratch,
+    neighbors: &[PointNeighbor<2>],
+    obstacles: &Obstacles,
+    params: &OrcaParams,
+    scratch: &mut OrcaScratch,
 ) -> Decision<2> {
-    Decision::free(agent.pref_velocity)
+    let max_speed = speed_limit(agent.max_speed);
+    let lines = &mut scratch.lines;
+    lines.clear();
+    if !obstacles.is_empty() {
+        let range = params.time_horizon_obst * max_speed + agent.radius;
+        obstacles.nearby_edges(
+            agent.position,
+            range * range,
+            &mut scratch.edges,
+            &mut scratch.stack,
+        );
+        obstacles.push_lines(agent, 1.0 / params.time_horizon_obst, &scratch.edges, lines);
+    }
+    let n_hard = lines.len();
+    let inv_tau = 1.0 / params.time_horizon;
+    let inv_dt = 1.0 / params.dt;
+    lines.extend(
+        neighbors
+            .iter()
+            .map(|nb| agent_line(agent, nb, inv_tau, inv_dt)),
+    );
+
+    let mut v = V2::zeros();
+    let fail = lp2::solve(lines, max_speed, agent.pref_velocity, false, &mut v);
+    let region_empty = fail < lines.len();
+    let mut skipped = 0;
+    if region_empty {
+        lp2::solve_least_violation(
+            lines,
+            n_hard,
+            fail,
+            max_speed,
+            &mut v,
+            &mut scratch.proj_lines,
+        );
+        skipped = lines
+            .iter()
+            .filter(|l| l.violation(v) > RELAXED_TOL)
+            .count() as u32;
+    }
+    let threats = lines.len() as u32;
+    match finish(v, max_speed) {
+        Some(velocity) => Decision {
+            velocity,
+            threats,
+            threats_skipped: skipped,
+            region_empty,
+        },
+        None => Decision {
+            velocity: V2::zeros(),
+            threats,
+            threats_skipped: threats,
+            region_empty: true,
+        },
+    }
 }
 
-/// ORCA 3D (no obstacles).
+/// ORCA 3D (no obstacles): RVO2-3D's half-spaces and linear programs 1–4.
+/// Diagnostics as in [`orca2`].
+///
+/// ```
+/// use iavoid::agent::{PointAgent, PointNeighbor, Vector};
+/// use iavoid::orca::{orca3, OrcaParams, OrcaScratch};
+/// let agent = PointAgent::<3> {
+///     position: Vector::<3>::zeros(),
+///     velocity: Vector::<3>::new(1.0, 0.0, 0.0),
+///     pref_velocity: Vector::<3>::new(1.0, 0.0, 0.0),
+///     radius: 0.5,
+///     max_speed: 2.0,
+/// };
+/// let nb = PointNeighbor::<3> {
+///     rel_position: Vector::<3>::new(4.0, 0.0, 0.0),
+///     rel_velocity: Vector::<3>::new(-2.0, 0.0, 0.0),
+///     radius: 0.5,
+/// };
+/// let d = orca3(&agent, &[nb], &OrcaParams::default(), &mut OrcaScratch::new());
+/// assert!(d.velocity.y < 0.0); // exactly head-on: passes on the right (x × z = −y)
+/// ```
 pub fn orca3(
     agent: &PointAgent<3>,
-    _neighbors: &[PointNeighbor<3>],
-    _params: &OrcaParams,
-    _scratch: &mut OrcaScratch,
+    neighbors: &[PointNeighbor<3>],
+    params: &OrcaParams,
+    scratch: &mut OrcaScratch,
 ) -> Decision<3> {
-    Decision::free(agent.pref_velocity)
+    let max_speed = speed_limit(agent.max_speed);
+    let inv_tau = 1.0 / params.time_horizon;
+    let inv_dt = 1.0 / params.dt;
+    let planes = &mut scratch.planes;
+    planes.clear();
+    planes.extend(
+        neighbors
+            .iter()
+            .map(|nb| agent_plane(agent, nb, inv_tau, inv_dt)),
+    );
+
+    let mut v = V3::zeros();
+    let fail = lp3::solve(planes, max_speed, agent.pref_velocity, false, &mut v);
+    let region_empty = fail < planes.len();
+    let mut skipped = 0;
+    if region_empty {
+        lp3::solve_least_violation(planes, fail, max_speed, &mut v, &mut scratch.proj_planes);
+        skipped = planes
+            .iter()
+            .filter(|p| p.violation(v) > RELAXED_TOL)
+            .count() as u32;
+    }
+    let threats = planes.len() as u32;
+    match finish(v, max_speed) {
+        Some(velocity) => Decision {
+            velocity,
+            threats,
+            threats_skipped: skipped,
+            region_empty,
+        },
+        None => Decision {
+            velocity: V3::zeros(),
+            threats,
+            threats_skipped: threats,
+            region_empty: true,
+        },
+    }
 }
+
+#[cfg(test)]
+mod tests;

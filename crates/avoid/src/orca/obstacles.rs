@@ -1,27 +1,687 @@
-//! Static polygon obstacles (RVO2's addObstacle semantics). CONTRACT PLACEHOLDER.
+//! Static polygon obstacles with RVO2's semantics: preprocessing (vertex
+//! links, edge directions, convexity), the obstacle BSP tree, the query for
+//! nearby edges, and the ORCA lines an agent derives from them.
+//!
+//! RVO2 stores obstacles in a binary space partition whose build *splits*
+//! edges that straddle a partition line. A split adds a vertex in the middle
+//! of an edge (flagged convex), so the agent then sees two shorter edges and
+//! derives up to two ORCA lines where an unsplit edge would give one; and the
+//! tree's traversal order decides the order of edges at equal distance (for
+//! example the two edges meeting at the corner nearest to the agent), which
+//! the "already covered" test depends on. To reproduce RVO2's velocities we
+//! build the same tree, with the same split rule, and query it in the same
+//! order.
 
+use crate::agent::PointAgent;
 use crate::error::InvalidArgument;
+use crate::orca::lp2::{det, Line, V2};
+
+/// Tolerance on `left_of` (an area, m²) in the tree build and on the
+/// "already covered" test (RVO2's `RVO_EPSILON`).
+const EPS: f64 = 1e-5;
+/// No node / no vertex.
+const NONE: u32 = u32::MAX;
+
+/// One obstacle vertex; the edge from it to `next` is an obstacle edge.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Vertex {
+    point: V2,
+    /// Unit direction of the edge to `next`.
+    direction: V2,
+    next: u32,
+    prev: u32,
+    /// Convex corner (or a 2-vertex segment end, or a split point).
+    convex: bool,
+}
+
+/// A BSP node: the edge starting at `vertex` and the edges left/right of
+/// its line.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Node {
+    vertex: u32,
+    left: u32,
+    right: u32,
+}
 
 /// A set of static polygons, preprocessed for ORCA queries.
-#[derive(Clone, Debug, Default)]
-pub struct Obstacles {}
+///
+/// ```
+/// use iavoid::orca::Obstacles;
+/// let square = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+/// let obs = Obstacles::new(&[square]).unwrap();
+/// assert!(!obs.is_empty());
+/// assert_eq!(obs.edge_count(), 4);
+/// assert!(Obstacles::new(&[vec![[0.0, 0.0]]]).is_err());
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct Obstacles {
+    vertices: Vec<Vertex>,
+    nodes: Vec<Node>,
+    root: u32,
+}
+
+impl Default for Obstacles {
+    fn default() -> Self {
+        Obstacles::empty()
+    }
+}
+
+/// `det(a − c, b − a)`: negative when `c` is right of the line a→b.
+#[inline]
+fn left_of(a: V2, b: V2, c: V2) -> f64 {
+    det(a - c, b - a)
+}
+
+/// `v / |v|`, or `fallback` when `v` is too short to normalise.
+#[inline]
+pub(crate) fn unit_or(v: V2, fallback: V2) -> V2 {
+    let len_sq = v.norm_squared();
+    if len_sq > f64::MIN_POSITIVE {
+        v / len_sq.sqrt()
+    } else {
+        fallback
+    }
+}
+
+/// Where a finished BSP node is linked.
+#[derive(Clone, Copy)]
+enum Slot {
+    Root,
+    Left(u32),
+    Right(u32),
+}
 
 impl Obstacles {
     /// No obstacles.
     pub fn empty() -> Self {
-        Obstacles {}
+        Obstacles {
+            vertices: Vec::new(),
+            nodes: Vec::new(),
+            root: NONE,
+        }
     }
 
     /// Build from polygons (vertices counter-clockwise, like RVO2's
     /// `addObstacle`; a 2-vertex polygon is a segment). Errors name
     /// `obstacles` and the polygon/vertex index.
+    ///
+    /// As in RVO2, a polygon is solid on the right of its edges: listed
+    /// counter-clockwise it is a solid block, listed clockwise it is a
+    /// boundary that keeps agents inside. Rejected: polygons with fewer than
+    /// 2 vertices, non-finite coordinates, and consecutive vertices that
+    /// coincide (a zero-length edge has no direction).
     pub fn new(polygons: &[Vec<[f64; 2]>]) -> Result<Self, InvalidArgument> {
-        let _ = polygons;
-        Ok(Obstacles {})
+        let mut vertices = Vec::new();
+        for (p, polygon) in polygons.iter().enumerate() {
+            let n = polygon.len();
+            if n < 2 {
+                return Err(InvalidArgument::new(
+                    "obstacles",
+                    format!("polygon has {n} vertices; at least 2 are needed"),
+                )
+                .at(vec![p]));
+            }
+            if let Some(v) = polygon
+                .iter()
+                .position(|q| !(q[0].is_finite() && q[1].is_finite()))
+            {
+                return Err(
+                    InvalidArgument::new("obstacles", "vertex coordinates must be finite")
+                        .at(vec![p, v]),
+                );
+            }
+            let first = vertices.len() as u32;
+            let point = |i: usize| V2::new(polygon[i][0], polygon[i][1]);
+            for i in 0..n {
+                let next = (i + 1) % n;
+                let prev = (i + n - 1) % n;
+                let edge = point(next) - point(i);
+                if edge.x == 0.0 && edge.y == 0.0 {
+                    return Err(InvalidArgument::new(
+                        "obstacles",
+                        format!("vertex coincides with vertex {next} (zero-length edge)"),
+                    )
+                    .at(vec![p, i]));
+                }
+                let convex = n == 2 || left_of(point(prev), point(i), point(next)) >= 0.0;
+                vertices.push(Vertex {
+                    point: point(i),
+                    direction: edge.normalize(),
+                    next: first + next as u32,
+                    prev: first + prev as u32,
+                    convex,
+                });
+            }
+        }
+        if vertices.len() >= (NONE as usize) / 4 {
+            return Err(InvalidArgument::new("obstacles", "too many vertices"));
+        }
+        let mut obstacles = Obstacles {
+            vertices,
+            nodes: Vec::new(),
+            root: NONE,
+        };
+        obstacles.build_tree();
+        Ok(obstacles)
     }
 
     /// True when there are no obstacles.
     pub fn is_empty(&self) -> bool {
-        true
+        self.vertices.is_empty()
+    }
+
+    /// Number of obstacle edges after the BSP build (an edge split by the
+    /// build counts as two, as in RVO2).
+    pub fn edge_count(&self) -> usize {
+        self.vertices.len()
+    }
+
+    /// Build RVO2's BSP tree: at each node pick the edge whose line splits
+    /// the others most evenly (minimise (max side, min side)), split edges
+    /// crossing that line, recurse. Iterative (an explicit work list), so a
+    /// deep tree cannot overflow the stack.
+    fn build_tree(&mut self) {
+        let all: Vec<u32> = (0..self.vertices.len() as u32).collect();
+        let mut work: Vec<(Vec<u32>, Slot)> = vec![(all, Slot::Root)];
+        while let Some((edges, slot)) = work.pop() {
+            if edges.is_empty() {
+                continue;
+            }
+            let split = self.best_split(&edges);
+            let (left, right) = self.partition(&edges, split);
+            let id = self.nodes.len() as u32;
+            self.nodes.push(Node {
+                vertex: edges[split],
+                left: NONE,
+                right: NONE,
+            });
+            match slot {
+                Slot::Root => self.root = id,
+                Slot::Left(parent) => self.nodes[parent as usize].left = id,
+                Slot::Right(parent) => self.nodes[parent as usize].right = id,
+            }
+            work.push((right, Slot::Right(id)));
+            work.push((left, Slot::Left(id)));
+        }
+    }
+
+    /// Which side of the line of edge `i` edge `j` lies: (left?, right?);
+    /// both when it straddles.
+    fn sides(&self, i: u32, j: u32) -> (f64, f64) {
+        let a = self.vertices[i as usize].point;
+        let b = self.vertices[self.vertices[i as usize].next as usize].point;
+        let ja = self.vertices[j as usize].point;
+        let jb = self.vertices[self.vertices[j as usize].next as usize].point;
+        (left_of(a, b, ja), left_of(a, b, jb))
+    }
+
+    /// Index into `edges` of the most balanced splitting edge (RVO2's
+    /// search, including its early exit, so ties resolve the same way).
+    fn best_split(&self, edges: &[u32]) -> usize {
+        let key = |l: usize, r: usize| (l.max(r), l.min(r));
+        let mut best = 0;
+        let mut best_key = key(edges.len(), edges.len());
+        for (ii, &i) in edges.iter().enumerate() {
+            let (mut l, mut r) = (0, 0);
+            for (jj, &j) in edges.iter().enumerate() {
+                if ii == jj {
+                    continue;
+                }
+                let (s1, s2) = self.sides(i, j);
+                if s1 >= -EPS && s2 >= -EPS {
+                    l += 1;
+                } else if s1 <= EPS && s2 <= EPS {
+                    r += 1;
+                } else {
+                    l += 1;
+                    r += 1;
+                }
+                if key(l, r) >= best_key {
+                    break;
+                }
+            }
+            if key(l, r) < best_key {
+                best_key = key(l, r);
+                best = ii;
+            }
+        }
+        best
+    }
+
+    /// Sort `edges` (except the splitter) to the left/right of the splitter's
+    /// line, splitting straddling edges at the line.
+    fn partition(&mut self, edges: &[u32], split: usize) -> (Vec<u32>, Vec<u32>) {
+        let i = edges[split];
+        let (mut left, mut right) = (Vec::new(), Vec::new());
+        for (jj, &j) in edges.iter().enumerate() {
+            if jj == split {
+                continue;
+            }
+            let (s1, s2) = self.sides(i, j);
+            if s1 >= -EPS && s2 >= -EPS {
+                left.push(j);
+            } else if s1 <= EPS && s2 <= EPS {
+                right.push(j);
+            } else {
+                match self.split_edge(i, j) {
+                    Some(new) if s1 > 0.0 => {
+                        left.push(j);
+                        right.push(new);
+                    }
+                    Some(new) => {
+                        right.push(j);
+                        left.push(new);
+                    }
+                    // The crossing rounds onto an end point: keep the edge
+                    // whole, on the side of its end further from the line.
+                    None if s1.abs() >= s2.abs() && s1 > 0.0 => left.push(j),
+                    None if s1.abs() >= s2.abs() => right.push(j),
+                    None if s2 > 0.0 => left.push(j),
+                    None => right.push(j),
+                }
+            }
+        }
+        (left, right)
+    }
+
+    /// Split edge `j` where it crosses the line of edge `i`; the new vertex
+    /// starts the second half. `None` if the crossing is not strictly inside.
+    fn split_edge(&mut self, i: u32, j: u32) -> Option<u32> {
+        let vi = self.vertices[i as usize];
+        let a = vi.point;
+        let b = self.vertices[vi.next as usize].point;
+        let vj = self.vertices[j as usize];
+        let j_next = vj.next;
+        let ja = vj.point;
+        let jb = self.vertices[j_next as usize].point;
+        let t = det(b - a, ja - a) / det(b - a, ja - jb);
+        let point = ja + t * (jb - ja);
+        if !(t.is_finite() && point != ja && point != jb) {
+            return None;
+        }
+        let new = self.vertices.len() as u32;
+        self.vertices.push(Vertex {
+            point,
+            direction: vj.direction,
+            next: j_next,
+            prev: j,
+            convex: true,
+        });
+        self.vertices[j as usize].next = new;
+        self.vertices[j_next as usize].prev = new;
+        Some(new)
+    }
+
+    /// The edges within `sqrt(range_sq)` of `position` that have `position`
+    /// strictly on their right (their outside), nearest first, ties in RVO2's
+    /// tree order. `stack` is a reusable traversal buffer.
+    pub(crate) fn nearby_edges(
+        &self,
+        position: V2,
+        range_sq: f64,
+        out: &mut Vec<(f64, u32)>,
+        stack: &mut Vec<(u32, bool)>,
+    ) {
+        out.clear();
+        stack.clear();
+        if self.root == NONE {
+            return;
+        }
+        // (node, near side done): visit the near child first, then the node
+        // and the far child only if the node's line is within range.
+        stack.push((self.root, false));
+        while let Some((id, near_done)) = stack.pop() {
+            let node = self.nodes[id as usize];
+            let v = &self.vertices[node.vertex as usize];
+            let a = v.point;
+            let b = self.vertices[v.next as usize].point;
+            let side = left_of(a, b, position);
+            let (near, far) = if side >= 0.0 {
+                (node.left, node.right)
+            } else {
+                (node.right, node.left)
+            };
+            if !near_done {
+                stack.push((id, true));
+                if near != NONE {
+                    stack.push((near, false));
+                }
+                continue;
+            }
+            let dist_sq_line = side * side / (b - a).norm_squared();
+            if dist_sq_line < range_sq {
+                if side < 0.0 {
+                    self.insert_edge(node.vertex, position, range_sq, out);
+                }
+                if far != NONE {
+                    stack.push((far, false));
+                }
+            }
+        }
+    }
+
+    /// Insert edge `e` into `out` (sorted by distance, stable) if in range.
+    fn insert_edge(&self, e: u32, position: V2, range_sq: f64, out: &mut Vec<(f64, u32)>) {
+        let v = &self.vertices[e as usize];
+        let a = v.point;
+        let b = self.vertices[v.next as usize].point;
+        let edge = b - a;
+        let r = (position - a).dot(&edge) / edge.norm_squared();
+        let dist_sq = if r < 0.0 {
+            (position - a).norm_squared()
+        } else if r > 1.0 {
+            (position - b).norm_squared()
+        } else {
+            (position - (a + r * edge)).norm_squared()
+        };
+        if dist_sq < range_sq {
+            out.push((dist_sq, e));
+            let mut k = out.len() - 1;
+            while k > 0 && dist_sq < out[k - 1].0 {
+                out[k] = out[k - 1];
+                k -= 1;
+            }
+            out[k] = (dist_sq, e);
+        }
+    }
+
+    /// Append the ORCA line of each edge in `edges` (from [`Self::nearby_edges`])
+    /// to `lines`, skipping edges whose velocity obstacle the lines already
+    /// cover (RVO2's obstacle half of `computeNewVelocity`).
+    pub(crate) fn push_lines(
+        &self,
+        agent: &PointAgent<2>,
+        inv_tau: f64,
+        edges: &[(f64, u32)],
+        lines: &mut Vec<Line>,
+    ) {
+        for &(_, e) in edges {
+            if let Some(line) = self.edge_line(agent, inv_tau, e, lines) {
+                lines.push(line);
+            }
+        }
+    }
+
+    /// The ORCA line for edge `e`, or `None` when no constraint is needed.
+    fn edge_line(
+        &self,
+        agent: &PointAgent<2>,
+        inv_tau: f64,
+        e: u32,
+        lines: &[Line],
+    ) -> Option<Line> {
+        let radius = agent.radius;
+        let position = agent.position;
+        let velocity = agent.velocity;
+        let mut left_id = e;
+        let mut right_id = self.vertices[e as usize].next;
+        let first = self.vertices[left_id as usize];
+        let second = self.vertices[right_id as usize];
+        let rel_a = first.point - position;
+        let rel_b = second.point - position;
+
+        // Covered: both end points' cut-off discs lie beyond an existing line.
+        let covered = lines.iter().any(|l| {
+            det(inv_tau * rel_a - l.point, l.direction) - inv_tau * radius >= -EPS
+                && det(inv_tau * rel_b - l.point, l.direction) - inv_tau * radius >= -EPS
+        });
+        if covered {
+            return None;
+        }
+
+        let dist_sq_a = rel_a.norm_squared();
+        let dist_sq_b = rel_b.norm_squared();
+        let radius_sq = radius * radius;
+        let edge = second.point - first.point;
+        let s = -rel_a.dot(&edge) / edge.norm_squared();
+        let dist_sq_line = (-rel_a - s * edge).norm_squared();
+        let perp = |v: V2| V2::new(-v.y, v.x);
+        let through_origin = |direction: V2| Line {
+            point: V2::zeros(),
+            direction,
+        };
+
+        // Already overlapping: a line through the origin, away from contact.
+        if s < 0.0 && dist_sq_a <= radius_sq {
+            return first
+                .convex
+                .then(|| through_origin(unit_or(perp(rel_a), -first.direction)));
+        }
+        if s > 1.0 && dist_sq_b <= radius_sq {
+            // A concave right end, or one the next edge will handle: nothing.
+            return (second.convex && det(rel_b, second.direction) >= 0.0)
+                .then(|| through_origin(unit_or(perp(rel_b), -first.direction)));
+        }
+        if (0.0..=1.0).contains(&s) && dist_sq_line <= radius_sq {
+            return Some(through_origin(-first.direction));
+        }
+
+        // Legs of the truncated velocity obstacle. Seen obliquely, both legs
+        // come from one vertex; at a concave vertex the leg extends the edge.
+        let left_leg_of = |rel: V2, dist_sq: f64| {
+            let leg = (dist_sq - radius_sq).max(0.0).sqrt();
+            V2::new(rel.x * leg - rel.y * radius, rel.x * radius + rel.y * leg) / dist_sq
+        };
+        let right_leg_of = |rel: V2, dist_sq: f64| {
+            let leg = (dist_sq - radius_sq).max(0.0).sqrt();
+            V2::new(rel.x * leg + rel.y * radius, -rel.x * radius + rel.y * leg) / dist_sq
+        };
+        let (mut left_leg, mut right_leg);
+        if s < 0.0 && dist_sq_line <= radius_sq {
+            if !first.convex {
+                return None;
+            }
+            right_id = left_id;
+            left_leg = left_leg_of(rel_a, dist_sq_a);
+            right_leg = right_leg_of(rel_a, dist_sq_a);
+        } else if s > 1.0 && dist_sq_line <= radius_sq {
+            if !second.convex {
+                return None;
+            }
+            left_id = right_id;
+            left_leg = left_leg_of(rel_b, dist_sq_b);
+            right_leg = right_leg_of(rel_b, dist_sq_b);
+        } else {
+            left_leg = if first.convex {
+                left_leg_of(rel_a, dist_sq_a)
+            } else {
+                -first.direction
+            };
+            right_leg = if second.convex {
+                right_leg_of(rel_b, dist_sq_b)
+            } else {
+                first.direction
+            };
+        }
+
+        // A leg from a convex vertex must not point into the neighbouring
+        // edge: use that edge's direction instead ("foreign" leg, which adds
+        // no constraint if the velocity projects onto it).
+        let left_v = self.vertices[left_id as usize];
+        let right_v = self.vertices[right_id as usize];
+        let left_neighbor = self.vertices[left_v.prev as usize];
+        let mut left_foreign = false;
+        let mut right_foreign = false;
+        if left_v.convex && det(left_leg, -left_neighbor.direction) >= 0.0 {
+            left_leg = -left_neighbor.direction;
+            left_foreign = true;
+        }
+        if right_v.convex && det(right_leg, right_v.direction) <= 0.0 {
+            right_leg = right_v.direction;
+            right_foreign = true;
+        }
+
+        // Project the current velocity on the truncated obstacle.
+        let left_cutoff = inv_tau * (left_v.point - position);
+        let right_cutoff = inv_tau * (right_v.point - position);
+        let cutoff_vec = right_cutoff - left_cutoff;
+        let cutoff_sq = cutoff_vec.norm_squared();
+        let single = left_id == right_id || cutoff_sq == 0.0;
+        let t = if single {
+            0.5
+        } else {
+            (velocity - left_cutoff).dot(&cutoff_vec) / cutoff_sq
+        };
+        let t_left = (velocity - left_cutoff).dot(&left_leg);
+        let t_right = (velocity - right_cutoff).dot(&right_leg);
+        let r_over_tau = radius * inv_tau;
+
+        let on_circle = |centre: V2, away: V2| {
+            let unit_w = unit_or(velocity - centre, away);
+            Line {
+                point: centre + r_over_tau * unit_w,
+                direction: V2::new(unit_w.y, -unit_w.x),
+            }
+        };
+        if (t < 0.0 && t_left < 0.0) || (single && t_left < 0.0 && t_right < 0.0) {
+            return Some(on_circle(left_cutoff, -rel_a));
+        }
+        if t > 1.0 && t_right < 0.0 {
+            return Some(on_circle(right_cutoff, -rel_b));
+        }
+
+        let dist_cutoff = if !(0.0..=1.0).contains(&t) || single {
+            f64::INFINITY
+        } else {
+            (velocity - (left_cutoff + t * cutoff_vec)).norm_squared()
+        };
+        let dist_left = if t_left < 0.0 {
+            f64::INFINITY
+        } else {
+            (velocity - (left_cutoff + t_left * left_leg)).norm_squared()
+        };
+        let dist_right = if t_right < 0.0 {
+            f64::INFINITY
+        } else {
+            (velocity - (right_cutoff + t_right * right_leg)).norm_squared()
+        };
+        let offset_line = |origin: V2, direction: V2| Line {
+            point: origin + r_over_tau * perp(direction),
+            direction,
+        };
+        if dist_cutoff <= dist_left && dist_cutoff <= dist_right {
+            return Some(offset_line(left_cutoff, -left_v.direction));
+        }
+        if dist_left <= dist_right {
+            return (!left_foreign).then(|| offset_line(left_cutoff, left_leg));
+        }
+        (!right_foreign).then(|| offset_line(right_cutoff, -right_leg))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square(x0: f64, y0: f64, side: f64) -> Vec<[f64; 2]> {
+        vec![
+            [x0, y0],
+            [x0 + side, y0],
+            [x0 + side, y0 + side],
+            [x0, y0 + side],
+        ]
+    }
+
+    /// Brute force: every edge in range with the point on its right, sorted.
+    fn brute_edges(obs: &Obstacles, position: V2, range_sq: f64) -> Vec<(f64, u32)> {
+        let mut out = Vec::new();
+        for e in 0..obs.vertices.len() as u32 {
+            let v = obs.vertices[e as usize];
+            let b = obs.vertices[v.next as usize].point;
+            if left_of(v.point, b, position) < 0.0 {
+                obs.insert_edge(e, position, range_sq, &mut out);
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn validation_names_polygon_and_vertex() {
+        let e = Obstacles::new(&[square(0.0, 0.0, 1.0), vec![[0.0, 0.0]]]).unwrap_err();
+        assert_eq!(e.name, "obstacles");
+        assert_eq!(e.index, Some(vec![1]));
+        let e = Obstacles::new(&[vec![[0.0, 0.0], [f64::NAN, 1.0], [1.0, 1.0]]]).unwrap_err();
+        assert_eq!(e.index, Some(vec![0, 1]));
+        let e = Obstacles::new(&[vec![[0.0, 0.0], [1.0, 0.0], [1.0, 0.0]]]).unwrap_err();
+        assert_eq!(e.index, Some(vec![0, 1]));
+        let e = Obstacles::new(&[vec![[2.0, 3.0], [2.0, 3.0]]]).unwrap_err();
+        assert_eq!(e.index, Some(vec![0, 0]));
+        assert!(Obstacles::new(&[]).unwrap().is_empty());
+    }
+
+    #[test]
+    fn convexity_and_links() {
+        // An L-shaped (concave) hexagon, counter-clockwise.
+        let l = vec![
+            [0.0, 0.0],
+            [2.0, 0.0],
+            [2.0, 1.0],
+            [1.0, 1.0],
+            [1.0, 2.0],
+            [0.0, 2.0],
+        ];
+        let obs = Obstacles::new(&[l]).unwrap();
+        let convex: Vec<bool> = obs.vertices[..6].iter().map(|v| v.convex).collect();
+        assert_eq!(convex, [true, true, true, false, true, true]);
+        for (i, v) in obs.vertices.iter().enumerate() {
+            assert_eq!(obs.vertices[v.next as usize].prev as usize, i);
+            assert!((v.direction.norm() - 1.0).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn split_edges_stay_on_the_polygon_outline() {
+        // Two squares side by side and a long segment across both lines.
+        let polys = vec![
+            square(0.0, 0.0, 1.0),
+            square(3.0, 0.0, 1.0),
+            vec![[-1.0, 0.5], [5.0, 0.5]],
+            vec![[2.0, -3.0], [2.5, 3.0]],
+        ];
+        let obs = Obstacles::new(&polys).unwrap();
+        assert!(obs.edge_count() > 12, "the build should split some edges");
+        // Every vertex (incl. split ones) lies on its successor's line: split
+        // points are collinear with the original edge.
+        for v in &obs.vertices {
+            let next = obs.vertices[v.next as usize];
+            let d = (next.point - v.point).normalize();
+            assert!((d - v.direction).norm() < 1e-12);
+        }
+        // Each node's vertex appears once in the tree.
+        let mut seen = vec![false; obs.vertices.len()];
+        for n in &obs.nodes {
+            assert!(!seen[n.vertex as usize]);
+            seen[n.vertex as usize] = true;
+        }
+        assert!(seen.iter().all(|&s| s));
+    }
+
+    #[test]
+    fn tree_query_matches_brute_force() {
+        let polys = vec![
+            square(0.0, 0.0, 1.0),
+            square(3.0, 0.0, 1.0),
+            square(-2.0, 4.0, 2.0),
+            vec![[-1.0, 0.5], [5.0, 0.5]],
+            vec![[2.0, -3.0], [2.5, 3.0], [1.0, 6.0]],
+        ];
+        let obs = Obstacles::new(&polys).unwrap();
+        let mut out = Vec::new();
+        let mut stack = Vec::new();
+        for ix in -12..=12 {
+            for iy in -12..=12 {
+                let p = V2::new(ix as f64 * 0.53, iy as f64 * 0.61);
+                for range in [0.5, 2.0, 20.0] {
+                    obs.nearby_edges(p, range * range, &mut out, &mut stack);
+                    let mut got = out.clone();
+                    let mut want = brute_edges(&obs, p, range * range);
+                    // Same set and same distances; order within ties may differ.
+                    got.sort_by(|a, b| a.partial_cmp(b).unwrap());
+                    want.sort_by(|a, b| a.partial_cmp(b).unwrap());
+                    assert_eq!(got, want, "at {p} range {range}");
+                    assert!(out.windows(2).all(|w| w[0].0 <= w[1].0));
+                }
+            }
+        }
     }
 }
