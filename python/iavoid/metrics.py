@@ -1,0 +1,296 @@
+"""Per-run metrics, accumulated step by step over ``(B worlds, N agents)``.
+
+The simulation feeds a :class:`MetricsAccumulator` after every step, so nothing needs
+the whole trajectory (memory stays flat in the number of steps); :func:`evaluate`
+runs the same accumulator over a recorded trajectory, which is how the metrics are
+tested on hand-built paths.
+
+Per run (arrays of shape ``(B,)``):
+
+``collisions``
+    distinct agents that at some step were closer than ``r_i + r_j - iota`` to another
+    agent (centre to centre, iota = the scenario tolerance, 1e-3 m in the thesis;
+    this is the thesis's count: 3.94 collisions among ten agents is its "39.4 %").
+``collision_pairs``
+    distinct pairs that ever collided.
+``min_separation`` / ``max_separation``
+    the smallest / largest centre-to-centre distance between any two agents over the run.
+``waypoints``
+    waypoints reached, summed over agents.
+``agents_done``
+    agents that reached their last waypoint.
+``time_to_goal``
+    time (s) at which the last agent reached its last waypoint; NaN if some never did.
+``path_ratio``
+    mean over the agents that finished of (distance flown) / (start -> waypoints polyline
+    length); NaN if none finished.
+``deadlocked``
+    agents not done at the end whose distance to their current waypoint has not
+    improved by ``progress`` metres for ``deadlock_time`` seconds.
+``solver_ms_mean`` / ``solver_ms_min`` / ``solver_ms_max``
+    wall time of the avoidance call divided by the agents in the call (ms per agent
+    decision); all worlds of a batched call share it.
+``threats`` / ``threats_skipped`` / ``region_empty``
+    the solver's diagnostics summed over the agent-steps of the run (agents not yet
+    done).
+
+>>> import numpy as np
+>>> traj = np.array([[[[0.0, 0.0], [3.0, 0.0]], [[0.0, 0.0], [0.9, 0.0]]]])  # (B, T, N, D)
+>>> m = evaluate(traj, radius=0.5, dt=1.0)
+>>> int(m["collisions"][0]), float(m["min_separation"][0])
+(2, 0.9)
+"""
+
+from __future__ import annotations
+
+from typing import Dict, Optional
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+BoolArray = NDArray[np.bool_]
+
+#: Column order of :meth:`MetricsAccumulator.result` (and of ``Result.summary()``).
+METRICS = (
+    "collisions",
+    "collision_pairs",
+    "min_separation",
+    "max_separation",
+    "waypoints",
+    "agents_done",
+    "time_to_goal",
+    "path_ratio",
+    "deadlocked",
+    "solver_ms_mean",
+    "solver_ms_min",
+    "solver_ms_max",
+    "threats",
+    "threats_skipped",
+    "region_empty",
+)
+
+
+def pair_distances(positions: FloatArray) -> FloatArray:
+    """Centre-to-centre distances ``(B, N, N)`` of positions ``(B, N, D)``; inf on the diagonal.
+
+    >>> float(pair_distances(np.array([[[0.0, 0.0], [3.0, 4.0]]]))[0, 0, 1])
+    5.0
+    """
+    diff = positions[:, :, None, :] - positions[:, None, :, :]
+    dist = np.sqrt(np.sum(diff * diff, axis=-1))
+    n = positions.shape[1]
+    dist[:, np.arange(n), np.arange(n)] = np.inf
+    return dist
+
+
+def min_pair_separation(positions: FloatArray) -> FloatArray:
+    """The smallest distance between two agents of each world, ``(B,)`` (inf if N < 2)."""
+    return np.asarray(pair_distances(positions).min(axis=(1, 2)))
+
+
+class MetricsAccumulator:
+    """Running per-run metrics (see the module docstring for each one).
+
+    Args:
+        positions: (B, N, D) initial positions.
+        waypoints: (B, N, W, D) waypoints; ``counts`` (N,) how many each agent uses.
+        radius: (N,) or (B, N) agent radii.
+        dt: the step (s).
+        tolerance: iota (m).
+        deadlock_time: seconds without progress that make a not-done agent deadlocked.
+        progress: metres the waypoint distance must improve by to count as progress.
+    """
+
+    def __init__(
+        self,
+        positions: FloatArray,
+        waypoints: FloatArray,
+        counts: ArrayLike,
+        radius: ArrayLike,
+        dt: float,
+        tolerance: float = 1e-3,
+        deadlock_time: float = 20.0,
+        progress: float = 0.1,
+    ) -> None:
+        bsz, n, _ = positions.shape
+        self.dt = float(dt)
+        self.deadlock_time = float(deadlock_time)
+        self.progress = float(progress)
+        self.counts = np.broadcast_to(np.asarray(counts, dtype=np.int64), (n,))
+        r = np.broadcast_to(np.asarray(radius, dtype=np.float64), (bsz, n))
+        self.threshold = r[:, :, None] + r[:, None, :] - tolerance  # (B, N, N)
+        self.time = 0.0
+        self.step_count = 0
+        self.last = np.array(positions, dtype=np.float64)
+        self.path = np.zeros((bsz, n))
+        w = np.asarray(waypoints, dtype=np.float64)
+        # Straight-line reference: start -> waypoint 1 -> ... -> last used waypoint.
+        legs = np.concatenate([positions[:, :, None, :], w], axis=2)
+        seg = np.sqrt(np.sum(np.diff(legs, axis=2) ** 2, axis=-1))  # (B, N, W)
+        used = np.arange(w.shape[2])[None, None, :] < self.counts[None, :, None]
+        self.reference = np.sum(np.where(used, seg, 0.0), axis=-1)
+        self.pairs = np.zeros((bsz, n, n), dtype=bool)
+        dist = pair_distances(positions)
+        self.pairs |= dist < self.threshold
+        self.min_sep = dist.min(axis=(1, 2)) if n > 1 else np.full(bsz, np.inf)
+        finite = np.where(np.isfinite(dist), dist, -np.inf)
+        self.max_sep = finite.max(axis=(1, 2)) if n > 1 else np.full(bsz, np.nan)
+        self.waypoints_reached = np.zeros((bsz, n), dtype=np.int64)
+        self.done = np.zeros((bsz, n), dtype=bool)
+        self.done_time = np.full((bsz, n), np.nan)
+        self.best = np.full((bsz, n), np.inf)
+        self.last_progress = np.zeros((bsz, n))
+        self.solver_sum = np.zeros(bsz)
+        self.solver_calls = np.zeros(bsz, dtype=np.int64)
+        self.solver_min = np.full(bsz, np.inf)
+        self.solver_max = np.full(bsz, -np.inf)
+        self.threats = np.zeros(bsz, dtype=np.int64)
+        self.threats_skipped = np.zeros(bsz, dtype=np.int64)
+        self.region_empty = np.zeros(bsz, dtype=np.int64)
+
+    def record_solver(
+        self,
+        seconds_per_agent: float,
+        active_runs: BoolArray,
+        info: Optional[Dict[str, NDArray[np.generic]]] = None,
+        active_agents: Optional[BoolArray] = None,
+    ) -> None:
+        """Account one avoidance call: its time per agent and its diagnostics.
+
+        ``active_runs`` (B,) selects the runs still going; ``info`` holds (B, N) arrays
+        ``threats``, ``threats_skipped``, ``region_empty``; ``active_agents`` (B, N)
+        the agents whose diagnostics count (those not done).
+        """
+        ms = 1e3 * float(seconds_per_agent)
+        self.solver_sum = np.where(active_runs, self.solver_sum + ms, self.solver_sum)
+        self.solver_calls = self.solver_calls + active_runs.astype(np.int64)
+        self.solver_min = np.where(active_runs, np.minimum(self.solver_min, ms), self.solver_min)
+        self.solver_max = np.where(active_runs, np.maximum(self.solver_max, ms), self.solver_max)
+        if info is None:
+            return
+        act = active_agents if active_agents is not None else np.ones_like(self.done)
+        act = act & active_runs[:, None]
+        for key, total in (
+            ("threats", self.threats),
+            ("threats_skipped", self.threats_skipped),
+            ("region_empty", self.region_empty),
+        ):
+            if key in info:
+                values = np.asarray(info[key]).astype(np.int64)
+                total += np.sum(np.where(act, values, 0), axis=1)
+
+    def update(
+        self,
+        positions: FloatArray,
+        waypoint_index: IntArray,
+        done: BoolArray,
+        waypoint_distance: FloatArray,
+    ) -> None:
+        """Account one step: positions after the move (B, N, D), the waypoint index
+        (number reached so far) and done flags (B, N), and each agent's distance to its
+        current waypoint (B, N)."""
+        self.step_count += 1
+        self.time = self.step_count * self.dt
+        step_len = np.sqrt(np.sum((positions - self.last) ** 2, axis=-1))
+        self.path += step_len
+        self.last = np.array(positions, dtype=np.float64)
+        dist = pair_distances(positions)
+        self.pairs |= dist < self.threshold
+        if dist.shape[1] > 1:
+            self.min_sep = np.minimum(self.min_sep, dist.min(axis=(1, 2)))
+            finite = np.where(np.isfinite(dist), dist, -np.inf)
+            self.max_sep = np.maximum(self.max_sep, finite.max(axis=(1, 2)))
+        # Progress toward the current waypoint (reset when a new waypoint is taken).
+        new_wp = waypoint_index != self.waypoints_reached
+        self.best = np.where(new_wp, np.inf, self.best)
+        improved = waypoint_distance < self.best - self.progress
+        improved |= new_wp
+        self.best = np.where(improved, np.minimum(self.best, waypoint_distance), self.best)
+        self.last_progress = np.where(improved, self.time, self.last_progress)
+        self.waypoints_reached = np.array(waypoint_index, dtype=np.int64)
+        newly_done = done & ~self.done
+        self.done_time = np.where(newly_done, self.time, self.done_time)
+        self.done = np.array(done, dtype=bool)
+
+    def result(self) -> Dict[str, FloatArray]:
+        """The metrics so far, one ``(B,)`` array each, in the order of :data:`METRICS`."""
+        collided = self.pairs.any(axis=2)
+        all_done = self.done.all(axis=1)
+        ratio = np.where(self.reference > 0, self.path / np.where(self.reference > 0, self.reference, 1.0), np.nan)
+        n_done = self.done.sum(axis=1)
+        ratio_sum = np.sum(np.where(self.done, ratio, 0.0), axis=1)
+        stuck = ~self.done & (self.time - self.last_progress >= self.deadlock_time)
+        calls = np.maximum(self.solver_calls, 1)
+        has_calls = self.solver_calls > 0
+        with np.errstate(invalid="ignore"):
+            out = {
+                "collisions": collided.sum(axis=1).astype(np.float64),
+                "collision_pairs": (np.triu(self.pairs, 1).sum(axis=(1, 2))).astype(np.float64),
+                "min_separation": np.array(self.min_sep, dtype=np.float64),
+                "max_separation": np.array(self.max_sep, dtype=np.float64),
+                "waypoints": self.waypoints_reached.sum(axis=1).astype(np.float64),
+                "agents_done": n_done.astype(np.float64),
+                "time_to_goal": np.where(all_done, np.nanmax(np.where(self.done, self.done_time, -np.inf), axis=1), np.nan),
+                "path_ratio": np.where(n_done > 0, ratio_sum / np.maximum(n_done, 1), np.nan),
+                "deadlocked": stuck.sum(axis=1).astype(np.float64),
+                "solver_ms_mean": np.where(has_calls, self.solver_sum / calls, np.nan),
+                "solver_ms_min": np.where(has_calls, self.solver_min, np.nan),
+                "solver_ms_max": np.where(has_calls, self.solver_max, np.nan),
+                "threats": self.threats.astype(np.float64),
+                "threats_skipped": self.threats_skipped.astype(np.float64),
+                "region_empty": self.region_empty.astype(np.float64),
+            }
+        return out
+
+
+def evaluate(
+    trajectory: FloatArray,
+    *,
+    radius: ArrayLike,
+    dt: float,
+    waypoints: Optional[FloatArray] = None,
+    counts: Optional[ArrayLike] = None,
+    reach_distance: Optional[ArrayLike] = None,
+    tolerance: float = 1e-3,
+    deadlock_time: float = 20.0,
+    progress: float = 0.1,
+) -> Dict[str, FloatArray]:
+    """Metrics of recorded trajectories ``(B, T, N, D)`` (T includes the start).
+
+    Waypoints ``(B, N, W, D)`` (or ``(N, W, D)``) are followed as the simulation does:
+    the current one is reached when closer than ``reach_distance`` (default: the
+    radius), after the last one an agent is done.  Without waypoints, each agent's
+    final position is its only waypoint.
+
+    >>> t = np.array([[[[0.0, 0.0]], [[1.0, 0.0]], [[1.0, 1.0]]]])
+    >>> m = evaluate(t, radius=0.1, dt=1.0, waypoints=np.array([[[[1.0, 1.0]]]]))
+    >>> round(float(m["path_ratio"][0]), 6), float(m["time_to_goal"][0])
+    (1.414214, 2.0)
+    """
+    traj = np.asarray(trajectory, dtype=np.float64)
+    bsz, steps, n, _ = traj.shape
+    if waypoints is None:
+        wp = traj[:, -1, :, None, :]
+    else:
+        wp = np.asarray(waypoints, dtype=np.float64)
+        if wp.ndim == 3:
+            wp = np.broadcast_to(wp, (bsz,) + wp.shape)
+    cnt = np.broadcast_to(np.asarray(counts if counts is not None else wp.shape[2]), (n,))
+    reach = np.broadcast_to(
+        np.asarray(radius if reach_distance is None else reach_distance, dtype=np.float64), (bsz, n)
+    )
+    acc = MetricsAccumulator(traj[:, 0], wp, cnt, radius, dt, tolerance, deadlock_time, progress)
+    index = np.zeros((bsz, n), dtype=np.int64)
+    done = np.zeros((bsz, n), dtype=bool)
+    for t in range(1, steps):
+        p = traj[:, t]
+        cur = np.take_along_axis(wp, np.minimum(index, cnt - 1)[:, :, None, None], axis=2)[:, :, 0]
+        dist = np.sqrt(np.sum((p - cur) ** 2, axis=-1))
+        hit = (dist < reach) & ~done
+        index = index + hit
+        done = done | (index >= cnt)
+        cur = np.take_along_axis(wp, np.minimum(index, cnt - 1)[:, :, None, None], axis=2)[:, :, 0]
+        acc.update(p, index, done, np.sqrt(np.sum((p - cur) ** 2, axis=-1)))
+    return acc.result()

@@ -1,0 +1,742 @@
+"""Scenarios: initial conditions, waypoints and parameters of the thesis's experiments.
+
+Built in (``names()``):
+
+========================  ================================================================
+``direct2d``              Table 6.3, 2D head-on (its "-20.0" is a typo for -2.0)
+``four_agent``            Table 6.5, 2D four-way intersection
+``ten_agent``             Table 6.7, 2D ten-agent concentric collision (as printed)
+``concentric:N``          N agents on a 10 m ring, antipodal waypoints on a 20 m ring
+``overlap3d``             Table 7.3, 3D overlapping flight paths
+``direct3d``              Table 7.4, 3D head-on
+``three_agent3d``         Table 7.5, 3D three-agent concentric conflict
+``sphere:N``              N agents spread evenly on a 10 m sphere, antipodal waypoints at 15 m
+``rvo_circle``            RVO2's Circle example: 250 agents on a 200 m circle
+``rvo_sphere``            RVO2-3D's Sphere example: ~800 agents on a 100 m sphere
+========================  ================================================================
+
+The fixed thesis scenarios are TOML files in this package (``iavoid/scenarios/*.toml``,
+the numbers exactly as the tables print them, corrections commented); any user file
+of the same form loads with :func:`load` (a clear :class:`ScenarioError` names the
+field of anything wrong; nothing in the file is executed).
+
+Thesis conventions: 2D agents use Table 6.1 (v_max 4, v_pref 2, turn rate 0.25 rad/s,
+r 0.5, neighbour horizon 15 m, dt 0.25 s, ring 10 m, waypoint ring 20 m, iota 1e-3,
+1000 cycles); 3D ones Table 7.2 (dt 0.2 s).  The ring convention of the thesis's code
+(OpenMAS ``planarRing``): agent k of N sits at ``R (-cos t_k, sin t_k)``,
+``t_k = 2 pi k / N``, and its waypoint at the antipodal angle on the waypoint ring.
+A waypoint is reached within ``r_i + waypoint_radius - iota`` (OpenMAS waypoints have
+radius 0.1 m).
+
+Monte-Carlo perturbation (:meth:`Scenario.perturbed`): agent and waypoint positions
+with sigma_p in 2D (section 6.4.3, ``N(chi, I sigma_p^2)``; it also breaks the symmetry
+that causes deadlock), positions with sigma_p and initial velocities with sigma_v in
+3D (section 7.6.5).
+
+>>> s = get("direct2d")
+>>> s.n_agents, s.dim, s.positions.tolist()
+(2, 2, [[-10.0, 0.0], [10.0, 0.0]])
+>>> get("concentric:4").n_agents
+4
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass, field, replace
+from importlib import resources
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple, Union
+
+import numpy as np
+from numpy.typing import NDArray
+
+from iavoid.sensors import (
+    IDEAL,
+    REPRESENTATIVE_2D,
+    REPRESENTATIVE_3D,
+    VELOCITY_MODELS,
+    SensorModel,
+)
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - exercised on Python < 3.11 only
+    try:
+        import tomli as tomllib
+    except ImportError:
+        tomllib = None
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+__all__ = [
+    "Scenario",
+    "ScenarioError",
+    "concentric",
+    "from_dict",
+    "get",
+    "load",
+    "names",
+    "rvo_circle",
+    "rvo_sphere",
+    "sphere",
+]
+
+
+class ScenarioError(ValueError):
+    """A scenario definition is invalid; the message names the offending field.
+
+    ``.field`` holds the dotted path of the field (e.g. ``agents[1].position``).
+    """
+
+    def __init__(self, field_path: str, message: str, source: str = "") -> None:
+        self.field = field_path
+        where = f"{source}: " if source else ""
+        super().__init__(f"{where}{field_path}: {message}")
+
+
+def _frozen(a: Any, dtype: Any = np.float64) -> Any:
+    arr = np.array(a, dtype=dtype)
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One experiment: agents, waypoints, parameters, sensing conditions.
+
+    Arrays are read-only.  Per-agent parameters are ``(N,)`` arrays.
+
+    Attributes:
+        name, description, source: labels (``source`` cites the thesis table).
+        dim: 2 or 3.
+        positions, velocities: ``(N, D)`` initial states.
+        waypoints: ``(N, W, D)``; agent i uses ``waypoints[i, :waypoint_counts[i]]``
+            in order (unused rows repeat the last waypoint).
+        waypoint_counts: ``(N,)`` number of waypoints of each agent (>= 1).
+        radius, max_speed, pref_speed: ``(N,)``.
+        agent_names: one label per agent.
+        dt: time step (s); max_steps: cycle limit.
+        neighbor_dist, max_neighbors: detection range and neighbour cap.
+        turn_rate: heading (and pitch) rate limit in rad/s; ``inf`` = holonomic.
+        waypoint_radius: waypoint radius r_wp (m); tolerance: iota (m), used for both
+            the waypoint test ``||p - w|| < r_i + r_wp - iota`` and the collision test
+            ``||p_i - p_j|| < r_i + r_j - iota``.
+        arrival_time: None for the thesis's constant preferred speed (eq. 6.4); a
+            time in s makes the preferred speed ``min(v_pref, distance / arrival_time)``.
+        perturb_position, perturb_velocity: Monte-Carlo sigmas (m, m/s).
+        sensing: named sensing conditions (at least ``ideal`` and ``representative``).
+        solver_params: per-method keyword arguments for ``iavoid.avoid``.
+    """
+
+    name: str
+    description: str
+    source: str
+    dim: int
+    positions: FloatArray
+    velocities: FloatArray
+    waypoints: FloatArray
+    waypoint_counts: IntArray
+    radius: FloatArray
+    max_speed: FloatArray
+    pref_speed: FloatArray
+    agent_names: Tuple[str, ...]
+    dt: float = 0.25
+    max_steps: int = 1000
+    neighbor_dist: float = 15.0
+    max_neighbors: int = 10
+    turn_rate: float = 0.25
+    waypoint_radius: float = 0.1
+    tolerance: float = 1e-3
+    arrival_time: Optional[float] = None
+    perturb_position: float = 0.0
+    perturb_velocity: float = 0.0
+    sensing: Mapping[str, SensorModel] = field(default_factory=dict)
+    solver_params: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+
+    @property
+    def n_agents(self) -> int:
+        """Number of agents N."""
+        return int(self.positions.shape[0])
+
+    @property
+    def reach_distance(self) -> FloatArray:
+        """``r_i + r_wp - iota`` per agent: a waypoint closer than this is reached."""
+        return np.asarray(self.radius + self.waypoint_radius - self.tolerance)
+
+    def sensor(self, name: str) -> SensorModel:
+        """The sensing condition called ``name``.
+
+        >>> get("direct2d").sensor("representative").sigma_range
+        0.5
+        """
+        try:
+            return self.sensing[name]
+        except KeyError:
+            known = ", ".join(sorted(self.sensing))
+            raise ValueError(
+                f"scenario {self.name!r} has no sensing condition {name!r} (known: {known})"
+            ) from None
+
+    def with_params(self, **changes: Any) -> Scenario:
+        """A copy with scalar parameters changed (e.g. ``turn_rate=0.5``), validated.
+
+        >>> get("direct2d").with_params(turn_rate=0.5).turn_rate
+        0.5
+        """
+        unknown = set(changes) - _SCALAR_FIELDS
+        if unknown:
+            raise ValueError(f"unknown scenario parameter(s): {', '.join(sorted(unknown))}")
+        for key, value in changes.items():
+            _check_scalar(key, value, self.name)
+        return replace(self, **changes)
+
+    def perturbed(
+        self, z_position: FloatArray, z_waypoint: FloatArray, z_velocity: FloatArray
+    ) -> Tuple[FloatArray, FloatArray, FloatArray]:
+        """Monte-Carlo initial conditions from standard normal deviates.
+
+        ``z_position`` ``(B, N, D)``, ``z_waypoint`` ``(B, N, W, D)``, ``z_velocity``
+        ``(B, N, D)`` -> (positions, waypoints, velocities) with shapes ``(B, N, D)``,
+        ``(B, N, W, D)``, ``(B, N, D)``.  Waypoints move with sigma_p in 2D and 3D
+        (OpenMAS perturbs every object, section 7.6.5); velocities with sigma_v.
+        """
+        sp, sv = self.perturb_position, self.perturb_velocity
+        return (
+            self.positions + sp * z_position,
+            self.waypoints + sp * z_waypoint,
+            self.velocities + sv * z_velocity,
+        )
+
+
+_SCALAR_FIELDS = {
+    "dt",
+    "max_steps",
+    "neighbor_dist",
+    "max_neighbors",
+    "turn_rate",
+    "waypoint_radius",
+    "tolerance",
+    "arrival_time",
+    "perturb_position",
+    "perturb_velocity",
+}
+
+
+def _is_number(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def _check_scalar(key: str, value: Any, source: str = "") -> None:
+    """Validate one scalar parameter; raise ScenarioError naming it."""
+    if key in ("max_steps", "max_neighbors"):
+        if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+            raise ScenarioError(key, f"must be an integer >= 1, got {value!r}", source)
+        return
+    if key == "arrival_time" and value is None:
+        return
+    if not _is_number(value) or math.isnan(value):
+        raise ScenarioError(key, f"must be a number, got {value!r}", source)
+    if key == "turn_rate":
+        if not value > 0:
+            raise ScenarioError(key, f"must be > 0 (inf for no limit), got {value!r}", source)
+        return
+    if not math.isfinite(value):
+        raise ScenarioError(key, f"must be finite, got {value!r}", source)
+    if key in ("dt", "neighbor_dist", "arrival_time") and not value > 0:
+        raise ScenarioError(key, f"must be > 0, got {value!r}", source)
+    if value < 0:
+        raise ScenarioError(key, f"must be >= 0, got {value!r}", source)
+
+
+def _default_sensing(dim: int) -> Dict[str, SensorModel]:
+    return {"ideal": IDEAL, "representative": REPRESENTATIVE_2D if dim == 2 else REPRESENTATIVE_3D}
+
+
+# ---------------------------------------------------------------------------------------
+# From a mapping (the parsed TOML), validated field by field.
+
+_TOP_KEYS = _SCALAR_FIELDS | {
+    "name",
+    "description",
+    "source",
+    "dim",
+    "radius",
+    "max_speed",
+    "pref_speed",
+    "perturbation",
+    "sensing",
+    "solver",
+    "agents",
+}
+_AGENT_KEYS = {"name", "position", "velocity", "waypoints", "radius", "max_speed", "pref_speed"}
+_SENSOR_KEYS = {
+    "angle": "sigma_angle",
+    "range": "sigma_range",
+    "velocity": "sigma_velocity",
+    "position": "sigma_position",
+    "confidence": "confidence",
+    "velocity_model": "velocity_model",
+}
+
+
+def _vector(value: Any, dim: int, path: str, src: str) -> List[float]:
+    if not isinstance(value, list) or len(value) != dim:
+        raise ScenarioError(path, f"expected a list of {dim} numbers, got {value!r}", src)
+    for i, x in enumerate(value):
+        if not _is_number(x) or not math.isfinite(x):
+            raise ScenarioError(f"{path}[{i}]", f"expected a finite number, got {x!r}", src)
+    return [float(x) for x in value]
+
+
+def _positive(value: Any, path: str, src: str, allow_zero: bool = False) -> float:
+    if not _is_number(value) or not math.isfinite(value) or value < 0 or (
+        value == 0 and not allow_zero
+    ):
+        bound = ">= 0" if allow_zero else "> 0"
+        raise ScenarioError(path, f"must be a finite number {bound}, got {value!r}", src)
+    return float(value)
+
+
+def from_dict(data: Mapping[str, Any], source: str = "") -> Scenario:
+    """Build and validate a :class:`Scenario` from a mapping shaped like the TOML files.
+
+    Required: ``name``, ``dim``, ``agents`` (each with ``position`` and ``waypoints``);
+    everything else has the defaults of :class:`Scenario` (``radius`` 0.5, ``max_speed``
+    4, ``pref_speed`` 2 unless given at the top or per agent).
+
+    >>> s = from_dict({"name": "x", "dim": 2, "agents": [
+    ...     {"position": [0, 0], "waypoints": [[5, 0]]}]})
+    >>> s.radius.tolist(), s.sensing["representative"].sigma_range
+    ([0.5], 0.5)
+    >>> from_dict({"name": "x", "dim": 2, "agents": [{"position": [0, 0, 1], "waypoints": []}]})
+    Traceback (most recent call last):
+    ...
+    iavoid.scenarios.ScenarioError: x: agents[0].position: expected a list of 2 numbers, got [0, 0, 1]
+    """
+    src = source
+    if not isinstance(data, Mapping):
+        raise ScenarioError("<top>", "a scenario must be a table of fields", src)
+    unknown = set(data) - _TOP_KEYS
+    if unknown:
+        raise ScenarioError(
+            sorted(unknown)[0], f"unknown field (known: {', '.join(sorted(_TOP_KEYS))})", src
+        )
+    name = data.get("name")
+    if not isinstance(name, str) or not name:
+        raise ScenarioError("name", f"must be a non-empty string, got {name!r}", src)
+    src = src or name
+    for key in ("description", "source"):
+        if key in data and not isinstance(data[key], str):
+            raise ScenarioError(key, f"must be a string, got {data[key]!r}", src)
+    dim = data.get("dim")
+    if dim not in (2, 3) or isinstance(dim, bool):
+        raise ScenarioError("dim", f"must be 2 or 3, got {dim!r}", src)
+    scalars: Dict[str, Any] = {}
+    for key in _SCALAR_FIELDS - {"perturb_position", "perturb_velocity"}:
+        if key in data:
+            _check_scalar(key, data[key], src)
+            scalars[key] = data[key] if key in ("max_steps", "max_neighbors") else float(data[key])
+    defaults = {"radius": 0.5, "max_speed": 4.0, "pref_speed": 2.0}
+    for key in defaults:
+        if key in data:
+            defaults[key] = _positive(data[key], key, src)
+
+    pert = data.get("perturbation", {})
+    if not isinstance(pert, Mapping):
+        raise ScenarioError("perturbation", "must be a table", src)
+    for key in pert:
+        if key not in ("position", "velocity"):
+            raise ScenarioError(f"perturbation.{key}", "unknown field (known: position, velocity)", src)
+    p_pos = _positive(pert.get("position", 0.0), "perturbation.position", src, allow_zero=True)
+    p_vel = _positive(pert.get("velocity", 0.0), "perturbation.velocity", src, allow_zero=True)
+
+    agents = data.get("agents")
+    if not isinstance(agents, list) or not agents:
+        raise ScenarioError("agents", "must be a non-empty array of tables ([[agents]])", src)
+    positions, velocities, wps, names_, per = [], [], [], [], {k: [] for k in defaults}
+    for i, agent in enumerate(agents):
+        path = f"agents[{i}]"
+        if not isinstance(agent, Mapping):
+            raise ScenarioError(path, "must be a table", src)
+        bad = set(agent) - _AGENT_KEYS
+        if bad:
+            raise ScenarioError(
+                f"{path}.{sorted(bad)[0]}", f"unknown field (known: {', '.join(sorted(_AGENT_KEYS))})", src
+            )
+        if "position" not in agent:
+            raise ScenarioError(f"{path}.position", "missing", src)
+        positions.append(_vector(agent["position"], dim, f"{path}.position", src))
+        velocities.append(_vector(agent.get("velocity", [0.0] * dim), dim, f"{path}.velocity", src))
+        w = agent.get("waypoints")
+        if not isinstance(w, list) or not w:
+            raise ScenarioError(f"{path}.waypoints", f"expected a non-empty list of points, got {w!r}", src)
+        wps.append([_vector(p, dim, f"{path}.waypoints[{j}]", src) for j, p in enumerate(w)])
+        nm = agent.get("name", f"agent{i + 1}")
+        if not isinstance(nm, str):
+            raise ScenarioError(f"{path}.name", f"must be a string, got {nm!r}", src)
+        names_.append(nm)
+        for key, default in defaults.items():
+            per[key].append(_positive(agent[key], f"{path}.{key}", src) if key in agent else default)
+
+    sensing = _default_sensing(dim)
+    raw_sensing = data.get("sensing", {})
+    if not isinstance(raw_sensing, Mapping):
+        raise ScenarioError("sensing", "must be a table of sensing conditions", src)
+    for cond, table in raw_sensing.items():
+        path = f"sensing.{cond}"
+        if not isinstance(table, Mapping):
+            raise ScenarioError(path, "must be a table", src)
+        kwargs: Dict[str, Any] = {}
+        for key, value in table.items():
+            if key not in _SENSOR_KEYS:
+                raise ScenarioError(f"{path}.{key}", f"unknown field (known: {', '.join(_SENSOR_KEYS)})", src)
+            if key == "velocity_model":
+                if value not in VELOCITY_MODELS:
+                    raise ScenarioError(
+                        f"{path}.{key}", f"must be one of {', '.join(VELOCITY_MODELS)}, got {value!r}", src
+                    )
+                kwargs["velocity_model"] = value
+            else:
+                kwargs[_SENSOR_KEYS[key]] = _positive(
+                    value, f"{path}.{key}", src, allow_zero=key != "confidence"
+                )
+        base = sensing.get(cond, IDEAL)
+        sensing[cond] = base.replace(**kwargs)
+
+    solver: Dict[str, Dict[str, Any]] = {}
+    raw_solver = data.get("solver", {})
+    if not isinstance(raw_solver, Mapping):
+        raise ScenarioError("solver", "must be a table of per-method tables", src)
+    for method, table in raw_solver.items():
+        if not isinstance(table, Mapping):
+            raise ScenarioError(f"solver.{method}", "must be a table of parameters", src)
+        for key, value in table.items():
+            if not (_is_number(value) or isinstance(value, (str, bool))):
+                raise ScenarioError(f"solver.{method}.{key}", f"must be a number, string or boolean, got {value!r}", src)
+        solver[str(method)] = dict(table)
+
+    return _assemble(
+        name=name,
+        description=str(data.get("description", "")),
+        source=str(data.get("source", "")),
+        dim=int(dim),
+        positions=positions,
+        velocities=velocities,
+        waypoints=wps,
+        agent_names=names_,
+        radius=per["radius"],
+        max_speed=per["max_speed"],
+        pref_speed=per["pref_speed"],
+        perturb_position=p_pos,
+        perturb_velocity=p_vel,
+        sensing=sensing,
+        solver_params=solver,
+        **scalars,
+    )
+
+
+def _assemble(
+    *,
+    positions: Any,
+    velocities: Any,
+    waypoints: List[List[List[float]]],
+    radius: Any,
+    max_speed: Any,
+    pref_speed: Any,
+    agent_names: Optional[List[str]] = None,
+    sensing: Optional[Dict[str, SensorModel]] = None,
+    **kwargs: Any,
+) -> Scenario:
+    """Pad waypoint lists to a common length and freeze the arrays."""
+    n = len(waypoints)
+    dim = int(kwargs["dim"])
+    counts = [len(w) for w in waypoints]
+    width = max(counts)
+    padded = [list(w) + [w[-1]] * (width - len(w)) for w in waypoints]
+    names_ = agent_names if agent_names is not None else [f"agent{i + 1}" for i in range(n)]
+    return Scenario(
+        positions=_frozen(positions),
+        velocities=_frozen(velocities),
+        waypoints=_frozen(np.array(padded, dtype=np.float64).reshape(n, width, dim)),
+        waypoint_counts=_frozen(counts, np.int64),
+        radius=_frozen(np.broadcast_to(np.asarray(radius, dtype=np.float64), (n,))),
+        max_speed=_frozen(np.broadcast_to(np.asarray(max_speed, dtype=np.float64), (n,))),
+        pref_speed=_frozen(np.broadcast_to(np.asarray(pref_speed, dtype=np.float64), (n,))),
+        agent_names=tuple(names_),
+        sensing=sensing if sensing is not None else _default_sensing(dim),
+        **kwargs,
+    )
+
+
+def loads(text: str, source: str = "") -> Scenario:
+    """Parse and validate a scenario from TOML text (see :func:`from_dict`)."""
+    if tomllib is None:  # pragma: no cover - Python < 3.11 without tomli
+        raise ImportError("reading TOML on Python < 3.11 needs tomli: pip install 'iavoid[sim]'")
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError("<toml>", f"not valid TOML: {exc}", source) from None
+    return from_dict(data, source)
+
+
+def load(path: Union[str, Path]) -> Scenario:
+    """Load and validate a scenario TOML file.
+
+    >>> import tempfile, os
+    >>> with tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False) as f:
+    ...     _ = f.write('name = "x"\\ndim = 2\\ndt = -1\\n[[agents]]\\nposition = [0, 0]\\n'
+    ...                 'waypoints = [[1, 0]]\\n')
+    >>> try:
+    ...     load(f.name)
+    ... except ScenarioError as e:
+    ...     print(e.field)
+    dt
+    >>> os.unlink(f.name)
+    """
+    p = Path(path)
+    return loads(p.read_text(encoding="utf-8"), source=str(p))
+
+
+# ---------------------------------------------------------------------------------------
+# Generated scenarios.
+
+
+def _ring_angles(n: int) -> FloatArray:
+    return np.asarray(2.0 * np.pi * np.arange(n) / n)
+
+
+def concentric(
+    n: int,
+    *,
+    radius: float = 10.0,
+    waypoint_radius: float = 20.0,
+    speed: float = 2.0,
+) -> Scenario:
+    """N agents on a ring, flying to antipodal waypoints on a larger ring (section 6.4).
+
+    Agent k sits at ``radius (-cos t_k, sin t_k)``, ``t_k = 2 pi k / n`` (the thesis's
+    ring convention, which puts agent 1 at (-10, 0)), starts at ``speed`` toward the
+    centre, and aims at ``waypoint_radius (cos t_k, -sin t_k)``.  Parameters of Table 6.1.
+
+    >>> s = concentric(10)
+    >>> s.positions[1].round(2).tolist(), s.waypoints[1, 0].round(2).tolist()
+    ([-8.09, 5.88], [16.18, -11.76])
+    """
+    if not isinstance(n, int) or isinstance(n, bool) or n < 2:
+        raise ScenarioError("n", f"concentric needs an integer number of agents >= 2, got {n!r}")
+    t = _ring_angles(n)
+    unit = np.stack([-np.cos(t), np.sin(t)], axis=-1)
+    return _assemble(
+        name=f"concentric:{n}",
+        description=f"2D concentric collision: {n} agents on a {radius:g} m ring, antipodal waypoints",
+        source="Douthwaite 2020, section 6.4 / Table 6.7 (parameters Table 6.1)",
+        dim=2,
+        positions=radius * unit,
+        velocities=-speed * unit,
+        waypoints=[[list(-waypoint_radius * u)] for u in unit],
+        radius=0.5,
+        max_speed=4.0,
+        pref_speed=2.0,
+        dt=0.25,
+        max_steps=1000,
+        neighbor_dist=15.0,
+        max_neighbors=n - 1,
+        turn_rate=0.25,
+        waypoint_radius=0.1,
+        tolerance=1e-3,
+        perturb_position=0.5,
+        perturb_velocity=0.0,
+    )
+
+
+def fibonacci_sphere(n: int) -> FloatArray:
+    """n unit vectors spread evenly over the sphere (golden-angle spiral), ``(n, 3)``.
+
+    >>> p = fibonacci_sphere(50)
+    >>> bool(np.allclose(np.linalg.norm(p, axis=1), 1.0)), bool(abs(p.mean(axis=0)).max() < 0.05)
+    (True, True)
+    """
+    i = np.arange(n) + 0.5
+    z = 1.0 - 2.0 * i / n
+    r = np.sqrt(1.0 - z * z)
+    phi = np.pi * (3.0 - np.sqrt(5.0)) * i
+    return np.stack([r * np.cos(phi), r * np.sin(phi), z], axis=-1)
+
+
+def sphere(
+    n: int, *, radius: float = 10.0, waypoint_radius: float = 15.0, speed: float = 2.0
+) -> Scenario:
+    """N agents spread evenly on a sphere, flying through the centre to antipodal
+    waypoints (the 3D analogue of :func:`concentric`, parameters of Table 7.2).
+
+    The points are a golden-angle (Fibonacci) spiral, so they are evenly spread for
+    any N; the waypoint of an agent at ``radius u`` is ``-waypoint_radius u``.
+
+    >>> s = sphere(6)
+    >>> s.dim, s.n_agents, bool(np.allclose(np.linalg.norm(s.positions, axis=1), 10.0))
+    (3, 6, True)
+    """
+    if not isinstance(n, int) or isinstance(n, bool) or n < 2:
+        raise ScenarioError("n", f"sphere needs an integer number of agents >= 2, got {n!r}")
+    unit = fibonacci_sphere(n)
+    return _assemble(
+        name=f"sphere:{n}",
+        description=f"3D concentric sphere: {n} agents on a {radius:g} m sphere, antipodal waypoints",
+        source="Douthwaite 2020, section 7.6.5 (parameters Table 7.2)",
+        dim=3,
+        positions=radius * unit,
+        velocities=-speed * unit,
+        waypoints=[[list(-waypoint_radius * u)] for u in unit],
+        radius=0.5,
+        max_speed=4.0,
+        pref_speed=2.0,
+        dt=0.2,
+        max_steps=1000,
+        neighbor_dist=15.0,
+        max_neighbors=min(n - 1, 10),
+        turn_rate=0.25,
+        waypoint_radius=0.1,
+        tolerance=1e-3,
+        perturb_position=0.5,
+        perturb_velocity=0.5,
+    )
+
+
+#: ORCA parameters of the RVO2 examples (time horizons, s).  Passed to ``iavoid.avoid``
+#: for ``method="orca"``; names follow the solver API.
+_RVO_ORCA = {"time_horizon": 10.0}
+
+
+def rvo_circle() -> Scenario:
+    """RVO2's ``Circle`` example: 250 agents on a 200 m circle swap to the antipode.
+
+    dt 0.25 s, radius 1.5 m, max speed 2 m/s, neighbour distance 15 m, 10 neighbours,
+    ORCA time horizon 10 s; the preferred velocity is the goal direction at 1 m/s,
+    slowing over the last metre (``arrival_time = 1``); an agent is at its goal within
+    its radius (``waypoint_radius = iota``).  Holonomic (no turn limit).
+    """
+    n = 250
+    t = 2.0 * np.pi * np.arange(n) / n
+    p = 200.0 * np.stack([np.cos(t), np.sin(t)], axis=-1)
+    return _assemble(
+        name="rvo_circle",
+        description="RVO2 Circle benchmark: 250 agents on a 200 m circle, antipodal goals",
+        source="RVO2 Library 2.0, examples/Circle.cpp",
+        dim=2,
+        positions=p,
+        velocities=np.zeros_like(p),
+        waypoints=[[list(-q)] for q in p],
+        radius=1.5,
+        max_speed=2.0,
+        pref_speed=1.0,
+        dt=0.25,
+        max_steps=4000,
+        neighbor_dist=15.0,
+        max_neighbors=10,
+        turn_rate=math.inf,
+        waypoint_radius=1e-3,
+        tolerance=1e-3,
+        arrival_time=1.0,
+        solver_params={"orca": dict(_RVO_ORCA)},
+    )
+
+
+def rvo_sphere() -> Scenario:
+    """RVO2-3D's ``Sphere`` example: agents on a 100 m sphere swap to the antipode.
+
+    The C++ loops ``for (float a = 0; a < M_PI; a += 0.1f)`` over rings of radius
+    ``100 sin a`` at height ``100 cos a``, with ``ceil(r / 2.5)`` agents per ring; this
+    reproduces it in float32 as the C++ does.  dt 0.125 s, radius 1.5 m, max speed 2,
+    neighbour distance 15 m, 10 neighbours, time horizon 10 s; goal reached within
+    twice the radius; preferred speed 1 m/s slowing over the last metre; holonomic.
+    """
+    pts: List[List[float]] = []
+    a = np.float32(0.0)
+    f32 = np.float32
+    while a < f32(np.pi):
+        z = f32(100.0) * f32(np.cos(a))
+        r = f32(100.0) * f32(np.sin(a))
+        count = r / f32(2.5)
+        i = 0
+        while f32(i) < count:
+            ang = f32(i) * f32(2.0) * f32(np.pi) / count
+            pts.append([float(r * f32(np.cos(ang))), float(r * f32(np.sin(ang))), float(z)])
+            i += 1
+        a = f32(a + f32(0.1))
+    p = np.array(pts)
+    return _assemble(
+        name="rvo_sphere",
+        description=f"RVO2-3D Sphere benchmark: {len(p)} agents on a 100 m sphere, antipodal goals",
+        source="RVO2-3D Library 1.0, examples/Sphere.cpp",
+        dim=3,
+        positions=p,
+        velocities=np.zeros_like(p),
+        waypoints=[[list(-q)] for q in p],
+        radius=1.5,
+        max_speed=2.0,
+        pref_speed=1.0,
+        dt=0.125,
+        max_steps=8000,
+        neighbor_dist=15.0,
+        max_neighbors=10,
+        turn_rate=math.inf,
+        waypoint_radius=1.5 + 1e-3,
+        tolerance=1e-3,
+        arrival_time=1.0,
+        solver_params={"orca": dict(_RVO_ORCA)},
+    )
+
+
+# ---------------------------------------------------------------------------------------
+# Registry.
+
+_FILES = ("direct2d", "four_agent", "ten_agent", "overlap3d", "direct3d", "three_agent3d")
+_PARAMETRIC: Dict[str, Callable[[int], Scenario]] = {"concentric": concentric, "sphere": sphere}
+_GENERATED: Dict[str, Callable[[], Scenario]] = {"rvo_circle": rvo_circle, "rvo_sphere": rvo_sphere}
+_CACHE: Dict[str, Scenario] = {}
+
+
+def names() -> List[str]:
+    """Names accepted by :func:`get` (``concentric:N`` and ``sphere:N`` take any N >= 2).
+
+    >>> "direct2d" in names() and "concentric:N" in names()
+    True
+    """
+    return list(_FILES) + ["concentric:N", "sphere:N"] + list(_GENERATED)
+
+
+def _builtin_text(name: str) -> str:
+    return resources.files("iavoid").joinpath("scenarios", f"{name}.toml").read_text(encoding="utf-8")
+
+
+def get(name: Union[str, Path, Scenario]) -> Scenario:
+    """A scenario by name (see :func:`names`), by TOML path, or passed through.
+
+    >>> get("concentric:3").positions.round(2).tolist()
+    [[-10.0, 0.0], [5.0, 8.66], [5.0, -8.66]]
+    """
+    if isinstance(name, Scenario):
+        return name
+    if isinstance(name, Path) or str(name).endswith(".toml"):
+        return load(name)
+    key = str(name)
+    if key in _CACHE:
+        return _CACHE[key]
+    if key in _FILES:
+        scenario = loads(_builtin_text(key), source=f"{key}.toml")
+    elif key in _GENERATED:
+        scenario = _GENERATED[key]()
+    elif ":" in key and key.split(":", 1)[0] in _PARAMETRIC:
+        base, count = key.split(":", 1)
+        try:
+            n = int(count)
+        except ValueError:
+            raise ValueError(f"scenario {key!r}: {base}:N needs an integer N, got {count!r}") from None
+        scenario = _PARAMETRIC[base](n)
+    else:
+        raise ValueError(f"unknown scenario {key!r} (known: {', '.join(names())}, or a .toml path)")
+    _CACHE[key] = scenario
+    return scenario

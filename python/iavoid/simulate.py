@@ -1,0 +1,418 @@
+"""The simulation loop: ``iavoid.run(scenario, method, ...)``.
+
+Each step is two-phase, as in the thesis's OpenMAS loop: every agent observes the
+world as it is (sensors), then every agent decides (one batched ``iavoid.avoid`` call
+over all worlds and agents), then every agent moves (kinematics).  A run stops when all
+its agents have reached their last waypoint, or after the scenario's cycle limit.
+
+Batching: the ``runs`` independent Monte-Carlo runs are the B axis of every array and
+of every solver call; only the time loop is a Python loop.  A finished run stays frozen
+(its agents are done and do not move) while the others go on, so each run's numbers
+are what it would give alone.
+
+Randomness: run r draws everything (the initial perturbation, then every step's
+sensor noise) from its own ``numpy.random.Generator(PCG64(SeedSequence([seed, r])))``.
+With ``seed`` a sequence of integers instead, run r uses ``SeedSequence([seed[r], 0])``
+-- so ``run(..., seed=[s])`` replays run 0 of ``run(..., seed=s, runs=R)`` and any
+single run of a batch built from explicit seeds can be replayed alone.  Same seed,
+same numbers (the sensor-noise layout per step is fixed, see
+``iavoid.sensors.noise_layout``).
+
+Idle agents: with ``ignore_idle=True`` (default, the thesis's agents go idle at their
+goal) an agent that is done is no longer seen by the others, so it cannot become an
+obstacle the others orbit (DESIGN.md section 3, IA pitfall 2); collisions with it still
+count in the metrics.
+"""
+
+from __future__ import annotations
+
+import importlib
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+from numpy.typing import NDArray
+
+from iavoid import agents as _agents
+from iavoid import sensors as _sensors
+from iavoid.metrics import METRICS, MetricsAccumulator
+from iavoid.scenarios import Scenario, get
+from iavoid.sensors import SensorModel
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+BoolArray = NDArray[np.bool_]
+
+#: The avoidance methods of ``iavoid.avoid``.
+METHODS = ("vo", "rvo", "hrvo", "orca", "vs", "ia")
+
+#: A solver: ``f(obs, *, radius, max_speed, dt, **params) -> (velocities, info)`` where
+#: ``obs`` maps the observation-API field names to arrays.  Strings name native methods.
+Solver = Callable[..., Tuple[Any, Mapping[str, Any]]]
+
+#: Sensor-noise buffer size target (floats) per refill, and the most steps per refill.
+_NOISE_BUDGET = 1 << 22
+_NOISE_MAX_CHUNK = 64
+
+
+def neighbors_numpy(
+    positions: FloatArray,
+    neighbor_dist: float,
+    max_neighbors: int,
+    hidden: Optional[BoolArray] = None,
+) -> IntArray:
+    """Reference neighbour search: ``(B, N, K)`` indices within ``neighbor_dist``,
+    nearest first (ties by index), -1 padded; ``hidden`` (B, N) agents are never listed.
+
+    O(N^2) per world; the simulation uses it when idle agents must be hidden.
+
+    >>> p = np.array([[[0.0, 0.0], [1.0, 0.0], [5.0, 0.0], [0.0, 2.0]]])
+    >>> neighbors_numpy(p, 3.0, 2)[0].tolist()
+    [[1, 3], [0, 3], [-1, -1], [0, 1]]
+    """
+    bsz, n, _ = positions.shape
+    diff = positions[:, :, None, :] - positions[:, None, :, :]
+    d2 = np.sum(diff * diff, axis=-1)
+    d2[:, np.arange(n), np.arange(n)] = np.inf
+    d2 = np.where(d2 <= neighbor_dist * neighbor_dist, d2, np.inf)
+    if hidden is not None:
+        d2 = np.where(hidden[:, None, :], np.inf, d2)
+    k = min(max_neighbors, max(n - 1, 0))
+    order = np.argsort(d2, axis=-1, kind="stable")[:, :, :k]
+    ok = np.isfinite(np.take_along_axis(d2, order, axis=-1))
+    idx = np.where(ok, order, -1).astype(np.int64)
+    if k < max_neighbors:
+        pad = np.full((bsz, n, max_neighbors - k), -1, dtype=np.int64)
+        idx = np.concatenate([idx, pad], axis=-1)
+    return idx
+
+
+def _native() -> Any:
+    return importlib.import_module("iavoid")
+
+
+def _native_solver(method: str) -> Solver:
+    mod = _native()
+    if not hasattr(mod, "avoid") or not hasattr(mod, "Observations"):
+        raise RuntimeError(
+            "this build of iavoid has no native solvers (iavoid.avoid / iavoid.Observations)"
+        )
+
+    def solve(obs: Mapping[str, Any], **kwargs: Any) -> Tuple[Any, Mapping[str, Any]]:
+        return mod.avoid(method, mod.Observations(**obs), **kwargs)  # type: ignore[no-any-return]
+
+    return solve
+
+
+def _generators(seed: Union[int, Sequence[int]], runs: Optional[int]) -> Tuple[List[np.random.Generator], IntArray]:
+    if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+        count = 1 if runs is None else runs
+        if count < 1:
+            raise ValueError(f"runs must be >= 1, got {count}")
+        if seed < 0:
+            raise ValueError(f"seed must be >= 0, got {seed}")
+        gens = [np.random.default_rng(np.random.SeedSequence([int(seed), r])) for r in range(count)]
+        return gens, np.full(count, int(seed), dtype=np.int64)
+    seeds = [int(s) for s in seed]
+    if not seeds:
+        raise ValueError("seed: an empty sequence of seeds")
+    if runs is not None and runs != len(seeds):
+        raise ValueError(f"runs={runs} but {len(seeds)} seeds were given")
+    if min(seeds) < 0:
+        raise ValueError(f"seeds must be >= 0, got {min(seeds)}")
+    gens = [np.random.default_rng(np.random.SeedSequence([s, 0])) for s in seeds]
+    return gens, np.array(seeds, dtype=np.int64)
+
+
+class _NoiseStream:
+    """Per-run standard normal deviates, drawn a chunk of steps at a time.
+
+    Drawing (c1, ...) then (c2, ...) from a generator yields the same numbers as
+    (c1 + c2, ...), so the chunk size never changes a run's numbers.
+    """
+
+    def __init__(self, gens: List[np.random.Generator], shape: Tuple[int, ...]) -> None:
+        self.gens = gens
+        self.shape = shape
+        per_step = len(gens) * int(np.prod(shape))
+        self.chunk = int(max(1, min(_NOISE_MAX_CHUNK, _NOISE_BUDGET // max(per_step, 1))))
+        self.buffer = np.empty((0, len(gens)) + shape)
+        self.pos = 0
+
+    def next(self) -> FloatArray:
+        if self.pos >= self.buffer.shape[0]:
+            self.buffer = np.stack(
+                [g.standard_normal((self.chunk,) + self.shape) for g in self.gens], axis=1
+            )
+            self.pos = 0
+        out = self.buffer[self.pos]
+        self.pos += 1
+        return np.asarray(out)
+
+
+@dataclass
+class Result:
+    """What :func:`run` returns.
+
+    Attributes:
+        scenario, method, sensing_name, sensing: what ran.
+        seeds: (B,) the seed of each run (see the module docstring).
+        dt: the time step; steps: steps simulated (the longest run).
+        metrics: per-run metrics, each a (B,) array (see ``iavoid.metrics``).
+        trajectories: (B, T + 1, N, D) positions, T = ``steps`` (None unless recorded).
+        velocities: (B, T + 1, N, D) velocities (None unless recorded).
+        done: (B, T + 1, N) whether each agent had finished (None unless recorded).
+        separation: (B, T + 1) smallest distance between two agents at each step.
+        waypoints: (B, N, W, D) the (perturbed) waypoints; waypoint_counts (N,).
+    """
+
+    scenario: Scenario
+    method: str
+    sensing_name: str
+    sensing: SensorModel
+    seeds: IntArray
+    dt: float
+    steps: int
+    metrics: Dict[str, FloatArray]
+    waypoints: FloatArray
+    trajectories: Optional[FloatArray] = None
+    velocities: Optional[FloatArray] = None
+    done: Optional[BoolArray] = None
+    separation: Optional[FloatArray] = None
+    params: Dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def runs(self) -> int:
+        """Number of runs B."""
+        return int(self.seeds.shape[0])
+
+    @property
+    def times(self) -> FloatArray:
+        """(T + 1,) simulation time of each recorded step."""
+        return np.arange(self.steps + 1) * self.dt
+
+    def rows(self) -> List[Dict[str, Any]]:
+        """One dict per run: labels and every metric."""
+        out = []
+        for r in range(self.runs):
+            row: Dict[str, Any] = {
+                "scenario": self.scenario.name,
+                "method": self.method,
+                "sensing": self.sensing_name,
+                "run": r,
+                "seed": int(self.seeds[r]),
+            }
+            row.update({k: float(self.metrics[k][r]) for k in METRICS})
+            out.append(row)
+        return out
+
+    def summary(self) -> Any:
+        """A pandas DataFrame, one row per run (needs pandas: ``pip install 'iavoid[sim]'``)."""
+        try:
+            pd = importlib.import_module("pandas")
+        except ImportError:  # pragma: no cover - depends on the environment
+            raise ImportError(
+                "Result.summary() needs pandas: pip install 'iavoid[sim]'"
+            ) from None
+        return pd.DataFrame(self.rows(), columns=["scenario", "method", "sensing", "run", "seed", *METRICS])
+
+    def mean(self) -> Dict[str, float]:
+        """Each metric averaged over runs (NaNs ignored; NaN if all are NaN)."""
+        out = {}
+        for k in METRICS:
+            v = self.metrics[k]
+            finite = v[~np.isnan(v)]
+            out[k] = float(finite.mean()) if finite.size else float("nan")
+        return out
+
+
+def _resolve_sensing(scenario: Scenario, sensing: Union[str, SensorModel]) -> Tuple[str, SensorModel]:
+    if isinstance(sensing, SensorModel):
+        return ("ideal" if sensing.is_ideal else "custom"), sensing
+    return sensing, scenario.sensor(sensing)
+
+
+def run(
+    scenario: Union[str, Scenario],
+    method: Union[str, Solver],
+    sensing: Union[str, SensorModel] = "representative",
+    seed: Union[int, Sequence[int]] = 0,
+    runs: Optional[int] = None,
+    steps: Optional[int] = None,
+    record: bool = True,
+    *,
+    perturb: bool = True,
+    ignore_idle: bool = True,
+    turn_rate: Optional[float] = None,
+    params: Optional[Mapping[str, Any]] = None,
+    deadlock_time: float = 20.0,
+) -> Result:
+    """Simulate ``runs`` Monte-Carlo runs of ``scenario`` with one avoidance method.
+
+    Args:
+        scenario: a :class:`~iavoid.scenarios.Scenario`, a name (``iavoid.scenarios.names()``)
+            or a TOML path.
+        method: ``"vo" "rvo" "hrvo" "orca" "vs" "ia"`` (``iavoid.avoid``), or a callable
+            ``f(obs, *, radius, max_speed, dt, **params) -> (velocities (B, N, D), info)``
+            with ``obs`` a dict of the observation-API arrays.
+        sensing: a sensing condition of the scenario (``"ideal"``, ``"representative"``)
+            or a :class:`~iavoid.sensors.SensorModel`.
+        seed: an integer (run r uses ``SeedSequence([seed, r])``) or one integer per run.
+        runs: number of runs (default 1, or the number of seeds).
+        steps: cycle limit (default: the scenario's, 1000 for the thesis's).
+        record: keep the trajectories (B, T + 1, N, D); metrics are always computed.
+        perturb: apply the scenario's Monte-Carlo perturbation of the initial
+            conditions (the thesis's runs all do); False gives the table's exact start.
+        ignore_idle: agents that are done are invisible to the others (see above).
+        turn_rate: override the scenario's heading-rate limit (rad/s; ``inf``: none).
+        params: keyword parameters for the solver, over the scenario's defaults.
+        deadlock_time: seconds without progress that make an agent "deadlocked".
+
+    Returns:
+        A :class:`Result`.
+    """
+    sc = get(scenario)
+    if turn_rate is not None:
+        sc = sc.with_params(turn_rate=turn_rate)
+    sensing_name, model = _resolve_sensing(sc, sensing)
+    gens, seeds = _generators(seed, runs)
+    bsz, n, dim = len(gens), sc.n_agents, sc.dim
+    limit = sc.max_steps if steps is None else int(steps)
+    if limit < 0:
+        raise ValueError(f"steps must be >= 0, got {limit}")
+    k = sc.max_neighbors
+    if isinstance(method, str):
+        if method not in METHODS:
+            raise ValueError(f"unknown method {method!r} (known: {', '.join(METHODS)})")
+        method_name = method
+        solver = _native_solver(method)
+    else:
+        method_name = getattr(method, "__name__", "custom")
+        solver = method
+    solver_params: Dict[str, Any] = dict(sc.solver_params.get(method_name, {}))
+    if params:
+        solver_params.update(params)
+
+    # Initial conditions (perturbation drawn first from each run's generator).
+    w = sc.waypoints.shape[1]
+    z = [
+        (g.standard_normal((n, dim)), g.standard_normal((n, w, dim)), g.standard_normal((n, dim)))
+        for g in gens
+    ]
+    if perturb:
+        zp = np.stack([a for a, _, _ in z])
+        zw = np.stack([b for _, b, _ in z])
+        zv = np.stack([c for _, _, c in z])
+        pos0, wps, vel0 = sc.perturbed(zp, zw, zv)
+    else:
+        pos0 = np.broadcast_to(sc.positions, (bsz, n, dim)).copy()
+        wps = np.broadcast_to(sc.waypoints, (bsz, n, w, dim)).copy()
+        vel0 = np.broadcast_to(sc.velocities, (bsz, n, dim)).copy()
+    counts = np.asarray(sc.waypoint_counts)
+    radius = np.broadcast_to(sc.radius, (bsz, n)).copy()
+    vmax = np.broadcast_to(sc.max_speed, (bsz, n)).copy()
+    vpref = np.broadcast_to(sc.pref_speed, (bsz, n)).copy()
+    reach = np.broadcast_to(sc.reach_distance, (bsz, n))
+    noise = _NoiseStream(gens, (n, _sensors.noise_size(dim, k)))
+
+    state = _agents.AgentState.start(pos0, vel0)
+    acc = MetricsAccumulator(
+        pos0, wps, counts, radius, sc.dt, sc.tolerance, deadlock_time=deadlock_time
+    )
+    memory: Optional[_sensors.SensorMemory] = None
+    native_neighbors = getattr(_native(), "neighbors", None)
+    rec_p: List[FloatArray] = [state.position]
+    rec_v: List[FloatArray] = [state.velocity]
+    rec_d: List[BoolArray] = [state.done]
+    rec_s: List[FloatArray] = [_min_sep(state.position)]
+
+    step = 0
+    for step in range(1, limit + 1):
+        running = ~state.done.all(axis=1)
+        if not running.any():
+            step -= 1
+            break
+        zn = noise.next()
+        if ignore_idle or native_neighbors is None:
+            idx = neighbors_numpy(
+                state.position, sc.neighbor_dist, k, state.done if ignore_idle else None
+            )
+        else:
+            idx = np.asarray(native_neighbors(state.position, sc.neighbor_dist, k), dtype=np.int64)
+        if ignore_idle:
+            idx = np.where(state.done[:, :, None], -1, idx)
+        ob = _sensors.observe(
+            model,
+            state.position,
+            state.velocity,
+            radius,
+            idx,
+            zn,
+            dt=sc.dt,
+            max_speed=vmax,
+            memory=memory,
+        )
+        memory = ob.memory
+        goal = _agents.current_waypoint(wps, state.waypoint_index, counts)
+        pref = _agents.preferred_velocity(ob.position_estimate, goal, vpref, sc.arrival_time)
+        pref = np.where(state.done[..., None], 0.0, pref)
+        obs = {
+            "velocity": ob.velocity,
+            "pref_velocity": pref,
+            "rel_position": ob.rel_position,
+            "rel_velocity": ob.rel_velocity,
+            "neighbor_radius": ob.neighbor_radius,
+            "mask": ob.mask,
+        }
+        t0 = time.perf_counter()
+        v_cmd, info = solver(obs, radius=radius, max_speed=vmax, dt=sc.dt, **solver_params)
+        elapsed = time.perf_counter() - t0
+        v_cmd = np.asarray(v_cmd, dtype=np.float64)
+        if v_cmd.shape != (bsz, n, dim) or not np.all(np.isfinite(v_cmd)):
+            raise RuntimeError(
+                f"solver {method_name!r} returned velocities of shape {v_cmd.shape} "
+                f"(expected {(bsz, n, dim)}) or non-finite values"
+            )
+        acc.record_solver(elapsed / (bsz * n), running, dict(info), ~state.done)
+        state = _agents.step(state, v_cmd, max_speed=vmax, turn_rate=sc.turn_rate, dt=sc.dt)
+        state, _ = _agents.advance_waypoints(state, wps, counts, reach)
+        goal = _agents.current_waypoint(wps, state.waypoint_index, counts)
+        gap = np.sqrt(np.sum((state.position - goal) ** 2, axis=-1))
+        acc.update(state.position, state.waypoint_index, state.done, gap)
+        if record:
+            rec_p.append(state.position)
+            rec_v.append(state.velocity)
+            rec_d.append(state.done)
+            rec_s.append(_min_sep(state.position))
+    else:
+        step = limit
+
+    result = Result(
+        scenario=sc,
+        method=method_name,
+        sensing_name=sensing_name,
+        sensing=model,
+        seeds=seeds,
+        dt=sc.dt,
+        steps=step,
+        metrics=acc.result(),
+        waypoints=wps,
+        params=solver_params,
+    )
+    if record:
+        result.trajectories = np.stack(rec_p, axis=1)
+        result.velocities = np.stack(rec_v, axis=1)
+        result.done = np.stack(rec_d, axis=1)
+        result.separation = np.stack(rec_s, axis=1)
+    return result
+
+
+def _min_sep(positions: FloatArray) -> FloatArray:
+    if positions.shape[1] < 2:
+        return np.full(positions.shape[0], np.inf)
+    diff = positions[:, :, None, :] - positions[:, None, :, :]
+    d = np.sqrt(np.sum(diff * diff, axis=-1))
+    n = positions.shape[1]
+    d[:, np.arange(n), np.arange(n)] = np.inf
+    return np.asarray(d.min(axis=(1, 2)))

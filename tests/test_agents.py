@@ -1,0 +1,132 @@
+"""Agents: eq. 6.4, actuator limits never exceeded, waypoint sequencing."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+
+from iavoid.agents import (
+    AgentState,
+    advance_waypoints,
+    current_waypoint,
+    heading_of,
+    limit_command,
+    preferred_velocity,
+    step,
+    wrap_angle,
+)
+
+vec = st.floats(-10.0, 10.0, allow_nan=False, width=64)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    hnp.arrays(np.float64, (3, 4, 2), elements=vec),
+    hnp.arrays(np.float64, (3, 4, 2), elements=vec),
+    st.floats(0.1, 5.0),
+    st.floats(0.01, 2.0),
+    st.floats(0.05, 1.0),
+)
+def test_2d_limits_never_exceeded(
+    command: np.ndarray, initial: np.ndarray, vmax: float, rate: float, dt: float
+) -> None:
+    state = AgentState.start(np.zeros((3, 4, 2)), initial)
+    for _ in range(3):
+        new = step(state, command, max_speed=vmax, turn_rate=rate, dt=dt)
+        speed = np.linalg.norm(new.velocity, axis=-1)
+        assert np.all(speed <= vmax * (1 + 1e-12))
+        assert np.all(np.abs(wrap_angle(new.yaw - state.yaw)) <= rate * dt * (1 + 1e-9) + 1e-12)
+        # Single integrator: p <- p + dt v.
+        assert np.allclose(new.position, state.position + dt * new.velocity, atol=0.0, rtol=0.0)
+        # The speed is the command's, clipped.
+        assert np.allclose(speed, np.minimum(np.linalg.norm(command, axis=-1), vmax))
+        state = new
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    hnp.arrays(np.float64, (2, 3, 3), elements=vec),
+    hnp.arrays(np.float64, (2, 3, 3), elements=vec),
+    st.floats(0.1, 5.0),
+    st.floats(0.01, 2.0),
+    st.floats(0.05, 1.0),
+)
+def test_3d_yaw_and_pitch_rates_never_exceeded(
+    command: np.ndarray, initial: np.ndarray, vmax: float, rate: float, dt: float
+) -> None:
+    state = AgentState.start(np.zeros((2, 3, 3)), initial)
+    for _ in range(3):
+        new = step(state, command, max_speed=vmax, turn_rate=rate, dt=dt)
+        assert np.all(np.linalg.norm(new.velocity, axis=-1) <= vmax * (1 + 1e-12))
+        assert np.all(np.abs(wrap_angle(new.yaw - state.yaw)) <= rate * dt * (1 + 1e-9) + 1e-12)
+        assert np.all(np.abs(new.pitch - state.pitch) <= rate * dt * (1 + 1e-9) + 1e-12)
+        assert np.all(np.abs(new.pitch) <= math.pi / 2 + 1e-12)
+        moving = np.linalg.norm(new.velocity, axis=-1) > 1e-9
+        yaw, pitch = heading_of(new.velocity)
+        assert np.allclose(np.cos(yaw[moving] - new.yaw[moving]), 1.0)
+        assert np.allclose(pitch[moving], new.pitch[moving])
+        state = new
+
+
+def test_turn_takes_the_short_way_and_reaches_the_command() -> None:
+    s = AgentState.start(np.zeros((1, 1, 2)), np.array([[[1.0, 0.0]]]))
+    target = np.array([[[math.cos(-0.5), math.sin(-0.5)]]]) * 2.0
+    yaws = []
+    for _ in range(10):
+        s = step(s, target, max_speed=4.0, turn_rate=0.25, dt=0.25)
+        yaws.append(float(s.yaw[0, 0]))
+    assert yaws[0] == pytest.approx(-0.0625)
+    assert yaws[-1] == pytest.approx(-0.5)  # 8 steps of 0.0625 reach it, then it holds
+    assert np.allclose(s.velocity, target)
+    # Across the +-pi seam: from 3.1 to -3.1 is a 0.083 rad turn, not 6.2.
+    s = AgentState.start(np.zeros((1, 1, 2)), np.array([[[math.cos(3.1), math.sin(3.1)]]]))
+    s = step(s, np.array([[[math.cos(-3.1), math.sin(-3.1)]]]), max_speed=4.0, turn_rate=1.0, dt=1.0)
+    assert float(s.yaw[0, 0]) == pytest.approx(-3.1)
+
+
+def test_unlimited_turn_rate_is_holonomic() -> None:
+    s = AgentState.start(np.zeros((1, 1, 2)), np.array([[[1.0, 0.0]]]))
+    s = step(s, np.array([[[-1.0, 0.5]]]), max_speed=4.0, turn_rate=math.inf, dt=0.5)
+    assert np.allclose(s.velocity, [[[-1.0, 0.5]]])
+
+
+def test_zero_command_stops_and_keeps_heading() -> None:
+    s = AgentState.start(np.zeros((1, 1, 3)), np.array([[[0.0, 2.0, 0.0]]]))
+    s = step(s, np.zeros((1, 1, 3)), max_speed=4.0, turn_rate=0.25, dt=0.25)
+    assert np.all(s.velocity == 0.0)
+    assert float(s.yaw[0, 0]) == pytest.approx(math.pi / 2)
+
+
+def test_preferred_velocity_eq_6_4() -> None:
+    p = np.array([[[1.0, 1.0], [0.0, 0.0]]])
+    w = np.array([[[4.0, 5.0], [0.0, 0.0]]])
+    v = preferred_velocity(p, w, np.array([2.0, 2.0]))
+    assert np.allclose(v[0, 0], [1.2, 1.6])
+    assert np.all(v[0, 1] == 0.0)  # at the waypoint: zero, not NaN
+    slow = preferred_velocity(p, w, 2.0, arrival_time=10.0)
+    assert np.allclose(np.linalg.norm(slow[0, 0]), 0.5)
+
+
+def test_waypoint_sequence_then_done() -> None:
+    wps = np.array([[[[1.0, 0.0], [1.0, 1.0]], [[5.0, 0.0], [5.0, 0.0]]]])  # (B, N, W, D)
+    counts = np.array([2, 1])
+    s = AgentState.start(np.array([[[0.0, 0.0], [0.0, 0.0]]]), np.array([[[1.0, 0.0], [1.0, 0.0]]]))
+    assert np.array_equal(current_waypoint(wps, s.waypoint_index, counts), [[[1.0, 0.0], [5.0, 0.0]]])
+    s.position = np.array([[[0.95, 0.0], [0.0, 0.0]]])
+    s, hit = advance_waypoints(s, wps, counts, 0.1)
+    assert hit.tolist() == [[True, False]] and s.waypoint_index.tolist() == [[1, 0]]
+    assert not s.done.any()
+    assert np.array_equal(current_waypoint(wps, s.waypoint_index, counts)[0, 0], [1.0, 1.0])
+    s.position = np.array([[[1.0, 0.95], [0.0, 0.0]]])
+    s, hit = advance_waypoints(s, wps, counts, 0.1)
+    assert s.done.tolist() == [[True, False]] and np.all(s.velocity[0, 0] == 0.0)
+    # A done agent does not move and is not counted again.
+    moved = step(s, np.ones((1, 2, 2)), max_speed=4.0, turn_rate=1.0, dt=1.0)
+    assert np.array_equal(moved.position[0, 0], s.position[0, 0])
+    _, hit = advance_waypoints(moved, wps, counts, 0.1)
+    assert not hit[0, 0]

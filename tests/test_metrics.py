@@ -1,0 +1,121 @@
+"""Metrics on hand-built trajectories, each number derived by hand."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from iavoid.metrics import METRICS, MetricsAccumulator, evaluate, pair_distances
+
+
+def _line(start: list, velocity: list, steps: int, dt: float = 1.0) -> np.ndarray:
+    t = np.arange(steps + 1)[:, None] * dt
+    return np.asarray(start)[None, :] + t * np.asarray(velocity)[None, :]
+
+
+def test_head_on_collision_counts_agents_and_pairs() -> None:
+    # Two agents 10 m apart closing at 2 m/s: distances 10, 8, 6, 4, 2, 0 (coincide).
+    a = _line([-5.0, 0.0], [1.0, 0.0], 5)
+    b = _line([5.0, 0.0], [-1.0, 0.0], 5)
+    c = _line([0.0, 50.0], [0.0, 0.0], 5)  # far away, never collides
+    traj = np.stack([a, b, c], axis=1)[None]
+    m = evaluate(traj, radius=0.5, dt=1.0)
+    assert m["collisions"][0] == 2 and m["collision_pairs"][0] == 1
+    assert m["min_separation"][0] == 0.0
+    assert m["max_separation"][0] == pytest.approx(math.hypot(5.0, 50.0))
+
+
+def test_collision_threshold_uses_iota() -> None:
+    # Separation exactly r_i + r_j - iota is not a collision; a hair less is.
+    r, iota = 0.5, 1e-3
+    for sep, expected in ((2 * r - iota, 0), (2 * r - iota - 1e-9, 2), (0.9995, 0)):
+        traj = np.array([[[[0.0, 0.0], [5.0, 0.0]], [[0.0, 0.0], [sep, 0.0]]]])
+        m = evaluate(traj, radius=r, dt=1.0, tolerance=iota)
+        assert m["collisions"][0] == expected, sep
+    # Heterogeneous radii: 0.2 + 0.9 - iota.
+    traj = np.array([[[[0.0, 0.0], [5.0, 0.0]], [[0.0, 0.0], [1.05, 0.0]]]])
+    assert evaluate(traj, radius=np.array([0.2, 0.9]), dt=1.0)["collisions"][0] == 2
+
+
+def test_distinct_agents_counted_once() -> None:
+    # Agent 0 brushes agents 1 and 2 at different times; three agents collided, two pairs.
+    p0 = np.array([[0.0, 0.0]] * 4)
+    p1 = np.array([[5.0, 0.0], [0.5, 0.0], [5.0, 0.0], [5.0, 0.0]])
+    p2 = np.array([[0.0, 5.0], [0.0, 5.0], [0.0, 0.5], [0.0, 0.5]])
+    traj = np.stack([p0, p1, p2], axis=1)[None]
+    m = evaluate(traj, radius=0.5, dt=1.0)
+    assert m["collisions"][0] == 3 and m["collision_pairs"][0] == 2
+
+
+def test_waypoints_time_to_goal_and_path_ratio() -> None:
+    # Agent 0: a 3-4-5 dog-leg to (3, 4) via (3, 0): straight reference 5, flown 7.
+    p0 = np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 4.0], [3.0, 4.0]])
+    # Agent 1: straight to (0, 10) in 2 steps, its only waypoint.
+    p1 = np.array([[0.0, 20.0], [0.0, 15.0], [0.0, 10.0], [0.0, 10.0]])
+    traj = np.stack([p0, p1], axis=1)[None]
+    wps = np.array([[[[3.0, 4.0]], [[0.0, 10.0]]]])
+    m = evaluate(traj, radius=0.5, dt=0.5, waypoints=wps, reach_distance=0.1)
+    assert m["waypoints"][0] == 2 and m["agents_done"][0] == 2
+    assert m["time_to_goal"][0] == pytest.approx(1.0)  # both done at step 2, dt 0.5
+    assert m["path_ratio"][0] == pytest.approx((7.0 / 5.0 + 1.0) / 2.0)
+    # Two waypoints for agent 0: reference is the polyline 3 + 4 = 7, ratio 1.
+    wps2 = np.array([[[[3.0, 0.0], [3.0, 4.0]], [[0.0, 10.0], [0.0, 10.0]]]])
+    m2 = evaluate(traj, radius=0.5, dt=0.5, waypoints=wps2, counts=[2, 1], reach_distance=0.1)
+    assert m2["waypoints"][0] == 3
+    assert m2["path_ratio"][0] == pytest.approx(1.0)
+
+
+def test_unfinished_run_has_nan_time_and_counts_deadlock() -> None:
+    # Agent 0 never moves toward its waypoint (deadlocked); agent 1 keeps closing in.
+    steps = 30
+    p0 = np.zeros((steps + 1, 2))
+    p1 = _line([100.0, 0.0], [-1.0, 0.0], steps)
+    traj = np.stack([p0, p1], axis=1)[None]
+    wps = np.array([[[[50.0, 0.0]], [[0.0, 0.0]]]])
+    m = evaluate(traj, radius=0.5, dt=1.0, waypoints=wps, reach_distance=0.1, deadlock_time=20.0)
+    assert math.isnan(m["time_to_goal"][0]) and m["waypoints"][0] == 0
+    assert m["deadlocked"][0] == 1  # only agent 0: no progress for 30 s >= 20 s
+    assert math.isnan(m["path_ratio"][0])
+    m = evaluate(traj, radius=0.5, dt=1.0, waypoints=wps, reach_distance=0.1, deadlock_time=40.0)
+    assert m["deadlocked"][0] == 0
+
+
+def test_orbiting_agent_is_deadlocked() -> None:
+    # An agent circling 8 m around its waypoint never improves on its best distance.
+    t = np.linspace(0, 4 * np.pi, 101)
+    orbit = np.stack([8 * np.cos(t), 8 * np.sin(t)], axis=1)
+    traj = orbit[None, :, None, :]
+    m = evaluate(traj, radius=0.5, dt=1.0, waypoints=np.zeros((1, 1, 1, 2)), reach_distance=0.6)
+    assert m["deadlocked"][0] == 1
+
+
+def test_batch_axis_is_independent() -> None:
+    a = np.stack([_line([-5.0, 0.0], [1.0, 0.0], 5), _line([5.0, 0.0], [-1.0, 0.0], 5)], axis=1)
+    b = np.stack([_line([-5.0, 3.0], [1.0, 0.0], 5), _line([5.0, 0.0], [-1.0, 0.0], 5)], axis=1)
+    both = evaluate(np.stack([a, b]), radius=0.5, dt=1.0)
+    alone = evaluate(b[None], radius=0.5, dt=1.0)
+    for k in METRICS:
+        assert np.array_equal(both[k][1:], alone[k], equal_nan=True), k
+    assert both["collisions"].tolist() == [2, 0]
+    assert both["min_separation"][1] == pytest.approx(3.0)
+
+
+def test_solver_time_and_diagnostics() -> None:
+    acc = MetricsAccumulator(np.zeros((2, 2, 2)), np.zeros((2, 2, 1, 2)), [1, 1], 0.5, 0.25)
+    info = {"threats": np.array([[1, 2], [3, 4]]), "threats_skipped": np.array([[0, 1], [0, 0]]),
+            "region_empty": np.array([[1, 0], [0, 1]])}
+    acc.record_solver(2e-6, np.array([True, True]), info, np.array([[True, True], [True, False]]))
+    acc.record_solver(4e-6, np.array([True, False]), info, np.ones((2, 2), dtype=bool))
+    m = acc.result()
+    assert m["solver_ms_mean"].tolist() == pytest.approx([3e-3, 2e-3])
+    assert m["solver_ms_min"].tolist() == pytest.approx([2e-3, 2e-3])
+    assert m["solver_ms_max"].tolist() == pytest.approx([4e-3, 2e-3])
+    assert m["threats"].tolist() == [6, 3] and m["threats_skipped"].tolist() == [2, 0]
+    assert m["region_empty"].tolist() == [2, 0]
+
+
+def test_pair_distances_diagonal_is_inf() -> None:
+    d = pair_distances(np.array([[[0.0, 0.0, 0.0], [1.0, 2.0, 2.0]]]))
+    assert d[0, 0, 1] == 3.0 and math.isinf(d[0, 0, 0])
