@@ -15,7 +15,6 @@ from iavoid.agents import (
     advance_waypoints,
     current_waypoint,
     heading_of,
-    limit_command,
     preferred_velocity,
     step,
     wrap_angle,
@@ -85,7 +84,9 @@ def test_turn_takes_the_short_way_and_reaches_the_command() -> None:
     assert np.allclose(s.velocity, target)
     # Across the +-pi seam: from 3.1 to -3.1 is a 0.083 rad turn, not 6.2.
     s = AgentState.start(np.zeros((1, 1, 2)), np.array([[[math.cos(3.1), math.sin(3.1)]]]))
-    s = step(s, np.array([[[math.cos(-3.1), math.sin(-3.1)]]]), max_speed=4.0, turn_rate=1.0, dt=1.0)
+    s = step(
+        s, np.array([[[math.cos(-3.1), math.sin(-3.1)]]]), max_speed=4.0, turn_rate=1.0, dt=1.0
+    )
     assert float(s.yaw[0, 0]) == pytest.approx(-3.1)
 
 
@@ -116,7 +117,9 @@ def test_waypoint_sequence_then_done() -> None:
     wps = np.array([[[[1.0, 0.0], [1.0, 1.0]], [[5.0, 0.0], [5.0, 0.0]]]])  # (B, N, W, D)
     counts = np.array([2, 1])
     s = AgentState.start(np.array([[[0.0, 0.0], [0.0, 0.0]]]), np.array([[[1.0, 0.0], [1.0, 0.0]]]))
-    assert np.array_equal(current_waypoint(wps, s.waypoint_index, counts), [[[1.0, 0.0], [5.0, 0.0]]])
+    assert np.array_equal(
+        current_waypoint(wps, s.waypoint_index, counts), [[[1.0, 0.0], [5.0, 0.0]]]
+    )
     s.position = np.array([[[0.95, 0.0], [0.0, 0.0]]])
     s, hit = advance_waypoints(s, wps, counts, 0.1)
     assert hit.tolist() == [[True, False]] and s.waypoint_index.tolist() == [[1, 0]]

@@ -104,8 +104,11 @@ def test_batch_axis_is_independent() -> None:
 
 def test_solver_time_and_diagnostics() -> None:
     acc = MetricsAccumulator(np.zeros((2, 2, 2)), np.zeros((2, 2, 1, 2)), [1, 1], 0.5, 0.25)
-    info = {"threats": np.array([[1, 2], [3, 4]]), "threats_skipped": np.array([[0, 1], [0, 0]]),
-            "region_empty": np.array([[1, 0], [0, 1]])}
+    info = {
+        "threats": np.array([[1, 2], [3, 4]]),
+        "threats_skipped": np.array([[0, 1], [0, 0]]),
+        "region_empty": np.array([[1, 0], [0, 1]]),
+    }
     acc.record_solver(2e-6, np.array([True, True]), info, np.array([[True, True], [True, False]]))
     acc.record_solver(4e-6, np.array([True, False]), info, np.ones((2, 2), dtype=bool))
     m = acc.result()

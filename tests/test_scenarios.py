@@ -9,7 +9,17 @@ import numpy as np
 import pytest
 
 from iavoid import scenarios
-from iavoid.scenarios import ScenarioError, concentric, from_dict, get, load, loads, rvo_circle, rvo_sphere, sphere
+from iavoid.scenarios import (
+    ScenarioError,
+    concentric,
+    from_dict,
+    get,
+    load,
+    loads,
+    rvo_circle,
+    rvo_sphere,
+    sphere,
+)
 
 # Table 6.3 (MAV 2's "-20.0" read as -2.0), 6.5, 6.7 (MAV 8's vy "1.18" read as 1.90),
 # 7.3, 7.4, 7.5: position, velocity as printed.
@@ -59,18 +69,33 @@ def test_initial_conditions_are_the_tables(name: str, table: list) -> None:
     assert s.waypoint_counts.tolist() == [1] * len(table)
     # Every waypoint is antipodal: on the line through the origin, on the far side.
     for p, w in zip(s.positions, s.waypoints[:, 0]):
-        assert np.linalg.norm(np.cross(np.append(p, 0)[:3], np.append(w, 0)[:3])) < 0.05 * np.linalg.norm(w)
+        assert np.linalg.norm(
+            np.cross(np.append(p, 0)[:3], np.append(w, 0)[:3])
+        ) < 0.05 * np.linalg.norm(w)
         assert float(np.dot(p, w)) < 0
 
 
 def test_2d_parameters_are_table_6_1() -> None:
     for name in ("direct2d", "four_agent", "ten_agent", "concentric:5"):
         s = get(name)
-        assert (s.dim, s.dt, s.max_steps, s.neighbor_dist, s.turn_rate) == (2, 0.25, 1000, 15.0, 0.25)
-        assert np.all(s.radius == 0.5) and np.all(s.max_speed == 4.0) and np.all(s.pref_speed == 2.0)
+        assert (s.dim, s.dt, s.max_steps, s.neighbor_dist, s.turn_rate) == (
+            2,
+            0.25,
+            1000,
+            15.0,
+            0.25,
+        )
+        assert (
+            np.all(s.radius == 0.5) and np.all(s.max_speed == 4.0) and np.all(s.pref_speed == 2.0)
+        )
         assert s.tolerance == 1e-3 and s.perturb_position == 0.5 and s.perturb_velocity == 0.0
         rep = s.sensor("representative")
-        assert (rep.sigma_angle, rep.sigma_range, rep.sigma_velocity, rep.sigma_position) == (5.208e-5, 0.5, 0.5, 0.5)
+        assert (rep.sigma_angle, rep.sigma_range, rep.sigma_velocity, rep.sigma_position) == (
+            5.208e-5,
+            0.5,
+            0.5,
+            0.5,
+        )
         assert rep.confidence == 3.0 and s.sensor("ideal").is_ideal
         # Waypoints on the 20 m ring.
         assert np.allclose(np.linalg.norm(s.waypoints[:, 0], axis=-1), 20.0)
@@ -80,10 +105,17 @@ def test_3d_parameters_are_table_7_2() -> None:
     for name in ("overlap3d", "direct3d", "three_agent3d", "sphere:7"):
         s = get(name)
         assert (s.dim, s.dt, s.neighbor_dist, s.turn_rate) == (3, 0.2, 15.0, 0.25)
-        assert np.all(s.radius == 0.5) and np.all(s.max_speed == 4.0) and np.all(s.pref_speed == 2.0)
+        assert (
+            np.all(s.radius == 0.5) and np.all(s.max_speed == 4.0) and np.all(s.pref_speed == 2.0)
+        )
         assert s.perturb_position == 0.5 and s.perturb_velocity == 0.5
         rep = s.sensor("representative")
-        assert (rep.sigma_angle, rep.sigma_range, rep.sigma_velocity, rep.sigma_position) == (5.208e-5, 0.1, 0.5, 0.5)
+        assert (rep.sigma_angle, rep.sigma_range, rep.sigma_velocity, rep.sigma_position) == (
+            5.208e-5,
+            0.1,
+            0.5,
+            0.5,
+        )
 
 
 def test_concentric_ten_rounds_to_table_6_7() -> None:
@@ -137,7 +169,14 @@ def test_rvo_examples() -> None:
 def test_builtin_toml_files_round_trip() -> None:
     root = Path(scenarios.__file__).parent
     files = sorted(root.glob("*.toml"))
-    assert {f.stem for f in files} == {"direct2d", "four_agent", "ten_agent", "overlap3d", "direct3d", "three_agent3d"}
+    assert {f.stem for f in files} == {
+        "direct2d",
+        "four_agent",
+        "ten_agent",
+        "overlap3d",
+        "direct3d",
+        "three_agent3d",
+    }
     for f in files:
         a, b = load(f), get(f.stem)
         assert np.array_equal(a.positions, b.positions) and a.name == b.name
@@ -158,7 +197,9 @@ def test_perturbation_moves_agents_and_waypoints() -> None:
     p, w, v = s.perturbed(z, np.ones((1, 2, 1, 2)), z)
     assert np.allclose(p - s.positions, 0.5) and np.allclose(w - s.waypoints, 0.5)
     assert np.array_equal(v[0], s.velocities)  # 2D: no velocity perturbation
-    p3, _, v3 = get("direct3d").perturbed(np.ones((1, 2, 3)), np.ones((1, 2, 1, 3)), np.ones((1, 2, 3)))
+    p3, _, v3 = get("direct3d").perturbed(
+        np.ones((1, 2, 3)), np.ones((1, 2, 1, 3)), np.ones((1, 2, 3))
+    )
     assert np.allclose(v3 - get("direct3d").velocities, 0.5)
 
 
@@ -196,7 +237,7 @@ def test_toml_minimal_defaults_and_padding() -> None:
     "text, field",
     [
         ('name = "t"\ndim = 4\n', "dim"),
-        ('dim = 2\n', "name"),
+        ("dim = 2\n", "name"),
         ('name = "t"\ndim = 2\ncolour = 1\n', "colour"),
         ('name = "t"\ndim = 2\n', "agents"),
         (BASE.replace("position = [5.0, 0.0]", 'position = [5.0, "x"]'), "agents[1].position[1]"),
@@ -223,9 +264,17 @@ def test_toml_errors_name_the_field(text: str, field: str) -> None:
 
 
 def test_toml_sensing_override_and_solver_params() -> None:
-    s = loads(BASE + '[sensing.representative]\nrange = 0.2\nvelocity_model = "differenced"\n[solver.orca]\ntime_horizon = 5.0\n')
+    s = loads(
+        BASE
+        + '[sensing.representative]\nrange = 0.2\nvelocity_model = "differenced"\n'
+        + "[solver.orca]\ntime_horizon = 5.0\n"
+    )
     rep = s.sensor("representative")
-    assert rep.sigma_range == 0.2 and rep.sigma_angle == 5.208e-5 and rep.velocity_model == "differenced"
+    assert (
+        rep.sigma_range == 0.2
+        and rep.sigma_angle == 5.208e-5
+        and rep.velocity_model == "differenced"
+    )
     assert s.solver_params == {"orca": {"time_horizon": 5.0}}
 
 

@@ -72,9 +72,9 @@ def test_spherical_box_encloses_polar_points(
     """Every (d, psi, theta) in the boxes maps to a point inside the Cartesian box,
     checked in exact rational arithmetic on the float results of cos/sin."""
     d, psi, theta = d0 + a * dw, p0 + b * pw, t0 + c * tw
-    box2 = spherical_box(
-        np.array([d0]), np.array([d0 + dw]), np.array([p0]), np.array([p0 + pw])
-    )[0]
+    box2 = spherical_box(np.array([d0]), np.array([d0 + dw]), np.array([p0]), np.array([p0 + pw]))[
+        0
+    ]
     exact2 = [Fraction(d) * Fraction(math.cos(psi)), Fraction(d) * Fraction(math.sin(psi))]
     for i in range(2):
         # math.cos is within 1 ulp; allow that ulp on the exact product.
@@ -172,7 +172,9 @@ def test_boxes_contain_the_truth_at_three_sigma(dim: int) -> None:
     draws = bsz * n
     floor1 = _binomial_floor(P3, draws)
     true_v = vel[:, ::-1] - vel
-    inside_v = (ob.rel_velocity[:, :, 0, :, 0] <= true_v) & (true_v <= ob.rel_velocity[:, :, 0, :, 1])
+    inside_v = (ob.rel_velocity[:, :, 0, :, 0] <= true_v) & (
+        true_v <= ob.rel_velocity[:, :, 0, :, 1]
+    )
     for c in range(dim):
         assert inside_v[..., c].mean() >= floor1
     inside_own = (ob.velocity[..., 0] <= vel) & (vel <= ob.velocity[..., 1])
@@ -180,7 +182,9 @@ def test_boxes_contain_the_truth_at_three_sigma(dim: int) -> None:
         assert inside_own[..., c].mean() >= floor1
     # Range alone: the x component of a target far along +x is range dominated.
     true_p = pos[:, ::-1] - pos
-    inside_p = (ob.rel_position[:, :, 0, :, 0] <= true_p) & (true_p <= ob.rel_position[:, :, 0, :, 1])
+    inside_p = (ob.rel_position[:, :, 0, :, 0] <= true_p) & (
+        true_p <= ob.rel_position[:, :, 0, :, 1]
+    )
     angles = 2 if dim == 2 else 3  # range, bearing, (elevation)
     floor_all = _binomial_floor(P3**angles, draws)
     for c in range(dim):
@@ -200,7 +204,9 @@ def test_box_holds_truth_whenever_measurements_do() -> None:
     vel = np.zeros((bsz, 2, 3))
     idx = np.tile(np.array([[[1], [0]]], dtype=np.int64), (bsz, 1, 1))
     z = rng.standard_normal((bsz, 2, noise_size(3, 1)))
-    ob = observe(model, pos, vel, np.full((bsz, 2), 0.5), idx, z, dt=0.2, max_speed=np.full((bsz, 2), 4.0))
+    ob = observe(
+        model, pos, vel, np.full((bsz, 2), 0.5), idx, z, dt=0.2, max_speed=np.full((bsz, 2), 4.0)
+    )
     layout = sensors.noise_layout(3, 1)
     zn = z[..., layout["neighbors"]]
     ok = (np.abs(zn[..., 0]) <= 3) & (np.abs(zn[..., 1]) <= 3) & (np.abs(zn[..., 2]) <= 3)
@@ -229,9 +235,20 @@ def test_differenced_velocity_first_sighting_and_difference() -> None:
     assert box[0, 0] <= -2.0 <= box[0, 1] and box[0, 1] - box[0, 0] < 1e-12
     # A neighbour in a different slot is matched by identity, not by slot.
     idx3 = np.array([[[-1, 1], [0, -1]]], dtype=np.int64)
-    mem = SensorMemory(ids=np.array([[[1, -1], [0, -1]]]), box=np.concatenate([first.memory.box, np.zeros_like(first.memory.box)], axis=2))
+    mem = SensorMemory(
+        ids=np.array([[[1, -1], [0, -1]]]),
+        box=np.concatenate([first.memory.box, np.zeros_like(first.memory.box)], axis=2),
+    )
     third = observe(
-        model, pos2, vel, np.full((1, 2), 0.5), idx3, np.zeros((1, 2, noise_size(2, 2))), dt=0.5, max_speed=vmax, memory=mem
+        model,
+        pos2,
+        vel,
+        np.full((1, 2), 0.5),
+        idx3,
+        np.zeros((1, 2, noise_size(2, 2))),
+        dt=0.5,
+        max_speed=vmax,
+        memory=mem,
     )
     assert third.rel_velocity[0, 0, 1, 0, 0] <= -2.0 <= third.rel_velocity[0, 0, 1, 0, 1]
     assert not third.mask[0, 0, 0] and np.all(third.rel_velocity[0, 0, 0] == 0.0)
@@ -241,7 +258,16 @@ def test_masked_slots_are_zero_not_nan() -> None:
     pos = np.zeros((1, 2, 2))  # coincident agents
     idx = np.array([[[1, -1], [0, -1]]], dtype=np.int64)
     z = np.random.default_rng(1).standard_normal((1, 2, noise_size(2, 2)))
-    ob = observe(REPRESENTATIVE_2D, pos, np.zeros((1, 2, 2)), np.full((1, 2), 0.5), idx, z, dt=0.25, max_speed=np.full((1, 2), 4.0))
+    ob = observe(
+        REPRESENTATIVE_2D,
+        pos,
+        np.zeros((1, 2, 2)),
+        np.full((1, 2), 0.5),
+        idx,
+        z,
+        dt=0.25,
+        max_speed=np.full((1, 2), 4.0),
+    )
     for a in (ob.rel_position, ob.rel_velocity, ob.neighbor_radius, ob.velocity):
         assert np.all(np.isfinite(a))
         assert np.all(a[..., 0] <= a[..., 1])

@@ -8,8 +8,12 @@ in 2D and 3D, over batches of independent worlds.
 True
 """
 
+from iavoid import scenarios
 from iavoid._native import InternalError, InvalidArgumentError, __version__
 from iavoid.observations import Observations
+from iavoid.scenarios import Scenario, ScenarioError
+from iavoid.sensors import SensorModel
+from iavoid.simulate import Result, run
 from iavoid.solvers import METHODS, avoid, hrvo, ia_explain, neighbors, orca, rvo, vo
 
 __all__ = [
@@ -17,12 +21,18 @@ __all__ = [
     "InternalError",
     "InvalidArgumentError",
     "Observations",
+    "Result",
+    "Scenario",
+    "ScenarioError",
+    "SensorModel",
     "__version__",
     "avoid",
     "hrvo",
     "ia_explain",
     "neighbors",
     "orca",
+    "run",
     "rvo",
+    "scenarios",
     "vo",
 ]

@@ -196,9 +196,7 @@ def step(
     >>> s.position.tolist()
     [[[0.5, 0.0]]]
     """
-    velocity, yaw, pitch = limit_command(
-        command, state.yaw, state.pitch, max_speed, turn_rate, dt
-    )
+    velocity, yaw, pitch = limit_command(command, state.yaw, state.pitch, max_speed, turn_rate, dt)
     velocity = np.where(state.done[..., None], 0.0, velocity)
     return AgentState(
         position=state.position + dt * velocity,

@@ -1,28 +1,253 @@
-"""The `iavoid` command line."""
+"""The `iavoid` command line.
+
+``iavoid run SCENARIO --method ia --sensing representative --seed 3 --plot out.png``
+simulates and prints the metrics; ``iavoid scenarios`` lists the scenarios;
+``iavoid demo`` runs the 2D direct collision with every method under representative
+sensing and prints them side by side.
+"""
 
 from __future__ import annotations
 
 import argparse
+import math
 from collections.abc import Sequence
+from typing import Any, Dict, List, Optional
+
+import numpy as np
 
 import iavoid
+from iavoid import scenarios as _scenarios
+from iavoid.metrics import METRICS
+from iavoid.sensors import VELOCITY_MODELS
+from iavoid.simulate import METHODS, Result
+
+#: Metric labels for the printed tables.
+LABELS = {
+    "collisions": "collisions (agents)",
+    "collision_pairs": "collision pairs",
+    "min_separation": "min separation (m)",
+    "max_separation": "max separation (m)",
+    "waypoints": "waypoints reached",
+    "agents_done": "agents done",
+    "time_to_goal": "time to goal (s)",
+    "path_ratio": "path length ratio",
+    "deadlocked": "deadlocked agents",
+    "solver_ms_mean": "solver ms/agent mean",
+    "solver_ms_min": "solver ms/agent min",
+    "solver_ms_max": "solver ms/agent max",
+    "threats": "threats (agent-steps)",
+    "threats_skipped": "threats skipped",
+    "region_empty": "empty regions",
+}
 
 
-def main(argv: Sequence[str] | None = None) -> int:
+def _fmt(x: float) -> str:
+    if math.isnan(x):
+        return "-"
+    if x == int(x) and abs(x) < 1e9:
+        return str(int(x))
+    if abs(x) < 0.01:
+        return f"{x:.2e}"
+    return f"{x:.4f}"
+
+
+def format_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    """A plain text table, first column left-aligned, the others right-aligned.
+
+    >>> print(format_table(["a", "b"], [["x", "1"], ["yy", "22"]]))
+    a    b
+    --  --
+    x    1
+    yy  22
+    """
+    widths = [max(len(str(r[c])) for r in [header, *rows]) for c in range(len(header))]
+
+    def line(r: Sequence[str]) -> str:
+        cells = [str(r[0]).ljust(widths[0])] + [str(v).rjust(w) for v, w in zip(r[1:], widths[1:])]
+        return "  ".join(cells).rstrip()
+
+    return "\n".join([line(header), line(["-" * w for w in widths]), *[line(r) for r in rows]])
+
+
+def metrics_table(result: Result) -> str:
+    """Per-metric values of one run, or mean / min / max over several runs."""
+    if result.runs == 1:
+        rows = [[LABELS[k], _fmt(float(result.metrics[k][0]))] for k in METRICS]
+        return format_table(["metric", "value"], rows)
+    rows = []
+    for k in METRICS:
+        v = result.metrics[k]
+        finite = v[~np.isnan(v)]
+        if finite.size:
+            rows.append(
+                [
+                    LABELS[k],
+                    _fmt(float(finite.mean())),
+                    _fmt(float(finite.min())),
+                    _fmt(float(finite.max())),
+                ]
+            )
+        else:
+            rows.append([LABELS[k], "-", "-", "-"])
+    return format_table([f"metric ({result.runs} runs)", "mean", "min", "max"], rows)
+
+
+def comparison_table(results: Dict[str, Result]) -> str:
+    """Mean of each metric per method, methods side by side."""
+    means = {m: r.mean() for m, r in results.items()}
+    rows = [[LABELS[k]] + [_fmt(means[m][k]) for m in results] for k in METRICS]
+    runs = next(iter(results.values())).runs
+    return format_table([f"mean over {runs} runs"] + list(results), rows)
+
+
+def _param(text: str) -> tuple[str, Any]:
+    if "=" not in text:
+        raise argparse.ArgumentTypeError(f"expected key=value, got {text!r}")
+    key, raw = text.split("=", 1)
+    value: Any
+    if raw.lower() in ("true", "false"):
+        value = raw.lower() == "true"
+    else:
+        try:
+            value = int(raw)
+        except ValueError:
+            try:
+                value = float(raw)
+            except ValueError:
+                value = raw
+    return key.strip(), value
+
+
+def _sensing(scenario: _scenarios.Scenario, args: argparse.Namespace) -> Any:
+    model = scenario.sensor(args.sensing)
+    changes: Dict[str, Any] = {}
+    for flag in ("sigma_angle", "sigma_range", "sigma_velocity", "sigma_position", "confidence"):
+        value = getattr(args, flag)
+        if value is not None:
+            changes[flag] = value
+    if args.velocity_model is not None:
+        changes["velocity_model"] = args.velocity_model
+    if not changes:
+        return args.sensing
+    return model.replace(**changes)
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    scenario = _scenarios.get(args.scenario)
+    result = iavoid.run(
+        scenario,
+        args.method,
+        sensing=_sensing(scenario, args),
+        seed=args.seed,
+        runs=args.runs,
+        steps=args.steps,
+        record=args.plot is not None,
+        perturb=not args.no_perturb,
+        ignore_idle=not args.keep_idle,
+        turn_rate=args.turn_rate,
+        params=dict(args.param),
+    )
+    print(
+        f"{scenario.name}: {scenario.n_agents} agents, method {result.method}, "
+        f"{result.sensing_name} sensing, seed {args.seed}, {result.steps} steps of {result.dt:g} s"
+    )
+    print(metrics_table(result))
+    if args.plot is not None:
+        from iavoid.plots import trajectory_figure
+
+        trajectory_figure(result, run=args.plot_run, path=args.plot)
+        print(f"figure written to {args.plot}")
+    if args.csv is not None:
+        result.summary().to_csv(args.csv, index=False)
+        print(f"per-run metrics written to {args.csv}")
+    return 0
+
+
+def _cmd_scenarios(args: argparse.Namespace) -> int:
+    rows: List[List[str]] = []
+    for name in _scenarios.names():
+        s = _scenarios.get(name.replace(":N", ":10"))
+        agents = "N" if name.endswith(":N") else str(s.n_agents)
+        rows.append([name, f"{s.dim}D", agents, f"{s.dt:g}", s.source])
+    print(format_table(["scenario", "dim", "agents", "dt (s)", "source"], rows))
+    return 0
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    results = {}
+    for method in METHODS:
+        results[method] = iavoid.run(
+            "direct2d", method, sensing=args.sensing, seed=args.seed, runs=args.runs, record=False
+        )
+    print(
+        f"direct2d (Douthwaite 2020, Table 6.3): two agents head-on, {args.sensing} sensing, "
+        f"{args.runs} Monte-Carlo runs, seed {args.seed}"
+    )
+    print(comparison_table(results))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the `iavoid` command."""
+    parser = argparse.ArgumentParser(prog="iavoid", description=iavoid.__doc__)
+    parser.add_argument("--version", action="store_true", help="print the version")
+    sub = parser.add_subparsers(dest="command")
+
+    demo = sub.add_parser("demo", help="the direct collision with every method, side by side")
+    demo.add_argument("--runs", type=int, default=20, help="Monte-Carlo runs per method (20)")
+    demo.add_argument("--seed", type=int, default=0)
+    demo.add_argument("--sensing", default="representative", help="ideal or representative")
+
+    run = sub.add_parser("run", help="simulate one scenario with one method, print metrics")
+    run.add_argument(
+        "scenario", help="a name from `iavoid scenarios` (concentric:N, sphere:N) or a .toml file"
+    )
+    run.add_argument("--method", default="ia", choices=METHODS)
+    run.add_argument("--sensing", default="representative", help="ideal or representative")
+    run.add_argument("--seed", type=int, default=0)
+    run.add_argument("--runs", type=int, default=1)
+    run.add_argument("--steps", type=int, default=None, help="cycle limit (scenario default)")
+    run.add_argument("--plot", default=None, metavar="PNG", help="write a trajectory figure")
+    run.add_argument("--plot-run", type=int, default=0, help="which run to plot (0)")
+    run.add_argument("--csv", default=None, help="write the per-run metrics (needs pandas)")
+    run.add_argument("--turn-rate", type=float, default=None, help="heading-rate limit, rad/s")
+    run.add_argument("--no-perturb", action="store_true", help="exact table initial conditions")
+    run.add_argument("--keep-idle", action="store_true", help="agents at their goal stay visible")
+    run.add_argument("--velocity-model", choices=VELOCITY_MODELS, default=None)
+    for flag in ("angle", "range", "velocity", "position"):
+        run.add_argument(f"--sigma-{flag}", type=float, default=None, help=f"override sigma_{flag}")
+    run.add_argument("--confidence", type=float, default=None, help="box half-width in sigmas")
+    run.add_argument(
+        "--param",
+        type=_param,
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="solver parameter, repeatable (e.g. --param time_horizon=5)",
+    )
+    sub.add_parser("scenarios", help="list the scenarios")
+    return parser
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
     """Parse `argv` and run the chosen command; returns the exit status.
 
     >>> main(["--version"])  # doctest: +ELLIPSIS
     iavoid ...
     0
     """
-    parser = argparse.ArgumentParser(prog="iavoid", description=iavoid.__doc__)
-    parser.add_argument("--version", action="store_true", help="print the version")
-    sub = parser.add_subparsers(dest="command")
-    sub.add_parser("demo", help="run the built-in demonstration")
+    parser = build_parser()
     args = parser.parse_args(argv)
     if args.version or args.command is None:
         print(f"iavoid {iavoid.__version__}")
         return 0
-    if args.command == "demo":
-        print(f"iavoid {iavoid.__version__}: demo not yet available")
+    try:
+        if args.command == "demo":
+            return _cmd_demo(args)
+        if args.command == "run":
+            return _cmd_run(args)
+        if args.command == "scenarios":
+            return _cmd_scenarios(args)
+    except (ValueError, ImportError, RuntimeError) as exc:
+        parser.exit(2, f"iavoid: error: {exc}\n")
     return 0

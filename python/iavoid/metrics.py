@@ -82,7 +82,7 @@ def pair_distances(positions: FloatArray) -> FloatArray:
     dist = np.sqrt(np.sum(diff * diff, axis=-1))
     n = positions.shape[1]
     dist[:, np.arange(n), np.arange(n)] = np.inf
-    return dist
+    return np.asarray(dist, dtype=np.float64)
 
 
 def min_pair_separation(positions: FloatArray) -> FloatArray:
@@ -218,7 +218,11 @@ class MetricsAccumulator:
         """The metrics so far, one ``(B,)`` array each, in the order of :data:`METRICS`."""
         collided = self.pairs.any(axis=2)
         all_done = self.done.all(axis=1)
-        ratio = np.where(self.reference > 0, self.path / np.where(self.reference > 0, self.reference, 1.0), np.nan)
+        ratio = np.where(
+            self.reference > 0,
+            self.path / np.where(self.reference > 0, self.reference, 1.0),
+            np.nan,
+        )
         n_done = self.done.sum(axis=1)
         ratio_sum = np.sum(np.where(self.done, ratio, 0.0), axis=1)
         stuck = ~self.done & (self.time - self.last_progress >= self.deadlock_time)
@@ -232,7 +236,11 @@ class MetricsAccumulator:
                 "max_separation": np.array(self.max_sep, dtype=np.float64),
                 "waypoints": self.waypoints_reached.sum(axis=1).astype(np.float64),
                 "agents_done": n_done.astype(np.float64),
-                "time_to_goal": np.where(all_done, np.nanmax(np.where(self.done, self.done_time, -np.inf), axis=1), np.nan),
+                "time_to_goal": np.where(
+                    all_done,
+                    np.nanmax(np.where(self.done, self.done_time, -np.inf), axis=1),
+                    np.nan,
+                ),
                 "path_ratio": np.where(n_done > 0, ratio_sum / np.maximum(n_done, 1), np.nan),
                 "deadlocked": stuck.sum(axis=1).astype(np.float64),
                 "solver_ms_mean": np.where(has_calls, self.solver_sum / calls, np.nan),

@@ -291,7 +291,9 @@ def spherical_box(
     return out
 
 
-def radius_box(d_lo: FloatArray, d_hi: FloatArray, a_lo: FloatArray, a_hi: FloatArray) -> FloatArray:
+def radius_box(
+    d_lo: FloatArray, d_hi: FloatArray, a_lo: FloatArray, a_hi: FloatArray
+) -> FloatArray:
     """``[r] = [d] sin(1/2 [alpha])`` for a centre range d; shape ``(..., 2)``.
 
     ``[alpha]`` is clipped to [0, pi] (an angular width), where sin(alpha/2) increases.
@@ -309,7 +311,9 @@ def radius_box(d_lo: FloatArray, d_hi: FloatArray, a_lo: FloatArray, a_hi: Float
     return np.stack([np.maximum(lo, 0.0), hi], axis=-1)
 
 
-def true_measurements(rel_position: FloatArray, neighbor_radius: FloatArray) -> dict[str, FloatArray]:
+def true_measurements(
+    rel_position: FloatArray, neighbor_radius: FloatArray
+) -> dict[str, FloatArray]:
     """Range, bearing, elevation (3D) and angular width of the true relative geometry.
 
     ``rel_position`` is ``(..., D)`` (j minus i), ``neighbor_radius`` ``(...)``.  The
@@ -360,7 +364,7 @@ def noise_layout(dim: int, max_neighbors: int) -> dict[str, slice]:
 
 def noise_size(dim: int, max_neighbors: int) -> int:
     """Number of standard normal deviates per agent per step (see :func:`noise_layout`)."""
-    return noise_layout(dim, max_neighbors)["total"].stop
+    return int(noise_layout(dim, max_neighbors)["total"].stop)
 
 
 @dataclass
@@ -518,9 +522,7 @@ def _differenced(
 ) -> FloatArray:
     """``([p]_k - [p]_{k-1}) / dt`` per neighbour, the feasible box on first sighting."""
     bound = 2.0 * max_speed[:, :, None, None]  # (B, N, 1, 1)
-    feasible = np.stack(
-        np.broadcast_arrays(-bound, bound), axis=-1
-    )  # (B, N, 1, 1, 2)
+    feasible = np.stack(np.broadcast_arrays(-bound, bound), axis=-1)  # (B, N, 1, 1, 2)
     feasible = np.broadcast_to(feasible, box.shape)
     if memory is None:
         return np.array(feasible)

@@ -62,8 +62,9 @@ def neighbors_numpy(
     max_neighbors: int,
     hidden: Optional[BoolArray] = None,
 ) -> IntArray:
-    """Reference neighbour search: ``(B, N, K)`` indices within ``neighbor_dist``,
-    nearest first (ties by index), -1 padded; ``hidden`` (B, N) agents are never listed.
+    """Reference neighbour search: ``(B, N, K)`` indices strictly closer than
+    ``neighbor_dist`` (as ``iavoid.neighbors``), nearest first (ties to the smaller
+    index), -1 padded; ``hidden`` (B, N) agents are never listed.
 
     O(N^2) per world; the simulation uses it when idle agents must be hidden.
 
@@ -75,7 +76,7 @@ def neighbors_numpy(
     diff = positions[:, :, None, :] - positions[:, None, :, :]
     d2 = np.sum(diff * diff, axis=-1)
     d2[:, np.arange(n), np.arange(n)] = np.inf
-    d2 = np.where(d2 <= neighbor_dist * neighbor_dist, d2, np.inf)
+    d2 = np.where(d2 < neighbor_dist * neighbor_dist, d2, np.inf)
     if hidden is not None:
         d2 = np.where(hidden[:, None, :], np.inf, d2)
     k = min(max_neighbors, max(n - 1, 0))
@@ -105,7 +106,9 @@ def _native_solver(method: str) -> Solver:
     return solve
 
 
-def _generators(seed: Union[int, Sequence[int]], runs: Optional[int]) -> Tuple[List[np.random.Generator], IntArray]:
+def _generators(
+    seed: Union[int, Sequence[int]], runs: Optional[int]
+) -> Tuple[List[np.random.Generator], IntArray]:
     if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
         count = 1 if runs is None else runs
         if count < 1:
@@ -114,6 +117,8 @@ def _generators(seed: Union[int, Sequence[int]], runs: Optional[int]) -> Tuple[L
             raise ValueError(f"seed must be >= 0, got {seed}")
         gens = [np.random.default_rng(np.random.SeedSequence([int(seed), r])) for r in range(count)]
         return gens, np.full(count, int(seed), dtype=np.int64)
+    if isinstance(seed, bool):
+        raise ValueError("seed must be an integer or a sequence of integers, got a bool")
     seeds = [int(s) for s in seed]
     if not seeds:
         raise ValueError("seed: an empty sequence of seeds")
@@ -161,7 +166,8 @@ class Result:
         dt: the time step; steps: steps simulated (the longest run).
         metrics: per-run metrics, each a (B,) array (see ``iavoid.metrics``).
         trajectories: (B, T + 1, N, D) positions, T = ``steps`` (None unless recorded).
-        velocities: (B, T + 1, N, D) velocities (None unless recorded).
+        velocities: (B, T + 1, N, D) velocity of each step's move, ``p[k] = p[k-1] + dt v[k]``
+            (None unless recorded).
         done: (B, T + 1, N) whether each agent had finished (None unless recorded).
         separation: (B, T + 1) smallest distance between two agents at each step.
         waypoints: (B, N, W, D) the (perturbed) waypoints; waypoint_counts (N,).
@@ -190,7 +196,7 @@ class Result:
     @property
     def times(self) -> FloatArray:
         """(T + 1,) simulation time of each recorded step."""
-        return np.arange(self.steps + 1) * self.dt
+        return np.arange(self.steps + 1, dtype=np.float64) * self.dt
 
     def rows(self) -> List[Dict[str, Any]]:
         """One dict per run: labels and every metric."""
@@ -212,10 +218,10 @@ class Result:
         try:
             pd = importlib.import_module("pandas")
         except ImportError:  # pragma: no cover - depends on the environment
-            raise ImportError(
-                "Result.summary() needs pandas: pip install 'iavoid[sim]'"
-            ) from None
-        return pd.DataFrame(self.rows(), columns=["scenario", "method", "sensing", "run", "seed", *METRICS])
+            raise ImportError("Result.summary() needs pandas: pip install 'iavoid[sim]'") from None
+        return pd.DataFrame(
+            self.rows(), columns=["scenario", "method", "sensing", "run", "seed", *METRICS]
+        )
 
     def mean(self) -> Dict[str, float]:
         """Each metric averaged over runs (NaNs ignored; NaN if all are NaN)."""
@@ -227,7 +233,9 @@ class Result:
         return out
 
 
-def _resolve_sensing(scenario: Scenario, sensing: Union[str, SensorModel]) -> Tuple[str, SensorModel]:
+def _resolve_sensing(
+    scenario: Scenario, sensing: Union[str, SensorModel]
+) -> Tuple[str, SensorModel]:
     if isinstance(sensing, SensorModel):
         return ("ideal" if sensing.is_ideal else "custom"), sensing
     return sensing, scenario.sensor(sensing)
@@ -329,7 +337,7 @@ def run(
 
     step = 0
     for step in range(1, limit + 1):
-        running = ~state.done.all(axis=1)
+        running: BoolArray = np.asarray(~state.done.all(axis=1))
         if not running.any():
             step -= 1
             break
@@ -376,13 +384,14 @@ def run(
             )
         acc.record_solver(elapsed / (bsz * n), running, dict(info), ~state.done)
         state = _agents.step(state, v_cmd, max_speed=vmax, turn_rate=sc.turn_rate, dt=sc.dt)
+        moved_with = state.velocity  # recorded: the velocity of this step's move
         state, _ = _agents.advance_waypoints(state, wps, counts, reach)
         goal = _agents.current_waypoint(wps, state.waypoint_index, counts)
         gap = np.sqrt(np.sum((state.position - goal) ** 2, axis=-1))
         acc.update(state.position, state.waypoint_index, state.done, gap)
         if record:
             rec_p.append(state.position)
-            rec_v.append(state.velocity)
+            rec_v.append(moved_with)
             rec_d.append(state.done)
             rec_s.append(_min_sep(state.position))
     else:

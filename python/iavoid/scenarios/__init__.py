@@ -292,8 +292,11 @@ def _vector(value: Any, dim: int, path: str, src: str) -> List[float]:
 
 
 def _positive(value: Any, path: str, src: str, allow_zero: bool = False) -> float:
-    if not _is_number(value) or not math.isfinite(value) or value < 0 or (
-        value == 0 and not allow_zero
+    if (
+        not _is_number(value)
+        or not math.isfinite(value)
+        or value < 0
+        or (value == 0 and not allow_zero)
     ):
         bound = ">= 0" if allow_zero else "> 0"
         raise ScenarioError(path, f"must be a finite number {bound}, got {value!r}", src)
@@ -311,10 +314,11 @@ def from_dict(data: Mapping[str, Any], source: str = "") -> Scenario:
     ...     {"position": [0, 0], "waypoints": [[5, 0]]}]})
     >>> s.radius.tolist(), s.sensing["representative"].sigma_range
     ([0.5], 0.5)
-    >>> from_dict({"name": "x", "dim": 2, "agents": [{"position": [0, 0, 1], "waypoints": []}]})
-    Traceback (most recent call last):
-    ...
-    iavoid.scenarios.ScenarioError: x: agents[0].position: expected a list of 2 numbers, got [0, 0, 1]
+    >>> try:
+    ...     from_dict({"name": "x", "dim": 2, "agents": [{"position": [0, 0, 1]}]})
+    ... except ScenarioError as e:
+    ...     print(e.field)
+    agents[0].position
     """
     src = source
     if not isinstance(data, Mapping):
@@ -349,14 +353,20 @@ def from_dict(data: Mapping[str, Any], source: str = "") -> Scenario:
         raise ScenarioError("perturbation", "must be a table", src)
     for key in pert:
         if key not in ("position", "velocity"):
-            raise ScenarioError(f"perturbation.{key}", "unknown field (known: position, velocity)", src)
+            raise ScenarioError(
+                f"perturbation.{key}", "unknown field (known: position, velocity)", src
+            )
     p_pos = _positive(pert.get("position", 0.0), "perturbation.position", src, allow_zero=True)
     p_vel = _positive(pert.get("velocity", 0.0), "perturbation.velocity", src, allow_zero=True)
 
     agents = data.get("agents")
     if not isinstance(agents, list) or not agents:
         raise ScenarioError("agents", "must be a non-empty array of tables ([[agents]])", src)
-    positions, velocities, wps, names_, per = [], [], [], [], {k: [] for k in defaults}
+    positions: List[List[float]] = []
+    velocities: List[List[float]] = []
+    wps: List[List[List[float]]] = []
+    names_: List[str] = []
+    per: Dict[str, List[float]] = {k: [] for k in defaults}
     for i, agent in enumerate(agents):
         path = f"agents[{i}]"
         if not isinstance(agent, Mapping):
@@ -364,7 +374,9 @@ def from_dict(data: Mapping[str, Any], source: str = "") -> Scenario:
         bad = set(agent) - _AGENT_KEYS
         if bad:
             raise ScenarioError(
-                f"{path}.{sorted(bad)[0]}", f"unknown field (known: {', '.join(sorted(_AGENT_KEYS))})", src
+                f"{path}.{sorted(bad)[0]}",
+                f"unknown field (known: {', '.join(sorted(_AGENT_KEYS))})",
+                src,
             )
         if "position" not in agent:
             raise ScenarioError(f"{path}.position", "missing", src)
@@ -372,14 +384,18 @@ def from_dict(data: Mapping[str, Any], source: str = "") -> Scenario:
         velocities.append(_vector(agent.get("velocity", [0.0] * dim), dim, f"{path}.velocity", src))
         w = agent.get("waypoints")
         if not isinstance(w, list) or not w:
-            raise ScenarioError(f"{path}.waypoints", f"expected a non-empty list of points, got {w!r}", src)
+            raise ScenarioError(
+                f"{path}.waypoints", f"expected a non-empty list of points, got {w!r}", src
+            )
         wps.append([_vector(p, dim, f"{path}.waypoints[{j}]", src) for j, p in enumerate(w)])
         nm = agent.get("name", f"agent{i + 1}")
         if not isinstance(nm, str):
             raise ScenarioError(f"{path}.name", f"must be a string, got {nm!r}", src)
         names_.append(nm)
         for key, default in defaults.items():
-            per[key].append(_positive(agent[key], f"{path}.{key}", src) if key in agent else default)
+            per[key].append(
+                _positive(agent[key], f"{path}.{key}", src) if key in agent else default
+            )
 
     sensing = _default_sensing(dim)
     raw_sensing = data.get("sensing", {})
@@ -392,11 +408,15 @@ def from_dict(data: Mapping[str, Any], source: str = "") -> Scenario:
         kwargs: Dict[str, Any] = {}
         for key, value in table.items():
             if key not in _SENSOR_KEYS:
-                raise ScenarioError(f"{path}.{key}", f"unknown field (known: {', '.join(_SENSOR_KEYS)})", src)
+                raise ScenarioError(
+                    f"{path}.{key}", f"unknown field (known: {', '.join(_SENSOR_KEYS)})", src
+                )
             if key == "velocity_model":
                 if value not in VELOCITY_MODELS:
                     raise ScenarioError(
-                        f"{path}.{key}", f"must be one of {', '.join(VELOCITY_MODELS)}, got {value!r}", src
+                        f"{path}.{key}",
+                        f"must be one of {', '.join(VELOCITY_MODELS)}, got {value!r}",
+                        src,
                     )
                 kwargs["velocity_model"] = value
             else:
@@ -415,7 +435,11 @@ def from_dict(data: Mapping[str, Any], source: str = "") -> Scenario:
             raise ScenarioError(f"solver.{method}", "must be a table of parameters", src)
         for key, value in table.items():
             if not (_is_number(value) or isinstance(value, (str, bool))):
-                raise ScenarioError(f"solver.{method}.{key}", f"must be a number, string or boolean, got {value!r}", src)
+                raise ScenarioError(
+                    f"solver.{method}.{key}",
+                    f"must be a number, string or boolean, got {value!r}",
+                    src,
+                )
         solver[str(method)] = dict(table)
 
     return _assemble(
@@ -504,6 +528,10 @@ def load(path: Union[str, Path]) -> Scenario:
 # Generated scenarios.
 
 
+#: ORCA as the thesis ran it: the RVO2 port with a 10 s time horizon (DESIGN.md section 5).
+_THESIS_ORCA = {"time_horizon": 10.0}
+
+
 def _ring_angles(n: int) -> FloatArray:
     return np.asarray(2.0 * np.pi * np.arange(n) / n)
 
@@ -531,7 +559,7 @@ def concentric(
     unit = np.stack([-np.cos(t), np.sin(t)], axis=-1)
     return _assemble(
         name=f"concentric:{n}",
-        description=f"2D concentric collision: {n} agents on a {radius:g} m ring, antipodal waypoints",
+        description=f"2D concentric collision: {n} agents on a {radius:g} m ring",
         source="Douthwaite 2020, section 6.4 / Table 6.7 (parameters Table 6.1)",
         dim=2,
         positions=radius * unit,
@@ -549,6 +577,7 @@ def concentric(
         tolerance=1e-3,
         perturb_position=0.5,
         perturb_velocity=0.0,
+        solver_params={"orca": dict(_THESIS_ORCA)},
     )
 
 
@@ -584,7 +613,7 @@ def sphere(
     unit = fibonacci_sphere(n)
     return _assemble(
         name=f"sphere:{n}",
-        description=f"3D concentric sphere: {n} agents on a {radius:g} m sphere, antipodal waypoints",
+        description=f"3D concentric sphere: {n} agents on a {radius:g} m sphere",
         source="Douthwaite 2020, section 7.6.5 (parameters Table 7.2)",
         dim=3,
         positions=radius * unit,
@@ -602,6 +631,7 @@ def sphere(
         tolerance=1e-3,
         perturb_position=0.5,
         perturb_velocity=0.5,
+        solver_params={"orca": dict(_THESIS_ORCA)},
     )
 
 
@@ -709,7 +739,9 @@ def names() -> List[str]:
 
 
 def _builtin_text(name: str) -> str:
-    return resources.files("iavoid").joinpath("scenarios", f"{name}.toml").read_text(encoding="utf-8")
+    return (
+        resources.files("iavoid").joinpath("scenarios", f"{name}.toml").read_text(encoding="utf-8")
+    )
 
 
 def get(name: Union[str, Path, Scenario]) -> Scenario:
@@ -734,7 +766,9 @@ def get(name: Union[str, Path, Scenario]) -> Scenario:
         try:
             n = int(count)
         except ValueError:
-            raise ValueError(f"scenario {key!r}: {base}:N needs an integer N, got {count!r}") from None
+            raise ValueError(
+                f"scenario {key!r}: {base}:N needs an integer N, got {count!r}"
+            ) from None
         scenario = _PARAMETRIC[base](n)
     else:
         raise ValueError(f"unknown scenario {key!r} (known: {', '.join(names())}, or a .toml path)")

@@ -1,0 +1,130 @@
+"""Figures of simulated runs (matplotlib, imported only when a figure is drawn).
+
+:func:`trajectory_figure` draws one run of a :class:`~iavoid.simulate.Result`: the
+paths (2D plan view, or a 3D view), start markers (circles) and waypoints
+(triangles) as the thesis's figures do, every agent's disc at the moment of closest
+approach, and a second panel with the separations over time and the collision line
+``r_i + r_j - iota``.
+"""
+
+from __future__ import annotations
+
+import importlib
+from pathlib import Path
+from typing import Any, Optional, Union
+
+import numpy as np
+
+from iavoid.simulate import Result
+
+
+def _matplotlib() -> Any:
+    try:
+        figure = importlib.import_module("matplotlib.figure")
+    except ImportError:  # pragma: no cover - depends on the environment
+        raise ImportError("plots need matplotlib: pip install 'iavoid[sim]'") from None
+    return figure
+
+
+def trajectory_figure(
+    result: Result,
+    run: int = 0,
+    path: Optional[Union[str, Path]] = None,
+    title: Optional[str] = None,
+) -> Any:
+    """A matplotlib ``Figure`` of run ``run``; saved to ``path`` when given.
+
+    Needs a result recorded with ``record=True``.
+    """
+    if result.trajectories is None or result.separation is None:
+        raise ValueError("trajectory_figure needs a Result recorded with record=True")
+    if not 0 <= run < result.runs:
+        raise ValueError(f"run must be in [0, {result.runs}), got {run}")
+    figure = _matplotlib()
+    traj = result.trajectories[run]  # (T + 1, N, D)
+    steps, n, dim = traj.shape
+    sc = result.scenario
+    radius = np.asarray(sc.radius)
+    times = result.times
+    fig = figure.Figure(figsize=(12.0, 5.5), layout="constrained")
+    if dim == 3:
+        ax = fig.add_subplot(1, 2, 1, projection="3d")
+    else:
+        ax = fig.add_subplot(1, 2, 1)
+    colours = [f"C{i % 10}" for i in range(n)]
+    wps = result.waypoints[run]
+    counts = np.asarray(sc.waypoint_counts)
+
+    # Closest approach: the step and pair of the smallest separation.
+    diff = traj[:, :, None, :] - traj[:, None, :, :]
+    dist = np.sqrt(np.sum(diff * diff, axis=-1))
+    dist[:, np.arange(n), np.arange(n)] = np.inf
+    t_min = int(np.argmin(dist.min(axis=(1, 2)))) if n > 1 else 0
+    i_min, j_min = np.unravel_index(int(np.argmin(dist[t_min])), (n, n)) if n > 1 else (0, 0)
+
+    for i in range(n):
+        p = traj[:, i]
+        w = wps[i, : counts[i]]
+        if dim == 3:
+            ax.plot(p[:, 0], p[:, 1], p[:, 2], color=colours[i], lw=1.2)
+            ax.scatter(*p[0], color=colours[i], marker="o", s=30)
+            ax.scatter(w[:, 0], w[:, 1], w[:, 2], color=colours[i], marker="^", s=40)
+            ax.scatter(*traj[t_min, i], color=colours[i], s=60, alpha=0.5)
+        else:
+            ax.plot(p[:, 0], p[:, 1], color=colours[i], lw=1.2, label=sc.agent_names[i])
+            ax.plot(*p[0], color=colours[i], marker="o", ms=6, ls="none")
+            ax.plot(w[:, 0], w[:, 1], color=colours[i], marker="^", ms=7, ls="none")
+            patches = importlib.import_module("matplotlib.patches")
+            disc = patches.Circle(
+                tuple(traj[t_min, i]), radius[i], color=colours[i], alpha=0.35, lw=0
+            )
+            ax.add_patch(disc)
+    if dim == 2:
+        ax.set_aspect("equal", adjustable="datalim")
+        if n <= 12:
+            ax.legend(fontsize="small", loc="best")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+    else:
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.set_zlabel("z (m)")
+    m = result.metrics
+    ax.set_title(
+        title
+        or (
+            f"{sc.name}, {result.method}, {result.sensing_name} sensing, seed {result.seeds[run]}"
+            f"\ncollisions {m['collisions'][run]:g}, waypoints {m['waypoints'][run]:g}, "
+            f"closest {m['min_separation'][run]:.2f} m at t = {times[t_min]:.2f} s"
+        ),
+        fontsize="medium",
+    )
+
+    ax2 = fig.add_subplot(1, 2, 2)
+    if n > 1:
+        iu, ju = np.triu_indices(n, 1)
+        pair_sep = dist[:, iu, ju]  # (T + 1, P)
+        if pair_sep.shape[1] <= 45:
+            for k in range(pair_sep.shape[1]):
+                ax2.plot(times, pair_sep[:, k], color="0.7", lw=0.7)
+        ax2.plot(times, result.separation[run], color="k", lw=1.6, label="closest pair")
+        threshold = float(np.min(radius[iu] + radius[ju])) - sc.tolerance
+        ax2.axhline(
+            threshold, color="r", ls="--", label=f"collision: r_i + r_j - iota = {threshold:g} m"
+        )
+        ax2.plot(
+            times[t_min],
+            dist[t_min, i_min, j_min],
+            "o",
+            color="r",
+            ms=5,
+            label=f"agents {i_min + 1} and {j_min + 1}",
+        )
+        ax2.set_ylim(bottom=0.0)
+    ax2.set_xlabel("time (s)")
+    ax2.set_ylabel("separation (m)")
+    ax2.set_title("separation between agents (centre to centre)", fontsize="medium")
+    ax2.legend(fontsize="small", loc="upper right")
+    if path is not None:
+        fig.savefig(str(path), dpi=110)
+    return fig

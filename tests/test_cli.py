@@ -1,0 +1,116 @@
+"""The `iavoid` command: run, scenarios, demo."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from iavoid.cli import main
+
+
+def test_scenarios_lists_every_scenario(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["scenarios"]) == 0
+    out = capsys.readouterr().out
+    for name in (
+        "direct2d",
+        "four_agent",
+        "ten_agent",
+        "concentric:N",
+        "overlap3d",
+        "direct3d",
+        "three_agent3d",
+        "sphere:N",
+        "rvo_circle",
+        "rvo_sphere",
+    ):
+        assert name in out
+    assert "Table 6.3" in out
+
+
+def test_run_prints_metrics_and_writes_a_plot(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    png = tmp_path / "out.png"
+    csv = tmp_path / "runs.csv"
+    code = main(
+        [
+            "run",
+            "direct2d",
+            "--method",
+            "ia",
+            "--sensing",
+            "representative",
+            "--seed",
+            "3",
+            "--plot",
+            str(png),
+            "--csv",
+            str(csv),
+        ]
+    )
+    assert code == 0
+    out = capsys.readouterr().out
+    assert "collisions (agents)" in out and "min separation (m)" in out and "seed 3" in out
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
+    assert csv.read_text().splitlines()[0].startswith("scenario,method,sensing,run,seed")
+
+
+def test_run_3d_plot_and_options(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    png = tmp_path / "o3.png"
+    code = main(
+        [
+            "run",
+            "three_agent3d",
+            "--method",
+            "vo",
+            "--runs",
+            "2",
+            "--steps",
+            "40",
+            "--plot",
+            str(png),
+            "--plot-run",
+            "1",
+            "--turn-rate",
+            "0.5",
+            "--sigma-range",
+            "0.2",
+            "--velocity-model",
+            "differenced",
+            "--keep-idle",
+        ]
+    )
+    assert code == 0 and png.exists()
+    out = capsys.readouterr().out
+    assert "2 runs" in out and "mean" in out
+
+
+def test_run_param_and_errors(capsys: pytest.CaptureFixture[str]) -> None:
+    assert (
+        main(["run", "direct2d", "--method", "orca", "--steps", "10", "--param", "time_horizon=5"])
+        == 0
+    )
+    with pytest.raises(SystemExit) as info:
+        main(["run", "nowhere"])
+    assert info.value.code == 2
+    assert "unknown scenario" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["run", "direct2d", "--param", "novalue"])
+
+
+def test_demo_prints_every_method_side_by_side(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["demo", "--runs", "2"]) == 0
+    out = capsys.readouterr().out
+    header = [line for line in out.splitlines() if line.startswith("mean over")][0]
+    assert header.split()[-6:] == ["vo", "rvo", "hrvo", "orca", "vs", "ia"]
+    assert "collisions (agents)" in out
+
+
+def test_python_dash_m() -> None:
+    out = subprocess.run(
+        [sys.executable, "-m", "iavoid", "scenarios"], capture_output=True, text=True, check=True
+    )
+    assert "direct2d" in out.stdout

@@ -1,0 +1,215 @@
+"""The simulation loop: determinism, batching, limits, idle agents, the native solvers."""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Dict, List
+
+import numpy as np
+import pytest
+
+import iavoid
+from iavoid import simulate
+from iavoid.agents import wrap_angle
+from iavoid.metrics import METRICS
+from iavoid.scenarios import from_dict, get
+from iavoid.sensors import SensorModel
+from iavoid.simulate import neighbors_numpy, run
+
+
+def go_to_goal(obs: Dict[str, np.ndarray], **_: Any) -> tuple:
+    """A stand-in solver: the preferred velocity, no avoidance."""
+    return obs["pref_velocity"], {"threats": obs["mask"].sum(axis=-1)}
+
+
+def swerve(obs: Dict[str, np.ndarray], **_: Any) -> tuple:
+    """A stand-in with some reaction to neighbours: turn left when someone is ahead."""
+    v = obs["pref_velocity"].copy()
+    near = obs["mask"].any(axis=-1)
+    left = np.stack([-v[..., 1], v[..., 0]], axis=-1) if v.shape[-1] == 2 else v
+    return np.where(near[..., None], 0.7 * v + 0.7 * left, v), {}
+
+
+def test_same_seed_same_numbers_different_seed_different() -> None:
+    a = run("four_agent", swerve, seed=11, runs=3)
+    b = run("four_agent", swerve, seed=11, runs=3)
+    c = run("four_agent", swerve, seed=12, runs=3)
+    assert a.trajectories is not None and b.trajectories is not None and c.trajectories is not None
+    assert np.array_equal(a.trajectories, b.trajectories)
+    for k in METRICS:
+        if not k.startswith("solver_ms"):
+            assert np.array_equal(a.metrics[k], b.metrics[k], equal_nan=True), k
+    assert not np.array_equal(a.trajectories[:, 0], c.trajectories[:, 0])
+    # Runs of one batch differ from each other (independent generators).
+    assert not np.array_equal(a.trajectories[0, 0], a.trajectories[1, 0])
+
+
+def test_a_batched_run_equals_the_run_alone() -> None:
+    batch = run("ten_agent", swerve, seed=[3, 4, 5], steps=80)
+    alone = run("ten_agent", swerve, seed=[4], steps=80)
+    assert batch.trajectories is not None and alone.trajectories is not None
+    t = alone.trajectories.shape[1]
+    assert np.array_equal(batch.trajectories[1, :t], alone.trajectories[0])
+    for k in METRICS:
+        if not k.startswith("solver_ms"):
+            assert np.array_equal(batch.metrics[k][1:2], alone.metrics[k], equal_nan=True), k
+    # seed=s, runs=R: run r is SeedSequence([s, r]); seed=[s] is SeedSequence([s, 0]).
+    first = run("direct2d", swerve, seed=9, runs=2, steps=30)
+    single = run("direct2d", swerve, seed=[9], steps=30)
+    assert first.trajectories is not None and single.trajectories is not None
+    assert np.array_equal(first.trajectories[0], single.trajectories[0])
+
+
+def test_noise_chunk_size_does_not_change_numbers(monkeypatch: pytest.MonkeyPatch) -> None:
+    ref = run("direct2d", swerve, seed=2, runs=2)
+    monkeypatch.setattr(simulate, "_NOISE_MAX_CHUNK", 3)
+    other = run("direct2d", swerve, seed=2, runs=2)
+    assert ref.trajectories is not None and other.trajectories is not None
+    assert np.array_equal(ref.trajectories, other.trajectories)
+
+
+@pytest.mark.parametrize("name", ["four_agent", "three_agent3d"])
+def test_kinematic_limits_hold_along_trajectories(name: str) -> None:
+    sc = get(name)
+    res = run(name, swerve, seed=1, runs=4)
+    assert res.velocities is not None and res.trajectories is not None and res.done is not None
+    v = res.velocities
+    speed = np.linalg.norm(v, axis=-1)
+    assert np.all(speed <= sc.max_speed[None, None, :] * (1 + 1e-12))
+    # p_{k+1} = p_k + dt v_{k+1}.
+    assert np.allclose(res.trajectories[:, 1:], res.trajectories[:, :-1] + sc.dt * v[:, 1:])
+    moving = (speed[:, 1:] > 1e-9) & (speed[:, :-1] > 1e-9)
+    yaw = np.arctan2(v[..., 1], v[..., 0])
+    d_yaw = np.abs(wrap_angle(yaw[:, 1:] - yaw[:, :-1]))
+    assert np.all(d_yaw[moving] <= sc.turn_rate * sc.dt + 1e-9)
+    if v.shape[-1] == 3:
+        pitch = np.arctan2(v[..., 2], np.hypot(v[..., 0], v[..., 1]))
+        assert np.all(np.abs(pitch[:, 1:] - pitch[:, :-1])[moving] <= sc.turn_rate * sc.dt + 1e-9)
+    # Done agents never move again.
+    assert np.all(speed[:, 1:][res.done[:, :-1]] == 0.0)
+
+
+def test_stops_when_all_done_or_at_the_cycle_limit() -> None:
+    res = run("direct2d", go_to_goal, seed=0, runs=2, sensing="ideal")
+    assert res.steps < 1000
+    assert np.all(res.metrics["agents_done"] == 2) and np.all(res.metrics["waypoints"] == 2)
+    assert np.all(np.isfinite(res.metrics["time_to_goal"]))
+    assert res.trajectories is not None and res.trajectories.shape == (2, res.steps + 1, 2, 2)
+    short = run("direct2d", go_to_goal, seed=0, steps=5)
+    assert short.steps == 5 and np.isnan(short.metrics["time_to_goal"][0])
+    zero = run("direct2d", go_to_goal, seed=0, steps=0)
+    assert zero.steps == 0 and zero.trajectories is not None and zero.trajectories.shape[1] == 1
+
+
+def test_no_avoidance_collides_head_on_and_exact_start_without_perturbation() -> None:
+    res = run("direct2d", go_to_goal, sensing="ideal", perturb=False)
+    assert res.trajectories is not None
+    assert np.array_equal(res.trajectories[0, 0], get("direct2d").positions)
+    assert res.metrics["collisions"][0] == 2 and res.metrics["min_separation"][0] < 0.5
+
+
+def _two_agents(first_goal: List[float]) -> Any:
+    return from_dict(
+        {
+            "name": "idle",
+            "dim": 2,
+            "turn_rate": 10.0,
+            "max_neighbors": 1,
+            "agents": [
+                {"position": [0.0, 0.0], "waypoints": [first_goal]},
+                {"position": [-6.0, 0.2], "velocity": [2.0, 0.0], "waypoints": [[12.0, 0.2]]},
+            ],
+        }
+    )
+
+
+def test_idle_agents_are_hidden_unless_asked() -> None:
+    seen: List[np.ndarray] = []
+
+    def spy(obs: Dict[str, np.ndarray], **kw: Any) -> tuple:
+        seen.append(obs["mask"].copy())
+        return go_to_goal(obs, **kw)
+
+    sc = _two_agents([0.0, 0.0])  # agent 0 starts on its goal: done after step 1
+    run(sc, spy, sensing="ideal", perturb=False, steps=10)
+    assert seen[0][0, 1, 0]  # step 1: agent 1 sees agent 0
+    assert not any(m[0, 1, 0] for m in seen[1:])  # then agent 0 is idle and hidden
+    assert not any(m[0, 0].any() for m in seen[1:])  # and the idle agent observes nothing
+    seen.clear()
+    run(sc, spy, sensing="ideal", perturb=False, steps=10, ignore_idle=False)
+    assert all(m[0, 1, 0] for m in seen)
+
+
+def test_neighbors_numpy_matches_native() -> None:
+    rng = np.random.default_rng(5)
+    p = rng.uniform(-10, 10, (4, 30, 2))
+    assert np.array_equal(neighbors_numpy(p, 6.0, 5), iavoid.neighbors(p, 6.0, 5))
+    p3 = rng.uniform(-10, 10, (2, 25, 3))
+    assert np.array_equal(neighbors_numpy(p3, 8.0, 30), iavoid.neighbors(p3, 8.0, 30))
+    hidden = np.zeros((4, 30), dtype=bool)
+    hidden[:, ::3] = True
+    idx = neighbors_numpy(p, 6.0, 5, hidden)
+    assert not np.isin(idx[:, :, :], np.arange(0, 30, 3)).any()
+
+
+def test_summary_dataframe_and_means() -> None:
+    res = run("four_agent", swerve, seed=4, runs=3, record=False)
+    assert res.trajectories is None
+    df = res.summary()
+    assert list(df.columns[:5]) == ["scenario", "method", "sensing", "run", "seed"]
+    assert len(df) == 3 and set(METRICS) <= set(df.columns)
+    assert df["collisions"].tolist() == res.metrics["collisions"].tolist()
+    assert res.mean()["waypoints"] == pytest.approx(float(np.mean(res.metrics["waypoints"])))
+
+
+def test_custom_sensing_and_differenced_model() -> None:
+    model = SensorModel(sigma_range=0.3, sigma_angle=1e-3, velocity_model="differenced")
+    res = run("four_agent", swerve, sensing=model, seed=0, runs=2)
+    assert res.sensing_name == "custom" and np.all(np.isfinite(res.metrics["min_separation"]))
+    with pytest.raises(ValueError, match="sensing condition"):
+        run("four_agent", swerve, sensing="foggy")
+
+
+def test_argument_errors() -> None:
+    with pytest.raises(ValueError, match="unknown method"):
+        run("direct2d", "teleport")
+    with pytest.raises(ValueError, match="seed"):
+        run("direct2d", swerve, seed=-1)
+    with pytest.raises(ValueError, match="runs"):
+        run("direct2d", swerve, seed=[1, 2], runs=3)
+
+    def broken(obs: Dict[str, np.ndarray], **_: Any) -> tuple:
+        return np.full_like(obs["pref_velocity"], np.nan), {}
+
+    with pytest.raises(RuntimeError, match="non-finite"):
+        run("direct2d", broken)
+
+
+def test_turn_rate_override() -> None:
+    fast = run("four_agent", swerve, seed=0, turn_rate=math.inf, steps=20)
+    slow = run("four_agent", swerve, seed=0, steps=20)
+    assert fast.scenario.turn_rate == math.inf and slow.scenario.turn_rate == 0.25
+    assert fast.trajectories is not None and slow.trajectories is not None
+    assert not np.array_equal(fast.trajectories, slow.trajectories)
+
+
+@pytest.mark.parametrize("method", iavoid.METHODS)
+@pytest.mark.parametrize("sensing", ["ideal", "representative"])
+def test_every_native_method_runs_2d(method: str, sensing: str) -> None:
+    res = run("four_agent", method, sensing=sensing, seed=1, runs=2, steps=120)
+    assert res.trajectories is not None and np.all(np.isfinite(res.trajectories))
+    assert res.method == method and np.all(res.metrics["solver_ms_mean"] > 0)
+    assert np.all(np.linalg.norm(res.velocities, axis=-1) <= 4.0 * (1 + 1e-12))
+
+
+@pytest.mark.parametrize("method", ["vo", "orca", "vs", "ia"])
+def test_native_methods_run_3d(method: str) -> None:
+    res = run("three_agent3d", method, seed=1, runs=2, steps=60)
+    assert res.trajectories is not None and np.all(np.isfinite(res.trajectories))
+
+
+def test_native_run_is_deterministic() -> None:
+    a = run("four_agent", "ia", seed=5, runs=2, steps=100)
+    b = run("four_agent", "ia", seed=5, runs=2, steps=100)
+    assert a.trajectories is not None and b.trajectories is not None
+    assert np.array_equal(a.trajectories, b.trajectories)
