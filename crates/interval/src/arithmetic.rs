@@ -195,30 +195,33 @@ impl Interval {
     }
 }
 
-/// `[a1, a2] / [b1, b2]` when `b1 ≤ 0 ≤ b2`.
+/// `[a1, a2] / [b1, b2]` when `b1 ≤ 0 ≤ b2`: the hull of the quotients over
+/// `b ≠ 0` (one half-line, or the whole line when both signs of `b` or of `a`
+/// occur).
 #[cold]
 fn div_by_zero_straddling(a1: f64, a2: f64, b1: f64, b2: f64) -> Interval {
+    let inf = f64::INFINITY;
     if b1 == 0.0 && b2 == 0.0 {
         return Interval::EMPTY;
     }
-    if a1 <= 0.0 && 0.0 <= a2 {
+    if a1 == 0.0 && a2 == 0.0 {
+        return Interval::ZERO;
+    }
+    if (a1 < 0.0 && 0.0 < a2) || (b1 < 0.0 && 0.0 < b2) {
         return Interval::ENTIRE;
     }
-    let inf = f64::INFINITY;
-    if a1 > 0.0 {
+    if a1 >= 0.0 {
+        // a ≥ 0 (a2 > 0) over b = [0, b2] or [b1, 0].
         if b1 == 0.0 {
             Interval::raw(div_down(a1, b2), inf)
-        } else if b2 == 0.0 {
-            Interval::raw(-inf, div_up(a1, b1))
         } else {
-            Interval::ENTIRE
+            Interval::raw(-inf, div_up(a1, b1))
         }
     } else if b1 == 0.0 {
+        // a ≤ 0 (a1 < 0) over b = [0, b2].
         Interval::raw(-inf, div_up(a2, b2))
-    } else if b2 == 0.0 {
-        Interval::raw(div_down(a2, b1), inf)
     } else {
-        Interval::ENTIRE
+        Interval::raw(div_down(a2, b1), inf)
     }
 }
 
@@ -380,7 +383,12 @@ mod tests {
         assert_eq!(i(-1.0, 2.0) / i(0.0, 1.0), Interval::ENTIRE);
         assert!((i(1.0, 2.0) / i(0.0, 0.0)).is_empty());
         assert!((i(0.0, 0.0) / i(0.0, 0.0)).is_empty());
-        assert_eq!(i(0.0, 0.0) / i(-1.0, 1.0), Interval::ENTIRE);
+        assert_eq!(i(0.0, 0.0) / i(-1.0, 1.0), i(0.0, 0.0));
+        assert_eq!(i(0.0, 3.0) / i(0.0, 1.0), i(0.0, INF));
+        assert_eq!(i(0.0, 3.0) / i(-1.0, 0.0), i(-INF, 0.0));
+        assert_eq!(i(-3.0, 0.0) / i(0.0, 1.0), i(-INF, 0.0));
+        assert_eq!(i(-3.0, 0.0) / i(-1.0, 0.0), i(0.0, INF));
+        assert_eq!(i(0.0, 3.0) / i(-1.0, 1.0), Interval::ENTIRE);
     }
 
     #[test]
