@@ -1,0 +1,268 @@
+//! IA's named parameters and the choices the thesis leaves open.
+//!
+//! Every choice is a named option whose default is the thesis's (Douthwaite
+//! 2020, §6.5, ch. 7, Algorithm 2) or, where the text says nothing, the one
+//! documented on the field. Vector Sharing ([`crate::vs`]) reuses the enums.
+
+use crate::error::InvalidArgument;
+use crate::params::{ParamValue, Params};
+
+/// How the correction is split between the agent and its neighbour (eq. 6.16).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Share {
+    /// Eq. 6.16 as printed: agent i takes `‖v_j‖ / (‖v_i‖ + ‖v_j‖)` of the
+    /// resolution (absolute speeds; `½` when both are zero). Note the printed
+    /// equation makes i's share grow with the *neighbour's* speed, so a
+    /// stationary neighbour gets no correction from i; the thesis's reference
+    /// code uses the same expression.
+    Thesis,
+    /// Equal halves (RVO / ORCA's reciprocity).
+    Half,
+    /// The agent takes the whole correction (the neighbour is not assumed to help).
+    Full,
+}
+
+/// How one velocity is picked from the final region (§6.5.8, §6.6.1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Selection {
+    /// The box midpoint, `mid([U*])` (§6.5.8, the thesis's default).
+    Mid,
+    /// From the midpoint, move to the box bound on the agent's right (the
+    /// side `ĥ × up`, `ĥ` its heading): "pass on the right" (§6.6.1).
+    PassRight,
+    /// As [`Selection::PassRight`], to the left bound.
+    PassLeft,
+}
+
+/// Which space the per-neighbour regions are intersected in.
+///
+/// The default is [`Region::Velocity`]: in the stepping-loop ablation (ideal
+/// sensing, `crates/avoid/tests/ia_scenarios.rs`) it is the only one with no
+/// collision in all five thesis scenarios at `s_f = 1`; the heading and
+/// position boxes coincide on zero-width input and collide in the four-agent
+/// and 3D scenarios.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Region {
+    /// Per neighbour, the heading box of eq. 6.17's `[U_j]` (its normalised
+    /// box) scaled to the desired speed `‖v_pref‖`; the velocity boxes are
+    /// intersected (Fig. 6.15b; what the thesis's reference code ran).
+    Heading,
+    /// Eq. 6.17's position boxes `[U_j] = [v_i][τ] + [r_vsi]` intersected
+    /// literally (Algorithm 2 as written); the heading of the result, scaled to
+    /// the desired speed, is the command.
+    Position,
+    /// The implied velocity boxes `[v_i] + [r_vsi]/[τ]` (the velocity that
+    /// reaches `[U_j]` at `[τ]`) intersected.
+    Velocity,
+}
+
+/// How the side of passing is chosen when it is ambiguous: the miss box
+/// `[r_m]` contains the zero vector (a head-on approach, or a box straddling
+/// the line of approach).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    /// Follow the selection strategy: `pass_right` → [`Side::Right`],
+    /// `pass_left` → [`Side::Left`], `mid` → [`Side::Estimate`].
+    Selection,
+    /// The side of the box midpoint `mid([r_m])`; an exact tie passes right
+    /// (the thesis's observed right-hand pass, Fig. 6.18).
+    Estimate,
+    /// Always deviate to the right of the line of approach (both agents of a
+    /// head-on pair turn right, as in the rules of the air).
+    Right,
+    /// Always deviate to the left.
+    Left,
+}
+
+impl Side {
+    /// The concrete rule once the selection strategy is known.
+    pub(crate) fn resolve(self, selection: Selection) -> Side {
+        match (self, selection) {
+            (Side::Selection, Selection::PassRight) => Side::Right,
+            (Side::Selection, Selection::PassLeft) => Side::Left,
+            (Side::Selection, Selection::Mid) => Side::Estimate,
+            (side, _) => side,
+        }
+    }
+}
+
+/// Interval Avoidance parameters.
+///
+/// ```
+/// use iavoid::ia::{IaParams, Region};
+/// use iavoid::params::{ParamValue, Params};
+/// let mut p = IaParams::default();
+/// p.set("region", &ParamValue::Str("velocity".into())).unwrap();
+/// assert_eq!(p.region, Region::Velocity);
+/// assert!(p.set("share", &ParamValue::Str("most".into())).is_err());
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct IaParams {
+    /// `s_f` of eq. 6.12, `[r_safe] = r_i + s_f·[r_j]` (≥ 0). The thesis gives
+    /// no value; its reference code uses 1.
+    pub safety_factor: f64,
+    /// Responsibility split of eq. 6.16.
+    pub share: Share,
+    /// Point selection from the final region.
+    pub selection: Selection,
+    /// Space in which regions are intersected.
+    pub region: Region,
+    /// Side rule when the side of passing is ambiguous.
+    pub side: Side,
+    /// Horizon (s, finite, > 0): a neighbour is a threat only if its closest
+    /// approach may fall in `[0, tau_max]`, and `[τ]` is clipped to
+    /// `[dt, tau_max]` before regions are built (the thesis has no horizon; an
+    /// unbounded `[τ]` would make the regions infinite).
+    pub tau_max: f64,
+    /// Decision period (s, > 0): the lower clip of `[τ]` (a correction cannot
+    /// be flown in less than one step) and the acceleration window.
+    pub dt: f64,
+    /// Acceleration bound (m/s², > 0): when set, the region is intersected with
+    /// `[v_i] + dt·[−a, a]^D` (§6.5.8). `None` (default): speed limit only.
+    pub max_accel: Option<f64>,
+    /// Clip `[r_res]` below at 0 before scaling the correction, so a partly
+    /// safe neighbour never pulls the agent toward it (eq. 6.13 asks
+    /// `r_res > 0`; the reference code does not clip).
+    pub clip_resolution: bool,
+    /// Hold course: a neighbour that is not a threat at the current velocity
+    /// but would be one at the preferred velocity stays a threat with a zero
+    /// correction (the region is the current course), until its closest
+    /// approach has passed. Without it an agent that has just reached a safe
+    /// miss turns back toward its waypoint, re-enters the conflict one step
+    /// later, and the miss dips below `r_safe` at each such switch near the
+    /// closest approach. The thesis keeps avoiding "until `[τ] < 0`" (§6.6.1);
+    /// this is that rule, restricted to neighbours that matter.
+    pub hold: bool,
+}
+
+impl Default for IaParams {
+    fn default() -> Self {
+        IaParams {
+            safety_factor: 1.0,
+            share: Share::Thesis,
+            selection: Selection::Mid,
+            region: Region::Velocity,
+            side: Side::Selection,
+            tau_max: 10.0,
+            dt: 0.25,
+            max_accel: None,
+            clip_resolution: true,
+            hold: true,
+        }
+    }
+}
+
+/// The names [`IaParams`] accepts (VS adds `combine`).
+pub(crate) const IA_NAMES: &[&str] = &[
+    "safety_factor",
+    "share",
+    "selection",
+    "region",
+    "side",
+    "tau_max",
+    "dt",
+    "max_accel",
+    "clip_resolution",
+    "hold",
+];
+
+fn bool_value(name: &str, value: &ParamValue) -> Result<bool, InvalidArgument> {
+    match value {
+        ParamValue::Bool(b) => Ok(*b),
+        other => Err(InvalidArgument::new(
+            name,
+            format!("must be a bool, got {other:?}"),
+        )),
+    }
+}
+
+fn bad_choice(name: &str, got: &str, allowed: &str) -> InvalidArgument {
+    InvalidArgument::new(name, format!("must be one of {allowed}, got {got:?}"))
+}
+
+/// Parse `share`.
+fn parse_share(name: &str, value: &ParamValue) -> Result<Share, InvalidArgument> {
+    match value.choice(name)? {
+        "thesis" | "speed" => Ok(Share::Thesis),
+        "half" => Ok(Share::Half),
+        "full" => Ok(Share::Full),
+        s => Err(bad_choice(name, s, "\"thesis\", \"half\", \"full\"")),
+    }
+}
+
+/// Parse `side`.
+fn parse_side(name: &str, value: &ParamValue) -> Result<Side, InvalidArgument> {
+    match value.choice(name)? {
+        "selection" => Ok(Side::Selection),
+        "estimate" => Ok(Side::Estimate),
+        "right" => Ok(Side::Right),
+        "left" => Ok(Side::Left),
+        s => Err(bad_choice(
+            name,
+            s,
+            "\"selection\", \"estimate\", \"right\", \"left\"",
+        )),
+    }
+}
+
+/// Parse `region`.
+fn parse_region(name: &str, value: &ParamValue) -> Result<Region, InvalidArgument> {
+    match value.choice(name)? {
+        "heading" => Ok(Region::Heading),
+        "position" => Ok(Region::Position),
+        "velocity" => Ok(Region::Velocity),
+        s => Err(bad_choice(name, s, "\"heading\", \"position\", \"velocity\"")),
+    }
+}
+
+/// Parse `selection`.
+fn parse_selection(
+    name: &str,
+    value: &ParamValue,
+) -> Result<Selection, InvalidArgument> {
+    match value.choice(name)? {
+        "mid" => Ok(Selection::Mid),
+        "pass_right" => Ok(Selection::PassRight),
+        "pass_left" => Ok(Selection::PassLeft),
+        s => Err(bad_choice(name, s, "\"mid\", \"pass_right\", \"pass_left\"")),
+    }
+}
+
+/// Parse `max_accel`: a positive number or `"none"`.
+fn parse_max_accel(
+    name: &str,
+    value: &ParamValue,
+) -> Result<Option<f64>, InvalidArgument> {
+    match value {
+        ParamValue::Str(s) if s == "none" => Ok(None),
+        v => v.positive(name, false).map(Some),
+    }
+}
+
+impl Params for IaParams {
+    fn set(&mut self, name: &str, value: &ParamValue) -> Result<(), InvalidArgument> {
+        match name {
+            "safety_factor" => self.safety_factor = value.positive(name, true)?,
+            "share" => self.share = parse_share(name, value)?,
+            "selection" => self.selection = parse_selection(name, value)?,
+            "region" => self.region = parse_region(name, value)?,
+            "side" => self.side = parse_side(name, value)?,
+            "tau_max" => self.tau_max = value.positive(name, false)?,
+            "dt" => self.dt = value.positive(name, false)?,
+            "max_accel" => self.max_accel = parse_max_accel(name, value)?,
+            "clip_resolution" => self.clip_resolution = bool_value(name, value)?,
+            "hold" => self.hold = bool_value(name, value)?,
+            _ => {
+                return Err(InvalidArgument::new(
+                    name,
+                    format!("unknown parameter (known: {})", Self::names().join(", ")),
+                ))
+            }
+        }
+        Ok(())
+    }
+
+    fn names() -> &'static [&'static str] {
+        IA_NAMES
+    }
+}
