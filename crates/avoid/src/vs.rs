@@ -1,4 +1,4 @@
-//! Vector Sharing (thesis §6.5.6, after its reference [187]): Interval
+//! Vector Sharing (thesis §6.5.6, after its reference 187): Interval
 //! Avoidance's construction on point estimates.
 //!
 //! Per neighbour `j`, with `p = p_j − p_i` and `v = v_j − v_i` (so `j`
@@ -98,12 +98,13 @@ impl Params for VsParams {
     }
     fn names() -> &'static [&'static str] {
         static NAMES: std::sync::OnceLock<Vec<&'static str>> = std::sync::OnceLock::new();
-        NAMES.get_or_init(|| {
-            let mut v = IA_NAMES.to_vec();
-            v.push("combine");
-            v
-        })
-        .as_slice()
+        NAMES
+            .get_or_init(|| {
+                let mut v = IA_NAMES.to_vec();
+                v.push("combine");
+                v
+            })
+            .as_slice()
     }
 }
 
@@ -127,6 +128,8 @@ pub struct VsNeighbor<const D: usize> {
     pub region: Vector<D>,
     /// Judged a threat.
     pub threat: bool,
+    /// A threat only through the hold-course rule (zero correction).
+    pub held: bool,
 }
 
 /// Relative miss `‖r_m‖` this small (against `‖p‖ + r_safe`) leaves the side
@@ -183,6 +186,7 @@ pub fn vs_neighbor<const D: usize>(
         correction: Vector::<D>::zeros(),
         region: Vector::<D>::zeros(),
         threat,
+        held,
     };
     if !threat {
         return out;
@@ -297,8 +301,9 @@ pub fn vs<const D: usize>(
         _ => n.region,
     };
     let mut threats = 0u32;
-    // (key, index, velocity point) of the deciding threat.
-    let mut best: Option<(f64, usize, Vector<D>)> = None;
+    // ((held, key), index, velocity point) of the deciding threat: real
+    // threats before held ones, then by key, then by index (as IA).
+    let mut best: Option<((bool, f64), usize, Vector<D>)> = None;
     for (k, nb) in neighbors.iter().enumerate() {
         let n = vs_neighbor(agent, nb, &params.core);
         if !n.threat {
@@ -310,17 +315,18 @@ pub fn vs<const D: usize>(
             Combine::Nearest => nb.rel_position.norm(),
             Combine::MinDeviation => (point - agent.pref_velocity).norm(),
         };
-        if best.is_none_or(|(bk, _, _)| key < bk) {
-            best = Some((key, k, point));
+        if best.is_none_or(|((bh, bk), _, _)| (n.held, key) < (bh, bk)) {
+            best = Some(((n.held, key), k, point));
         }
     }
-    // Threats whose point equals the deciding one are honoured, not skipped
-    // (as IA's intersection of equal zero-width boxes).
+    // Threats whose point equals the deciding one (to rounding) are honoured,
+    // not skipped, as IA's intersection of overlapping zero-width boxes.
     let mut honoured = u32::from(threats > 0);
     if let (Some((_, bi, bp)), true) = (best, threats > 1) {
+        let scale = 1.0 + bp.norm();
         for (k, nb) in neighbors.iter().enumerate() {
             let n = vs_neighbor(agent, nb, &params.core);
-            if k != bi && n.threat && point_of(&n) == bp {
+            if k != bi && n.threat && (point_of(&n) - bp).norm() <= 1e-12 * scale {
                 honoured += 1;
             }
         }

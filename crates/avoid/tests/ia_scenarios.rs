@@ -26,7 +26,7 @@ fn run_ia<const D: usize>(s: &Scenario<D>, params: &IaParams) -> Outcome {
 
 fn run_vs<const D: usize>(s: &Scenario<D>, params: &IaParams) -> Outcome {
     let mut p = VsParams::from_ia(params);
-    p.dt = s.dt;
+    p.core.dt = s.dt;
     let mut scratch = VsScratch::default();
     run(s, MAX_STEPS, |v| -> Decision<D> {
         let (a, n) = v.points();
@@ -65,7 +65,6 @@ fn ablation_table() {
         ("default", ParamValue::Bool(true)),
         ("region", ParamValue::Str("heading".into())),
         ("region", ParamValue::Str("position".into())),
-        ("region", ParamValue::Str("velocity".into())),
         ("share", ParamValue::Str("half".into())),
         ("share", ParamValue::Str("full".into())),
         ("selection", ParamValue::Str("pass_right".into())),
@@ -73,6 +72,7 @@ fn ablation_table() {
         ("side", ParamValue::Str("left".into())),
         ("safety_factor", ParamValue::Float(2.0)),
         ("clip_resolution", ParamValue::Bool(false)),
+        ("hold", ParamValue::Bool(false)),
         ("tau_max", ParamValue::Float(4.0)),
         ("max_accel", ParamValue::Float(2.0)),
     ];
@@ -89,18 +89,26 @@ fn ablation_table() {
             format!("{name}={value:?}")
         };
         for method in ["ia", "vs"] {
-            let mut row = |scenario: &str, o: Outcome| {
+            let row = |scenario: &str, o: Outcome| {
                 println!(
                     "| {method} | {label} | {scenario} | {} | {:.3} | {}/{} | {} |",
                     o.collisions, o.min_separation, o.reached, o.agents, o.steps
                 );
             };
             for s in [direct_2d(), four_2d()] {
-                let o = if method == "ia" { run_ia(&s, &p) } else { run_vs(&s, &p) };
+                let o = if method == "ia" {
+                    run_ia(&s, &p)
+                } else {
+                    run_vs(&s, &p)
+                };
                 row(s.name, o);
             }
             for s in [overlapping_3d(), direct_3d(), concentric_3d()] {
-                let o = if method == "ia" { run_ia(&s, &p) } else { run_vs(&s, &p) };
+                let o = if method == "ia" {
+                    run_ia(&s, &p)
+                } else {
+                    run_vs(&s, &p)
+                };
                 row(s.name, o);
             }
         }

@@ -69,10 +69,8 @@ pub(crate) fn limit_speed<const D: usize>(mut v: Vector<D>, max_speed: f64) -> V
 }
 
 /// The actuator limits (§6.5.8) applied to a point: first into the reachable
-/// box `v_i ± dt·a` (when an acceleration bound is given), then into the
-/// speed box `[−v_max, v_max]^D`, then radially to `‖v‖ ≤ v_max`. Sequential
-/// clamping equals clamping into the boxes' intersection whenever it is
-/// non-empty; when it is empty, the speed limit wins.
+/// box `v_i ± dt·a` (when an acceleration bound is given), then radially to
+/// `‖v‖ ≤ v_max` (the speed limit wins when the two disagree).
 pub(crate) fn actuate<const D: usize>(
     mut v: Vector<D>,
     reach: Option<(Vector<D>, Vector<D>)>,
@@ -81,8 +79,6 @@ pub(crate) fn actuate<const D: usize>(
     if let Some((lo, hi)) = reach {
         clamp_box(&mut v, &lo, &hi);
     }
-    let m = Vector::<D>::repeat(max_speed.max(0.0));
-    clamp_box(&mut v, &(-m), &m);
     limit_speed(v, max_speed)
 }
 

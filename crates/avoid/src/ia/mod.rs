@@ -224,11 +224,9 @@ fn solve<const D: usize>(
     }
     // Real threats before held ones, nearest first, ties by input index (a
     // total, deterministic order).
-    scratch.order.sort_unstable_by(|a, b| {
-        a.0.cmp(&b.0)
-            .then(a.1.total_cmp(&b.1))
-            .then(a.2.cmp(&b.2))
-    });
+    scratch
+        .order
+        .sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
 
     let threats = scratch.order.len() as u32;
     let mut skipped = 0u32;

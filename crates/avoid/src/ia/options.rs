@@ -211,28 +211,30 @@ fn parse_region(name: &str, value: &ParamValue) -> Result<Region, InvalidArgumen
         "heading" => Ok(Region::Heading),
         "position" => Ok(Region::Position),
         "velocity" => Ok(Region::Velocity),
-        s => Err(bad_choice(name, s, "\"heading\", \"position\", \"velocity\"")),
+        s => Err(bad_choice(
+            name,
+            s,
+            "\"heading\", \"position\", \"velocity\"",
+        )),
     }
 }
 
 /// Parse `selection`.
-fn parse_selection(
-    name: &str,
-    value: &ParamValue,
-) -> Result<Selection, InvalidArgument> {
+fn parse_selection(name: &str, value: &ParamValue) -> Result<Selection, InvalidArgument> {
     match value.choice(name)? {
         "mid" => Ok(Selection::Mid),
         "pass_right" => Ok(Selection::PassRight),
         "pass_left" => Ok(Selection::PassLeft),
-        s => Err(bad_choice(name, s, "\"mid\", \"pass_right\", \"pass_left\"")),
+        s => Err(bad_choice(
+            name,
+            s,
+            "\"mid\", \"pass_right\", \"pass_left\"",
+        )),
     }
 }
 
 /// Parse `max_accel`: a positive number or `"none"`.
-fn parse_max_accel(
-    name: &str,
-    value: &ParamValue,
-) -> Result<Option<f64>, InvalidArgument> {
+fn parse_max_accel(name: &str, value: &ParamValue) -> Result<Option<f64>, InvalidArgument> {
     match value {
         ParamValue::Str(s) if s == "none" => Ok(None),
         v => v.positive(name, false).map(Some),

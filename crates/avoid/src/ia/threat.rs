@@ -119,9 +119,7 @@ fn direction<const D: usize>(
     let right = match side {
         Side::Right | Side::Selection => true,
         Side::Left => false,
-        Side::Estimate => {
-            (-iavoid_interval::mid(miss)).dot(&iavoid_interval::mid(&lateral)) >= 0.0
-        }
+        Side::Estimate => (-iavoid_interval::mid(miss)).dot(&iavoid_interval::mid(&lateral)) >= 0.0,
     };
     if right {
         lateral
@@ -170,10 +168,8 @@ fn approach<const D: usize>(
     let reach = (norm(p) - norm(v) * horizon).inf();
     let distance = between(miss_norm.inf().max(reach), miss_norm.sup());
     let resolution = r_safe - distance;
-    let threat = tau.sup() >= 0.0
-        && tau.inf() <= horizon
-        && !distance.is_empty()
-        && resolution.sup() > 0.0;
+    let threat =
+        tau.sup() >= 0.0 && tau.inf() <= horizon && !distance.is_empty() && resolution.sup() > 0.0;
     Approach {
         tau,
         v_hat,
@@ -199,14 +195,10 @@ pub(crate) fn neighbor_work<const D: usize>(
     let a = approach(p, v, r_safe, horizon);
     // Hold course when the preferred velocity would bring the conflict back
     // (relative velocity v_j − v_pref = [v] + [v_i] − v_pref).
-    let held = !a.threat
-        && params.hold
-        && a.tau.sup() >= 0.0
-        && a.tau.inf() <= horizon
-        && {
-            let vp = IVec::<D>::from_fn(|k, _| v[k] + agent.velocity[k] - agent.pref_velocity[k]);
-            approach(p, &vp, r_safe, horizon).threat
-        };
+    let held = !a.threat && params.hold && a.tau.sup() >= 0.0 && a.tau.inf() <= horizon && {
+        let vp = IVec::<D>::from_fn(|k, _| v[k] + agent.velocity[k] - agent.pref_velocity[k]);
+        approach(p, &vp, r_safe, horizon).threat
+    };
     let threat = a.threat || held;
     let mut work = Work {
         tau: a.tau,

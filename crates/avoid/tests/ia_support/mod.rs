@@ -55,12 +55,7 @@ pub fn direct_2d() -> Scenario<2> {
 pub fn four_2d() -> Scenario<2> {
     Scenario {
         name: "2D four-agent (T6.5)",
-        positions: vec![
-            v2(-10.0, 0.0),
-            v2(0.0, 10.0),
-            v2(10.0, 0.0),
-            v2(0.0, -10.0),
-        ],
+        positions: vec![v2(-10.0, 0.0), v2(0.0, 10.0), v2(10.0, 0.0), v2(0.0, -10.0)],
         velocities: vec![v2(2.0, 0.0), v2(0.0, -2.0), v2(-2.0, 0.0), v2(0.0, 2.0)],
         dt: 0.25,
     }
@@ -90,16 +85,8 @@ pub fn direct_3d() -> Scenario<3> {
 pub fn concentric_3d() -> Scenario<3> {
     Scenario {
         name: "3D concentric (T7.5)",
-        positions: vec![
-            v3(-10.0, 0.0, 0.0),
-            v3(5.0, 8.66, 0.0),
-            v3(5.0, -8.66, 0.0),
-        ],
-        velocities: vec![
-            v3(2.0, 0.0, 0.0),
-            v3(-1.0, -1.73, 0.0),
-            v3(-1.0, 1.73, 0.0),
-        ],
+        positions: vec![v3(-10.0, 0.0, 0.0), v3(5.0, 8.66, 0.0), v3(5.0, -8.66, 0.0)],
+        velocities: vec![v3(2.0, 0.0, 0.0), v3(-1.0, -1.73, 0.0), v3(-1.0, 1.73, 0.0)],
         dt: 0.2,
     }
 }
