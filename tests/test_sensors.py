@@ -17,10 +17,12 @@ from iavoid.sensors import (
     REPRESENTATIVE_3D,
     SensorMemory,
     SensorModel,
+    arc_cos_sin,
     interval_cos,
     interval_sin,
     noise_size,
     observe,
+    polar_box,
     radius_box,
     spherical_box,
 )
@@ -43,6 +45,46 @@ def test_interval_cos_sin_enclose_every_point(lo: float, w: float, t: float) -> 
     gap = (w / 2000.0) ** 2 / 2.0 + 1e-14
     assert c_lo[0] >= np.cos(xs).min() - gap and c_hi[0] <= np.cos(xs).max() + gap
     assert s_lo[0] >= np.sin(xs).min() - gap and s_hi[0] <= np.sin(xs).max() + gap
+
+
+@settings(max_examples=500, deadline=None)
+@given(finite_angle, st.floats(0.0, 1.6), st.floats(0.0, 1.0))
+def test_arc_cos_sin_encloses_and_is_tight(lo: float, w: float, t: float) -> None:
+    x = lo + t * w
+    c_lo, c_hi, s_lo, s_hi = arc_cos_sin(np.array([lo]), w)
+    assert c_lo[0] <= math.cos(x) <= c_hi[0] and s_lo[0] <= math.sin(x) <= s_hi[0]
+    xs = np.linspace(lo, lo + w, 2001)
+    gap = (w / 2000.0) ** 2 / 2.0 + 1e-14
+    assert c_lo[0] >= np.cos(xs).min() - gap and c_hi[0] <= np.cos(xs).max() + gap
+    assert s_lo[0] >= np.sin(xs).min() - gap and s_hi[0] <= np.sin(xs).max() + gap
+
+
+@pytest.mark.parametrize(
+    "lo", [-math.pi / 2 - 1e-3, -1e-3, math.pi / 2 - 1e-3, math.pi - 1e-3, -math.pi]
+)
+def test_arc_cos_sin_extremes_at_the_quadrant_points(lo: float) -> None:
+    c_lo, c_hi, s_lo, s_hi = arc_cos_sin(np.array([lo]), 2e-3)
+    xs = np.linspace(lo, lo + 2e-3, 101)
+    assert c_lo[0] <= np.cos(xs).min() and c_hi[0] >= np.cos(xs).max()
+    assert s_lo[0] <= np.sin(xs).min() and s_hi[0] >= np.sin(xs).max()
+
+
+def test_polar_box_agrees_with_spherical_box() -> None:
+    rng = np.random.default_rng(3)
+    d = rng.uniform(0.5, 15, 1000)
+    psi = rng.uniform(-4, 4, 1000)
+    th = rng.uniform(-1.5, 1.5, 1000)
+    w = 3e-3
+    a = polar_box(d - 0.3, d + 0.3, psi, w, th)
+    b = spherical_box(d - 0.3, d + 0.3, psi, psi + w, th, th + w)
+    assert np.allclose(a, b, atol=1e-12, rtol=0)
+    for _ in range(20):
+        t = rng.uniform(size=(3, 1000))
+        pd, pp, pt = d - 0.3 + 0.6 * t[0], psi + w * t[1], th + w * t[2]
+        pt_xyz = np.stack(
+            [pd * np.cos(pp) * np.cos(pt), pd * np.sin(pp) * np.cos(pt), pd * np.sin(pt)], -1
+        )
+        assert np.all((a[..., 0] <= pt_xyz + 1e-13) & (pt_xyz - 1e-13 <= a[..., 1]))
 
 
 def test_interval_cos_extremes() -> None:

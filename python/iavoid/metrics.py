@@ -133,6 +133,7 @@ class MetricsAccumulator:
         self.reference = np.sum(np.where(used, seg, 0.0), axis=-1)
         self.pairs = np.zeros((bsz, n, n), dtype=bool)
         dist = pair_distances(positions)
+        self.distances = dist  # the latest (B, N, N) pair distances, shared with the caller
         self.pairs |= dist < self.threshold
         self.min_sep = dist.min(axis=(1, 2)) if n > 1 else np.full(bsz, np.inf)
         finite = np.where(np.isfinite(dist), dist, -np.inf)
@@ -197,6 +198,7 @@ class MetricsAccumulator:
         self.path += step_len
         self.last = np.array(positions, dtype=np.float64)
         dist = pair_distances(positions)
+        self.distances = dist
         self.pairs |= dist < self.threshold
         if dist.shape[1] > 1:
             self.min_sep = np.minimum(self.min_sep, dist.min(axis=(1, 2)))

@@ -291,6 +291,88 @@ def spherical_box(
     return out
 
 
+#: Absolute slack (rad-free, on values in [-1, 1]) of the angle-addition bounds below.
+_ARC_SLACK = 4e-15
+
+
+def arc_cos_sin(
+    lo: FloatArray, width: float
+) -> Tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Enclosures of cos and sin over the arcs ``[lo, lo + width]``, one width for all.
+
+    The fast path of the sensor model (every bearing box has the same width 2 k sigma_c):
+    two transcendental calls per arc instead of four, the far end by the angle-addition
+    formula (error below 1e-15, covered by an absolute slack), and the interior extremes
+    found from the signs at the ends (valid for ``width <= pi / 2``; wider arcs use
+    :func:`interval_cos` / :func:`interval_sin`).  Returns ``(cos_lo, cos_hi, sin_lo, sin_hi)``.
+
+    >>> import numpy as np
+    >>> c_lo, c_hi, s_lo, s_hi = arc_cos_sin(np.array([-0.1]), 0.2)
+    >>> float(c_hi[0]), bool(s_lo[0] <= np.sin(-0.1) and s_hi[0] >= np.sin(0.1))
+    (1.0, True)
+    """
+    lo = np.asarray(lo, dtype=np.float64)
+    w = float(width)
+    if not 0.0 <= w <= 0.5 * np.pi:
+        c = interval_cos(lo, lo + w)
+        s = interval_sin(lo, lo + w)
+        return c[0], c[1], s[0], s[1]
+    c0, s0 = np.cos(lo), np.sin(lo)
+    if w == 0.0:
+        c1, s1 = c0, s0
+    else:
+        cw, sw = np.cos(w), np.sin(w)
+        c1 = c0 * cw - s0 * sw
+        s1 = s0 * cw + c0 * sw
+    d = _ARC_SLACK
+    c_lo, c_hi = widen(np.minimum(c0, c1) - d, np.maximum(c0, c1) + d)
+    s_lo, s_hi = widen(np.minimum(s0, s1) - d, np.maximum(s0, s1) + d)
+    # Interior extremes (an over-eager test only widens, never loses the enclosure).
+    cos_max = (s0 <= d) & (s1 >= -d) & ((c0 >= -d) | (c1 >= -d))
+    cos_min = (s0 >= -d) & (s1 <= d) & ((c0 <= d) | (c1 <= d))
+    sin_max = (c0 >= -d) & (c1 <= d) & ((s0 >= -d) | (s1 >= -d))
+    sin_min = (c0 <= d) & (c1 >= -d) & ((s0 <= d) | (s1 <= d))
+    c_hi = np.where(cos_max, 1.0, np.minimum(c_hi, 1.0))
+    c_lo = np.where(cos_min, -1.0, np.maximum(c_lo, -1.0))
+    s_hi = np.where(sin_max, 1.0, np.minimum(s_hi, 1.0))
+    s_lo = np.where(sin_min, -1.0, np.maximum(s_lo, -1.0))
+    return c_lo, c_hi, s_lo, s_hi
+
+
+def polar_box(
+    d_lo: FloatArray,
+    d_hi: FloatArray,
+    psi_lo: FloatArray,
+    width: float,
+    theta_lo: Optional[FloatArray] = None,
+) -> FloatArray:
+    """:func:`spherical_box` for angle boxes of one common ``width`` (the sensor's case):
+    bearing ``[psi_lo, psi_lo + width]`` and, in 3D, elevation ``[theta_lo, theta_lo + width]``.
+
+    >>> import numpy as np
+    >>> b = polar_box(np.array([10.0]), np.array([10.0]), np.array([0.0]), 0.0)
+    >>> bool(b[0, 0, 0] <= 10.0 <= b[0, 0, 1] and b[0, 1, 0] <= 0.0 <= b[0, 1, 1])
+    True
+    """
+    c_lo, c_hi, s_lo, s_hi = arc_cos_sin(psi_lo, width)
+    if theta_lo is None:
+        comps = [_scale_nonneg(d_lo, d_hi, c_lo, c_hi), _scale_nonneg(d_lo, d_hi, s_lo, s_hi)]
+    else:
+        ct_lo, ct_hi, st_lo, st_hi = arc_cos_sin(theta_lo, width)
+        cx = interval_mul(c_lo, c_hi, ct_lo, ct_hi)
+        cy = interval_mul(s_lo, s_hi, ct_lo, ct_hi)
+        comps = [
+            _scale_nonneg(d_lo, d_hi, cx[0], cx[1]),
+            _scale_nonneg(d_lo, d_hi, cy[0], cy[1]),
+            _scale_nonneg(d_lo, d_hi, st_lo, st_hi),
+        ]
+    out = np.empty(np.shape(d_lo) + (len(comps), 2))
+    for i, (lo, hi) in enumerate(comps):
+        out[..., i, 0] = lo
+        out[..., i, 1] = hi
+    return out
+
+
 def radius_box(
     d_lo: FloatArray, d_hi: FloatArray, a_lo: FloatArray, a_hi: FloatArray
 ) -> FloatArray:
@@ -480,11 +562,9 @@ def observe(
         if dim == 3:
             assert z_elev is not None
             theta = m["elevation"] + model.sigma_angle * z_elev
-            rel_position = spherical_box(
-                d_lo, d_hi, psi - a_half, psi + a_half, theta - a_half, theta + a_half
-            )
+            rel_position = polar_box(d_lo, d_hi, psi - a_half, 2.0 * a_half, theta - a_half)
         else:
-            rel_position = spherical_box(d_lo, d_hi, psi - a_half, psi + a_half)
+            rel_position = polar_box(d_lo, d_hi, psi - a_half, 2.0 * a_half)
         alpha = m["width"] + model.sigma_angle * z_width
         neighbor_radius = radius_box(d_lo, d_hi, alpha - a_half, alpha + a_half)
 

@@ -61,20 +61,26 @@ def neighbors_numpy(
     neighbor_dist: float,
     max_neighbors: int,
     hidden: Optional[BoolArray] = None,
+    distances: Optional[FloatArray] = None,
 ) -> IntArray:
     """Reference neighbour search: ``(B, N, K)`` indices strictly closer than
     ``neighbor_dist`` (as ``iavoid.neighbors``), nearest first (ties to the smaller
     index), -1 padded; ``hidden`` (B, N) agents are never listed.
 
     O(N^2) per world; the simulation uses it when idle agents must be hidden.
+    ``distances`` (B, N, N), if given, are the pair distances of ``positions`` (any
+    diagonal value), to skip recomputing them.
 
     >>> p = np.array([[[0.0, 0.0], [1.0, 0.0], [5.0, 0.0], [0.0, 2.0]]])
     >>> neighbors_numpy(p, 3.0, 2)[0].tolist()
     [[1, 3], [0, 3], [-1, -1], [0, 1]]
     """
     bsz, n, _ = positions.shape
-    diff = positions[:, :, None, :] - positions[:, None, :, :]
-    d2 = np.sum(diff * diff, axis=-1)
+    if distances is None:
+        diff = positions[:, :, None, :] - positions[:, None, :, :]
+        d2 = np.sum(diff * diff, axis=-1)
+    else:
+        d2 = distances * distances
     d2[:, np.arange(n), np.arange(n)] = np.inf
     d2 = np.where(d2 < neighbor_dist * neighbor_dist, d2, np.inf)
     if hidden is not None:
@@ -333,7 +339,7 @@ def run(
     rec_p: List[FloatArray] = [state.position]
     rec_v: List[FloatArray] = [state.velocity]
     rec_d: List[BoolArray] = [state.done]
-    rec_s: List[FloatArray] = [_min_sep(state.position)]
+    rec_s: List[FloatArray] = [_closest(acc.distances)]
 
     step = 0
     for step in range(1, limit + 1):
@@ -344,7 +350,11 @@ def run(
         zn = noise.next()
         if ignore_idle or native_neighbors is None:
             idx = neighbors_numpy(
-                state.position, sc.neighbor_dist, k, state.done if ignore_idle else None
+                state.position,
+                sc.neighbor_dist,
+                k,
+                state.done if ignore_idle else None,
+                distances=acc.distances,
             )
         else:
             idx = np.asarray(native_neighbors(state.position, sc.neighbor_dist, k), dtype=np.int64)
@@ -393,7 +403,7 @@ def run(
             rec_p.append(state.position)
             rec_v.append(moved_with)
             rec_d.append(state.done)
-            rec_s.append(_min_sep(state.position))
+            rec_s.append(_closest(acc.distances))
     else:
         step = limit
 
@@ -417,11 +427,8 @@ def run(
     return result
 
 
-def _min_sep(positions: FloatArray) -> FloatArray:
-    if positions.shape[1] < 2:
-        return np.full(positions.shape[0], np.inf)
-    diff = positions[:, :, None, :] - positions[:, None, :, :]
-    d = np.sqrt(np.sum(diff * diff, axis=-1))
-    n = positions.shape[1]
-    d[:, np.arange(n), np.arange(n)] = np.inf
-    return np.asarray(d.min(axis=(1, 2)))
+def _closest(distances: FloatArray) -> FloatArray:
+    """(B,) smallest pair distance from (B, N, N) distances with an inf diagonal."""
+    if distances.shape[1] < 2:
+        return np.full(distances.shape[0], np.inf)
+    return np.asarray(distances.min(axis=(1, 2)))
