@@ -25,12 +25,15 @@ const SCALE_UP: f64 = f64::from_bits(((1023 + 200) as u64) << 52);
 /// 2^100, the square root of [`SCALE_UP`].
 const SCALE_UP_SQRT: f64 = f64::from_bits(((1023 + 100) as u64) << 52);
 
-/// The error of `s = RN(a + b)` (TwoSum, Knuth): `a + b = s + e` exactly when
-/// `s` is finite.
+/// The error of `s = RN(a + b)`: `a + b = s + e` exactly, for finite `s`.
+///
+/// Fast2Sum (Dekker) on the operands ordered by magnitude: `z = s − big` is
+/// exact and cannot overflow (it is representable), unlike Knuth's
+/// branch-free TwoSum, whose `s − a` may overflow near `f64::MAX`.
 #[inline(always)]
 pub(crate) fn two_sum_err(a: f64, b: f64, s: f64) -> f64 {
-    let bb = s - a;
-    (a - (s - bb)) + (b - bb)
+    let (big, small) = if a.abs() >= b.abs() { (a, b) } else { (b, a) };
+    small - (s - big)
 }
 
 /// Step `r` down when the exact value is below it.
@@ -324,6 +327,15 @@ mod tests {
         let lo = add_down(1.0, 1e-30);
         let hi = add_up(1.0, 1e-30);
         assert_eq!((lo, hi), (1.0, 1.0f64.next_up()));
+    }
+
+    #[test]
+    fn sums_near_max_are_stepped() {
+        // Knuth's TwoSum overflows on this one (s − a exceeds MAX).
+        let (a, b) = (4.2222968842890865e307, -f64::MAX);
+        let (lo, hi) = (add_down(a, b), add_up(a, b));
+        assert_eq!(lo.next_up(), hi);
+        assert!(lo < a + b || hi > a + b);
     }
 
     #[test]
