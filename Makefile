@@ -12,7 +12,7 @@ $(PY):
 
 # One release build of the extension, installed into the venv with the test extras.
 build: $(PY)
-	$(VENV)/bin/maturin develop --release --extras test,sim -q
+	$(VENV)/bin/maturin develop --release --extras test,sim,mc,dask -q
 
 demo: build
 	$(PY) -m iavoid demo

@@ -1,0 +1,774 @@
+"""Monte-Carlo harness: ``iavoid mc`` and :func:`monte_carlo`.
+
+Runs every (scenario, method, sensing) *cell* for ``runs`` Monte-Carlo runs and
+writes one Parquet row per run: the labels, the run's seed, every metric of the
+simulation layer, the cell's config hash and the package version.
+
+How it stays fast, reproducible and resumable:
+
+- **Batched.** A chunk of runs is one call of the runner (``iavoid.run`` with one
+  seed per run): the runs are the B axis of every solver call, so a 1000-run cell
+  is a handful of native calls per step, not 1000 Python loops.
+- **Seeds.** Run ``r`` of a cell gets the seed :func:`run_seed` ``(seed, scenario,
+  method, sensing, r)``: a 63-bit integer from a ``numpy.random.SeedSequence`` over
+  a stable (BLAKE2b, not Python's salted ``hash``) digest of the labels. It is
+  recorded in the row, and ``iavoid run <scenario> --method <m> --sensing <s>
+  --seed <that seed>`` replays that run alone (``iavoid.run(..., seed=[s])`` draws
+  run 0 from the same stream as any batch containing ``s``).
+- **Chunks.** Each chunk ``[start, stop)`` of a cell is a Parquet file under
+  ``<out>/chunks/`` whose name carries the cell's config hash; it is written to a
+  temporary file in the same directory, fsynced, then renamed over its final name
+  (``os.replace``), so a reader sees either no file or the whole file. Re-running
+  skips every chunk whose file exists, so a killed run resumes where it was and
+  the final table equals an uninterrupted run's.
+- **Config hash.** Everything that changes a run's numbers goes into the cell's
+  hash (the scenario's full definition, method, sensing, base seed, cycle limit,
+  solver and runner options, package version, row schema); the run count and the
+  chunk size do not (a run's numbers do not depend on its chunk). Chunks of another
+  config are never read, so changed settings never mix with old results.
+- **Timing columns.** ``solver_ms_*`` are wall-clock measurements: they differ
+  between any two executions. Every other column is a pure function of the config
+  and the run's seed (bit for bit); :data:`TIMING_COLUMNS` lists the exceptions.
+- **Memory.** Chunks are streamed to disk, trajectories are not recorded, and the
+  final table is written chunk by chunk, so memory does not grow with ``runs``.
+- **Distributed.** With ``scheduler="tcp://host:port"`` (or ``dask="local"`` for a
+  ``LocalCluster``) the chunks are computed by dask.distributed workers and written
+  by this process, with the same results (``pip install 'iavoid[dask]'``).
+
+Needs the ``mc`` extra (``pip install 'iavoid[mc]'``: pyarrow, tqdm, pandas).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import hashlib
+import importlib
+import json
+import math
+import os
+import re
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+#: Bump when the row layout or the seed derivation changes: old chunks then never mix in.
+SCHEMA_VERSION = 1
+
+#: Label columns, in order, before the metric columns.
+LABEL_COLUMNS = ("scenario", "method", "sensing", "run", "seed")
+
+#: Bookkeeping columns after the metric columns.
+TRAILER_COLUMNS = ("config_hash", "version")
+
+#: Wall-clock measurements: the only columns that differ between two executions.
+TIMING_COLUMNS = ("solver_ms_mean", "solver_ms_min", "solver_ms_max")
+
+#: Runs per chunk (one runner call) unless told otherwise.
+DEFAULT_CHUNK_SIZE = 50
+
+#: The result table's file name inside the output directory.
+RESULTS_FILE = "results.parquet"
+
+#: The manifest (configs, hashes, chunk files) inside the output directory.
+MANIFEST_FILE = "manifest.json"
+
+_TMP_PREFIX = ".tmp-"
+
+#: ``runner(scenario, method, sensing=..., seed=[one seed per run], steps=..., record=False,
+#: **options)`` returning an object whose ``summary()`` is a pandas DataFrame with one row
+#: per seed, in order (``iavoid.run`` is the default).
+Runner = Callable[..., Any]
+
+
+class MissingExtraError(ImportError):
+    """An optional dependency is missing; the message names the extra to install."""
+
+
+def require(module: str, extra: str) -> Any:
+    """Import ``module`` or raise :class:`MissingExtraError` naming ``pip install 'iavoid[extra]'``.
+
+    >>> require("json", "mc").__name__
+    'json'
+    >>> require("no_such_module_xyz", "mc")
+    Traceback (most recent call last):
+    ...
+    iavoid.montecarlo.MissingExtraError: no_such_module_xyz is needed here: pip install 'iavoid[mc]'
+    """
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise MissingExtraError(f"{module} is needed here: pip install 'iavoid[{extra}]'") from None
+
+
+def _digest(text: str) -> int:
+    """A stable 64-bit integer digest of ``text`` (BLAKE2b; Python's ``hash`` is salted)."""
+    return int.from_bytes(hashlib.blake2b(text.encode("utf-8"), digest_size=8).digest(), "little")
+
+
+def run_seed(seed: int, scenario: str, method: str, sensing: str, run: int) -> int:
+    """The seed of run ``run`` of a cell: a 63-bit integer, the same on every machine.
+
+    Derived with ``numpy.random.SeedSequence`` from the base ``seed``, stable digests of
+    the three labels and the run index, so different cells and runs get independent
+    streams and any run can be replayed alone from its seed.
+
+    >>> run_seed(0, "four_agent", "ia", "representative", 0) == run_seed(
+    ...     0, "four_agent", "ia", "representative", 0)
+    True
+    >>> len({run_seed(0, "four_agent", m, "ideal", r) for m in ("vo", "ia") for r in range(50)})
+    100
+    >>> 0 <= run_seed(7, "x", "y", "z", 3) < 2**63
+    True
+    """
+    if seed < 0 or run < 0:
+        raise ValueError(f"seed and run must be >= 0, got seed={seed}, run={run}")
+    entropy = [int(seed), _digest(scenario), _digest(method), _digest(sensing), int(run)]
+    state = np.random.SeedSequence(entropy).generate_state(1, dtype=np.uint64)
+    return int(state[0] >> np.uint64(1))
+
+
+def run_seeds(
+    seed: int, scenario: str, method: str, sensing: str, start: int, stop: int
+) -> List[int]:
+    """:func:`run_seed` for runs ``start .. stop - 1``."""
+    return [run_seed(seed, scenario, method, sensing, r) for r in range(start, stop)]
+
+
+def _canonical(value: Any) -> Any:
+    """A JSON-able canonical form of configs: dataclasses, arrays, mappings, floats."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {f.name: _canonical(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, np.ndarray):
+        return {"shape": list(value.shape), "data": _canonical(value.tolist())}
+    if isinstance(value, Mapping):
+        return {str(k): _canonical(v) for k, v in sorted(value.items(), key=lambda kv: str(kv[0]))}
+    if isinstance(value, (list, tuple)):
+        return [_canonical(v) for v in value]
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        f = float(value)
+        return f.hex() if math.isfinite(f) else repr(f)
+    if value is None or isinstance(value, str):
+        return value
+    return repr(value)
+
+
+def scenario_fingerprint(scenario: str) -> Any:
+    """What identifies a scenario's numbers: its full resolved definition (so an edited TOML
+    file or a changed built-in gets a new config hash); just the name when the scenarios
+    module is not available."""
+    try:
+        scenarios = importlib.import_module("iavoid.scenarios")
+    except ImportError:
+        return {"name": scenario}
+    return _canonical(scenarios.get(scenario))
+
+
+def _package_version() -> str:
+    try:
+        return str(importlib.import_module("iavoid").__version__)
+    except (ImportError, AttributeError):  # pragma: no cover - only without the extension
+        return "unknown"
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One (scenario, method, sensing) combination of an experiment."""
+
+    scenario: str
+    method: str
+    sensing: str
+
+    @property
+    def slug(self) -> str:
+        """A file-name-safe label (a scenario given as a path keeps only its stem)."""
+        name = Path(self.scenario).stem if self.scenario.endswith(".toml") else self.scenario
+        parts = (name, self.method, self.sensing)
+        return "__".join(re.sub(r"[^A-Za-z0-9_.-]+", "-", p) for p in parts)
+
+
+@dataclass(frozen=True)
+class ChunkTask:
+    """Everything a worker needs to compute one chunk (picklable for dask)."""
+
+    cell: Cell
+    start: int
+    stop: int
+    seeds: Tuple[int, ...]
+    steps: Optional[int]
+    options: Tuple[Tuple[str, Any], ...]
+    config_hash: str
+    version: str
+    runner: Optional[Runner] = None
+
+
+def config_hash(
+    cell: Cell,
+    *,
+    seed: int,
+    steps: Optional[int],
+    options: Mapping[str, Any],
+    version: str,
+    fingerprint: Any = None,
+) -> str:
+    """16 hex digits identifying everything that changes a cell's numbers (not the run count
+    nor the chunk size).
+
+    >>> c = Cell("four_agent", "ia", "ideal")
+    >>> h = config_hash(c, seed=0, steps=None, options={}, version="1", fingerprint="f")
+    >>> h == config_hash(c, seed=0, steps=None, options={}, version="1", fingerprint="f")
+    True
+    >>> h != config_hash(c, seed=1, steps=None, options={}, version="1", fingerprint="f")
+    True
+    """
+    doc = {
+        "schema": SCHEMA_VERSION,
+        "scenario": cell.scenario,
+        "method": cell.method,
+        "sensing": cell.sensing,
+        "seed": int(seed),
+        "steps": steps,
+        "options": _canonical(dict(options)),
+        "version": version,
+        "fingerprint": fingerprint,
+    }
+    text = json.dumps(doc, sort_keys=True, separators=(",", ":"))
+    return hashlib.blake2b(text.encode("utf-8"), digest_size=8).hexdigest()
+
+
+def chunk_name(cell: Cell, digest: str, start: int, stop: int) -> str:
+    """The chunk file name: labels, config hash and run range.
+
+    >>> chunk_name(Cell("four_agent", "ia", "ideal"), "0123456789abcdef", 0, 50)
+    'four_agent__ia__ideal__0123456789abcdef__r0000000-0000050.parquet'
+    """
+    return f"{cell.slug}__{digest}__r{start:07d}-{stop:07d}.parquet"
+
+
+def chunk_ranges(runs: int, chunk_size: int) -> List[Tuple[int, int]]:
+    """``[start, stop)`` of each chunk.
+
+    >>> chunk_ranges(7, 3)
+    [(0, 3), (3, 6), (6, 7)]
+    """
+    if runs < 1:
+        raise ValueError(f"runs must be >= 1, got {runs}")
+    if chunk_size < 1:
+        raise ValueError(f"chunk_size must be >= 1, got {chunk_size}")
+    return [(a, min(a + chunk_size, runs)) for a in range(0, runs, chunk_size)]
+
+
+def _fsync_dir(path: Path) -> None:
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:  # pragma: no cover - platforms without directory fds
+        return
+    try:
+        os.fsync(fd)
+    except OSError:  # pragma: no cover
+        pass
+    finally:
+        os.close(fd)
+
+
+def atomic_write(path: Path, write: Callable[[Any], None]) -> None:
+    """Write ``path`` atomically: ``write(binary_file)`` into a temporary file in the same
+    directory, flush, fsync, ``os.replace`` onto ``path``, fsync the directory. On any
+    error the temporary file is removed and ``path`` is untouched."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=_TMP_PREFIX, suffix=path.suffix, dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+    _fsync_dir(path.parent)
+
+
+def _remove_stale_temporaries(directory: Path) -> None:
+    """Temporary files can only be left by a killed run; they are never read."""
+    for p in directory.glob(_TMP_PREFIX + "*"):
+        try:
+            p.unlink()
+        except OSError:  # pragma: no cover
+            pass
+
+
+def compute_chunk(task: ChunkTask) -> Any:
+    """Run one chunk and return its rows as a pandas DataFrame (what a worker runs)."""
+    pd = require("pandas", "mc")
+    runner = task.runner
+    if runner is None:
+        runner = importlib.import_module("iavoid").run
+    result = runner(
+        task.cell.scenario,
+        task.cell.method,
+        sensing=task.cell.sensing,
+        seed=list(task.seeds),
+        steps=task.steps,
+        record=False,
+        **dict(task.options),
+    )
+    summary = result.summary()
+    n = task.stop - task.start
+    if len(summary) != n:
+        raise RuntimeError(f"runner returned {len(summary)} rows for {n} seeds ({task.cell})")
+    metrics = [c for c in summary.columns if c not in LABEL_COLUMNS]
+    frame = pd.DataFrame(
+        {
+            "scenario": pd.Series([task.cell.scenario] * n, dtype=object),
+            "method": pd.Series([task.cell.method] * n, dtype=object),
+            "sensing": pd.Series([task.cell.sensing] * n, dtype=object),
+            "run": np.arange(task.start, task.stop, dtype=np.int64),
+            "seed": np.asarray(task.seeds, dtype=np.int64),
+        }
+    )
+    for c in metrics:
+        frame[c] = np.asarray(summary[c].to_numpy(), dtype=np.float64)
+    frame["config_hash"] = pd.Series([task.config_hash] * n, dtype=object)
+    frame["version"] = pd.Series([task.version] * n, dtype=object)
+    return frame
+
+
+def _to_table(frame: Any) -> Any:
+    pa = require("pyarrow", "mc")
+    return pa.Table.from_pandas(frame, preserve_index=False)
+
+
+def _write_table(path: Path, table: Any) -> None:
+    pq = require("pyarrow.parquet", "mc")
+    atomic_write(path, lambda f: pq.write_table(table, f))
+
+
+def _chunk_ok(path: Path, rows: int, digest: str) -> bool:
+    """Whether a chunk file is complete and of this config (atomic writes make a bad one
+    unlikely; a foreign or damaged file is recomputed, never trusted)."""
+    pq = require("pyarrow.parquet", "mc")
+    try:
+        meta = pq.read_metadata(path)
+        if meta.num_rows != rows:
+            return False
+        col = pq.read_table(path, columns=["config_hash"]).column(0).to_pylist()
+        return all(c == digest for c in col)
+    except Exception:  # noqa: BLE001 - any unreadable file is recomputed
+        return False
+
+
+@dataclass
+class Plan:
+    """The chunks of an experiment and which of them are already on disk."""
+
+    out: Path
+    cells: List[Cell]
+    hashes: Dict[Cell, str]
+    tasks: List[ChunkTask]
+    done: List[bool]
+
+    @property
+    def pending(self) -> List[ChunkTask]:
+        """Chunks still to compute."""
+        return [t for t, d in zip(self.tasks, self.done) if not d]
+
+    def path(self, task: ChunkTask) -> Path:
+        """Where a chunk lives."""
+        return self.out / "chunks" / chunk_name(task.cell, task.config_hash, task.start, task.stop)
+
+
+def _as_list(value: Union[str, Sequence[str]]) -> List[str]:
+    items = [value] if isinstance(value, str) else list(value)
+    out: List[str] = []
+    for item in items:
+        out.extend(s.strip() for s in str(item).split(",") if s.strip())
+    if not out:
+        raise ValueError("an empty list")
+    return out
+
+
+def plan(
+    scenarios: Union[str, Sequence[str]],
+    methods: Union[str, Sequence[str]],
+    sensing: Union[str, Sequence[str]],
+    runs: int,
+    out: Union[str, Path],
+    *,
+    seed: int = 0,
+    chunk_size: int = DEFAULT_CHUNK_SIZE,
+    steps: Optional[int] = None,
+    options: Optional[Mapping[str, Any]] = None,
+    runner: Optional[Runner] = None,
+) -> Plan:
+    """The chunk plan of an experiment (validates everything before any work is done)."""
+    sc = _as_list(scenarios)
+    me = _as_list(methods)
+    se = _as_list(sensing)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    if steps is not None and (isinstance(steps, bool) or int(steps) < 0):
+        raise ValueError(f"steps must be >= 0, got {steps!r}")
+    ranges = chunk_ranges(int(runs), int(chunk_size))
+    opts = dict(options or {})
+    version = _package_version()
+    cells = [Cell(s, m, g) for s in sc for m in me for g in se]
+    fingerprints = {s: scenario_fingerprint(s) for s in sc}
+    out_path = Path(out)
+    hashes: Dict[Cell, str] = {}
+    tasks: List[ChunkTask] = []
+    for cell in cells:
+        digest = config_hash(
+            cell,
+            seed=int(seed),
+            steps=steps,
+            options=opts,
+            version=version,
+            fingerprint=fingerprints[cell.scenario],
+        )
+        hashes[cell] = digest
+        for a, b in ranges:
+            seeds = tuple(run_seeds(int(seed), cell.scenario, cell.method, cell.sensing, a, b))
+            tasks.append(
+                ChunkTask(
+                    cell, a, b, seeds, steps, tuple(sorted(opts.items())), digest, version, runner
+                )
+            )
+    p = Plan(out_path, cells, hashes, tasks, [False] * len(tasks))
+    chunk_dir = out_path / "chunks"
+    if chunk_dir.is_dir():
+        p.done = [
+            p.path(t).is_file() and _chunk_ok(p.path(t), t.stop - t.start, t.config_hash)
+            for t in tasks
+        ]
+    return p
+
+
+def _progress(total: int, initial: int, quiet: bool) -> Any:
+    tqdm = require("tqdm", "mc").tqdm
+    return tqdm(
+        total=total,
+        initial=initial,
+        unit="run",
+        desc="iavoid mc",
+        disable=quiet,
+        dynamic_ncols=True,
+        smoothing=0.1,
+        file=sys.stderr,
+    )
+
+
+def _dask_client(scheduler: Optional[str], dask: Optional[str], workers: int) -> Tuple[Any, Any]:
+    distributed = require("dask.distributed", "dask")
+    if scheduler is not None:
+        return distributed.Client(scheduler), None
+    if dask != "local":
+        raise ValueError(f"dask must be 'local' (or give scheduler=...), got {dask!r}")
+    cluster = distributed.LocalCluster(
+        n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+    )
+    return distributed.Client(cluster), cluster
+
+
+def _execute(
+    p: Plan,
+    bar: Any,
+    *,
+    scheduler: Optional[str],
+    dask: Optional[str],
+    client: Any,
+    workers: int,
+) -> None:
+    pending = p.pending
+    if not pending:
+        return
+    if client is None and scheduler is None and dask is None:
+        for task in pending:
+            _write_table(p.path(task), _to_table(compute_chunk(task)))
+            bar.update(task.stop - task.start)
+        return
+    own_client, cluster = (
+        (client, None) if client is not None else _dask_client(scheduler, dask, workers)
+    )
+    distributed = require("dask.distributed", "dask")
+    try:
+        futures = {
+            own_client.submit(
+                compute_chunk,
+                t,
+                pure=False,
+                key=f"iavoid-mc-{t.config_hash}-{t.start}-{t.stop}-{i}",
+            ): t
+            for i, t in enumerate(pending)
+        }
+        for fut in distributed.as_completed(futures):
+            task = futures[fut]
+            _write_table(p.path(task), _to_table(fut.result()))
+            bar.update(task.stop - task.start)
+    finally:
+        if client is None:
+            own_client.close()
+            if cluster is not None:
+                cluster.close()
+
+
+def _iter_tables(p: Plan) -> Iterator[Any]:
+    pq = require("pyarrow.parquet", "mc")
+    for task in p.tasks:
+        yield pq.read_table(p.path(task))
+
+
+def _write_results(p: Plan) -> Path:
+    """Concatenate the chunks, in cell then run order, into ``results.parquet`` (streamed,
+    atomic)."""
+    pq = require("pyarrow.parquet", "mc")
+    path = p.out / RESULTS_FILE
+
+    def write(f: Any) -> None:
+        writer = None
+        try:
+            for table in _iter_tables(p):
+                if writer is None:
+                    writer = pq.ParquetWriter(f, table.schema)
+                writer.write_table(table)
+        finally:
+            if writer is not None:
+                writer.close()
+
+    atomic_write(path, write)
+    return path
+
+
+def _write_manifest(
+    p: Plan,
+    *,
+    runs: int,
+    seed: int,
+    chunk_size: int,
+    steps: Optional[int],
+    options: Mapping[str, Any],
+) -> None:
+    doc = {
+        "schema": SCHEMA_VERSION,
+        "version": _package_version(),
+        "runs": runs,
+        "seed": seed,
+        "chunk_size": chunk_size,
+        "steps": steps,
+        "options": _canonical(dict(options)),
+        "cells": [
+            {
+                "scenario": c.scenario,
+                "method": c.method,
+                "sensing": c.sensing,
+                "config_hash": p.hashes[c],
+                "chunks": [p.path(t).name for t in p.tasks if t.cell == c],
+                "replay": f"iavoid run {c.scenario} --method {c.method} --sensing {c.sensing}"
+                " --seed <seed column>",
+            }
+            for c in p.cells
+        ],
+    }
+    text = json.dumps(doc, indent=2, sort_keys=False).encode("utf-8")
+    atomic_write(p.out / MANIFEST_FILE, lambda f: f.write(text))
+
+
+def monte_carlo(
+    scenarios: Union[str, Sequence[str]],
+    methods: Union[str, Sequence[str]] = ("vo", "rvo", "hrvo", "orca", "vs", "ia"),
+    sensing: Union[str, Sequence[str]] = ("ideal", "representative"),
+    runs: int = 1000,
+    out: Union[str, Path] = "results",
+    *,
+    seed: int = 0,
+    chunk_size: int = DEFAULT_CHUNK_SIZE,
+    steps: Optional[int] = None,
+    options: Optional[Mapping[str, Any]] = None,
+    runner: Optional[Runner] = None,
+    scheduler: Optional[str] = None,
+    dask: Optional[str] = None,
+    client: Any = None,
+    workers: int = 2,
+    quiet: bool = False,
+) -> Path:
+    """Run (or resume) a Monte-Carlo experiment; returns the path of ``results.parquet``.
+
+    Args:
+        scenarios, methods, sensing: names, or comma-separated strings; every combination
+            is a cell.
+        runs: runs per cell. seed: the base seed (see :func:`run_seed`).
+        out: output directory (``chunks/``, ``manifest.json``, ``results.parquet``).
+        chunk_size: runs per runner call (results do not depend on it).
+        steps: cycle limit (default: the scenario's).
+        options: extra keyword arguments of the runner (part of the config hash).
+        runner: the simulation function (default ``iavoid.run``).
+        scheduler: a dask.distributed scheduler address (``tcp://host:port``).
+        dask: ``"local"`` to start a ``LocalCluster`` of ``workers`` processes.
+        client: an existing ``dask.distributed.Client`` to use instead.
+        quiet: no progress bar.
+    """
+    if scheduler is not None and dask is not None:
+        raise ValueError("give either scheduler=... or dask='local', not both")
+    if scheduler is not None or dask is not None:
+        require("dask.distributed", "dask")
+        if dask is not None and dask != "local":
+            raise ValueError(f"dask must be 'local', got {dask!r}")
+    if workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers}")
+    require("pyarrow", "mc")
+    require("pandas", "mc")
+    p = plan(
+        scenarios,
+        methods,
+        sensing,
+        runs,
+        out,
+        seed=seed,
+        chunk_size=chunk_size,
+        steps=steps,
+        options=options,
+        runner=runner,
+    )
+    (p.out / "chunks").mkdir(parents=True, exist_ok=True)
+    _remove_stale_temporaries(p.out)
+    _remove_stale_temporaries(p.out / "chunks")
+    _write_manifest(
+        p, runs=runs, seed=seed, chunk_size=chunk_size, steps=steps, options=options or {}
+    )
+    total = sum(t.stop - t.start for t in p.tasks)
+    initial = sum(t.stop - t.start for t, d in zip(p.tasks, p.done) if d)
+    bar = _progress(total, initial, quiet)
+    try:
+        _execute(p, bar, scheduler=scheduler, dask=dask, client=client, workers=workers)
+    finally:
+        bar.close()
+    return _write_results(p)
+
+
+def load(out: Union[str, Path]) -> Any:
+    """The result table of an output directory as a pandas DataFrame."""
+    pq = require("pyarrow.parquet", "mc")
+    return pq.read_table(Path(out) / RESULTS_FILE).to_pandas()
+
+
+def deterministic(frame: Any) -> Any:
+    """``frame`` without the wall-clock :data:`TIMING_COLUMNS` (what must be identical
+    between executions)."""
+    return frame.drop(columns=[c for c in TIMING_COLUMNS if c in frame.columns])
+
+
+# --- command line -----------------------------------------------------------------------
+
+
+def _parse_value(text: str) -> Any:
+    low = text.lower()
+    if low in ("true", "false"):
+        return low == "true"
+    for conv in (int, float):
+        try:
+            return conv(text)
+        except ValueError:
+            pass
+    return text
+
+
+def parse_params(items: Sequence[str]) -> Dict[str, Any]:
+    """``["share=0.5", "selection=mid"]`` → ``{"share": 0.5, "selection": "mid"}``.
+
+    >>> parse_params(["share=0.5", "selection=mid", "horizon=8"])
+    {'share': 0.5, 'selection': 'mid', 'horizon': 8}
+    """
+    out: Dict[str, Any] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"--param expects key=value, got {item!r}")
+        out[key.strip()] = _parse_value(value.strip())
+    return out
+
+
+def add_execution_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options shared by ``iavoid mc`` and ``iavoid reproduce``."""
+    parser.add_argument("--runs", type=int, default=1000, help="runs per cell (default 1000)")
+    parser.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
+    parser.add_argument(
+        "--chunk-size",
+        type=int,
+        default=DEFAULT_CHUNK_SIZE,
+        help=f"runs per batched call and per chunk file (default {DEFAULT_CHUNK_SIZE})",
+    )
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument(
+        "--scheduler", metavar="ADDRESS", help="dask.distributed scheduler, e.g. tcp://host:8786"
+    )
+    parser.add_argument("--dask", choices=["local"], help="run the chunks on a local dask cluster")
+    parser.add_argument(
+        "--workers", type=int, default=2, help="workers of --dask local (default 2)"
+    )
+
+
+def add_cli(sub: Any) -> None:
+    """Register ``iavoid mc`` on an ``argparse`` subparsers object."""
+    p = sub.add_parser(
+        "mc",
+        help="Monte-Carlo runs of scenarios x methods x sensing to Parquet",
+        description="Monte-Carlo runs of every (scenario, method, sensing) combination, "
+        "batched, resumable, one Parquet row per run.",
+    )
+    p.add_argument("scenarios", nargs="+", help="scenario names or TOML files")
+    p.add_argument("--methods", default="vo,rvo,hrvo,orca,vs,ia", help="comma-separated")
+    p.add_argument("--sensing", default="ideal,representative", help="comma-separated")
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--steps", type=int, default=None, help="cycle limit (default: scenario's)")
+    p.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="solver parameter (repeatable)",
+    )
+    add_execution_arguments(p)
+    p.set_defaults(func=_cli_mc)
+
+
+def _cli_mc(args: argparse.Namespace) -> int:
+    options: Dict[str, Any] = {}
+    params = parse_params(args.param)
+    if params:
+        options["params"] = params
+    started = time.perf_counter()
+    path = monte_carlo(
+        args.scenarios,
+        args.methods,
+        args.sensing,
+        args.runs,
+        args.out,
+        seed=args.seed,
+        chunk_size=args.chunk_size,
+        steps=args.steps,
+        options=options,
+        scheduler=args.scheduler,
+        dask=args.dask,
+        workers=args.workers,
+        quiet=args.quiet,
+    )
+    frame = load(args.out)
+    cols = [
+        c for c in ("collisions", "waypoints", "min_separation", "solver_ms_mean") if c in frame
+    ]
+    means = frame.groupby(["scenario", "method", "sensing"], sort=False)[cols].mean()
+    print(means.to_string(float_format=lambda x: f"{x:.4f}"))
+    print(f"{len(frame)} runs -> {path} ({time.perf_counter() - started:.1f} s)")
+    return 0
