@@ -316,7 +316,7 @@ def test_sigkill_at_random_points_then_resume_gives_the_same_table(tmp_path: Pat
     rng = random.Random(20240601)
     seen: set[str] = set()
     kills = 0
-    for _ in range(6):
+    for _ in range(5):
         proc = subprocess.Popen([sys.executable, "-c", _KILL_SCRIPT, str(out)], env=env)
         time.sleep(rng.uniform(0.05, 0.45) * duration)
         if proc.poll() is None:

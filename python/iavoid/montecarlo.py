@@ -310,9 +310,11 @@ def _remove_stale_temporaries(directory: Path) -> None:
             pass
 
 
-def compute_chunk(task: ChunkTask) -> Any:
-    """Run one chunk and return its rows as a pandas DataFrame (what a worker runs)."""
+def compute_chunk(task: ChunkTask) -> Tuple[Any, float]:
+    """Run one chunk (what a worker runs): its rows as a pandas DataFrame, and the
+    seconds it took."""
     pd = require("pandas", "mc")
+    started = time.perf_counter()
     runner = task.runner
     if runner is None:
         runner = importlib.import_module("iavoid").run
@@ -343,12 +345,20 @@ def compute_chunk(task: ChunkTask) -> Any:
         frame[c] = np.asarray(summary[c].to_numpy(), dtype=np.float64)
     frame["config_hash"] = pd.Series([task.config_hash] * n, dtype=object)
     frame["version"] = pd.Series([task.version] * n, dtype=object)
-    return frame
+    return frame, time.perf_counter() - started
 
 
-def _to_table(frame: Any) -> Any:
+#: Parquet key-value metadata of a chunk file: the seconds its computation took.
+SECONDS_KEY = b"iavoid:chunk_seconds"
+
+
+def _to_table(computed: Tuple[Any, float]) -> Any:
     pa = require("pyarrow", "mc")
-    return pa.Table.from_pandas(frame, preserve_index=False)
+    frame, seconds = computed
+    table = pa.Table.from_pandas(frame, preserve_index=False)
+    meta = dict(table.schema.metadata or {})
+    meta[SECONDS_KEY] = repr(float(seconds)).encode()
+    return table.replace_schema_metadata(meta)
 
 
 def _write_table(path: Path, table: Any) -> None:
@@ -375,6 +385,7 @@ class Plan:
     """The chunks of an experiment and which of them are already on disk."""
 
     out: Path
+    chunk_dir: Path
     cells: List[Cell]
     hashes: Dict[Cell, str]
     tasks: List[ChunkTask]
@@ -387,7 +398,17 @@ class Plan:
 
     def path(self, task: ChunkTask) -> Path:
         """Where a chunk lives."""
-        return self.out / "chunks" / chunk_name(task.cell, task.config_hash, task.start, task.stop)
+        return self.chunk_dir / chunk_name(task.cell, task.config_hash, task.start, task.stop)
+
+    def seconds(self) -> Dict[Cell, float]:
+        """Compute seconds of each cell's finished chunks (from the chunk files, so it
+        counts chunks computed by earlier, interrupted or other executions too)."""
+        pq = require("pyarrow.parquet", "mc")
+        out: Dict[Cell, float] = {c: 0.0 for c in self.cells}
+        for task in self.tasks:
+            meta = pq.read_schema(self.path(task)).metadata or {}
+            out[task.cell] += float(meta.get(SECONDS_KEY, b"nan"))
+        return out
 
 
 def _as_list(value: Union[str, Sequence[str]]) -> List[str]:
@@ -400,10 +421,27 @@ def _as_list(value: Union[str, Sequence[str]]) -> List[str]:
     return out
 
 
-def plan(
+def cells_of(
     scenarios: Union[str, Sequence[str]],
     methods: Union[str, Sequence[str]],
     sensing: Union[str, Sequence[str]],
+) -> List[Cell]:
+    """Every (scenario, method, sensing) combination; each argument a name, a
+    comma-separated string or a sequence.
+
+    >>> [c.method + "/" + c.sensing for c in cells_of("four_agent", "vo,ia", ["ideal"])]
+    ['vo/ideal', 'ia/ideal']
+    """
+    return [
+        Cell(s, m, g)
+        for s in _as_list(scenarios)
+        for m in _as_list(methods)
+        for g in _as_list(sensing)
+    ]
+
+
+def plan(
+    cells: Sequence[Cell],
     runs: int,
     out: Union[str, Path],
     *,
@@ -412,11 +450,12 @@ def plan(
     steps: Optional[int] = None,
     options: Optional[Mapping[str, Any]] = None,
     runner: Optional[Runner] = None,
+    chunk_dir: Optional[Union[str, Path]] = None,
 ) -> Plan:
     """The chunk plan of an experiment (validates everything before any work is done)."""
-    sc = _as_list(scenarios)
-    me = _as_list(methods)
-    se = _as_list(sensing)
+    cells = list(dict.fromkeys(cells))  # unique, in order
+    if not cells:
+        raise ValueError("no cells to run (an empty list)")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
     if steps is not None and (isinstance(steps, bool) or int(steps) < 0):
@@ -424,9 +463,9 @@ def plan(
     ranges = chunk_ranges(int(runs), int(chunk_size))
     opts = dict(options or {})
     version = _package_version()
-    cells = [Cell(s, m, g) for s in sc for m in me for g in se]
-    fingerprints = {s: scenario_fingerprint(s) for s in sc}
+    fingerprints = {c.scenario: scenario_fingerprint(c.scenario) for c in cells}
     out_path = Path(out)
+    chunks = out_path / "chunks" if chunk_dir is None else Path(chunk_dir)
     hashes: Dict[Cell, str] = {}
     tasks: List[ChunkTask] = []
     for cell in cells:
@@ -446,9 +485,8 @@ def plan(
                     cell, a, b, seeds, steps, tuple(sorted(opts.items())), digest, version, runner
                 )
             )
-    p = Plan(out_path, cells, hashes, tasks, [False] * len(tasks))
-    chunk_dir = out_path / "chunks"
-    if chunk_dir.is_dir():
+    p = Plan(out_path, chunks, cells, hashes, tasks, [False] * len(tasks))
+    if chunks.is_dir():
         p.done = [
             p.path(t).is_file() and _chunk_ok(p.path(t), t.stop - t.start, t.config_hash)
             for t in tasks
@@ -527,7 +565,7 @@ def _execute(
 def _iter_tables(p: Plan) -> Iterator[Any]:
     pq = require("pyarrow.parquet", "mc")
     for task in p.tasks:
-        yield pq.read_table(p.path(task))
+        yield pq.read_table(p.path(task)).replace_schema_metadata(None)
 
 
 def _write_results(p: Plan) -> Path:
@@ -549,6 +587,27 @@ def _write_results(p: Plan) -> Path:
 
     atomic_write(path, write)
     return path
+
+
+def replay_command(
+    cell: Cell, seed: Union[int, str], steps: Optional[int], options: Mapping[str, Any]
+) -> str:
+    """The ``iavoid run`` command that replays one run of ``cell`` from its seed.
+
+    >>> replay_command(Cell("four_agent", "ia", "ideal"), 12, 300, {"params": {"share": 0.5}})
+    'iavoid run four_agent --method ia --sensing ideal --seed 12 --steps 300 --param share=0.5'
+    """
+    cmd = (
+        f"iavoid run {cell.scenario} --method {cell.method} --sensing {cell.sensing} --seed {seed}"
+    )
+    if steps is not None:
+        cmd += f" --steps {steps}"
+    for key, value in options.items():
+        if key == "params":
+            cmd += "".join(f" --param {k}={v}" for k, v in dict(value).items())
+        else:
+            cmd += f" --{key.replace('_', '-')} {value}"
+    return cmd
 
 
 def _write_manifest(
@@ -575,8 +634,7 @@ def _write_manifest(
                 "sensing": c.sensing,
                 "config_hash": p.hashes[c],
                 "chunks": [p.path(t).name for t in p.tasks if t.cell == c],
-                "replay": f"iavoid run {c.scenario} --method {c.method} --sensing {c.sensing}"
-                " --seed <seed column>",
+                "replay": replay_command(c, "<seed column>", steps, options),
             }
             for c in p.cells
         ],
@@ -591,6 +649,18 @@ def monte_carlo(
     sensing: Union[str, Sequence[str]] = ("ideal", "representative"),
     runs: int = 1000,
     out: Union[str, Path] = "results",
+    **kwargs: Any,
+) -> Path:
+    """Run (or resume) every combination of ``scenarios`` x ``methods`` x ``sensing``
+    (names, or comma-separated strings); see :func:`run_cells` for the options.
+    Returns the path of ``results.parquet``."""
+    return run_cells(cells_of(scenarios, methods, sensing), runs, out, **kwargs).out / RESULTS_FILE
+
+
+def run_cells(
+    cells: Sequence[Cell],
+    runs: int,
+    out: Union[str, Path],
     *,
     seed: int = 0,
     chunk_size: int = DEFAULT_CHUNK_SIZE,
@@ -602,14 +672,17 @@ def monte_carlo(
     client: Any = None,
     workers: int = 2,
     quiet: bool = False,
-) -> Path:
-    """Run (or resume) a Monte-Carlo experiment; returns the path of ``results.parquet``.
+    chunk_dir: Optional[Union[str, Path]] = None,
+) -> Plan:
+    """Run (or resume) a Monte-Carlo experiment over ``cells``; returns its :class:`Plan`
+    (all chunks done; the table is ``plan.out / RESULTS_FILE``).
 
     Args:
-        scenarios, methods, sensing: names, or comma-separated strings; every combination
-            is a cell.
+        cells: the (scenario, method, sensing) combinations.
         runs: runs per cell. seed: the base seed (see :func:`run_seed`).
         out: output directory (``chunks/``, ``manifest.json``, ``results.parquet``).
+        chunk_dir: where the chunk files live (default ``out/chunks``); several
+            experiments may share one (a chunk is named by its config hash).
         chunk_size: runs per runner call (results do not depend on it).
         steps: cycle limit (default: the scenario's).
         options: extra keyword arguments of the runner (part of the config hash).
@@ -630,9 +703,7 @@ def monte_carlo(
     require("pyarrow", "mc")
     require("pandas", "mc")
     p = plan(
-        scenarios,
-        methods,
-        sensing,
+        cells,
         runs,
         out,
         seed=seed,
@@ -640,10 +711,12 @@ def monte_carlo(
         steps=steps,
         options=options,
         runner=runner,
+        chunk_dir=chunk_dir,
     )
-    (p.out / "chunks").mkdir(parents=True, exist_ok=True)
+    p.chunk_dir.mkdir(parents=True, exist_ok=True)
+    p.out.mkdir(parents=True, exist_ok=True)
     _remove_stale_temporaries(p.out)
-    _remove_stale_temporaries(p.out / "chunks")
+    _remove_stale_temporaries(p.chunk_dir)
     _write_manifest(
         p, runs=runs, seed=seed, chunk_size=chunk_size, steps=steps, options=options or {}
     )
@@ -654,7 +727,9 @@ def monte_carlo(
         _execute(p, bar, scheduler=scheduler, dask=dask, client=client, workers=workers)
     finally:
         bar.close()
-    return _write_results(p)
+    p.done = [True] * len(p.tasks)
+    _write_results(p)
+    return p
 
 
 def load(out: Union[str, Path]) -> Any:
