@@ -14,12 +14,17 @@
 //!   `pref` on the generator ray (the first one is the nearest point of the
 //!   whole surface: optimum on that cone alone) and the ray's crossings with
 //!   the sphere (points of the cone–sphere curve);
-//! - per cone, a point of its cone–sphere curve near `pref`, found by
-//!   alternating projections between the surface and the sphere;
+//! - per cone, the points of its cone–sphere curve nearest `pref` (one per
+//!   branch);
 //! - per ordered pair of cones (a, b) where a's nearest point to `pref` is
-//!   inside b: alternating projections between the two surfaces from there,
-//!   kept when a point outside both is reached (a point of the cone–cone curve
-//!   near the optimum).
+//!   inside b, the points of the a–b surface curve nearest `pref`.
+//!
+//! Curve points are found by parametrising the curve by the angle φ of a's
+//! generators around its axis (each generator ray crosses the sphere / b's
+//! surface at a root of a quadratic), sweeping φ and refining the best
+//! bracket by golden sections: exact points of the curve, nearest to `pref`
+//! up to the bracket's resolution (or a local minimum if the sweep misses a
+//! narrow one). Triple points (three surfaces) are not generated.
 //!
 //! Every candidate is then tested against every cone like in 2D, so what is
 //! output is outside every cone whatever the quality of the approximation;
@@ -33,11 +38,11 @@ use std::f64::consts::TAU;
 /// Generators sampled per cone.
 pub const RING: usize = 8;
 
-/// Maximum rounds of alternating projections.
-const ROUNDS: usize = 16;
+/// Angles swept around a cone to bracket the nearest point of a curve on it.
+const SWEEP: usize = 24;
 
-/// Relative distance to the sphere at which the cone–sphere alternation stops.
-const ON_SPHERE: f64 = 1e-12;
+/// Golden-section steps refining that bracket (0.618^24 ≈ 1e-5 of it).
+const GOLDEN_STEPS: usize = 24;
 
 /// Fills `out` with the candidates for `cones` (see the module docs).
 pub(crate) fn collect(
@@ -129,40 +134,124 @@ fn ray_sphere(a: &Vector<3>, g: &Vector<3>, max_speed: f64, out: &mut Vec<Vector
     }
 }
 
-/// A point of the cone–sphere curve near `pref`'s projection on the cone.
+/// Points of the cone–sphere curve nearest `pref`, one per branch (a ray
+/// from an apex outside the ball crosses the sphere twice).
 fn cone_sphere(c: &Cone<3>, pref: &Vector<3>, max_speed: f64, out: &mut Vec<Vector<3>>) {
-    let mut x = surface_point(c, pref);
-    for _ in 0..ROUNDS {
-        let s = x.norm();
-        if s == 0.0 {
-            return;
-        }
-        if (s - max_speed).abs() <= ON_SPHERE * (1.0 + max_speed) {
+    for far in [false, true] {
+        let hit = |g: &Vector<3>| {
+            let b = c.apex.dot(g);
+            let disc = b * b - (c.apex.norm_squared() - max_speed * max_speed);
+            if disc < 0.0 {
+                return None;
+            }
+            let t = if far {
+                -b + disc.sqrt()
+            } else {
+                -b - disc.sqrt()
+            };
+            (t >= 0.0).then_some(t)
+        };
+        if let Some(x) = nearest_on_curve(c, pref, hit) {
             push(out, x, max_speed);
-            return;
         }
-        x = surface_point(c, &((x / s) * max_speed));
     }
 }
 
-/// A point of the a–b surface curve near a's nearest point to `pref`, when
-/// that point is inside b.
+/// Points of the a–b surface curve nearest `pref`, when a's nearest point to
+/// `pref` is inside b (otherwise a's surface alone holds the better
+/// candidates). One per branch: a generator of a can cross b's surface twice.
 fn cone_cone(a: &Cone<3>, b: &Cone<3>, pref: &Vector<3>, max_speed: f64, out: &mut Vec<Vector<3>>) {
-    let mut x = surface_point(a, pref);
-    if !b.penetrated_by(&x) {
+    if !b.penetrated_by(&surface_point(a, pref)) {
         return;
     }
-    for _ in 0..ROUNDS {
-        x = surface_point(b, &x);
-        if !a.penetrated_by(&x) {
+    let q = a.apex - b.apex;
+    let (qn, qq) = (q.dot(&b.axis), q.norm_squared());
+    let cos2 = b.cos * b.cos;
+    for far in [false, true] {
+        // x = a.apex + t·g on b's surface: ((q + t g)·n)² = cos²θ_b ‖q + t g‖²
+        // on the forward nappe, a quadratic A t² + B t + C = 0 (linear for a
+        // half-space, whose surface is the plane (q + t g)·n = 0).
+        let hit = |g: &Vector<3>| {
+            let gn = g.dot(&b.axis);
+            let t = if b.is_half_space() {
+                (gn != 0.0).then(|| -qn / gn)?
+            } else {
+                let qa = gn * gn - cos2;
+                let qb = 2.0 * (qn * gn - cos2 * q.dot(g));
+                let qc = qn * qn - cos2 * qq;
+                if qa.abs() < 1e-14 {
+                    (qb != 0.0).then(|| -qc / qb)?
+                } else {
+                    let disc = qb * qb - 4.0 * qa * qc;
+                    if disc < 0.0 {
+                        return None;
+                    }
+                    let (r1, r2) = (
+                        (-qb - disc.sqrt()) / (2.0 * qa),
+                        (-qb + disc.sqrt()) / (2.0 * qa),
+                    );
+                    if far == (r1 > r2) {
+                        r1
+                    } else {
+                        r2
+                    }
+                }
+            };
+            (t >= 0.0 && (q + g * t).dot(&b.axis) >= 0.0).then_some(t)
+        };
+        if let Some(x) = nearest_on_curve(a, pref, hit) {
             push(out, x, max_speed);
-            return;
         }
-        x = surface_point(a, &x);
-        if !b.penetrated_by(&x) {
-            push(out, x, max_speed);
-            return;
+    }
+}
+
+/// Minimises the distance to `pref` over the curve {apex + t(φ)·g(φ)} on the
+/// surface of `c`, where g(φ) is the generator at angle φ around the axis
+/// (φ = 0 in `pref`'s meridian) and `hit(g)` gives t where the curve crosses
+/// that generator. A sweep of [`SWEEP`] angles brackets the minimum, golden
+/// sections refine it. Every point returned is exactly on the generator (so
+/// on c's surface) and at `hit`'s crossing.
+fn nearest_on_curve(
+    c: &Cone<3>,
+    pref: &Vector<3>,
+    hit: impl Fn(&Vector<3>) -> Option<f64>,
+) -> Option<Vector<3>> {
+    let u = meridian(c, pref);
+    let w = c.axis.cross(&u);
+    let point = |phi: f64| {
+        let g = c.axis * c.cos + (u * phi.cos() + w * phi.sin()) * c.sin;
+        hit(&g).map(|t| c.apex + g * t)
+    };
+    let cost = |phi: f64| point(phi).map_or(f64::INFINITY, |x| (x - pref).norm_squared());
+    let step = TAU / SWEEP as f64;
+    let (k, best) = (0..SWEEP)
+        .map(|k| (k, cost(step * k as f64)))
+        .min_by(|x, y| x.1.total_cmp(&y.1))?;
+    if !best.is_finite() {
+        return None;
+    }
+    let (mut lo, mut hi) = (step * (k as f64 - 1.0), step * (k as f64 + 1.0));
+    let ratio = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut x1, mut x2) = (hi - ratio * (hi - lo), lo + ratio * (hi - lo));
+    let (mut f1, mut f2) = (cost(x1), cost(x2));
+    for _ in 0..GOLDEN_STEPS {
+        if f1 <= f2 {
+            hi = x2;
+            (x2, f2) = (x1, f1);
+            x1 = hi - ratio * (hi - lo);
+            f1 = cost(x1);
+        } else {
+            lo = x1;
+            (x1, f1) = (x2, f2);
+            x2 = lo + ratio * (hi - lo);
+            f2 = cost(x2);
         }
+    }
+    let refined = if f1 <= f2 { x1 } else { x2 };
+    if cost(refined) <= best {
+        point(refined)
+    } else {
+        point(step * k as f64)
     }
 }
 
@@ -209,13 +298,24 @@ mod tests {
     }
 
     #[test]
-    fn cone_sphere_alternation_lands_on_both() {
+    fn cone_sphere_points_are_on_both() {
         let mut c = cone45();
         c.apex = Vector::<3>::new(-1.0, 0.0, 0.0);
         let mut out = Vec::new();
         cone_sphere(&c, &Vector::<3>::new(3.0, 0.5, 0.2), 2.0, &mut out);
+        // The apex is inside the ball: one branch.
         assert_eq!(out.len(), 1);
-        assert!((out[0].norm() - 2.0).abs() < 1e-11);
-        assert!(c.depth(&out[0]).abs() < 1e-11);
+        assert!((out[0].norm() - 2.0).abs() < 1e-12);
+        assert!(c.depth(&out[0]).abs() < 1e-12);
+        // Against a fine sweep of the curve: nothing closer to pref.
+        let pref = Vector::<3>::new(3.0, 0.5, 0.2);
+        let ours = (out[0] - pref).norm();
+        for k in 0..3600 {
+            let phi = TAU * k as f64 / 3600.0;
+            let g = Vector::<3>::new(c.cos, c.sin * phi.cos(), c.sin * phi.sin());
+            let b = c.apex.dot(&g);
+            let t = -b + (b * b - (c.apex.norm_squared() - 4.0)).sqrt();
+            assert!(ours <= (c.apex + g * t - pref).norm() + 1e-9);
+        }
     }
 }

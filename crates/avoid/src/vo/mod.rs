@@ -31,6 +31,9 @@
 //! right of the preferred velocity wins (a right-hand rule: two mirror-image
 //! agents, e.g. exactly head-on, then pass on consistent sides instead of by
 //! rounding noise or by world coordinates), then the smallest coordinates.
+//! In 3D "right" is taken about the world's +z (up) axis, which is the 2D
+//! rule for horizontal motion; for vertical preferred velocities only the
+//! coordinates break ties.
 //! The choice is a function of the candidate set, so it does not depend on
 //! the order of neighbours.
 //! When no free candidate exists, [`VoParams::fallback`] decides.
@@ -276,7 +279,7 @@ pub fn vo3(
         params.fallback,
         &mut scratch.candidates3,
         candidates3::collect,
-        |_, _| 0.0,
+        |pref, c| -(pref.x * c.y - pref.y * c.x),
     )
 }
 

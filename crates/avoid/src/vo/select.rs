@@ -43,7 +43,8 @@ pub(crate) fn push<const D: usize>(out: &mut Vec<Vector<D>>, c: Vector<D>, max_s
 /// rounding; an exact comparison would pick a side by rounding noise.
 const TIE: f64 = 1e-9;
 
-/// Scores how far `c` lies to the right of `pref` (2D: −det(pref, c); 3D: 0).
+/// Scores how far `c` lies to the right of `pref` (−det(pref, c) in the
+/// horizontal plane).
 pub(crate) type Side<const D: usize> = fn(&Vector<D>, &Vector<D>) -> f64;
 
 /// Orders candidates by distance to `pref`, ties broken by coordinates, so
