@@ -109,8 +109,10 @@ def test_solver_time_and_diagnostics() -> None:
         "threats_skipped": np.array([[0, 1], [0, 0]]),
         "region_empty": np.array([[1, 0], [0, 1]]),
     }
-    acc.record_solver(2e-6, np.array([True, True]), info, np.array([[True, True], [True, False]]))
-    acc.record_solver(4e-6, np.array([True, False]), info, np.ones((2, 2), dtype=bool))
+    acc.record_solver(2e-6, None, info, np.array([[True, True], [True, False]]))
+    # Run 1 has finished: the next call holds run 0 only.
+    first = {k: v[:1] for k, v in info.items()}
+    acc.record_solver(4e-6, np.array([0]), first, np.ones((1, 2), dtype=bool))
     m = acc.result()
     assert m["solver_ms_mean"].tolist() == pytest.approx([3e-3, 2e-3])
     assert m["solver_ms_min"].tolist() == pytest.approx([2e-3, 2e-3])

@@ -213,3 +213,24 @@ def test_native_run_is_deterministic() -> None:
     b = run("four_agent", "ia", seed=5, runs=2, steps=100)
     assert a.trajectories is not None and b.trajectories is not None
     assert np.array_equal(a.trajectories, b.trajectories)
+
+
+def test_stop_when_stuck_ends_an_orbiting_run() -> None:
+    # The waypoint sits inside the agent's 8 m turning circle (2 m/s at 0.25 rad/s):
+    # the agent can only orbit it.
+    sc = from_dict(
+        {
+            "name": "orbit",
+            "dim": 2,
+            "max_neighbors": 1,
+            "agents": [
+                {"position": [0.0, 0.0], "velocity": [2.0, 0.0], "waypoints": [[0.0, 3.0]]},
+                {"position": [100.0, 100.0], "waypoints": [[100.0, 100.0]]},
+            ],
+        }
+    )
+    full = run(sc, go_to_goal, sensing="ideal", perturb=False, steps=400)
+    assert full.steps == 400 and full.metrics["deadlocked"][0] == 1
+    early = run(sc, go_to_goal, sensing="ideal", perturb=False, steps=400, stop_when_stuck=True)
+    assert early.steps < 200 and early.metrics["deadlocked"][0] == 1
+    assert early.metrics["waypoints"][0] == full.metrics["waypoints"][0] == 1

@@ -150,29 +150,35 @@ class MetricsAccumulator:
         self.threats = np.zeros(bsz, dtype=np.int64)
         self.threats_skipped = np.zeros(bsz, dtype=np.int64)
         self.region_empty = np.zeros(bsz, dtype=np.int64)
+        self.end_time = np.zeros(bsz)
 
     def record_solver(
         self,
         seconds_per_agent: float,
-        active_runs: BoolArray,
+        runs: Optional[IntArray] = None,
         info: Optional[Dict[str, NDArray[np.generic]]] = None,
         active_agents: Optional[BoolArray] = None,
     ) -> None:
         """Account one avoidance call: its time per agent and its diagnostics.
 
-        ``active_runs`` (B,) selects the runs still going; ``info`` holds (B, N) arrays
-        ``threats``, ``threats_skipped``, ``region_empty``; ``active_agents`` (B, N)
-        the agents whose diagnostics count (those not done).
+        ``runs`` (A,) are the indices of the runs in the call (default: all B, in
+        order); ``info`` holds (A, N) arrays ``threats``, ``threats_skipped``,
+        ``region_empty``; ``active_agents`` (A, N) the agents whose diagnostics count
+        (those not done).
         """
+        r = np.arange(self.done.shape[0]) if runs is None else np.asarray(runs)
         ms = 1e3 * float(seconds_per_agent)
-        self.solver_sum = np.where(active_runs, self.solver_sum + ms, self.solver_sum)
-        self.solver_calls = self.solver_calls + active_runs.astype(np.int64)
-        self.solver_min = np.where(active_runs, np.minimum(self.solver_min, ms), self.solver_min)
-        self.solver_max = np.where(active_runs, np.maximum(self.solver_max, ms), self.solver_max)
+        self.solver_sum[r] += ms
+        self.solver_calls[r] += 1
+        self.solver_min[r] = np.minimum(self.solver_min[r], ms)
+        self.solver_max[r] = np.maximum(self.solver_max[r], ms)
         if info is None:
             return
-        act = active_agents if active_agents is not None else np.ones_like(self.done)
-        act = act & active_runs[:, None]
+        act = (
+            active_agents
+            if active_agents is not None
+            else np.ones((r.size, self.done.shape[1]), bool)
+        )
         for key, total in (
             ("threats", self.threats),
             ("threats_skipped", self.threats_skipped),
@@ -180,7 +186,7 @@ class MetricsAccumulator:
         ):
             if key in info:
                 values = np.asarray(info[key]).astype(np.int64)
-                total += np.sum(np.where(act, values, 0), axis=1)
+                total[r] += np.sum(np.where(act, values, 0), axis=1)
 
     def update(
         self,
@@ -188,33 +194,45 @@ class MetricsAccumulator:
         waypoint_index: IntArray,
         done: BoolArray,
         waypoint_distance: FloatArray,
+        runs: Optional[IntArray] = None,
     ) -> None:
-        """Account one step: positions after the move (B, N, D), the waypoint index
-        (number reached so far) and done flags (B, N), and each agent's distance to its
-        current waypoint (B, N)."""
+        """Account one step of the runs ``runs`` (A,) (default: all B, in order):
+        positions after the move (A, N, D), the waypoint index (number reached so far)
+        and done flags (A, N), and each agent's distance to its current waypoint (A, N).
+
+        Runs left out are finished: their metrics stay as they are.
+        """
+        r = np.arange(self.done.shape[0]) if runs is None else np.asarray(runs)
         self.step_count += 1
         self.time = self.step_count * self.dt
-        step_len = np.sqrt(np.sum((positions - self.last) ** 2, axis=-1))
-        self.path += step_len
-        self.last = np.array(positions, dtype=np.float64)
+        self.end_time[r] = self.time
+        step_len = np.sqrt(np.sum((positions - self.last[r]) ** 2, axis=-1))
+        self.path[r] += step_len
+        self.last[r] = positions
         dist = pair_distances(positions)
-        self.distances = dist
-        self.pairs |= dist < self.threshold
+        self.distances[r] = dist
+        self.pairs[r] |= dist < self.threshold[r]
         if dist.shape[1] > 1:
-            self.min_sep = np.minimum(self.min_sep, dist.min(axis=(1, 2)))
+            self.min_sep[r] = np.minimum(self.min_sep[r], dist.min(axis=(1, 2)))
             finite = np.where(np.isfinite(dist), dist, -np.inf)
-            self.max_sep = np.maximum(self.max_sep, finite.max(axis=(1, 2)))
+            self.max_sep[r] = np.maximum(self.max_sep[r], finite.max(axis=(1, 2)))
         # Progress toward the current waypoint (reset when a new waypoint is taken).
-        new_wp = waypoint_index != self.waypoints_reached
-        self.best = np.where(new_wp, np.inf, self.best)
-        improved = waypoint_distance < self.best - self.progress
-        improved |= new_wp
-        self.best = np.where(improved, np.minimum(self.best, waypoint_distance), self.best)
-        self.last_progress = np.where(improved, self.time, self.last_progress)
-        self.waypoints_reached = np.array(waypoint_index, dtype=np.int64)
-        newly_done = done & ~self.done
-        self.done_time = np.where(newly_done, self.time, self.done_time)
-        self.done = np.array(done, dtype=bool)
+        new_wp = waypoint_index != self.waypoints_reached[r]
+        best = np.where(new_wp, np.inf, self.best[r])
+        improved = (waypoint_distance < best - self.progress) | new_wp
+        self.best[r] = np.where(improved, np.minimum(best, waypoint_distance), best)
+        self.last_progress[r] = np.where(improved, self.time, self.last_progress[r])
+        self.waypoints_reached[r] = waypoint_index
+        newly_done = done & ~self.done[r]
+        self.done_time[r] = np.where(newly_done, self.time, self.done_time[r])
+        self.done[r] = done
+
+    def stuck(self) -> BoolArray:
+        """(B, N) agents not done whose waypoint distance has not improved for
+        ``deadlock_time`` seconds up to their run's last step."""
+        return np.asarray(
+            ~self.done & (self.end_time[:, None] - self.last_progress >= self.deadlock_time)
+        )
 
     def result(self) -> Dict[str, FloatArray]:
         """The metrics so far, one ``(B,)`` array each, in the order of :data:`METRICS`."""
@@ -227,7 +245,7 @@ class MetricsAccumulator:
         )
         n_done = self.done.sum(axis=1)
         ratio_sum = np.sum(np.where(self.done, ratio, 0.0), axis=1)
-        stuck = ~self.done & (self.time - self.last_progress >= self.deadlock_time)
+        stuck = self.stuck()
         calls = np.maximum(self.solver_calls, 1)
         has_calls = self.solver_calls > 0
         with np.errstate(invalid="ignore"):

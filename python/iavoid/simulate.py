@@ -151,13 +151,20 @@ class _NoiseStream:
         self.buffer = np.empty((0, len(gens)) + shape)
         self.pos = 0
 
-    def next(self) -> FloatArray:
+    def next(self, runs: IntArray) -> FloatArray:
+        """The next step's deviates of the runs ``runs`` (A, ...).
+
+        Runs only ever drop out (a finished run never resumes), so the runs asked for
+        have all consumed the same number of steps and share one read position; a
+        refill draws for them alone.
+        """
         if self.pos >= self.buffer.shape[0]:
-            self.buffer = np.stack(
-                [g.standard_normal((self.chunk,) + self.shape) for g in self.gens], axis=1
-            )
+            if self.buffer.shape[0] == 0:
+                self.buffer = np.empty((self.chunk, len(self.gens)) + self.shape)
+            for r in runs:
+                self.buffer[:, r] = self.gens[r].standard_normal((self.chunk,) + self.shape)
             self.pos = 0
-        out = self.buffer[self.pos]
+        out = self.buffer[self.pos, runs]
         self.pos += 1
         return np.asarray(out)
 
@@ -261,6 +268,7 @@ def run(
     turn_rate: Optional[float] = None,
     params: Optional[Mapping[str, Any]] = None,
     deadlock_time: float = 20.0,
+    stop_when_stuck: bool = False,
 ) -> Result:
     """Simulate ``runs`` Monte-Carlo runs of ``scenario`` with one avoidance method.
 
@@ -282,6 +290,9 @@ def run(
         turn_rate: override the scenario's heading-rate limit (rad/s; ``inf``: none).
         params: keyword parameters for the solver, over the scenario's defaults.
         deadlock_time: seconds without progress that make an agent "deadlocked".
+        stop_when_stuck: end a run early once every agent is done or deadlocked
+            (e.g. orbiting a waypoint it can no longer reach under the turn limit);
+            off by default, the thesis runs to the cycle limit.
 
     Returns:
         A :class:`Result`.
@@ -335,46 +346,67 @@ def run(
         pos0, wps, counts, radius, sc.dt, sc.tolerance, deadlock_time=deadlock_time
     )
     memory: Optional[_sensors.SensorMemory] = None
+    if model.velocity_model == "differenced":
+        memory = _sensors.SensorMemory(
+            ids=np.full((bsz, n, k), -1, dtype=np.int64), box=np.zeros((bsz, n, k, dim, 2))
+        )
     native_neighbors = getattr(_native(), "neighbors", None)
     rec_p: List[FloatArray] = [state.position]
     rec_v: List[FloatArray] = [state.velocity]
     rec_d: List[BoolArray] = [state.done]
     rec_s: List[FloatArray] = [_closest(acc.distances)]
+    finished = np.zeros(bsz, dtype=bool)
 
     step = 0
     for step in range(1, limit + 1):
-        running: BoolArray = np.asarray(~state.done.all(axis=1))
-        if not running.any():
+        finished |= state.done.all(axis=1)
+        if stop_when_stuck:
+            finished |= (state.done | acc.stuck()).all(axis=1)
+        if finished.all():
             step -= 1
             break
-        zn = noise.next()
+        # Only the runs still going are simulated (finished runs stay frozen).
+        a = np.flatnonzero(~finished)
+        sub = _agents.AgentState(
+            position=state.position[a],
+            velocity=state.velocity[a],
+            yaw=state.yaw[a],
+            pitch=state.pitch[a],
+            waypoint_index=state.waypoint_index[a],
+            done=state.done[a],
+        )
+        zn = noise.next(a)
         if ignore_idle or native_neighbors is None:
             idx = neighbors_numpy(
-                state.position,
+                sub.position,
                 sc.neighbor_dist,
                 k,
-                state.done if ignore_idle else None,
-                distances=acc.distances,
+                sub.done if ignore_idle else None,
+                distances=acc.distances[a],
             )
         else:
-            idx = np.asarray(native_neighbors(state.position, sc.neighbor_dist, k), dtype=np.int64)
+            idx = np.asarray(native_neighbors(sub.position, sc.neighbor_dist, k), dtype=np.int64)
         if ignore_idle:
-            idx = np.where(state.done[:, :, None], -1, idx)
+            idx = np.where(sub.done[:, :, None], -1, idx)
         ob = _sensors.observe(
             model,
-            state.position,
-            state.velocity,
-            radius,
+            sub.position,
+            sub.velocity,
+            radius[a],
             idx,
             zn,
             dt=sc.dt,
-            max_speed=vmax,
-            memory=memory,
+            max_speed=vmax[a],
+            memory=None
+            if memory is None or step == 1
+            else _sensors.SensorMemory(memory.ids[a], memory.box[a]),
         )
-        memory = ob.memory
-        goal = _agents.current_waypoint(wps, state.waypoint_index, counts)
-        pref = _agents.preferred_velocity(ob.position_estimate, goal, vpref, sc.arrival_time)
-        pref = np.where(state.done[..., None], 0.0, pref)
+        if memory is not None and ob.memory is not None:
+            memory.ids[a] = ob.memory.ids
+            memory.box[a] = ob.memory.box
+        goal = _agents.current_waypoint(wps[a], sub.waypoint_index, counts)
+        pref = _agents.preferred_velocity(ob.position_estimate, goal, vpref[a], sc.arrival_time)
+        pref = np.where(sub.done[..., None], 0.0, pref)
         obs = {
             "velocity": ob.velocity,
             "pref_velocity": pref,
@@ -384,21 +416,30 @@ def run(
             "mask": ob.mask,
         }
         t0 = time.perf_counter()
-        v_cmd, info = solver(obs, radius=radius, max_speed=vmax, dt=sc.dt, **solver_params)
+        v_cmd, info = solver(obs, radius=radius[a], max_speed=vmax[a], dt=sc.dt, **solver_params)
         elapsed = time.perf_counter() - t0
         v_cmd = np.asarray(v_cmd, dtype=np.float64)
-        if v_cmd.shape != (bsz, n, dim) or not np.all(np.isfinite(v_cmd)):
+        if v_cmd.shape != (a.size, n, dim) or not np.all(np.isfinite(v_cmd)):
             raise RuntimeError(
                 f"solver {method_name!r} returned velocities of shape {v_cmd.shape} "
-                f"(expected {(bsz, n, dim)}) or non-finite values"
+                f"(expected {(a.size, n, dim)}) or non-finite values"
             )
-        acc.record_solver(elapsed / (bsz * n), running, dict(info), ~state.done)
-        state = _agents.step(state, v_cmd, max_speed=vmax, turn_rate=sc.turn_rate, dt=sc.dt)
-        moved_with = state.velocity  # recorded: the velocity of this step's move
-        state, _ = _agents.advance_waypoints(state, wps, counts, reach)
-        goal = _agents.current_waypoint(wps, state.waypoint_index, counts)
-        gap = np.sqrt(np.sum((state.position - goal) ** 2, axis=-1))
-        acc.update(state.position, state.waypoint_index, state.done, gap)
+        acc.record_solver(elapsed / (a.size * n), a, dict(info), ~sub.done)
+        sub = _agents.step(sub, v_cmd, max_speed=vmax[a], turn_rate=sc.turn_rate, dt=sc.dt)
+        moved_with = np.zeros_like(state.velocity)
+        moved_with[a] = sub.velocity  # recorded: the velocity of this step's move
+        sub, _ = _agents.advance_waypoints(sub, wps[a], counts, reach[a])
+        goal = _agents.current_waypoint(wps[a], sub.waypoint_index, counts)
+        gap = np.sqrt(np.sum((sub.position - goal) ** 2, axis=-1))
+        acc.update(sub.position, sub.waypoint_index, sub.done, gap, runs=a)
+        state = _agents.AgentState(
+            position=_put(state.position, a, sub.position),
+            velocity=_put(state.velocity, a, sub.velocity),
+            yaw=_put(state.yaw, a, sub.yaw),
+            pitch=_put(state.pitch, a, sub.pitch),
+            waypoint_index=_put(state.waypoint_index, a, sub.waypoint_index),
+            done=_put(state.done, a, sub.done),
+        )
         if record:
             rec_p.append(state.position)
             rec_v.append(moved_with)
@@ -425,6 +466,13 @@ def run(
         result.done = np.stack(rec_d, axis=1)
         result.separation = np.stack(rec_s, axis=1)
     return result
+
+
+def _put(full: NDArray[Any], rows: IntArray, values: NDArray[Any]) -> NDArray[Any]:
+    """A copy of ``full`` with ``full[rows] = values`` (recorded arrays stay intact)."""
+    out = full.copy()
+    out[rows] = values
+    return out
 
 
 def _closest(distances: FloatArray) -> FloatArray:
