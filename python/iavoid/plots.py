@@ -89,6 +89,14 @@ def trajectory_figure(
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
         ax.set_zlabel("z (m)")
+        # Equal scales on the three axes, so climbs and turns look as they are.
+        pts = np.concatenate([traj.reshape(-1, 3), wps.reshape(-1, 3)])
+        centre = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+        half = 0.5 * float(np.max(pts.max(axis=0) - pts.min(axis=0))) + 1.0
+        ax.set_xlim(centre[0] - half, centre[0] + half)
+        ax.set_ylim(centre[1] - half, centre[1] + half)
+        ax.set_zlim(centre[2] - half, centre[2] + half)
+        ax.set_box_aspect((1.0, 1.0, 1.0))
     m = result.metrics
     ax.set_title(
         title
