@@ -198,12 +198,11 @@ proptest! {
     }
 
     /// A planar scene with one neighbour: the 2D answer is feasible in 3D, so
-    /// 3D is at least as close to the preferred velocity, and equal when the
-    /// 2D answer is strictly inside the speed disc (then it is the nearest
-    /// surface point, which lies in the plane). On the speed circle 3D may do
-    /// better by leaving the plane.
+    /// the 3D answer is at least as close to the preferred velocity. It can be
+    /// closer even when the 2D answer is strictly inside the disc: in 2D the
+    /// cone may cut the disc in two, in 3D the agent can go over the cone.
     #[test]
-    fn planar_single_neighbour_matches_2d(
+    fn planar_single_neighbour_does_at_least_as_well_as_2d(
         (a, nbs) in scene(), k in kind()
     ) {
         let flat = |v: &V3| V3::new(v.x, v.y, 0.0);
@@ -223,9 +222,6 @@ proptest! {
         if !d2.region_empty {
             prop_assert!(!d3.region_empty);
             prop_assert!(dist3 <= dist2 + 1e-9, "3D {:?} vs 2D {:?}", d3, d2);
-            if d2.velocity.norm() < a.max_speed * (1.0 - 1e-6) {
-                prop_assert!((dist3 - dist2).abs() < 1e-9, "3D {:?} vs 2D {:?}", d3, d2);
-            }
         }
     }
 }
