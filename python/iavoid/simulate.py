@@ -16,7 +16,7 @@ With ``seed`` a sequence of integers instead, run r uses ``SeedSequence([seed[r]
 -- so ``run(..., seed=[s])`` replays run 0 of ``run(..., seed=s, runs=R)`` and any
 single run of a batch built from explicit seeds can be replayed alone.  Same seed,
 same numbers (the sensor-noise layout per step is fixed, see
-``iavoid.sensors.noise_layout``).
+``iavoid.sensors.noise_layout``; under ideal sensing no step noise is drawn).
 
 Idle agents: with ``ignore_idle=True`` (default, the thesis's agents go idle at their
 goal) an agent that is done is no longer seen by the others, so it cannot become an
@@ -375,7 +375,8 @@ def run(
             waypoint_index=state.waypoint_index[a],
             done=state.done[a],
         )
-        zn = noise.next(a)
+        # Ideal sensing reads no noise: nothing is drawn (the numbers could not matter).
+        zn = noise.next(a) if not model.is_ideal else np.zeros((a.size, n, noise.shape[1]))
         if ignore_idle or native_neighbors is None:
             idx = neighbors_numpy(
                 sub.position,
