@@ -3,7 +3,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 export VIRTUAL_ENV := $(abspath $(VENV))
 
-.PHONY: demo test bench build lint rust-test py-test clean
+.PHONY: demo test bench build lint rust-test py-test clean reproduce
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -36,6 +36,11 @@ test: lint rust-test py-test
 bench: build
 	cargo bench -p iavoid-benches
 	$(PY) benches/compare_pyrvo.py
+
+# The thesis's Monte-Carlo tables beside ours: report/README.md (RUNS=50 for a quick look).
+RUNS ?= 1000
+reproduce: build
+	$(PY) -m iavoid reproduce --runs $(RUNS) --out report
 
 clean:
 	rm -rf $(VENV) target

@@ -363,3 +363,67 @@ def test_real_runs_chunk_independent_and_replayable(tmp_path: Path) -> None:
                 assert np.isnan(y), col
             else:
                 assert x == y, col
+
+
+@needs_run
+def test_cli_mc_row_replays_with_iavoid_run(tmp_path: Path) -> None:
+    """`iavoid run four_agent --method ia --seed <row's seed> --plot` gives that row."""
+    from iavoid import cli
+
+    out = tmp_path / "mc"
+    argv = [
+        "mc",
+        "four_agent",
+        "--methods",
+        "ia",
+        "--sensing",
+        "representative",
+        "--runs",
+        "4",
+        "--chunk-size",
+        "3",
+        "--steps",
+        "90",
+        "--seed",
+        "2",
+        "--quiet",
+        "--out",
+        str(out),
+    ]
+    assert cli.main(argv) == 0
+    table = mc.load(out)
+    row = table.iloc[3]  # in the second chunk
+    csv, png = tmp_path / "one.csv", tmp_path / "one.png"
+    argv = [
+        "run",
+        "four_agent",
+        "--method",
+        "ia",
+        "--sensing",
+        "representative",
+        "--seed",
+        str(row["seed"]),
+        "--steps",
+        "90",
+        "--plot",
+        str(png),
+        "--csv",
+        str(csv),
+    ]
+    assert cli.main(argv) == 0
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    one = pd.read_csv(csv).iloc[0]
+    compared = 0
+    for col in table.columns:
+        if col in one.index and col not in mc.TIMING_COLUMNS + ("run", "seed", "scenario"):
+            x, y = row[col], one[col]
+            if isinstance(x, float) and np.isnan(x):
+                assert np.isnan(y), col
+            elif isinstance(x, float):
+                assert float(y) == pytest.approx(x, rel=1e-12, abs=1e-12), col  # CSV round trip
+            else:
+                assert x == y, col
+            compared += 1
+    assert compared >= 10
+    manifest = (out / mc.MANIFEST_FILE).read_text()
+    assert "iavoid run four_agent --method ia --sensing representative --seed" in manifest

@@ -16,6 +16,8 @@ from typing import Any, Dict, List, Optional
 import numpy as np
 
 import iavoid
+from iavoid import montecarlo as _montecarlo
+from iavoid import reproduce as _reproduce
 from iavoid import scenarios as _scenarios
 from iavoid.metrics import METRICS
 from iavoid.sensors import VELOCITY_MODELS
@@ -226,6 +228,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="solver parameter, repeatable (e.g. --param time_horizon=5)",
     )
     sub.add_parser("scenarios", help="list the scenarios")
+    _montecarlo.add_cli(sub)
+    _reproduce.add_cli(sub)
     return parser
 
 
@@ -242,6 +246,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print(f"iavoid {iavoid.__version__}")
         return 0
     try:
+        if hasattr(args, "func"):
+            return int(args.func(args))
         if args.command == "demo":
             return _cmd_demo(args)
         if args.command == "run":
