@@ -17,6 +17,12 @@ pub type V2 = Vector2<f64>;
 /// parallel (RVO2's `RVO_EPSILON`, kept so degenerate cases match).
 pub const PARALLEL_EPS: f64 = 1e-5;
 
+/// An interval on a line counts as empty only when its ends cross by more
+/// than this (m/s). A feasible region that is a single point (e.g. several
+/// obstacle lines through the origin when an agent touches a corner) is then
+/// found instead of being lost to rounding.
+pub const EMPTY_TOL: f64 = 1e-9;
+
 /// A directed line `point + t·direction` (`direction` is a unit vector);
 /// velocities on its left (`det(direction, point − v) ≤ 0`) are allowed.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -75,7 +81,7 @@ fn solve_on_line(
         let numerator = det(other.direction, line.point - other.point);
         if denominator.abs() <= PARALLEL_EPS {
             // Parallel: either `other` forbids the whole line or none of it.
-            if numerator < 0.0 {
+            if numerator < -EMPTY_TOL {
                 return None;
             }
             continue;
@@ -86,9 +92,15 @@ fn solve_on_line(
         } else {
             t_left = t_left.max(t);
         }
-        if t_left > t_right {
+        if t_left > t_right + EMPTY_TOL {
             return None;
         }
+    }
+    if t_left > t_right {
+        // Empty only by rounding: the single point in between.
+        let mid = 0.5 * (t_left + t_right);
+        t_left = mid;
+        t_right = mid;
     }
 
     let t = if direction_opt {
@@ -98,9 +110,11 @@ fn solve_on_line(
             t_left
         }
     } else {
+        // (max/min rather than clamp: never panics, whatever the input.)
         line.direction
             .dot(&(opt - line.point))
-            .clamp(t_left, t_right)
+            .max(t_left)
+            .min(t_right)
     };
     Some(line.point + t * line.direction)
 }
@@ -282,6 +296,32 @@ mod tests {
         solve_least_violation(&lines, 1, fail, 5.0, &mut v, &mut Vec::new());
         assert!(lines[0].violation(v) <= 1e-12);
         assert!(v.y.abs() < 1e-9, "{v}");
+    }
+
+    /// Three lines whose feasible set is one point (normals 120° apart, all
+    /// through a common point): found when the set is empty only by rounding
+    /// (1e-13), reported infeasible when it is empty by 1e-3.
+    #[test]
+    fn single_point_region_survives_rounding() {
+        for (gap, feasible) in [(0.0, true), (1e-13, true), (1e-3, false)] {
+            let lines: Vec<Line> = [0.0f64, 120.0, 240.0]
+                .iter()
+                .map(|deg| {
+                    let n = V2::new(deg.to_radians().cos(), deg.to_radians().sin());
+                    // Allowed: n·v ≥ gap (left of direction (n.y, −n.x)).
+                    Line {
+                        point: gap * n,
+                        direction: V2::new(n.y, -n.x),
+                    }
+                })
+                .collect();
+            let mut v = V2::new(9.0, 9.0);
+            let n = solve(&lines, 2.0, V2::new(1.0, 1.0), false, &mut v);
+            assert_eq!(n == lines.len(), feasible, "gap {gap}");
+            if feasible {
+                assert!(v.norm() < 1e-9, "gap {gap}: {v}");
+            }
+        }
     }
 
     /// A brute-force check of the least-violation optimum on a grid.

@@ -7,6 +7,7 @@
 //! violation when the constraints are infeasible. Incremental in the given
 //! order; every loop is bounded by the number of planes.
 
+use crate::orca::lp2::EMPTY_TOL;
 use nalgebra::Vector3;
 
 /// A 3D velocity.
@@ -65,7 +66,7 @@ fn solve_on_line(
         let denominator = direction.dot(&plane.normal);
         if denominator * denominator <= PARALLEL_EPS {
             // Line parallel to the plane: all allowed or none.
-            if numerator > 0.0 {
+            if numerator > EMPTY_TOL {
                 return None;
             }
             continue;
@@ -76,9 +77,15 @@ fn solve_on_line(
         } else {
             t_right = t_right.min(t);
         }
-        if t_left > t_right {
+        if t_left > t_right + EMPTY_TOL {
             return None;
         }
+    }
+    if t_left > t_right {
+        // Empty only by rounding: the single point in between.
+        let mid = 0.5 * (t_left + t_right);
+        t_left = mid;
+        t_right = mid;
     }
     let t = if direction_opt {
         if opt.dot(&direction) > 0.0 {
@@ -87,7 +94,7 @@ fn solve_on_line(
             t_left
         }
     } else {
-        direction.dot(&(opt - point)).clamp(t_left, t_right)
+        direction.dot(&(opt - point)).max(t_left).min(t_right)
     };
     Some(point + t * direction)
 }
