@@ -13,7 +13,7 @@
 use crate::agent::Vector;
 
 /// Leaves hold at most this many points (a measured sweet spot for K ≈ 10).
-const LEAF_SIZE: usize = 8;
+const LEAF_SIZE: usize = 12;
 
 #[derive(Clone, Debug)]
 struct Node<const D: usize> {
@@ -41,7 +41,10 @@ struct Node<const D: usize> {
 /// ```
 #[derive(Clone, Debug, Default)]
 pub struct KdTree<const D: usize> {
+    /// Point indices in tree order (each node owns a contiguous range).
     order: Vec<u32>,
+    /// The points themselves in tree order, so leaves scan contiguous memory.
+    sorted: Vec<Vector<D>>,
     nodes: Vec<Node<D>>,
 }
 
@@ -50,11 +53,13 @@ impl<const D: usize> KdTree<D> {
     pub fn build(points: &[Vector<D>]) -> Self {
         let mut tree = KdTree {
             order: (0..points.len() as u32).collect(),
+            sorted: Vec::new(),
             nodes: Vec::with_capacity(2 * points.len() / LEAF_SIZE + 1),
         };
         if !points.is_empty() {
             tree.build_node(points, 0, points.len());
         }
+        tree.sorted = tree.order.iter().map(|&i| points[i as usize]).collect();
         tree
     }
 
@@ -111,95 +116,118 @@ impl<const D: usize> KdTree<D> {
         }
         let mut search = Search {
             tree: self,
-            points,
             query: points[i],
             self_index: i as u32,
             k,
             range_sq,
+            bound: range_sq,
+            worst: 0,
             out,
         };
-        search.visit(0);
+        search.run();
+        out.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     }
 }
 
+/// One query's state. The `k` best so far sit unsorted in `out` (sorted once
+/// at the end); `worst` indexes the largest, `bound` is the pruning radius².
 struct Search<'a, const D: usize> {
     tree: &'a KdTree<D>,
-    points: &'a [Vector<D>],
     query: Vector<D>,
     self_index: u32,
     k: usize,
     range_sq: f64,
+    bound: f64,
+    worst: usize,
     out: &'a mut Vec<(f64, u32)>,
 }
 
 impl<const D: usize> Search<'_, D> {
     /// Squared distance from the query to a node's box.
+    #[inline]
     fn box_dist_sq(&self, node: &Node<D>) -> f64 {
         let mut d = 0.0;
         for a in 0..D {
             let q = self.query[a];
-            let e = if q < node.lo[a] {
-                node.lo[a] - q
-            } else if q > node.hi[a] {
-                q - node.hi[a]
-            } else {
-                0.0
-            };
+            let e = (node.lo[a] - q).max(q - node.hi[a]).max(0.0);
             d += e * e;
         }
         d
     }
 
-    /// The current pruning bound: the range, or the k-th best when full.
-    fn bound(&self) -> f64 {
-        if self.out.len() == self.k {
-            self.out[self.k - 1].0
-        } else {
-            self.range_sq
-        }
-    }
-
+    /// Keep `(dist_sq, j)` if it is among the `k` best (by distance, then index).
+    #[inline]
     fn offer(&mut self, dist_sq: f64, j: u32) {
-        // Strictly inside the range; when full, strictly better than the worst
-        // (or equal distance and smaller index).
-        if dist_sq.partial_cmp(&self.range_sq) != Some(std::cmp::Ordering::Less) {
-            return;
-        }
-        let better = |a: &(f64, u32)| (dist_sq, j) < *a;
-        if self.out.len() == self.k {
-            if !better(&self.out[self.k - 1]) {
-                return;
-            }
-            self.out.pop();
-        }
-        let pos = self.out.partition_point(|e| !better(e));
-        self.out.insert(pos, (dist_sq, j));
-    }
-
-    fn visit(&mut self, id: u32) {
-        let node = &self.tree.nodes[id as usize];
-        if self.box_dist_sq(node) > self.bound() {
-            return;
-        }
-        if node.left == u32::MAX {
-            for &j in &self.tree.order[node.begin as usize..node.end as usize] {
-                if j != self.self_index {
-                    let d = (self.points[j as usize] - self.query).norm_squared();
-                    self.offer(d, j);
+        if self.out.len() < self.k {
+            // Not full: anything strictly inside the range.
+            if dist_sq < self.range_sq {
+                self.out.push((dist_sq, j));
+                if self.out.len() == self.k {
+                    self.rescan();
                 }
             }
             return;
         }
-        // Nearer child first so the bound tightens early.
-        let (l, r) = (node.left, node.right);
-        let dl = self.box_dist_sq(&self.tree.nodes[l as usize]);
-        let dr = self.box_dist_sq(&self.tree.nodes[r as usize]);
-        if dl <= dr {
-            self.visit(l);
-            self.visit(r);
-        } else {
-            self.visit(r);
-            self.visit(l);
+        let w = self.out[self.worst];
+        if dist_sq < w.0 || (dist_sq == w.0 && j < w.1) {
+            self.out[self.worst] = (dist_sq, j);
+            self.rescan();
+        }
+    }
+
+    /// Find the worst kept neighbour; the bound becomes its distance.
+    fn rescan(&mut self) {
+        let mut worst = 0;
+        for (i, e) in self.out.iter().enumerate() {
+            let w = self.out[worst];
+            if e.0 > w.0 || (e.0 == w.0 && e.1 > w.1) {
+                worst = i;
+            }
+        }
+        self.worst = worst;
+        self.bound = self.out[worst].0;
+    }
+
+    fn run(&mut self) {
+        // Depth-first with an explicit stack, nearer child on top so the bound
+        // tightens early; boxes farther than the bound are pruned (strictly:
+        // an equal-distance point with a smaller index may still win a tie).
+        let mut stack: [(u32, f64); 64] = [(0, 0.0); 64];
+        let mut top = 1;
+        stack[0] = (0, self.box_dist_sq(&self.tree.nodes[0]));
+        while top > 0 {
+            top -= 1;
+            let (id, dist) = stack[top];
+            if dist > self.bound {
+                continue;
+            }
+            let node = &self.tree.nodes[id as usize];
+            if node.left == u32::MAX {
+                let range = node.begin as usize..node.end as usize;
+                for (p, &j) in self.tree.sorted[range.clone()]
+                    .iter()
+                    .zip(&self.tree.order[range])
+                {
+                    let d = (p - self.query).norm_squared();
+                    if d <= self.bound && j != self.self_index {
+                        self.offer(d, j);
+                    }
+                }
+                continue;
+            }
+            let (l, r) = (node.left, node.right);
+            let dl = self.box_dist_sq(&self.tree.nodes[l as usize]);
+            let dr = self.box_dist_sq(&self.tree.nodes[r as usize]);
+            let (near, far) = if dl <= dr {
+                ((l, dl), (r, dr))
+            } else {
+                ((r, dr), (l, dl))
+            };
+            // The tree depth is ≤ log2(u32::MAX) + 1 < 33, and each level
+            // adds at most one entry net, so 64 slots never overflow.
+            stack[top] = far;
+            stack[top + 1] = near;
+            top += 2;
         }
     }
 }
