@@ -6,9 +6,11 @@ over all worlds and agents), then every agent moves (kinematics).  A run stops w
 its agents have reached their last waypoint, or after the scenario's cycle limit.
 
 Batching: the ``runs`` independent Monte-Carlo runs are the B axis of every array and
-of every solver call; only the time loop is a Python loop.  A finished run stays frozen
-(its agents are done and do not move) while the others go on, so each run's numbers
-are what it would give alone.
+of every solver call; only the time loop is a Python loop.  A finished run leaves the
+batch (its agents are done and stay frozen) while the others go on, so later steps
+cost only what the remaining runs need, and each run's numbers are what it would give
+alone.  Solver time per agent is each call's wall time divided by the agents in the
+call; every run in a call is charged the same.
 
 Randomness: run r draws everything (the initial perturbation, then every step's
 sensor noise) from its own ``numpy.random.Generator(PCG64(SeedSequence([seed, r])))``.
