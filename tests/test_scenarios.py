@@ -231,6 +231,10 @@ def test_toml_minimal_defaults_and_padding() -> None:
     assert s.waypoints.shape == (2, 2, 2) and s.waypoints[1, 1].tolist() == [0.0, 0.0]
     assert s.radius.tolist() == [0.5, 0.7] and s.agent_names == ("agent1", "agent2")
     assert s.sensing["representative"].sigma_range == 0.5
+    assert (
+        s.idle_at_goal
+        and not loads(BASE.replace("dim = 2", "dim = 2\nidle_at_goal = false")).idle_at_goal
+    )
 
 
 @pytest.mark.parametrize(
@@ -248,6 +252,7 @@ def test_toml_minimal_defaults_and_padding() -> None:
         (BASE.replace("dim = 2", "dim = 2\ndt = 0.0"), "dt"),
         (BASE.replace("dim = 2", "dim = 2\nmax_steps = 2.5"), "max_steps"),
         (BASE.replace("dim = 2", "dim = 2\nturn_rate = -1.0"), "turn_rate"),
+        (BASE.replace("dim = 2", "dim = 2\nidle_at_goal = 1"), "idle_at_goal"),
         (BASE + "[sensing.representative]\nrange = -0.1\n", "sensing.representative.range"),
         (BASE + "[sensing.representative]\nwobble = 1\n", "sensing.representative.wobble"),
         (BASE + '[sensing.ideal]\nvelocity_model = "x"\n', "sensing.ideal.velocity_model"),

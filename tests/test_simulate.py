@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Any, Dict, List
 
 import numpy as np
@@ -234,3 +235,20 @@ def test_stop_when_stuck_ends_an_orbiting_run() -> None:
     early = run(sc, go_to_goal, sensing="ideal", perturb=False, steps=400, stop_when_stuck=True)
     assert early.steps < 200 and early.metrics["deadlocked"][0] == 1
     assert early.metrics["waypoints"][0] == full.metrics["waypoints"][0] == 1
+
+
+def test_agents_that_keep_avoiding_at_the_goal() -> None:
+    """RVO2's convention (idle_at_goal = False): a done agent still steers and is seen."""
+    seen: List[np.ndarray] = []
+
+    def spy(obs: Dict[str, np.ndarray], **kw: Any) -> tuple:
+        seen.append(obs["mask"].copy())
+        v = obs["pref_velocity"].copy()
+        v[:, 0] += np.array([0.0, 1.0])  # agent 0 is nudged off its goal along y
+        return v, {}
+
+    sc = replace(_two_agents([0.0, 0.0]), idle_at_goal=False, arrival_time=1.0)
+    res = run(sc, spy, sensing="ideal", perturb=False, steps=6)
+    assert res.metrics["waypoints"][0] >= 1 and res.done is not None and res.done[0, -1, 0]
+    assert all(m[0, 1, 0] for m in seen)  # never hidden
+    assert res.trajectories is not None and res.trajectories[0, -1, 0, 1] > 0.5  # it moved

@@ -13,8 +13,9 @@ parameter with the text's 0.25 as the default of the thesis scenarios; ``inf`` g
 holonomic agent (the RVO2 examples).
 
 A waypoint counts as reached when ``||p - w|| < r_i + r_wp - iota`` (section 2.1.2 /
-7.6.1); the agent then takes its next waypoint, or, after its last one, stops and is
-*done* (idle).
+7.6.1); the agent then takes its next waypoint, or, after its last one, is *done*:
+the thesis's agents then stop and go idle (``stop=True``); RVO2's keep avoiding others
+around their goal (``stop=False``).
 
 >>> import numpy as np
 >>> v = preferred_velocity(np.zeros((1, 1, 2)), np.array([[[3.0, 4.0]]]), 2.0)
@@ -105,7 +106,7 @@ class AgentState:
         yaw, pitch: (B, N) heading angles (pitch stays 0 in 2D); kept separately from the
             velocity so that a stopped agent keeps its heading.
         waypoint_index: (B, N) index of the current waypoint (== count once done).
-        done: (B, N) reached its last waypoint and stopped (idle).
+        done: (B, N) reached its last waypoint (and, if the scenario says so, stopped).
     """
 
     position: FloatArray
@@ -188,8 +189,10 @@ def step(
     max_speed: ArrayLike,
     turn_rate: float,
     dt: float,
+    frozen: Optional[BoolArray] = None,
 ) -> AgentState:
-    """Move every agent one step under ``command`` (B, N, D); done agents stay put.
+    """Move every agent one step under ``command`` (B, N, D); ``frozen`` agents (B, N)
+    stay put (default: the done ones).
 
     >>> s = AgentState.start(np.zeros((1, 1, 2)), np.array([[[1.0, 0.0]]]))
     >>> s = step(s, np.array([[[1.0, 0.0]]]), max_speed=4.0, turn_rate=0.25, dt=0.5)
@@ -197,12 +200,13 @@ def step(
     [[[0.5, 0.0]]]
     """
     velocity, yaw, pitch = limit_command(command, state.yaw, state.pitch, max_speed, turn_rate, dt)
-    velocity = np.where(state.done[..., None], 0.0, velocity)
+    still = state.done if frozen is None else frozen
+    velocity = np.where(still[..., None], 0.0, velocity)
     return AgentState(
         position=state.position + dt * velocity,
         velocity=velocity,
-        yaw=np.where(state.done, state.yaw, yaw),
-        pitch=np.where(state.done, state.pitch, pitch),
+        yaw=np.where(still, state.yaw, yaw),
+        pitch=np.where(still, state.pitch, pitch),
         waypoint_index=state.waypoint_index,
         done=state.done,
     )
@@ -223,11 +227,12 @@ def advance_waypoints(
     waypoints: FloatArray,
     counts: IntArray,
     reach_distance: ArrayLike,
+    stop: bool = True,
 ) -> Tuple[AgentState, BoolArray]:
-    """Mark waypoints reached (``||p - w|| < reach_distance``) and move on or stop.
+    """Mark waypoints reached (``||p - w|| < reach_distance``) and move on or finish.
 
     Returns the new state and the (B, N) mask of agents that reached a waypoint now.
-    An agent reaching its last waypoint becomes done with zero velocity.
+    An agent reaching its last waypoint becomes done, with zero velocity if ``stop``.
 
     >>> s = AgentState.start(np.zeros((1, 1, 2)), np.zeros((1, 1, 2)))
     >>> s, hit = advance_waypoints(s, np.zeros((1, 1, 1, 2)), np.array([1]), 0.5)
@@ -241,7 +246,7 @@ def advance_waypoints(
     hit = (dist < reach) & ~state.done
     index = state.waypoint_index + hit.astype(np.int64)
     done = state.done | (index >= np.broadcast_to(np.asarray(counts), index.shape))
-    velocity = np.where(done[..., None], 0.0, state.velocity)
+    velocity = np.where(done[..., None], 0.0, state.velocity) if stop else state.velocity
     return (
         AgentState(
             position=state.position,

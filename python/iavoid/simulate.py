@@ -20,10 +20,11 @@ single run of a batch built from explicit seeds can be replayed alone.  Same see
 same numbers (the sensor-noise layout per step is fixed, see
 ``iavoid.sensors.noise_layout``; under ideal sensing no step noise is drawn).
 
-Idle agents: with ``ignore_idle=True`` (default, the thesis's agents go idle at their
-goal) an agent that is done is no longer seen by the others, so it cannot become an
-obstacle the others orbit (DESIGN.md section 3, IA pitfall 2); collisions with it still
-count in the metrics.
+Idle agents: in the thesis's scenarios an agent at its last waypoint stops and goes
+idle (``Scenario.idle_at_goal``; RVO2's examples keep their agents avoiding at the
+goal instead).  With ``ignore_idle=True`` (default) an idle agent is no longer seen by
+the others, so it cannot become an obstacle the others orbit (DESIGN.md section 3, IA
+pitfall 2); collisions with it still count in the metrics.
 """
 
 from __future__ import annotations
@@ -379,18 +380,19 @@ def run(
         )
         # Ideal sensing reads no noise: nothing is drawn (the numbers could not matter).
         zn = noise.next(a) if not model.is_ideal else np.zeros((a.size, n, noise.shape[1]))
+        idle = sub.done if sc.idle_at_goal else np.zeros_like(sub.done)
         if ignore_idle or native_neighbors is None:
             idx = neighbors_numpy(
                 sub.position,
                 sc.neighbor_dist,
                 k,
-                sub.done if ignore_idle else None,
+                idle if ignore_idle else None,
                 distances=acc.distances[a],
             )
         else:
             idx = np.asarray(native_neighbors(sub.position, sc.neighbor_dist, k), dtype=np.int64)
         if ignore_idle:
-            idx = np.where(sub.done[:, :, None], -1, idx)
+            idx = np.where(idle[:, :, None], -1, idx)
         ob = _sensors.observe(
             model,
             sub.position,
@@ -409,7 +411,7 @@ def run(
             memory.box[a] = ob.memory.box
         goal = _agents.current_waypoint(wps[a], sub.waypoint_index, counts)
         pref = _agents.preferred_velocity(ob.position_estimate, goal, vpref[a], sc.arrival_time)
-        pref = np.where(sub.done[..., None], 0.0, pref)
+        pref = np.where(idle[..., None], 0.0, pref)
         obs = {
             "velocity": ob.velocity,
             "pref_velocity": pref,
@@ -427,11 +429,13 @@ def run(
                 f"solver {method_name!r} returned velocities of shape {v_cmd.shape} "
                 f"(expected {(a.size, n, dim)}) or non-finite values"
             )
-        acc.record_solver(elapsed / (a.size * n), a, dict(info), ~sub.done)
-        sub = _agents.step(sub, v_cmd, max_speed=vmax[a], turn_rate=sc.turn_rate, dt=sc.dt)
+        acc.record_solver(elapsed / (a.size * n), a, dict(info), ~idle)
+        sub = _agents.step(
+            sub, v_cmd, max_speed=vmax[a], turn_rate=sc.turn_rate, dt=sc.dt, frozen=idle
+        )
         moved_with = np.zeros_like(state.velocity)
         moved_with[a] = sub.velocity  # recorded: the velocity of this step's move
-        sub, _ = _agents.advance_waypoints(sub, wps[a], counts, reach[a])
+        sub, _ = _agents.advance_waypoints(sub, wps[a], counts, reach[a], stop=sc.idle_at_goal)
         goal = _agents.current_waypoint(wps[a], sub.waypoint_index, counts)
         gap = np.sqrt(np.sum((sub.position - goal) ** 2, axis=-1))
         acc.update(sub.position, sub.waypoint_index, sub.done, gap, runs=a)

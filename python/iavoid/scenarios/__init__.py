@@ -126,6 +126,8 @@ class Scenario:
             ``||p_i - p_j|| < r_i + r_j - iota``.
         arrival_time: None for the thesis's constant preferred speed (eq. 6.4); a
             time in s makes the preferred speed ``min(v_pref, distance / arrival_time)``.
+        idle_at_goal: True (the thesis): an agent at its last waypoint stops and goes
+            idle; False (RVO2): it keeps steering to its goal and avoiding others.
         perturb_position, perturb_velocity: Monte-Carlo sigmas (m, m/s).
         sensing: named sensing conditions (at least ``ideal`` and ``representative``).
         solver_params: per-method keyword arguments for ``iavoid.avoid``.
@@ -151,6 +153,7 @@ class Scenario:
     waypoint_radius: float = 0.1
     tolerance: float = 1e-3
     arrival_time: Optional[float] = None
+    idle_at_goal: bool = True
     perturb_position: float = 0.0
     perturb_velocity: float = 0.0
     sensing: Mapping[str, SensorModel] = field(default_factory=dict)
@@ -263,6 +266,7 @@ _TOP_KEYS = _SCALAR_FIELDS | {
     "description",
     "source",
     "dim",
+    "idle_at_goal",
     "radius",
     "max_speed",
     "pref_speed",
@@ -343,6 +347,12 @@ def from_dict(data: Mapping[str, Any], source: str = "") -> Scenario:
         if key in data:
             _check_scalar(key, data[key], src)
             scalars[key] = data[key] if key in ("max_steps", "max_neighbors") else float(data[key])
+    if "idle_at_goal" in data:
+        if not isinstance(data["idle_at_goal"], bool):
+            raise ScenarioError(
+                "idle_at_goal", f"must be true or false, got {data['idle_at_goal']!r}", src
+            )
+        scalars["idle_at_goal"] = data["idle_at_goal"]
     defaults = {"radius": 0.5, "max_speed": 4.0, "pref_speed": 2.0}
     for key in defaults:
         if key in data:
@@ -646,7 +656,8 @@ def rvo_circle() -> Scenario:
     dt 0.25 s, radius 1.5 m, max speed 2 m/s, neighbour distance 15 m, 10 neighbours,
     ORCA time horizon 10 s; the preferred velocity is the goal direction at 1 m/s,
     slowing over the last metre (``arrival_time = 1``); an agent is at its goal within
-    its radius (``waypoint_radius = iota``).  Holonomic (no turn limit).
+    its radius (``waypoint_radius = iota``) and, as in RVO2, keeps avoiding the others
+    there (``idle_at_goal = False``).  Holonomic (no turn limit).
     """
     n = 250
     t = 2.0 * np.pi * np.arange(n) / n
@@ -670,6 +681,7 @@ def rvo_circle() -> Scenario:
         waypoint_radius=1e-3,
         tolerance=1e-3,
         arrival_time=1.0,
+        idle_at_goal=False,
         solver_params={"orca": dict(_RVO_ORCA)},
     )
 
@@ -681,7 +693,8 @@ def rvo_sphere() -> Scenario:
     ``100 sin a`` at height ``100 cos a``, with ``ceil(r / 2.5)`` agents per ring; this
     reproduces it in float32 as the C++ does.  dt 0.125 s, radius 1.5 m, max speed 2,
     neighbour distance 15 m, 10 neighbours, time horizon 10 s; goal reached within
-    twice the radius; preferred speed 1 m/s slowing over the last metre; holonomic.
+    twice the radius; preferred speed 1 m/s slowing over the last metre; agents keep
+    avoiding at their goals; holonomic.
     """
     pts: List[List[float]] = []
     a = np.float32(0.0)
@@ -716,6 +729,7 @@ def rvo_sphere() -> Scenario:
         waypoint_radius=1.5 + 1e-3,
         tolerance=1e-3,
         arrival_time=1.0,
+        idle_at_goal=False,
         solver_params={"orca": dict(_RVO_ORCA)},
     )
 
