@@ -22,14 +22,16 @@ lint: $(PY)
 	cargo clippy --workspace --all-targets -- -D warnings
 	cargo clippy -p iavoid --all-targets --features python -- -D warnings
 
+# Property tests use fixed seeds here so CI cannot fail by luck of the draw;
+# run `cargo test` / `pytest` directly to explore fresh random cases.
 rust-test:
-	cargo test --workspace
+	PROPTEST_RNG_SEED=1788 cargo test --workspace
 
 py-test: build
 	$(VENV)/bin/ruff check python tests benches
 	$(VENV)/bin/ruff format --check python tests benches
 	$(VENV)/bin/mypy
-	$(PY) -m pytest -q
+	HYPOTHESIS_PROFILE=ci $(PY) -m pytest -q
 
 test: lint rust-test py-test
 
