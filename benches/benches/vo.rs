@@ -4,11 +4,13 @@
 //! Inputs are seeded (splitmix64): for each neighbour count, a bank of 64
 //! scenes is cycled through, each an agent at the origin heading +x at its
 //! preferred 2 m/s (max 4, radius 0.5, thesis Table 6.1) with neighbours
-//! 1.5–10 m away, mostly ahead, moving at up to 2 m/s. Most scenes block the
-//! preferred velocity, so the clear-path search runs (the share is printed).
+//! 1.5–10 m away, mostly ahead, moving at up to 2 m/s. Two banks: `mixed`
+//! (as drawn; the share whose preferred velocity is blocked is printed) and
+//! `blocked` (only scenes where it is, so every call runs the clear-path
+//! search).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use iavoid::agent::{PointAgent, PointNeighbor, Vector};
+use iavoid::agent::{Decision, PointAgent, PointNeighbor, Vector};
 use iavoid::vo::{vo2, vo3, ConeKind, VoParams, VoScratch};
 use std::hint::black_box;
 
@@ -47,7 +49,14 @@ fn place<const D: usize>(rng: &mut SplitMix) -> PointNeighbor<D> {
     }
 }
 
-fn scenes<const D: usize>(n: usize, seed: u64) -> Vec<(PointAgent<D>, Vec<PointNeighbor<D>>)> {
+/// A bank of scenes with `n` neighbours; `blocked` keeps only those whose
+/// preferred velocity is inside some cone (by the solver's own diagnostics).
+fn scenes<const D: usize>(
+    n: usize,
+    seed: u64,
+    blocked: bool,
+    solve: impl Fn(&PointAgent<D>, &[PointNeighbor<D>]) -> u32,
+) -> Vec<(PointAgent<D>, Vec<PointNeighbor<D>>)> {
     let mut rng = SplitMix(seed);
     let mut e = Vector::<D>::zeros();
     e[0] = 2.0;
@@ -58,9 +67,46 @@ fn scenes<const D: usize>(n: usize, seed: u64) -> Vec<(PointAgent<D>, Vec<PointN
         radius: 0.5,
         max_speed: 4.0,
     };
-    (0..BANK)
-        .map(|_| (agent, (0..n).map(|_| place::<D>(&mut rng)).collect()))
-        .collect()
+    let mut bank = Vec::with_capacity(BANK);
+    while bank.len() < BANK {
+        let nbs: Vec<_> = (0..n).map(|_| place::<D>(&mut rng)).collect();
+        if !blocked || solve(&agent, &nbs) > 0 {
+            bank.push((agent, nbs));
+        }
+    }
+    bank
+}
+
+fn run<const D: usize>(
+    c: &mut Criterion,
+    name: &str,
+    solve: impl Fn(&PointAgent<D>, &[PointNeighbor<D>], &mut VoScratch) -> Decision<D>,
+) {
+    let mut group = c.benchmark_group(name);
+    for n in COUNTS {
+        for blocked in [false, true] {
+            let mut scratch = VoScratch::default();
+            let seed = 0x5EED + 100 * D as u64 + n as u64;
+            let bank = scenes::<D>(n, seed, blocked, |a, nbs| {
+                solve(a, nbs, &mut VoScratch::default()).threats
+            });
+            let share = bank
+                .iter()
+                .filter(|(a, nbs)| solve(a, nbs, &mut scratch).threats > 0)
+                .count();
+            let label = if blocked { "blocked" } else { "mixed" };
+            println!("{name}/{label}/{n}: {share}/{BANK} scenes block the preferred velocity");
+            let mut i = 0;
+            group.bench_with_input(BenchmarkId::new(label, n), &bank, |b, bank| {
+                b.iter(|| {
+                    let (a, nbs) = &bank[i % BANK];
+                    i += 1;
+                    black_box(solve(black_box(a), black_box(nbs), &mut scratch))
+                })
+            });
+        }
+    }
+    group.finish();
 }
 
 fn bench_vo(c: &mut Criterion) {
@@ -73,46 +119,10 @@ fn bench_vo(c: &mut Criterion) {
             kind,
             ..VoParams::default()
         };
-        let mut group = c.benchmark_group(name);
-        for n in COUNTS {
-            let bank = scenes::<2>(n, 0x5EED + n as u64);
-            let mut scratch = VoScratch::default();
-            let blocked = bank
-                .iter()
-                .filter(|(a, nbs)| vo2(a, nbs, &params, &mut scratch).threats > 0)
-                .count();
-            println!("{name} n={n}: {blocked}/{BANK} scenes block the preferred velocity");
-            let mut i = 0;
-            group.bench_with_input(BenchmarkId::from_parameter(n), &bank, |b, bank| {
-                b.iter(|| {
-                    let (a, nbs) = &bank[i % BANK];
-                    i += 1;
-                    black_box(vo2(black_box(a), black_box(nbs), &params, &mut scratch))
-                })
-            });
-        }
-        group.finish();
+        run::<2>(c, name, |a, nbs, s| vo2(a, nbs, &params, s));
     }
     let params = VoParams::default();
-    let mut group = c.benchmark_group("vo3/vo");
-    for n in COUNTS {
-        let bank = scenes::<3>(n, 0x5EED3 + n as u64);
-        let mut scratch = VoScratch::default();
-        let blocked = bank
-            .iter()
-            .filter(|(a, nbs)| vo3(a, nbs, &params, &mut scratch).threats > 0)
-            .count();
-        println!("vo3/vo n={n}: {blocked}/{BANK} scenes block the preferred velocity");
-        let mut i = 0;
-        group.bench_with_input(BenchmarkId::from_parameter(n), &bank, |b, bank| {
-            b.iter(|| {
-                let (a, nbs) = &bank[i % BANK];
-                i += 1;
-                black_box(vo3(black_box(a), black_box(nbs), &params, &mut scratch))
-            })
-        });
-    }
-    group.finish();
+    run::<3>(c, "vo3/vo", |a, nbs, s| vo3(a, nbs, &params, s));
 }
 
 criterion_group!(benches, bench_vo);

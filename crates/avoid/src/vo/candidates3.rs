@@ -41,8 +41,10 @@ pub const RING: usize = 8;
 /// Angles swept around a cone to bracket the nearest point of a curve on it.
 const SWEEP: usize = 24;
 
-/// Golden-section steps refining that bracket (0.618^24 ≈ 1e-5 of it).
-const GOLDEN_STEPS: usize = 24;
+/// Golden-section steps refining that bracket to 0.618^16 ≈ 5e-4 of it
+/// (≈ 2.4e-4 rad); the distance is quadratic in the angle error there, so
+/// ≈ 1e-8 relative.
+const GOLDEN_STEPS: usize = 16;
 
 /// Fills `out` with the candidates for `cones` (see the module docs).
 pub(crate) fn collect(

@@ -49,6 +49,10 @@ impl<const D: usize> Cone<D> {
 
     /// True when `v` is inside the cone by more than the tolerance.
     pub fn penetrated_by(&self, v: &Vector<D>) -> bool {
+        // Behind the apex plane the depth is ≤ 0: skip the square roots.
+        if (v - self.apex).dot(&self.axis) <= 0.0 {
+            return false;
+        }
         self.depth(v) > self.tolerance(v)
     }
 

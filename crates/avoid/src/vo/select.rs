@@ -92,6 +92,8 @@ pub(crate) fn select<const D: usize>(
     side: Side<D>,
 ) -> Decision<D> {
     let is_free = |c: &Vector<D>| cones.iter().all(|k| !k.penetrated_by(c));
+    // Pass 1: the nearest free candidate. Only candidates nearer than the
+    // running best are tested against the cones.
     let mut nearest: Option<(f64, Vector<D>)> = None;
     for c in candidates {
         let key = ((c - pref).norm_squared(), *c);
@@ -103,6 +105,7 @@ pub(crate) fn select<const D: usize>(
         }
     }
     if let Some((best, _)) = nearest {
+        // Pass 2: the tie rule among the free candidates near-tied with it.
         let window = best + TIE * (1.0 + best);
         let velocity = candidates
             .iter()
