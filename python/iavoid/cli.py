@@ -191,7 +191,11 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the `iavoid` command."""
-    parser = argparse.ArgumentParser(prog="iavoid", description=iavoid.__doc__)
+    parser = argparse.ArgumentParser(
+        prog="iavoid",
+        description="Collision avoidance for multi-agent robotics: VO, RVO, HRVO, ORCA, "
+        "Vector Sharing and Interval Avoidance in 2D and 3D.",
+    )
     parser.add_argument("--version", action="store_true", help="print the version")
     sub = parser.add_subparsers(dest="command")
 
