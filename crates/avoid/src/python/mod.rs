@@ -7,6 +7,7 @@ use pyo3::prelude::*;
 
 pub mod arrays;
 pub mod errors;
+pub mod interval;
 pub mod solvers;
 
 /// The `iavoid._native` module.
@@ -15,6 +16,7 @@ pub mod solvers;
 fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
+    interval::register(m)?;
     solvers::register(m)?;
     Ok(())
 }

@@ -1,0 +1,381 @@
+//! `iavoid.interval.Interval`: the rigorous interval type of `iavoid-interval`
+//! for Python (operators with intervals and floats, IEEE 1788 functions).
+
+use super::errors::to_py;
+use crate::error::InvalidArgument;
+use iavoid_interval::Interval;
+use pyo3::basic::CompareOp;
+use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+use std::collections::hash_map::DefaultHasher;
+use std::hash::{Hash, Hasher};
+
+/// A closed real interval `[lo, hi]` with outward-rounded arithmetic
+/// (IEEE 1788 set-based: may be empty or unbounded, never NaN bounds).
+#[pyclass(name = "Interval", module = "iavoid.interval", frozen, from_py_object)]
+#[derive(Clone, Copy)]
+pub struct PyInterval(pub Interval);
+
+/// An operand of the arithmetic operators: an interval or a real number.
+#[derive(FromPyObject)]
+enum Operand {
+    I(PyInterval),
+    F(f64),
+}
+
+fn invalid(py: Python<'_>, name: &str, reason: String) -> PyErr {
+    to_py(py, &InvalidArgument::new(name, reason))
+}
+
+/// A float operand as a point interval; NaN and ±inf are not real numbers.
+fn point(py: Python<'_>, name: &str, x: f64) -> PyResult<Interval> {
+    if x.is_finite() {
+        Ok(Interval::point(x))
+    } else {
+        Err(invalid(
+            py,
+            name,
+            format!("must be a finite number, got {x}"),
+        ))
+    }
+}
+
+impl Operand {
+    fn get(self, py: Python<'_>) -> PyResult<Interval> {
+        match self {
+            Operand::I(i) => Ok(i.0),
+            Operand::F(x) => point(py, "other", x),
+        }
+    }
+}
+
+/// `repr` of a bound that `eval` reads back (`float('inf')` for infinities).
+fn bound_repr(py: Python<'_>, x: f64) -> PyResult<String> {
+    if x.is_infinite() {
+        return Ok(if x > 0.0 {
+            "float('inf')".to_string()
+        } else {
+            "float('-inf')".to_string()
+        });
+    }
+    // Python's repr(float): the shortest string that round-trips.
+    Ok(pyo3::types::PyFloat::new(py, x).repr()?.to_string())
+}
+
+#[pymethods]
+impl PyInterval {
+    /// `Interval(lo, hi)`, or the point `Interval(x)`.
+    ///
+    /// Raises `iavoid.InvalidArgumentError` (a `ValueError`) for NaN bounds,
+    /// `lo > hi`, or a side that contains no real number (`lo = +inf` or
+    /// `hi = -inf`).
+    #[new]
+    #[pyo3(signature = (lo, hi = None))]
+    fn py_new(py: Python<'_>, lo: f64, hi: Option<f64>) -> PyResult<Self> {
+        let hi = hi.unwrap_or(lo);
+        if lo.is_nan() {
+            return Err(invalid(py, "lo", "must not be NaN".into()));
+        }
+        if hi.is_nan() {
+            return Err(invalid(py, "hi", "must not be NaN".into()));
+        }
+        if lo > hi {
+            return Err(invalid(
+                py,
+                "lo",
+                format!("must be <= hi, got [{lo}, {hi}]"),
+            ));
+        }
+        if lo == f64::INFINITY {
+            return Err(invalid(
+                py,
+                "lo",
+                "must be < inf (no real number is >= inf)".into(),
+            ));
+        }
+        if hi == f64::NEG_INFINITY {
+            return Err(invalid(
+                py,
+                "hi",
+                "must be > -inf (no real number is <= -inf)".into(),
+            ));
+        }
+        Interval::new(lo, hi)
+            .map(PyInterval)
+            .ok_or_else(|| invalid(py, "lo", format!("[{lo}, {hi}] is not an interval")))
+    }
+
+    /// The empty set.
+    #[staticmethod]
+    fn empty() -> Self {
+        PyInterval(Interval::EMPTY)
+    }
+
+    /// The whole real line.
+    #[staticmethod]
+    fn entire() -> Self {
+        PyInterval(Interval::ENTIRE)
+    }
+
+    /// Lower bound (`+inf` for the empty set).
+    #[getter]
+    fn inf(&self) -> f64 {
+        self.0.inf()
+    }
+
+    /// Upper bound (`-inf` for the empty set).
+    #[getter]
+    fn sup(&self) -> f64 {
+        self.0.sup()
+    }
+
+    /// Midpoint, rounded to nearest; finite for nonempty intervals, NaN if empty.
+    #[getter]
+    fn mid(&self) -> f64 {
+        self.0.mid()
+    }
+
+    /// Radius (rounded up) about `mid`; NaN if empty.
+    #[getter]
+    fn rad(&self) -> f64 {
+        self.0.rad()
+    }
+
+    /// Width `sup - inf` rounded up; NaN if empty.
+    #[getter]
+    fn wid(&self) -> f64 {
+        self.0.wid()
+    }
+
+    /// Magnitude `max |x|`; NaN if empty.
+    #[getter]
+    fn mag(&self) -> f64 {
+        self.0.mag()
+    }
+
+    /// Mignitude `min |x|`; NaN if empty.
+    #[getter]
+    fn mig(&self) -> f64 {
+        self.0.mig()
+    }
+
+    /// Whether this is the empty set.
+    fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    /// Whether this is the whole real line.
+    fn is_entire(&self) -> bool {
+        self.0.is_entire()
+    }
+
+    /// Whether the real number `x` is a member (False for NaN and ±inf).
+    fn contains(&self, x: f64) -> bool {
+        self.0.contains(x)
+    }
+
+    /// `self ⊆ other`.
+    fn subset(&self, other: PyInterval) -> bool {
+        self.0.subset(other.0)
+    }
+
+    /// Whether `self` lies in the interior of `other`.
+    fn interior(&self, other: PyInterval) -> bool {
+        self.0.interior(other.0)
+    }
+
+    /// Whether the two sets have no common member.
+    fn disjoint(&self, other: PyInterval) -> bool {
+        self.0.disjoint(other.0)
+    }
+
+    /// The smallest interval containing both.
+    fn hull(&self, other: PyInterval) -> Self {
+        PyInterval(self.0.hull(other.0))
+    }
+
+    /// The intersection (possibly empty).
+    fn intersection(&self, other: PyInterval) -> Self {
+        PyInterval(self.0.intersection(other.0))
+    }
+
+    /// `{x² : x ∈ self}`.
+    fn sqr(&self) -> Self {
+        PyInterval(self.0.sqr())
+    }
+
+    /// `{√x : x ∈ self, x ≥ 0}`.
+    fn sqrt(&self) -> Self {
+        PyInterval(self.0.sqrt())
+    }
+
+    /// `{eˣ : x ∈ self}`.
+    fn exp(&self) -> Self {
+        PyInterval(self.0.exp())
+    }
+
+    /// `{ln x : x ∈ self, x > 0}`.
+    fn log(&self) -> Self {
+        PyInterval(self.0.ln())
+    }
+
+    /// `{sin x : x ∈ self}`.
+    fn sin(&self) -> Self {
+        PyInterval(self.0.sin())
+    }
+
+    /// `{cos x : x ∈ self}`.
+    fn cos(&self) -> Self {
+        PyInterval(self.0.cos())
+    }
+
+    /// `{tan x : x ∈ self}` (the whole line if it contains a pole).
+    fn tan(&self) -> Self {
+        PyInterval(self.0.tan())
+    }
+
+    /// `{asin x : x ∈ self ∩ [-1, 1]}`.
+    fn asin(&self) -> Self {
+        PyInterval(self.0.asin())
+    }
+
+    /// `{acos x : x ∈ self ∩ [-1, 1]}`.
+    fn acos(&self) -> Self {
+        PyInterval(self.0.acos())
+    }
+
+    /// `{atan x : x ∈ self}`.
+    fn atan(&self) -> Self {
+        PyInterval(self.0.atan())
+    }
+
+    /// `{|x| : x ∈ self}`.
+    fn abs(&self) -> Self {
+        PyInterval(self.0.abs())
+    }
+
+    /// `{min(x, y) : x ∈ self, y ∈ other}`.
+    fn min(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
+        Ok(PyInterval(self.0.min(other.get(py)?)))
+    }
+
+    /// `{max(x, y) : x ∈ self, y ∈ other}`.
+    fn max(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
+        Ok(PyInterval(self.0.max(other.get(py)?)))
+    }
+
+    fn __add__(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
+        Ok(PyInterval(self.0 + other.get(py)?))
+    }
+
+    fn __radd__(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
+        Ok(PyInterval(other.get(py)? + self.0))
+    }
+
+    fn __sub__(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
+        Ok(PyInterval(self.0 - other.get(py)?))
+    }
+
+    fn __rsub__(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
+        Ok(PyInterval(other.get(py)? - self.0))
+    }
+
+    fn __mul__(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
+        Ok(PyInterval(self.0 * other.get(py)?))
+    }
+
+    fn __rmul__(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
+        Ok(PyInterval(other.get(py)? * self.0))
+    }
+
+    fn __truediv__(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
+        Ok(PyInterval(self.0 / other.get(py)?))
+    }
+
+    fn __rtruediv__(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
+        Ok(PyInterval(other.get(py)? / self.0))
+    }
+
+    fn __neg__(&self) -> Self {
+        PyInterval(-self.0)
+    }
+
+    fn __pos__(&self) -> Self {
+        *self
+    }
+
+    fn __abs__(&self) -> Self {
+        PyInterval(self.0.abs())
+    }
+
+    fn __contains__(&self, x: f64) -> bool {
+        self.0.contains(x)
+    }
+
+    fn __richcmp__(&self, py: Python<'_>, other: &Bound<'_, PyAny>, op: CompareOp) -> Py<PyAny> {
+        let Ok(other) = other.extract::<PyInterval>() else {
+            return py.NotImplemented();
+        };
+        match op {
+            CompareOp::Eq => (self.0 == other.0).into_pyobject(py).map_or_else(
+                |_| py.NotImplemented(),
+                |b| b.to_owned().into_any().unbind(),
+            ),
+            CompareOp::Ne => (self.0 != other.0).into_pyobject(py).map_or_else(
+                |_| py.NotImplemented(),
+                |b| b.to_owned().into_any().unbind(),
+            ),
+            _ => py.NotImplemented(),
+        }
+    }
+
+    fn __hash__(&self) -> u64 {
+        let mut h = DefaultHasher::new();
+        // Bounds are stored with +0.0 for zero, so equal intervals hash equal.
+        (self.0.inf().to_bits(), self.0.sup().to_bits()).hash(&mut h);
+        h.finish()
+    }
+
+    /// `Interval(lo, hi)` that `eval` reads back exactly.
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        if self.0.is_empty() {
+            return Ok("Interval.empty()".to_string());
+        }
+        Ok(format!(
+            "Interval({}, {})",
+            bound_repr(py, self.0.inf())?,
+            bound_repr(py, self.0.sup())?
+        ))
+    }
+
+    /// `[lo, hi]` (IEEE 1788 notation; `[empty]` for the empty set).
+    fn __str__(&self) -> String {
+        self.0.to_string()
+    }
+
+    /// Pickle support: `Interval(lo, hi)`, or `Interval.empty()`.
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let cls = py.get_type::<PyInterval>();
+        if self.0.is_empty() {
+            return Ok((cls.getattr("empty")?, PyTuple::empty(py)));
+        }
+        let args = PyTuple::new(py, [self.0.inf(), self.0.sup()])?;
+        Ok((cls.into_any(), args))
+    }
+}
+
+/// `atan2(y, x)` over the box `y × x` (values in `(-π, π]`).
+#[pyfunction]
+fn interval_atan2(y: PyInterval, x: PyInterval) -> PyInterval {
+    PyInterval(iavoid_interval::atan2(y.0, x.0))
+}
+
+/// Register the class and functions on `iavoid._native`.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyInterval>()?;
+    m.add_function(wrap_pyfunction!(interval_atan2, m)?)?;
+    Ok(())
+}
