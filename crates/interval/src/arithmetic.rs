@@ -6,7 +6,8 @@
 //! each bound is the tightest `f64` (the exact hull rounded outward).
 
 use crate::rounding::{
-    add_down, add_up, div_down, div_up, mul_down, mul_up, sqrt_down, sqrt_up, sub_down, sub_up,
+    add_down, add_up, div_down, div_down_g, div_up, div_up_g, mul_down_g, mul_up_g, sqrt_down_g,
+    sqrt_up_g, sub_down, sub_up,
 };
 use crate::Interval;
 use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
@@ -55,39 +56,7 @@ impl Interval {
     #[inline]
     #[allow(clippy::should_implement_trait)]
     pub fn mul(self, y: Interval) -> Interval {
-        if self.is_empty() || y.is_empty() {
-            return Interval::EMPTY;
-        }
-        let (a1, a2, b1, b2) = (self.inf(), self.sup(), y.inf(), y.sup());
-        // Sign cases: each bound is one product of bounds, except when both
-        // operands straddle 0.
-        let (lo, hi) = if a1 >= 0.0 {
-            if b1 >= 0.0 {
-                (mul_down(a1, b1), mul_up(a2, b2))
-            } else if b2 <= 0.0 {
-                (mul_down(a2, b1), mul_up(a1, b2))
-            } else {
-                (mul_down(a2, b1), mul_up(a2, b2))
-            }
-        } else if a2 <= 0.0 {
-            if b1 >= 0.0 {
-                (mul_down(a1, b2), mul_up(a2, b1))
-            } else if b2 <= 0.0 {
-                (mul_down(a2, b2), mul_up(a1, b1))
-            } else {
-                (mul_down(a1, b2), mul_up(a1, b1))
-            }
-        } else if b1 >= 0.0 {
-            (mul_down(a1, b2), mul_up(a2, b2))
-        } else if b2 <= 0.0 {
-            (mul_down(a2, b1), mul_up(a1, b1))
-        } else {
-            (
-                mul_down(a1, b2).min(mul_down(a2, b1)),
-                mul_up(a1, b1).max(mul_up(a2, b2)),
-            )
-        };
-        Interval::raw(lo, hi)
+        dispatch!(mul_impl, mul_fma, self, y)
     }
 
     /// `x ÷ y`: the hull of `{a/b : a ∈ x, b ∈ y, b ≠ 0}`. Division by an
@@ -104,31 +73,7 @@ impl Interval {
     #[inline]
     #[allow(clippy::should_implement_trait)]
     pub fn div(self, y: Interval) -> Interval {
-        if self.is_empty() || y.is_empty() {
-            return Interval::EMPTY;
-        }
-        let (a1, a2, b1, b2) = (self.inf(), self.sup(), y.inf(), y.sup());
-        if b1 > 0.0 {
-            let (lo, hi) = if a1 >= 0.0 {
-                (div_down(a1, b2), div_up(a2, b1))
-            } else if a2 <= 0.0 {
-                (div_down(a1, b1), div_up(a2, b2))
-            } else {
-                (div_down(a1, b1), div_up(a2, b1))
-            };
-            Interval::raw(lo, hi)
-        } else if b2 < 0.0 {
-            let (lo, hi) = if a1 >= 0.0 {
-                (div_down(a2, b2), div_up(a1, b1))
-            } else if a2 <= 0.0 {
-                (div_down(a2, b1), div_up(a1, b2))
-            } else {
-                (div_down(a2, b2), div_up(a1, b2))
-            };
-            Interval::raw(lo, hi)
-        } else {
-            div_by_zero_straddling(a1, a2, b1, b2)
-        }
+        dispatch!(div_impl, div_fma, self, y)
     }
 
     /// `-x`.
@@ -166,17 +111,7 @@ impl Interval {
     /// ```
     #[inline]
     pub fn sqr(self) -> Interval {
-        if self.is_empty() {
-            return self;
-        }
-        let (a1, a2) = (self.inf(), self.sup());
-        if a1 >= 0.0 {
-            Interval::raw(mul_down(a1, a1), mul_up(a2, a2))
-        } else if a2 <= 0.0 {
-            Interval::raw(mul_down(a2, a2), mul_up(a1, a1))
-        } else {
-            Interval::raw(0.0, mul_up(a1, a1).max(mul_up(a2, a2)))
-        }
+        dispatch!(sqr_impl, sqr_fma, self)
     }
 
     /// `{√x : x ∈ self, x ≥ 0}` (empty when the interval is negative).
@@ -188,12 +123,136 @@ impl Interval {
     /// ```
     #[inline]
     pub fn sqrt(self) -> Interval {
-        if self.is_empty() || self.sup() < 0.0 {
-            return Interval::EMPTY;
-        }
-        Interval::raw(sqrt_down(self.inf().max(0.0)), sqrt_up(self.sup()))
+        dispatch!(sqrt_impl, sqrt_fma, self)
     }
 }
+
+/// Run `$impl::<true>` (FMA residuals) when the CPU has FMA but the build
+/// does not assume it, else `$impl::<false>` (Dekker's product, or FMA when
+/// the build targets it). Both give identical results.
+macro_rules! dispatch {
+    ($impl:ident, $fma:ident, $($arg:expr),+) => {{
+        #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
+        if std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU supports FMA, just checked.
+            return unsafe { $fma($($arg),+) };
+        }
+        $impl::<false>($($arg),+)
+    }};
+}
+use dispatch;
+
+macro_rules! fma_variant {
+    ($fma:ident, $impl:ident, ($($a:ident: $t:ty),+)) => {
+        /// The FMA-compiled variant (x86_64 without a compile-time `fma`).
+        #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
+        #[target_feature(enable = "fma")]
+        fn $fma($($a: $t),+) -> Interval {
+            $impl::<true>($($a),+)
+        }
+    };
+}
+
+fma_variant!(mul_fma, mul_impl, (x: Interval, y: Interval));
+fma_variant!(div_fma, div_impl, (x: Interval, y: Interval));
+fma_variant!(sqr_fma, sqr_impl, (x: Interval));
+fma_variant!(sqrt_fma, sqrt_impl, (x: Interval));
+
+#[inline(always)]
+fn mul_impl<const FMA: bool>(x: Interval, y: Interval) -> Interval {
+    if x.is_empty() || y.is_empty() {
+        return Interval::EMPTY;
+    }
+    let a = [x.inf(), x.sup()];
+    let b = [y.inf(), y.sup()];
+    let k = 3 * sign_class(a[0], a[1]) + sign_class(b[0], b[1]);
+    if k == 8 {
+        // Both straddle 0: two candidates per bound.
+        return Interval::raw(
+            mul_down_g::<FMA>(a[0], b[1]).min(mul_down_g::<FMA>(a[1], b[0])),
+            mul_up_g::<FMA>(a[0], b[0]).max(mul_up_g::<FMA>(a[1], b[1])),
+        );
+    }
+    // Otherwise each bound is one product of bounds, chosen by table
+    // lookup (no data-dependent branch).
+    let (i, j, m, n) = MUL_CASES[k];
+    Interval::raw(mul_down_g::<FMA>(a[i], b[j]), mul_up_g::<FMA>(a[m], b[n]))
+}
+
+#[inline(always)]
+fn div_impl<const FMA: bool>(x: Interval, y: Interval) -> Interval {
+    if x.is_empty() || y.is_empty() {
+        return Interval::EMPTY;
+    }
+    let a = [x.inf(), x.sup()];
+    let b = [y.inf(), y.sup()];
+    let bk = if b[0] > 0.0 {
+        0
+    } else if b[1] < 0.0 {
+        1
+    } else {
+        return div_by_zero_straddling(a[0], a[1], b[0], b[1]);
+    };
+    let (i, j, m, n) = DIV_CASES[3 * bk + sign_class(a[0], a[1])];
+    Interval::raw(div_down_g::<FMA>(a[i], b[j]), div_up_g::<FMA>(a[m], b[n]))
+}
+
+#[inline(always)]
+fn sqr_impl<const FMA: bool>(x: Interval) -> Interval {
+    if x.is_empty() {
+        return x;
+    }
+    let (a1, a2) = (x.inf(), x.sup());
+    if a1 >= 0.0 {
+        Interval::raw(mul_down_g::<FMA>(a1, a1), mul_up_g::<FMA>(a2, a2))
+    } else if a2 <= 0.0 {
+        Interval::raw(mul_down_g::<FMA>(a2, a2), mul_up_g::<FMA>(a1, a1))
+    } else {
+        Interval::raw(0.0, mul_up_g::<FMA>(a1, a1).max(mul_up_g::<FMA>(a2, a2)))
+    }
+}
+
+#[inline(always)]
+fn sqrt_impl<const FMA: bool>(x: Interval) -> Interval {
+    if x.is_empty() || x.sup() < 0.0 {
+        return Interval::EMPTY;
+    }
+    Interval::raw(
+        sqrt_down_g::<FMA>(x.inf().max(0.0)),
+        sqrt_up_g::<FMA>(x.sup()),
+    )
+}
+
+/// 0 for `[lo, hi] ≥ 0`, 1 for `≤ 0` (not both), 2 when it straddles 0;
+/// computed without branches.
+#[inline(always)]
+fn sign_class(lo: f64, hi: f64) -> usize {
+    (lo < 0.0) as usize * (1 + (hi > 0.0) as usize) // bounds are never NaN
+}
+
+/// For `3·class(x) + class(y)` (except both straddling): the bound indices
+/// `(i, j, m, n)` with `inf = x[i]·y[j]` and `sup = x[m]·y[n]`.
+const MUL_CASES: [(usize, usize, usize, usize); 8] = [
+    (0, 0, 1, 1), // x ≥ 0, y ≥ 0
+    (1, 0, 0, 1), // x ≥ 0, y ≤ 0
+    (1, 0, 1, 1), // x ≥ 0, y ∋ 0
+    (0, 1, 1, 0), // x ≤ 0, y ≥ 0
+    (1, 1, 0, 0), // x ≤ 0, y ≤ 0
+    (0, 1, 0, 0), // x ≤ 0, y ∋ 0
+    (0, 1, 1, 1), // x ∋ 0, y ≥ 0
+    (1, 0, 0, 0), // x ∋ 0, y ≤ 0
+];
+
+/// For `3·[y < 0] + class(x)` with `0 ∉ y`: `(i, j, m, n)` with
+/// `inf = x[i]/y[j]` and `sup = x[m]/y[n]`.
+const DIV_CASES: [(usize, usize, usize, usize); 6] = [
+    (0, 1, 1, 0), // y > 0, x ≥ 0
+    (0, 0, 1, 1), // y > 0, x ≤ 0
+    (0, 0, 1, 0), // y > 0, x ∋ 0
+    (1, 1, 0, 0), // y < 0, x ≥ 0
+    (1, 0, 0, 1), // y < 0, x ≤ 0
+    (1, 1, 0, 1), // y < 0, x ∋ 0
+];
 
 /// `[a1, a2] / [b1, b2]` when `b1 ≤ 0 ≤ b2`: the hull of the quotients over
 /// `b ≠ 0` (one half-line, or the whole line when both signs of `b` or of `a`

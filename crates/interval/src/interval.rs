@@ -239,13 +239,8 @@ impl Interval {
         if self.is_empty() {
             return f64::NAN;
         }
-        if self.lo > 0.0 {
-            self.lo
-        } else if self.hi < 0.0 {
-            -self.hi
-        } else {
-            0.0
-        }
+        // At most one term is nonzero (branch-free).
+        self.lo.max(0.0) + (-self.hi).max(0.0)
     }
 }
 

@@ -15,9 +15,16 @@
 //! assert_eq!(normalize(&v)[0], Interval::point(1.0));
 //! ```
 //!
-//! Families, one module each: the type and numeric functions (`interval`),
-//! arithmetic, set operations, elementary functions, and boxes ([`IVec`],
-//! functions re-exported at the crate root).
+//! Families, one module each: the type and its numeric functions
+//! (`inf sup mid rad wid mag mig`), arithmetic (`+ − × ÷ sqr sqrt recip`, with
+//! `f64` operands too), set operations (`is_empty contains subset interior
+//! disjoint hull intersection`), elementary functions (`exp ln sin cos tan asin
+//! acos atan atan2 abs min max`: libm values widened by [`LIBM_ULPS`] ulps, with
+//! a certified quadrant reduction for the trigonometric ones; the error
+//! argument is in that module's source), and boxes ([`IVec`]: `dot norm
+//! norm_sqr normalize cross det hull intersection mid from_point contains
+//! is_empty`, re-exported at the crate root). `IVec` also works with
+//! nalgebra's own `+ − ×`, `dot` and `component_mul`.
 
 mod arithmetic;
 mod elementary;

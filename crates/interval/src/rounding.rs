@@ -1,10 +1,17 @@
 //! Directed rounding without touching the FPU rounding mode.
 //!
 //! Each operation is computed once in round-to-nearest; an error-free transform
-//! (TwoSum for `+`, the FMA residual for `×`, `÷`, `√`) gives the sign of the
-//! rounding error, and the result is stepped one ulp with `next_up`/`next_down`
+//! (Fast2Sum for `+`, TwoProduct for `×` and the residuals of `÷` and `√`)
+//! gives the sign of the rounding error, and the result is stepped one ulp
 //! only when the rounded value lies on the wrong side of the exact one. So a
 //! bound is the correctly rounded (directed) value of the exact result.
+//!
+//! The common case is branch-free (the step is a select on the bit pattern,
+//! so random signs cost no mispredictions) and needs no FMA instruction:
+//! TwoProduct is the FMA residual when the target has FMA (`-C
+//! target-feature=+fma`), else Dekker's exact product by Veltkamp splitting
+//! (valid for operands below 2^995 and products above [`TINY`]). Anything else
+//! (over/underflow, infinities, huge operands) takes a cold exact path.
 //!
 //! Edge cases:
 //! * overflow: a finite operation that overflows to ±inf rounds toward zero to
@@ -25,18 +32,52 @@ const SCALE_UP: f64 = f64::from_bits(((1023 + 200) as u64) << 52);
 /// 2^100, the square root of [`SCALE_UP`].
 const SCALE_UP_SQRT: f64 = f64::from_bits(((1023 + 100) as u64) << 52);
 
+/// 2^1021: below it no intermediate of Knuth's TwoSum can overflow.
+const SUM_LIMIT: f64 = f64::from_bits(((1023 + 1021) as u64) << 52);
+
 /// The error of `s = RN(a + b)`: `a + b = s + e` exactly, for finite `s`.
 ///
-/// Fast2Sum (Dekker) on the operands ordered by magnitude: `z = s − big` is
-/// exact and cannot overflow (it is representable), unlike Knuth's
-/// branch-free TwoSum, whose `s − a` may overflow near `f64::MAX`.
+/// Knuth's branch-free TwoSum when both operands are below 2^1021 (so
+/// `s − a` and `s − (s − a)` stay finite); otherwise Fast2Sum (Dekker) on the
+/// operands ordered by magnitude, whose `z = s − big` is exact and
+/// representable.
 #[inline(always)]
 pub(crate) fn two_sum_err(a: f64, b: f64, s: f64) -> f64 {
+    if a.abs() < SUM_LIMIT && b.abs() < SUM_LIMIT {
+        let bb = s - a;
+        (a - (s - bb)) + (b - bb)
+    } else {
+        two_sum_err_big(a, b, s)
+    }
+}
+
+#[cold]
+fn two_sum_err_big(a: f64, b: f64, s: f64) -> f64 {
     let (big, small) = if a.abs() >= b.abs() { (a, b) } else { (b, a) };
     small - (s - big)
 }
 
-/// Step `r` down when the exact value is below it.
+/// `next_down(r)` if `cond`, else `r`, branch-free; `r` must be nonzero and
+/// not NaN when `cond` holds (then `+inf` steps to `MAX`).
+#[inline(always)]
+fn step_down(r: f64, cond: bool) -> f64 {
+    let bits = r.to_bits() as i64;
+    let neg = bits >> 63; // 0 or −1
+                          // Positive: one ulp toward zero (bits − 1); negative: away (bits + 1).
+    let delta = (-1 - 2 * neg) & -(cond as i64);
+    f64::from_bits(bits.wrapping_add(delta) as u64)
+}
+
+/// `next_up(r)` if `cond`, else `r`, branch-free; `r` nonzero, not NaN.
+#[inline(always)]
+fn step_up(r: f64, cond: bool) -> f64 {
+    let bits = r.to_bits() as i64;
+    let neg = bits >> 63;
+    let delta = (1 + 2 * neg) & -(cond as i64);
+    f64::from_bits(bits.wrapping_add(delta) as u64)
+}
+
+/// Step `r` down when the exact value is below it (cold paths; any `r`).
 #[inline(always)]
 fn down_if(r: f64, exact_cmp_r: Ordering) -> f64 {
     if exact_cmp_r == Ordering::Less {
@@ -46,7 +87,7 @@ fn down_if(r: f64, exact_cmp_r: Ordering) -> f64 {
     }
 }
 
-/// Step `r` up when the exact value is above it.
+/// Step `r` up when the exact value is above it (cold paths; any `r`).
 #[inline(always)]
 fn up_if(r: f64, exact_cmp_r: Ordering) -> f64 {
     if exact_cmp_r == Ordering::Greater {
@@ -56,8 +97,7 @@ fn up_if(r: f64, exact_cmp_r: Ordering) -> f64 {
     }
 }
 
-/// How the exact value compares with `f64::MAX` / `-f64::MAX` when a finite
-/// operation overflowed to `r = ±inf`.
+/// Directed rounding of a finite operation that overflowed to `r = ±inf`.
 #[inline(always)]
 fn overflow_down(r: f64) -> f64 {
     if r > 0.0 {
@@ -76,23 +116,15 @@ fn overflow_up(r: f64) -> f64 {
     }
 }
 
-/// Compare the exact `a + b` with `s = RN(a + b)` (finite operands, finite `s`).
-#[inline(always)]
-fn sum_cmp(a: f64, b: f64, s: f64) -> Ordering {
-    let e = two_sum_err(a, b, s);
-    e.partial_cmp(&0.0).unwrap_or(Ordering::Equal)
-}
-
 /// `a + b` rounded toward −∞.
 #[inline]
 pub(crate) fn add_down(a: f64, b: f64) -> f64 {
     let s = a + b;
     if s.is_finite() {
-        down_if(s, sum_cmp(a, b, s))
-    } else if a.is_finite() && b.is_finite() {
-        overflow_down(s)
+        // s = 0 only for exact cancellation (e = 0), so s ≠ 0 when stepped.
+        step_down(s, two_sum_err(a, b, s) < 0.0)
     } else {
-        s
+        add_overflow(a, b, s, overflow_down)
     }
 }
 
@@ -101,9 +133,17 @@ pub(crate) fn add_down(a: f64, b: f64) -> f64 {
 pub(crate) fn add_up(a: f64, b: f64) -> f64 {
     let s = a + b;
     if s.is_finite() {
-        up_if(s, sum_cmp(a, b, s))
-    } else if a.is_finite() && b.is_finite() {
-        overflow_up(s)
+        step_up(s, two_sum_err(a, b, s) > 0.0)
+    } else {
+        add_overflow(a, b, s, overflow_up)
+    }
+}
+
+/// A non-finite sum: overflow of finite operands, or exact with infinities.
+#[cold]
+fn add_overflow(a: f64, b: f64, s: f64, overflow: fn(f64) -> f64) -> f64 {
+    if a.is_finite() && b.is_finite() {
+        overflow(s)
     } else {
         s
     }
@@ -121,9 +161,46 @@ pub(crate) fn sub_up(a: f64, b: f64) -> f64 {
     add_up(a, -b)
 }
 
-/// Compare the exact `a · b` with `p = RN(a · b)`, for finite nonzero `a`, `b`
-/// and finite `p`.
+/// 2^995: below this, Veltkamp's split `(2^27 + 1)·x` cannot overflow.
+const SPLIT_LIMIT: f64 = f64::from_bits(((1023 + 995) as u64) << 52);
+
+/// `x = hi + lo` with `hi` of 26 significant bits (Veltkamp), `|x| < 2^995`.
 #[inline(always)]
+fn split(x: f64) -> (f64, f64) {
+    let c = 134_217_729.0 * x; // 2^27 + 1
+    let hi = c - (c - x);
+    (hi, x - hi)
+}
+
+/// The error of `p = RN(a·b)`: `a·b = p + e` exactly, for `|a|, |b| < 2^995`
+/// and `TINY ≤ |p| ≤ MAX` (then every partial product is exact).
+///
+/// `FMA` selects the FMA residual; callers set it only inside code compiled
+/// with the `fma` target feature (see `arithmetic.rs`), where `mul_add` is one
+/// instruction. Both forms are exact, so the choice never changes a result.
+#[inline(always)]
+fn prod_err<const FMA: bool>(a: f64, b: f64, p: f64) -> f64 {
+    if FMA || cfg!(target_feature = "fma") {
+        a.mul_add(b, -p)
+    } else {
+        let (ah, al) = split(a);
+        let (bh, bl) = split(b);
+        al * bl - (((p - ah * bh) - al * bh) - ah * bl)
+    }
+}
+
+/// 2^1020: products above it could overflow inside Dekker's `ah·bh`.
+const PROD_LIMIT: f64 = f64::from_bits(((1023 + 1020) as u64) << 52);
+
+/// Whether the fast product path applies to `a·b = p`.
+#[inline(always)]
+fn prod_fast(a: f64, b: f64, p: f64) -> bool {
+    let ap = p.abs();
+    (TINY..PROD_LIMIT).contains(&ap) && a.abs() < SPLIT_LIMIT && b.abs() < SPLIT_LIMIT
+}
+
+/// Compare the exact `a · b` with `p = RN(a · b)`, for finite nonzero `a`, `b`
+/// and finite `p` (the cold path: huge operands or a tiny product).
 fn prod_cmp(a: f64, b: f64, p: f64) -> Ordering {
     if p.abs() >= TINY {
         // The residual a·b − p is a multiple of ulp(a)·ulp(b) ≥ 2^-1074 here,
@@ -163,38 +240,64 @@ fn prod_cmp_tiny(a: f64, b: f64, p: f64) -> Ordering {
 /// `a · b` rounded toward −∞; `0 · x = 0` for every `x` (incl. ±inf).
 #[inline]
 pub(crate) fn mul_down(a: f64, b: f64) -> f64 {
-    if a == 0.0 || b == 0.0 {
-        return 0.0;
-    }
-    let p = a * b;
-    if p.is_finite() {
-        down_if(p, prod_cmp(a, b, p))
-    } else if a.is_finite() && b.is_finite() {
-        overflow_down(p)
-    } else {
-        p
-    }
+    mul_down_g::<false>(a, b)
 }
 
 /// `a · b` rounded toward +∞; `0 · x = 0` for every `x` (incl. ±inf).
 #[inline]
 pub(crate) fn mul_up(a: f64, b: f64) -> f64 {
+    mul_up_g::<false>(a, b)
+}
+
+/// [`mul_down`], with the FMA residual when `FMA`.
+#[inline(always)]
+pub(crate) fn mul_down_g<const FMA: bool>(a: f64, b: f64) -> f64 {
+    let p = a * b;
+    if prod_fast(a, b, p) {
+        step_down(p, prod_err::<FMA>(a, b, p) < 0.0)
+    } else {
+        mul_slow(a, b, p, Ordering::Less)
+    }
+}
+
+/// [`mul_up`], with the FMA residual when `FMA`.
+#[inline(always)]
+pub(crate) fn mul_up_g<const FMA: bool>(a: f64, b: f64) -> f64 {
+    let p = a * b;
+    if prod_fast(a, b, p) {
+        step_up(p, prod_err::<FMA>(a, b, p) > 0.0)
+    } else {
+        mul_slow(a, b, p, Ordering::Greater)
+    }
+}
+
+/// `a · b` rounded down (`dir = Less`) or up (`Greater`): zeros, infinities,
+/// overflow, huge operands, tiny products.
+#[cold]
+fn mul_slow(a: f64, b: f64, p: f64, dir: Ordering) -> f64 {
     if a == 0.0 || b == 0.0 {
         return 0.0;
     }
-    let p = a * b;
     if p.is_finite() {
-        up_if(p, prod_cmp(a, b, p))
+        let c = prod_cmp(a, b, p);
+        if dir == Ordering::Less {
+            down_if(p, c)
+        } else {
+            up_if(p, c)
+        }
     } else if a.is_finite() && b.is_finite() {
-        overflow_up(p)
+        if dir == Ordering::Less {
+            overflow_down(p)
+        } else {
+            overflow_up(p)
+        }
     } else {
         p
     }
 }
 
 /// Compare the exact `a / b` with `q = RN(a / b)`, for finite `a`, finite
-/// nonzero `b`, finite `q`.
-#[inline(always)]
+/// nonzero `b`, finite `q` (the cold path).
 fn quot_cmp(a: f64, b: f64, q: f64) -> Ordering {
     if a == 0.0 {
         return Ordering::Equal;
@@ -232,42 +335,94 @@ fn quot_cmp_tiny(a: f64, b: f64, q: f64) -> Ordering {
     }
 }
 
+/// Whether the fast quotient path applies to `q = RN(a / b)`: then
+/// `TwoProduct(q, b) = P + E` is exact, `a − P` is exact (Sterbenz: `P` is
+/// within a factor 2 of `a`), and `a − q·b = (a − P) − E`.
+#[inline(always)]
+fn quot_fast(a: f64, b: f64, q: f64) -> bool {
+    let fast = TINY..SPLIT_LIMIT;
+    // |a| < 2^995 also keeps q·b ≈ a from overflowing.
+    fast.contains(&q.abs()) && fast.contains(&a.abs()) && b.abs() < SPLIT_LIMIT
+}
+
+/// The sign of `a/b − q` as (below, above), for the fast path.
+#[inline(always)]
+fn quot_side<const FMA: bool>(a: f64, b: f64, q: f64) -> (bool, bool) {
+    let (d, e) = if FMA || cfg!(target_feature = "fma") {
+        ((-q).mul_add(b, a), 0.0)
+    } else {
+        let p = q * b;
+        (a - p, prod_err::<false>(q, b, p))
+    };
+    // residual r = d − e; a/b − q has the sign of r·b.
+    let (r_neg, r_pos) = (d < e, d > e);
+    let b_neg = b < 0.0;
+    // Bitwise (not short-circuit) logic keeps this branch-free.
+    let inexact = r_neg | r_pos;
+    ((r_neg ^ b_neg) & inexact, (r_pos ^ b_neg) & inexact)
+}
+
 /// `a / b` rounded toward −∞, for `b ≠ 0` and not both infinite.
 #[inline]
 pub(crate) fn div_down(a: f64, b: f64) -> f64 {
-    let q = a / b;
-    if q.is_finite() {
-        if a.is_finite() && b.is_finite() {
-            down_if(q, quot_cmp(a, b, q))
-        } else {
-            q // x / ±inf = ±0 exactly in the limit sense
-        }
-    } else if a.is_finite() && b.is_finite() {
-        overflow_down(q)
-    } else {
-        q
-    }
+    div_down_g::<false>(a, b)
 }
 
 /// `a / b` rounded toward +∞, for `b ≠ 0` and not both infinite.
 #[inline]
 pub(crate) fn div_up(a: f64, b: f64) -> f64 {
+    div_up_g::<false>(a, b)
+}
+
+/// [`div_down`], with the FMA residual when `FMA`.
+#[inline(always)]
+pub(crate) fn div_down_g<const FMA: bool>(a: f64, b: f64) -> f64 {
     let q = a / b;
+    if quot_fast(a, b, q) {
+        step_down(q, quot_side::<FMA>(a, b, q).0)
+    } else {
+        div_slow(a, b, q, Ordering::Less)
+    }
+}
+
+/// [`div_up`], with the FMA residual when `FMA`.
+#[inline(always)]
+pub(crate) fn div_up_g<const FMA: bool>(a: f64, b: f64) -> f64 {
+    let q = a / b;
+    if quot_fast(a, b, q) {
+        step_up(q, quot_side::<FMA>(a, b, q).1)
+    } else {
+        div_slow(a, b, q, Ordering::Greater)
+    }
+}
+
+/// `a / b` rounded down (`Less`) or up (`Greater`) off the fast path.
+#[cold]
+fn div_slow(a: f64, b: f64, q: f64, dir: Ordering) -> f64 {
     if q.is_finite() {
         if a.is_finite() && b.is_finite() {
-            up_if(q, quot_cmp(a, b, q))
+            let c = quot_cmp(a, b, q);
+            if dir == Ordering::Less {
+                down_if(q, c)
+            } else {
+                up_if(q, c)
+            }
         } else {
-            q
+            q // x / ±inf = ±0 exactly in the limit sense
         }
     } else if a.is_finite() && b.is_finite() {
-        overflow_up(q)
+        if dir == Ordering::Less {
+            overflow_down(q)
+        } else {
+            overflow_up(q)
+        }
     } else {
         q
     }
 }
 
-/// Compare the exact `√x` with `s = RN(√x)` for finite `x > 0`.
-#[inline(always)]
+/// Compare the exact `√x` with `s = RN(√x)` for finite `x > 0` (cold path).
+#[cold]
 fn sqrt_cmp(x: f64, s: f64) -> Ordering {
     if x >= TINY {
         // x − s² is exactly representable; √x > s ⇔ x > s².
@@ -282,22 +437,51 @@ fn sqrt_cmp(x: f64, s: f64) -> Ordering {
     }
 }
 
+/// The sign of `√x − s` as (below, above) for `TINY ≤ x < 2^995`:
+/// `x − s² = (x − P) − E` with `TwoProduct(s, s) = P + E`, `x − P` exact.
+#[inline(always)]
+fn sqrt_side<const FMA: bool>(x: f64, s: f64) -> (bool, bool) {
+    let (d, e) = if FMA || cfg!(target_feature = "fma") {
+        ((-s).mul_add(s, x), 0.0)
+    } else {
+        let p = s * s;
+        (x - p, prod_err::<false>(s, s, p))
+    };
+    (d < e, d > e)
+}
+
 /// `√x` rounded toward −∞, for `x ≥ 0` (incl. +inf).
 #[inline]
 pub(crate) fn sqrt_down(x: f64) -> f64 {
+    sqrt_down_g::<false>(x)
+}
+
+/// `√x` rounded toward +∞, for `x ≥ 0` (incl. +inf).
+#[inline]
+pub(crate) fn sqrt_up(x: f64) -> f64 {
+    sqrt_up_g::<false>(x)
+}
+
+/// [`sqrt_down`], with the FMA residual when `FMA`.
+#[inline(always)]
+pub(crate) fn sqrt_down_g<const FMA: bool>(x: f64) -> f64 {
     let s = x.sqrt();
-    if x > 0.0 && x.is_finite() {
+    if (TINY..SPLIT_LIMIT).contains(&x) {
+        step_down(s, sqrt_side::<FMA>(x, s).0)
+    } else if x > 0.0 && x.is_finite() {
         down_if(s, sqrt_cmp(x, s))
     } else {
         s
     }
 }
 
-/// `√x` rounded toward +∞, for `x ≥ 0` (incl. +inf).
-#[inline]
-pub(crate) fn sqrt_up(x: f64) -> f64 {
+/// [`sqrt_up`], with the FMA residual when `FMA`.
+#[inline(always)]
+pub(crate) fn sqrt_up_g<const FMA: bool>(x: f64) -> f64 {
     let s = x.sqrt();
-    if x > 0.0 && x.is_finite() {
+    if (TINY..SPLIT_LIMIT).contains(&x) {
+        step_up(s, sqrt_side::<FMA>(x, s).1)
+    } else if x > 0.0 && x.is_finite() {
         up_if(s, sqrt_cmp(x, s))
     } else {
         s
@@ -327,6 +511,44 @@ mod tests {
         let lo = add_down(1.0, 1e-30);
         let hi = add_up(1.0, 1e-30);
         assert_eq!((lo, hi), (1.0, 1.0f64.next_up()));
+    }
+
+    /// The Dekker and FMA residual paths must agree bit for bit (the test
+    /// build may take either at run time, so both are forced here).
+    #[test]
+    fn dekker_and_fma_paths_agree() {
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            // Random sign, exponent in ±600, random mantissa.
+            let e = (state >> 52) % 1200;
+            let m = state & ((1 << 52) - 1);
+            let bits = ((e + 1023 - 600) << 52) | m | (state & (1 << 63));
+            f64::from_bits(bits)
+        };
+        for _ in 0..20_000 {
+            let (a, b) = (next(), next());
+            assert_eq!(
+                mul_down_g::<false>(a, b),
+                mul_down_g::<true>(a, b),
+                "{a} {b}"
+            );
+            assert_eq!(mul_up_g::<false>(a, b), mul_up_g::<true>(a, b), "{a} {b}");
+            assert_eq!(
+                div_down_g::<false>(a, b),
+                div_down_g::<true>(a, b),
+                "{a} {b}"
+            );
+            assert_eq!(div_up_g::<false>(a, b), div_up_g::<true>(a, b), "{a} {b}");
+            let x = a.abs();
+            assert_eq!(sqrt_down_g::<false>(x), sqrt_down_g::<true>(x), "{x}");
+            assert_eq!(sqrt_up_g::<false>(x), sqrt_up_g::<true>(x), "{x}");
+            // And the directed pair brackets the nearest result by ≤ 1 ulp.
+            let (lo, hi) = (mul_down(a, b), mul_up(a, b));
+            assert!(lo <= a * b && a * b <= hi && (lo == hi || lo.next_up() == hi));
+        }
     }
 
     #[test]

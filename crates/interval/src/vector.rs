@@ -332,6 +332,18 @@ mod tests {
     }
 
     #[test]
+    fn nalgebra_arithmetic_works_on_boxes() {
+        let a = IVec::<2>::new(i(1.0, 2.0), i(-1.0, 1.0));
+        let b = IVec::<2>::new(i(0.5, 0.5), i(3.0, 4.0));
+        assert_eq!((a + b)[1], i(2.0, 5.0));
+        assert_eq!((a - b)[0], i(0.5, 1.5));
+        assert_eq!((a * i(2.0, 2.0))[0], i(2.0, 4.0));
+        assert_eq!((-a)[0], i(-2.0, -1.0));
+        assert_eq!(a.dot(&b), dot(&a, &b));
+        assert_eq!(a.component_mul(&b)[1], i(-4.0, 4.0));
+    }
+
+    #[test]
     fn empty_boxes() {
         let e = IVec::<2>::new(Interval::EMPTY, i(0.0, 1.0));
         assert!(is_empty(&normalize(&e)));
