@@ -367,50 +367,26 @@ def test_real_runs_chunk_independent_and_replayable(tmp_path: Path) -> None:
 
 @needs_run
 def test_cli_mc_row_replays_with_iavoid_run(tmp_path: Path) -> None:
-    """`iavoid run four_agent --method ia --seed <row's seed> --plot` gives that row."""
+    """`iavoid run four_agent --method ia --seed <row's seed> --plot` gives that row: the
+    command exactly as the manifest prints it (here with a runner option)."""
+    import json
+    import shlex
+
     from iavoid import cli
 
     out = tmp_path / "mc"
-    argv = [
-        "mc",
-        "four_agent",
-        "--methods",
-        "ia",
-        "--sensing",
-        "representative",
-        "--runs",
-        "4",
-        "--chunk-size",
-        "3",
-        "--steps",
-        "90",
-        "--seed",
-        "2",
-        "--quiet",
-        "--out",
-        str(out),
-    ]
-    assert cli.main(argv) == 0
+    argv = "mc four_agent --methods ia --sensing representative --runs 4 --chunk-size 3"
+    argv += " --steps 90 --seed 2 --option turn_rate=0.5 --quiet --out"
+    assert cli.main([*argv.split(), str(out)]) == 0
     table = mc.load(out)
     row = table.iloc[3]  # in the second chunk
+    manifest = json.loads((out / mc.MANIFEST_FILE).read_text())
+    replay = manifest["cells"][0]["replay"]
+    assert replay.startswith("iavoid run four_agent --method ia --sensing representative --seed")
+    assert "--turn-rate 0.5" in replay and "#" not in replay
     csv, png = tmp_path / "one.csv", tmp_path / "one.png"
-    argv = [
-        "run",
-        "four_agent",
-        "--method",
-        "ia",
-        "--sensing",
-        "representative",
-        "--seed",
-        str(row["seed"]),
-        "--steps",
-        "90",
-        "--plot",
-        str(png),
-        "--csv",
-        str(csv),
-    ]
-    assert cli.main(argv) == 0
+    words = shlex.split(replay.replace("<seed column>", str(row["seed"])))[1:]
+    assert cli.main([*words, "--plot", str(png), "--csv", str(csv)]) == 0
     assert png.read_bytes()[:4] == b"\x89PNG"
     one = pd.read_csv(csv).iloc[0]
     compared = 0
@@ -425,5 +401,29 @@ def test_cli_mc_row_replays_with_iavoid_run(tmp_path: Path) -> None:
                 assert x == y, col
             compared += 1
     assert compared >= 10
-    manifest = (out / mc.MANIFEST_FILE).read_text()
-    assert "iavoid run four_agent --method ia --sensing representative --seed" in manifest
+    # Without the option the runs differ (the option is in the config and is applied).
+    plain = tmp_path / "plain"
+    argv = "mc four_agent --methods ia --sensing representative --runs 4 --chunk-size 3"
+    argv += " --steps 90 --seed 2 --quiet --out"
+    assert cli.main([*argv.split(), str(plain)]) == 0
+    other = mc.load(plain)
+    assert set(other["config_hash"]).isdisjoint(set(table["config_hash"]))
+    assert (other["seed"] == table["seed"]).all()
+
+
+@needs_run
+def test_dask_local_process_cluster_with_the_real_runner(tmp_path: Path) -> None:
+    """`--dask local`: worker processes import iavoid and run the chunks; same table."""
+    pytest.importorskip("dask.distributed", reason="dask[distributed] not installed")
+    kw: dict[str, Any] = dict(runs=6, seed=4, chunk_size=2, steps=40, quiet=True)
+    mc.monte_carlo("direct2d", "orca,ia", "representative", out=tmp_path / "local", **kw)
+    mc.monte_carlo(
+        "direct2d",
+        "orca,ia",
+        "representative",
+        out=tmp_path / "dask",
+        dask="local",
+        workers=2,
+        **kw,
+    )
+    _same(mc.load(tmp_path / "local"), mc.load(tmp_path / "dask"))

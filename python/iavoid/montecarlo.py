@@ -70,7 +70,7 @@ TRAILER_COLUMNS = ("config_hash", "version")
 TIMING_COLUMNS = ("solver_ms_mean", "solver_ms_min", "solver_ms_max")
 
 #: Runs per chunk (one runner call) unless told otherwise.
-DEFAULT_CHUNK_SIZE = 50
+DEFAULT_CHUNK_SIZE = 500
 
 #: The result table's file name inside the output directory.
 RESULTS_FILE = "results.parquet"
@@ -310,11 +310,13 @@ def _remove_stale_temporaries(directory: Path) -> None:
             pass
 
 
-def compute_chunk(task: ChunkTask) -> Tuple[Any, float]:
-    """Run one chunk (what a worker runs): its rows as a pandas DataFrame, and the
-    seconds it took."""
+def compute_chunk(task: ChunkTask) -> Tuple[Any, float, float]:
+    """Run one chunk (what a worker runs): its rows as a pandas DataFrame, the wall
+    seconds it took and the process's CPU seconds meanwhile (all threads; exact when
+    chunks run one at a time, as locally)."""
     pd = require("pandas", "mc")
     started = time.perf_counter()
+    cpu = time.process_time()
     runner = task.runner
     if runner is None:
         runner = importlib.import_module("iavoid").run
@@ -345,19 +347,23 @@ def compute_chunk(task: ChunkTask) -> Tuple[Any, float]:
         frame[c] = np.asarray(summary[c].to_numpy(), dtype=np.float64)
     frame["config_hash"] = pd.Series([task.config_hash] * n, dtype=object)
     frame["version"] = pd.Series([task.version] * n, dtype=object)
-    return frame, time.perf_counter() - started
+    return frame, time.perf_counter() - started, time.process_time() - cpu
 
 
 #: Parquet key-value metadata of a chunk file: the seconds its computation took.
 SECONDS_KEY = b"iavoid:chunk_seconds"
 
+#: Parquet key-value metadata of a chunk file: the CPU seconds of its computation.
+CPU_SECONDS_KEY = b"iavoid:chunk_cpu_seconds"
 
-def _to_table(computed: Tuple[Any, float]) -> Any:
+
+def _to_table(computed: Tuple[Any, float, float]) -> Any:
     pa = require("pyarrow", "mc")
-    frame, seconds = computed
+    frame, seconds, cpu = computed
     table = pa.Table.from_pandas(frame, preserve_index=False)
     meta = dict(table.schema.metadata or {})
     meta[SECONDS_KEY] = repr(float(seconds)).encode()
+    meta[CPU_SECONDS_KEY] = repr(float(cpu)).encode()
     return table.replace_schema_metadata(meta)
 
 
@@ -400,14 +406,16 @@ class Plan:
         """Where a chunk lives."""
         return self.chunk_dir / chunk_name(task.cell, task.config_hash, task.start, task.stop)
 
-    def seconds(self) -> Dict[Cell, float]:
-        """Compute seconds of each cell's finished chunks (from the chunk files, so it
-        counts chunks computed by earlier, interrupted or other executions too)."""
+    def seconds(self, cpu: bool = False) -> Dict[Cell, float]:
+        """Compute seconds (wall, or CPU with ``cpu=True``) of each cell's finished chunks,
+        from the chunk files (so chunks computed by earlier, interrupted or other
+        executions count too)."""
         pq = require("pyarrow.parquet", "mc")
+        key = CPU_SECONDS_KEY if cpu else SECONDS_KEY
         out: Dict[Cell, float] = {c: 0.0 for c in self.cells}
         for task in self.tasks:
             meta = pq.read_schema(self.path(task)).metadata or {}
-            out[task.cell] += float(meta.get(SECONDS_KEY, b"nan"))
+            out[task.cell] += float(meta.get(key, b"nan"))
         return out
 
 
@@ -594,19 +602,33 @@ def replay_command(
 ) -> str:
     """The ``iavoid run`` command that replays one run of ``cell`` from its seed.
 
+    Runner options with an ``iavoid run`` flag become that flag; any other is listed
+    after a ``#`` (replay it with ``iavoid.run(..., key=value)``).
+
     >>> replay_command(Cell("four_agent", "ia", "ideal"), 12, 300, {"params": {"share": 0.5}})
     'iavoid run four_agent --method ia --sensing ideal --seed 12 --steps 300 --param share=0.5'
+    >>> replay_command(Cell("x", "ia", "ideal"), 1, None, {"turn_rate": 0.5, "ignore_idle": False})
+    'iavoid run x --method ia --sensing ideal --seed 1 --turn-rate 0.5 --keep-idle'
     """
     cmd = (
         f"iavoid run {cell.scenario} --method {cell.method} --sensing {cell.sensing} --seed {seed}"
     )
     if steps is not None:
         cmd += f" --steps {steps}"
+    rest = []
     for key, value in options.items():
         if key == "params":
             cmd += "".join(f" --param {k}={v}" for k, v in dict(value).items())
-        else:
-            cmd += f" --{key.replace('_', '-')} {value}"
+        elif key == "turn_rate":
+            cmd += f" --turn-rate {value}"
+        elif key == "ignore_idle" and value is False:
+            cmd += " --keep-idle"
+        elif key == "perturb" and value is False:
+            cmd += " --no-perturb"
+        elif (key, value) not in (("ignore_idle", True), ("perturb", True)):
+            rest.append(f"{key}={value!r}")
+    if rest:
+        cmd += "  # and iavoid.run(..., " + ", ".join(rest) + ")"
     return cmd
 
 
@@ -814,12 +836,22 @@ def add_cli(sub: Any) -> None:
         metavar="KEY=VALUE",
         help="solver parameter (repeatable)",
     )
+    p.add_argument(
+        "--option",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="keyword of iavoid.run, e.g. turn_rate=0.5, ignore_idle=false, "
+        "stop_when_stuck=true (repeatable)",
+    )
     add_execution_arguments(p)
     p.set_defaults(func=_cli_mc)
 
 
 def _cli_mc(args: argparse.Namespace) -> int:
-    options: Dict[str, Any] = {}
+    options: Dict[str, Any] = parse_params(args.option)
+    if "params" in options:
+        raise ValueError("--option params=...: give solver parameters with --param")
     params = parse_params(args.param)
     if params:
         options["params"] = params

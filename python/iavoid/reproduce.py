@@ -298,6 +298,7 @@ class TableResult:
     table: ThesisTable
     frame: Any
     seconds: Dict[Cell, float]
+    cpu: Dict[Cell, float]
     wall: float
     computed: List[Cell] = field(default_factory=list)
 
@@ -379,6 +380,7 @@ def reproduce(
         chunk_dir=chunk_dir,
     )
     started = time.perf_counter()
+    cpu_started = time.process_time()
     results: List[TableResult] = []
     for table in all_tables:
         if table.number not in wanted:
@@ -398,7 +400,11 @@ def reproduce(
             print(f"Table {table.number}: {len(table.cells)} cells x {runs} runs", flush=True)
         p = mc.run_cells(table.cells, runs, out_path / "tables" / table.number, **common)
         frame = mc.load(p.out)
-        results.append(TableResult(table, frame, p.seconds(), time.perf_counter() - t0, computed))
+        results.append(
+            TableResult(
+                table, frame, p.seconds(), p.seconds(cpu=True), time.perf_counter() - t0, computed
+            )
+        )
 
     sweep_frames: List[Tuple[Sweep, Any, float]] = []
     if scalability:
@@ -419,15 +425,21 @@ def reproduce(
                 {c.scenario: n for c, n in zip(cells, sw.counts)}
             )
             frame.attrs["compute_seconds"] = sum(p.seconds().values())
+            frame.attrs["cpu_seconds"] = sum(p.seconds(cpu=True).values())
             sweep_frames.append((sw, frame, time.perf_counter() - t0))
 
     total = time.perf_counter() - started
+    timing = {"cpu": time.process_time() - cpu_started}
+    if hasattr(os, "getloadavg"):
+        timing["load"] = os.getloadavg()[0]
     fig_dir = out_path / "figures"
     figs: Dict[str, List[Tuple[str, str]]] = {}
     if figures:
         fig_dir.mkdir(parents=True, exist_ok=True)
         figs = _draw_figures(results, sweep_frames, fig_dir, seed=seed, steps=steps, runner=runner)
-    text = render(results, sweep_frames, figs, runs=runs, seed=seed, total=total, steps=steps)
+    text = render(
+        results, sweep_frames, figs, runs=runs, seed=seed, total=total, steps=steps, timing=timing
+    )
     readme = out_path / "README.md"
     data = text.encode("utf-8")
     mc.atomic_write(readme, lambda f: f.write(data))
@@ -748,9 +760,11 @@ def render(
     seed: int,
     total: float,
     steps: Optional[int],
+    timing: Optional[Mapping[str, float]] = None,
 ) -> str:
     """The Markdown of the report."""
     version = mc._package_version()
+    timing = dict(timing or {})
     limit = f"cycle limit {steps}" if steps is not None else "each scenario's cycle limit (1000)"
     lines = [
         "# Reproduction of the thesis's Monte-Carlo tables",
@@ -820,9 +834,10 @@ def render(
         "",
         "## Timing",
         "",
-        "Compute seconds are summed from the chunk files (a cell shared by two tables "
-        "counts in both; chunks from an earlier, interrupted or shorter run count too). "
-        "Wall seconds are this invocation's.",
+        "Compute and CPU seconds are summed from the chunk files (a cell shared by two "
+        "tables counts in both; chunks of an earlier, interrupted or shorter run count too); "
+        "CPU seconds include the Rust threads. Wall seconds are this invocation's. On a "
+        "shared machine the CPU seconds are the better measure of the work.",
         "",
     ]
     trows = []
@@ -833,22 +848,45 @@ def render(
                 str(len(res.table.cells)),
                 str(len(res.computed)),
                 f"{sum(res.seconds.values()):.1f}",
+                f"{sum(res.cpu.values()):.1f}",
                 f"{res.wall:.1f}",
             ]
         )
     for sw, frame, wall in sweep_frames:
         secs = float(frame.attrs.get("compute_seconds", float("nan")))
-        trows.append([f"Sweep {sw.name}", str(len(sw.counts)), "", f"{secs:.1f}", f"{wall:.1f}"])
-    trows.append(["Total", "", "", "", f"{total:.1f}"])
-    header = ["Part", "Cells", "Cells (re)computed now", "Compute s", "Wall s"]
+        cpu = float(frame.attrs.get("cpu_seconds", float("nan")))
+        trows.append(
+            [
+                f"Sweep {sw.name}",
+                str(len(sw.counts)),
+                "",
+                f"{secs:.1f}",
+                f"{cpu:.1f}",
+                f"{wall:.1f}",
+            ]
+        )
+    trows.append(["Total", "", "", "", f"{timing.get('cpu', float('nan')):.1f}", f"{total:.1f}"])
+    header = ["Part", "Cells", "Cells computed now", "Compute s", "CPU s", "Wall s"]
     lines += [_md_table(header, trows), ""]
+    if "load" in timing:
+        lines += [
+            f"Load average (1 min) at the end: {timing['load']:.1f} on {os.cpu_count()} CPUs.",
+            "",
+        ]
     lines += [
         "Per cell:",
         "",
         _md_table(
-            ["Table", "Scenario", "Method", "Sensing", "Compute s"],
+            ["Table", "Scenario", "Method", "Sensing", "Compute s", "CPU s"],
             [
-                [res.table.number, c.scenario, c.method, c.sensing, f"{s:.1f}"]
+                [
+                    res.table.number,
+                    c.scenario,
+                    c.method,
+                    c.sensing,
+                    f"{s:.1f}",
+                    f"{res.cpu.get(c, float('nan')):.1f}",
+                ]
                 for res in results
                 for c, s in res.seconds.items()
             ],
