@@ -172,7 +172,7 @@ pub fn vs_neighbor<const D: usize>(
         && params.hold
         && closest_approach(
             &p,
-            &(v + agent.velocity - agent.pref_velocity),
+            &(v + (agent.velocity - agent.pref_velocity) * 2.0),
             r_safe,
             params.tau_max,
         )
@@ -195,13 +195,14 @@ pub fn vs_neighbor<const D: usize>(
     let share = match params.share {
         Share::Half => 0.5,
         Share::Full => 1.0,
-        Share::Thesis => {
+        Share::Thesis | Share::Span => {
             let ni = agent.velocity.norm();
             let nj = (agent.velocity + v).norm();
-            if ni + nj > 0.0 {
-                nj / (ni + nj)
+            let s = if ni + nj > 0.0 { nj / (ni + nj) } else { 0.5 };
+            if params.share == Share::Span {
+                0.5 * (s + 1.0)
             } else {
-                0.5
+                s
             }
         }
     };
@@ -301,9 +302,10 @@ pub fn vs<const D: usize>(
         _ => n.region,
     };
     let mut threats = 0u32;
-    // ((held, key), index, velocity point) of the deciding threat: real
-    // threats before held ones, then by key, then by index (as IA).
-    let mut best: Option<((bool, f64), usize, Vector<D>)> = None;
+    // ((held, key), index, region point, velocity point) of the deciding
+    // threat: real threats before held ones, then by key, then by index (IA's
+    // order).
+    let mut best: Option<((bool, f64), usize, Vector<D>, Vector<D>)> = None;
     for (k, nb) in neighbors.iter().enumerate() {
         let n = vs_neighbor(agent, nb, &params.core);
         if !n.threat {
@@ -315,18 +317,19 @@ pub fn vs<const D: usize>(
             Combine::Nearest => nb.rel_position.norm(),
             Combine::MinDeviation => (point - agent.pref_velocity).norm(),
         };
-        if best.is_none_or(|((bh, bk), _, _)| (n.held, key) < (bh, bk)) {
-            best = Some(((n.held, key), k, point));
+        if best.is_none_or(|(b, ..)| (n.held, key) < b) {
+            best = Some(((n.held, key), k, n.region, point));
         }
     }
-    // Threats whose point equals the deciding one (to rounding) are honoured,
-    // not skipped, as IA's intersection of overlapping zero-width boxes.
+    // Threats whose region point equals the deciding one (to rounding) are
+    // honoured, not skipped, as IA's intersection of overlapping zero-width
+    // boxes (compared in the region's own space, as IA intersects).
     let mut honoured = u32::from(threats > 0);
-    if let (Some((_, bi, bp)), true) = (best, threats > 1) {
-        let scale = 1.0 + bp.norm();
+    if let (Some((_, bi, br, _)), true) = (best, threats > 1) {
+        let scale = 1.0 + br.norm();
         for (k, nb) in neighbors.iter().enumerate() {
             let n = vs_neighbor(agent, nb, &params.core);
-            if k != bi && n.threat && (point_of(&n) - bp).norm() <= 1e-12 * scale {
+            if k != bi && n.threat && (n.region - br).norm() <= 1e-12 * scale {
                 honoured += 1;
             }
         }
@@ -335,7 +338,7 @@ pub fn vs<const D: usize>(
         let w = Vector::<D>::repeat(a * params.core.dt);
         (agent.velocity - w, agent.velocity + w)
     });
-    let wanted = best.map_or(agent.pref_velocity, |b| b.2);
+    let wanted = best.map_or(agent.pref_velocity, |b| b.3);
     let velocity = actuate(wanted, reach, agent.max_speed);
     let m = Vector::<D>::repeat(agent.max_speed.max(0.0));
     let inside = wanted.iter().zip(m.iter()).all(|(x, m)| x.abs() <= *m)

@@ -41,14 +41,20 @@ fn box_spec<const D: usize>(c: f64, w: f64) -> impl Strategy<Value = BoxSpec<D>>
         .prop_map(|(a, b): ([f64; D], [f64; D])| (a, b))
 }
 
-fn params_strategy() -> impl Strategy<Value = IaParams> {
+/// Parameters; `span` (whose VS form is its midpoint, so IA ≡ VS holds only
+/// for one threat) only when `with_span`.
+fn params_strategy(with_span: bool) -> impl Strategy<Value = IaParams> {
+    let mut shares = vec![Share::Thesis, Share::Half, Share::Full];
+    if with_span {
+        shares.push(Share::Span);
+    }
     (
         prop_oneof![
             Just(Region::Heading),
             Just(Region::Position),
             Just(Region::Velocity)
         ],
-        prop_oneof![Just(Share::Thesis), Just(Share::Half), Just(Share::Full)],
+        prop::sample::select(shares),
         prop_oneof![
             Just(Selection::Mid),
             Just(Selection::PassRight),
@@ -152,7 +158,7 @@ proptest! {
 
     #[test]
     fn inclusion_2d(
-        params in params_strategy(),
+        params in params_strategy(true),
         vi in box_spec::<2>(3.0, 0.5),
         pref in prop::array::uniform2(-3.0..3.0f64),
         p in box_spec::<2>(15.0, 2.0),
@@ -166,7 +172,7 @@ proptest! {
 
     #[test]
     fn inclusion_3d(
-        params in params_strategy(),
+        params in params_strategy(true),
         vi in box_spec::<3>(3.0, 0.5),
         pref in prop::array::uniform3(-3.0..3.0f64),
         p in box_spec::<3>(15.0, 2.0),
@@ -191,7 +197,7 @@ fn well_posed<const D: usize>(a: &PointAgent<D>, nbs: &[PointNeighbor<D>], p: &I
         }
         // The hold test at the preferred velocity.
         let held = PointNeighbor {
-            rel_velocity: n.rel_velocity + a.velocity - a.pref_velocity,
+            rel_velocity: n.rel_velocity + (a.velocity - a.pref_velocity) * 2.0,
             ..*n
         };
         let h = vs_neighbor(a, &held, p);
@@ -277,7 +283,7 @@ proptest! {
 
     #[test]
     fn ia_equals_vs_on_points_2d(
-        params in params_strategy(),
+        params in params_strategy(false),
         vi in prop::array::uniform2(-3.0..3.0f64),
         pref in prop::array::uniform2(-3.0..3.0f64),
         nbs in neighbor_points::<2>(),
@@ -287,7 +293,7 @@ proptest! {
 
     #[test]
     fn ia_equals_vs_on_points_3d(
-        params in params_strategy(),
+        params in params_strategy(false),
         vi in prop::array::uniform3(-3.0..3.0f64),
         pref in prop::array::uniform3(-3.0..3.0f64),
         nbs in neighbor_points::<3>(),
@@ -369,7 +375,7 @@ proptest! {
 
     #[test]
     fn command_is_finite_and_limited_2d(
-        params in params_strategy(),
+        params in params_strategy(false),
         vi in small_box::<2>(),
         pref in prop::array::uniform2(-6.0..6.0f64),
         max_speed in prop_oneof![Just(0.0), 0.0..5.0f64],
@@ -380,7 +386,7 @@ proptest! {
 
     #[test]
     fn command_is_finite_and_limited_3d(
-        params in params_strategy(),
+        params in params_strategy(false),
         vi in small_box::<3>(),
         pref in prop::array::uniform3(-6.0..6.0f64),
         max_speed in prop_oneof![Just(0.0), 0.0..5.0f64],

@@ -114,3 +114,123 @@ fn ablation_table() {
         }
     }
 }
+
+/// Mean outcome of `runs` seeded runs (σ_r = σ_v = 0: ideal sensing with
+/// perturbed starts).
+fn monte_carlo<const D: usize>(
+    s: &Scenario<D>,
+    params: &IaParams,
+    runs: u64,
+    sigma: (f64, f64),
+    turn_rate: Option<f64>,
+) -> (f64, f64, f64) {
+    let params = with_dt(params.clone(), s.dt);
+    let (mut c, mut m, mut w) = (0.0, 0.0, 0.0);
+    for seed in 0..runs {
+        let opts = Loop {
+            noise: Some(Noise {
+                sigma_r: sigma.0,
+                sigma_v: sigma.1,
+                sigma_p: 0.5,
+                seed: seed + 1,
+            }),
+            turn_rate,
+        };
+        let mut scratch = IaScratch::default();
+        let o = run_with(s, MAX_STEPS, opts, |v| {
+            ia(&v.agent, &v.neighbors, &params, &mut scratch)
+        });
+        c += o.collisions as f64;
+        m += o.min_separation;
+        w += o.reached as f64;
+    }
+    let r = runs as f64;
+    (c / r, m / r, w / r)
+}
+
+/// The ablation under perturbed starts (σ_p 0.5 m) with ideal and with
+/// (simplified) representative sensing — boxes of ±3σ around noisy
+/// measurements, σ_r 0.5 m (2D) / 0.1 m (3D), σ_v 0.5 m/s — with and without
+/// the heading-rate limits (0.25 rad/s: the thesis's text; 0.5: its code).
+/// Slow in debug builds: run with `IA_RUNS=100 cargo test --release -p iavoid
+/// --test ia_scenarios -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn ablation_table_monte_carlo() {
+    let runs = std::env::var("IA_RUNS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(20u64);
+    // Each option row sets one or more parameters (`+`-joined).
+    let options: &[(&str, ParamValue)] = &[
+        ("default", ParamValue::Bool(true)),
+        ("share+selection", ParamValue::Str("span+pass_right".into())),
+        ("region", ParamValue::Str("heading".into())),
+        ("share", ParamValue::Str("half".into())),
+        ("share", ParamValue::Str("full".into())),
+        ("share", ParamValue::Str("span".into())),
+        ("side", ParamValue::Str("right".into())),
+        ("selection", ParamValue::Str("pass_right".into())),
+        ("hold", ParamValue::Bool(false)),
+        ("clip_resolution", ParamValue::Bool(false)),
+        ("safety_factor", ParamValue::Float(1.5)),
+    ];
+    let only: Option<Vec<String>> = std::env::var("IA_OPTIONS")
+        .ok()
+        .map(|s| s.split(',').map(str::to_string).collect());
+    println!(
+        "runs per cell: {runs}; cells: mean collisions / mean min separation (m) / mean waypoints"
+    );
+    let conditions = [
+        ("ideal", false, None),
+        ("ideal", false, Some(0.25)),
+        ("ideal", false, Some(0.5)),
+        ("representative", true, None),
+        ("representative", true, Some(0.25)),
+        ("representative", true, Some(0.5)),
+    ];
+    for (sensing, noisy, turn) in conditions {
+        println!("\n{sensing} sensing, turn-rate limit {turn:?} rad/s");
+        println!(
+            "| option | 2D direct | 2D four-agent | 3D overlapping | 3D direct | 3D concentric |"
+        );
+        println!("|---|---|---|---|---|---|");
+        for (name, value) in options {
+            let mut p = IaParams::default();
+            if *name != "default" {
+                match value {
+                    ParamValue::Str(v) if name.contains('+') => {
+                        for (n, x) in name.split('+').zip(v.split('+')) {
+                            p.set(n, &ParamValue::Str(x.into())).unwrap();
+                        }
+                    }
+                    _ => p.set(name, value).unwrap(),
+                }
+            }
+            let label = if *name == "default" {
+                "default".to_string()
+            } else {
+                format!("{name}={value:?}")
+            };
+            if only.as_ref().is_some_and(|o| !o.contains(&label)) {
+                continue;
+            }
+            let mut line = format!("| {label} |");
+            let mut cell = |(c, m, w): (f64, f64, f64), n: usize| {
+                line += &format!(" {c:.2} / {m:.2} / {w:.2} of {n} |");
+            };
+            let (s2, s3, sv) = if noisy {
+                (0.5, 0.1, 0.5)
+            } else {
+                (0.0, 0.0, 0.0)
+            };
+            for s in [direct_2d(), four_2d()] {
+                cell(monte_carlo(&s, &p, runs, (s2, sv), turn), s.positions.len());
+            }
+            for s in [overlapping_3d(), direct_3d(), concentric_3d()] {
+                cell(monte_carlo(&s, &p, runs, (s3, sv), turn), s.positions.len());
+            }
+            println!("{line}");
+        }
+    }
+}

@@ -9,28 +9,31 @@
 //! - `[τ] = −([p]·[v]) / ([v]·[v])` (eq. 6.11): positive while `j` closes in.
 //!   A `[v]` box containing 0 gives an unbounded `[τ]`; `v ≡ 0` gives the
 //!   entire line (the separation never changes).
-//! - `[r_m] = [p] − ([p]·[v̂])[v̂]` (eq. 6.10 in 2D, eq. 7.2 in 3D, the same
-//!   vector): the miss vector **from i to j** at closest approach
-//!   (`r_m = p + vτ`).
+//! - `[r_m]`, the miss vector **from i to j** at closest approach
+//!   (`r_m = p + vτ`): in 2D eq. 6.10, `[r_m] = [s]·rot_cw([v̂])` with the
+//!   signed miss `[s] = det([p], [v])/‖[v]‖` (eq. 6.9's `r̂_m = rot_cw(v̂)`);
+//!   in 3D eq. 7.2, `[r_m] = [p] − ([p]·[v̂])[v̂]`.
 //! - `[r_safe] = r_i + s_f·[r_j]` (eq. 6.12); `[r_res] = [r_safe] − ‖[r_m]‖`
-//!   (eq. 6.13), where the lower bound of `‖[r_m]‖` is raised to
+//!   (eq. 6.13), with `‖r_m‖ = |det(p, v)|/‖v‖` (2D) or `‖p × v‖/‖v‖` (3D)
+//!   evaluated on the boxes, capped by `‖[p]‖` and its lower bound raised to
 //!   `‖[p]‖ − ‖[v]‖·tau_max` (valid for every closest approach inside the
 //!   horizon; it is what keeps a neighbour whose `[v]` contains 0 from being a
 //!   threat forever).
 //! - `j` is a **threat** when `sup[τ] ≥ 0`, `inf[τ] ≤ tau_max` and
 //!   `sup[r_res] > 0`.
 //! - The correction points **away from j's closest-approach point**:
-//!   `[d̂] = normalize(−[r_m])` (eq. 6.16's `[r̂_m]` taken with the sign that
-//!   enlarges the miss; read literally, eq. 6.9's `r̂_m` is a fixed
-//!   perpendicular of `v̂` that points toward `j` on one side of the line).
-//!   When `[r_m]` contains the zero vector the side is ambiguous and
-//!   [`Side`] picks `±normalize(up × [v̂])`, `+` being the right of the line of
-//!   approach (2D: `up × v̂ = (−v̂_y, v̂_x)`); relative velocities flip between
-//!   `i` and `j`, so the rule is reciprocal: both turn right.
-//!   [`Side::Selection`] (default) follows the selection strategy:
-//!   `pass_right` → right, `pass_left` → left, `mid` → the side of
-//!   `mid([r_m])` (an exact tie turns right, the thesis's right-hand pass,
-//!   Fig. 6.18).
+//!   `[d̂] = normalize(−[r_m])`, in 2D `sign([s])·rot_ccw([v̂])` (eq. 6.16's
+//!   `[r̂_m]` taken with the sign that enlarges the miss; read literally,
+//!   eq. 6.9's `r̂_m` is a fixed perpendicular of `v̂` that points toward `j`
+//!   on one side of the line). When `[r_m]` may vanish (2D: `[s] ∋ 0`; 3D: the
+//!   box contains the zero vector) the side is ambiguous and [`Side`] picks
+//!   `±normalize(up × [v̂])`, `+` being the right of the line of approach
+//!   (2D: `up × v̂ = (−v̂_y, v̂_x)`); relative velocities flip between `i` and
+//!   `j`, so the rule is reciprocal: both turn right. [`Side::Selection`]
+//!   (default) follows the selection strategy: `pass_right` → right,
+//!   `pass_left` → left, `mid` → the side of `mid([r_m])` (an exact tie turns
+//!   right, the thesis's right-hand pass, Fig. 6.18). A `[v]` that may vanish
+//!   steps straight away from `[p]`.
 //! - `[r_vsi] = share·max([r_res], 0)·[d̂]` (eq. 6.16, [`Share`]), and with
 //!   `[τ_c] = [τ]` clipped to `[dt, tau_max]`,
 //!   `[U_j] = [v_i]·[τ_c] + [r_vsi]` (eq. 6.17), turned into the box that is
@@ -39,8 +42,9 @@
 //!   current course but a threat at the preferred velocity is a *held* threat
 //!   with a zero correction (its region is the current course).
 //! - Threats are ordered by `inf‖[p]‖` (nearest first; ties by input index;
-//!   held threats after all others) and intersected successively; a threat whose intersection would be empty
-//!   is skipped and counted (the nearest keeps priority, §6.5.7).
+//!   held threats after all others) and intersected successively; a threat
+//!   whose intersection would be empty is skipped and counted (the nearest
+//!   keeps priority, §6.5.7).
 //! - The result, as velocities, is intersected with the actuator limits
 //!   (speed box `[−v_max, v_max]^D` and, with `max_accel`, `[v_i] + dt·[−a,a]^D`);
 //!   a point is selected ([`Selection`]). When that intersection is empty the
@@ -198,10 +202,12 @@ fn solve<const D: usize>(
 ) -> (Decision<D>, IVec<D>, IVec<D>) {
     const { assert!(D >= 2, "IA needs at least two dimensions") };
     let side = params.side.resolve(params.selection);
+    let ctx = threat::Context::new(agent);
+    let record = rows.is_some();
     scratch.order.clear();
     scratch.regions.clear();
     for (k, nb) in neighbors.iter().enumerate() {
-        let w = neighbor_work(agent, nb, params, side);
+        let w = neighbor_work(agent, nb, params, side, &ctx, record);
         if w.threat {
             let key = iavoid_interval::norm(&nb.rel_position).inf();
             let slot = scratch.order.len() as u32;

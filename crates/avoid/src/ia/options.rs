@@ -20,6 +20,11 @@ pub enum Share {
     Half,
     /// The agent takes the whole correction (the neighbour is not assumed to help).
     Full,
+    /// The responsibility interval `[share of eq. 6.16, 1]`: anything from
+    /// the cooperative share to the whole correction is acceptable, so each
+    /// region is a segment, not a point, even for exact sensing, and
+    /// several threats' regions can intersect. VS uses its midpoint.
+    Span,
 }
 
 /// How one velocity is picked from the final region (§6.5.8, §6.6.1).
@@ -125,13 +130,16 @@ pub struct IaParams {
     /// `r_res > 0`; the reference code does not clip).
     pub clip_resolution: bool,
     /// Hold course: a neighbour that is not a threat at the current velocity
-    /// but would be one at the preferred velocity stays a threat with a zero
-    /// correction (the region is the current course), until its closest
+    /// but would be one if the agent turned back to its preferred velocity —
+    /// and the neighbour, running the same rule, turned back by as much
+    /// (relative velocity `[v] + 2([v_i] − v_pref)`) — stays a threat with a
+    /// zero correction (the region is the current course) until its closest
     /// approach has passed. Without it an agent that has just reached a safe
     /// miss turns back toward its waypoint, re-enters the conflict one step
-    /// later, and the miss dips below `r_safe` at each such switch near the
-    /// closest approach. The thesis keeps avoiding "until `[τ] < 0`" (§6.6.1);
-    /// this is that rule, restricted to neighbours that matter.
+    /// later, and the miss dips below `r_safe` at each such switch (both
+    /// agents of a pair switch together: the reciprocal dance). The thesis
+    /// keeps avoiding "until `[τ] < 0`" (§6.6.1); this is that rule,
+    /// restricted to neighbours that matter.
     pub hold: bool,
 }
 
@@ -186,7 +194,12 @@ fn parse_share(name: &str, value: &ParamValue) -> Result<Share, InvalidArgument>
         "thesis" | "speed" => Ok(Share::Thesis),
         "half" => Ok(Share::Half),
         "full" => Ok(Share::Full),
-        s => Err(bad_choice(name, s, "\"thesis\", \"half\", \"full\"")),
+        "span" => Ok(Share::Span),
+        s => Err(bad_choice(
+            name,
+            s,
+            "\"thesis\", \"half\", \"full\", \"span\"",
+        )),
     }
 }
 

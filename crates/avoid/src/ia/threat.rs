@@ -58,15 +58,24 @@ fn left_box<const D: usize>(a: &IVec<D>) -> IVec<D> {
 }
 
 /// The enclosure of eq. 6.16's share of agent i.
-fn share_box<const D: usize>(agent: &BoxAgent<D>, v: &IVec<D>, share: Share) -> Interval {
+fn share_box<const D: usize>(
+    agent: &BoxAgent<D>,
+    v: &IVec<D>,
+    share: Share,
+    ctx: &Context,
+) -> Interval {
     match share {
         Share::Half => Interval::point(0.5),
         Share::Full => Interval::ONE,
+        Share::Span => {
+            let s = share_box(agent, v, Share::Thesis, ctx);
+            between(s.inf(), 1.0)
+        }
         Share::Thesis => {
             // f(a, b) = b/(a + b) rises with b = ‖v_j‖ and falls with a = ‖v_i‖,
             // so its range over the boxes is [f(a₂, b₁), f(a₁, b₂)]; 0/0 (both
             // stopped) is given its limit range [0, 1].
-            let ni = norm(&agent.velocity);
+            let ni = ctx.speed_box;
             let vj = IVec::<D>::from_fn(|k, _| agent.velocity[k] + v[k]);
             let nj = norm(&vj);
             let ratio = |b: f64, a: f64| {
@@ -89,26 +98,53 @@ fn share_box<const D: usize>(agent: &BoxAgent<D>, v: &IVec<D>, share: Share) -> 
 }
 
 /// The unit correction direction box `[d̂]`: away from the closest-approach
-/// point, `normalize(−[r_m])`, unless `[r_m]` contains the zero vector (the
-/// side of passing is ambiguous). Then, with `[v̂]` the approach direction,
-/// `±normalize(up × [v̂])` by the side rule (`+` = right of the line of
-/// approach, so both agents of a head-on pair turn right); when `[v]` may
-/// vanish, straight away from `j` (`normalize(−[p])`); when `[p]` may vanish
-/// too, the side rule applied to the agent's own heading.
+/// point, unless the side of passing is ambiguous (`[r_m]` may vanish).
+///
+/// - 2D (eq. 6.10): `r_m = s·rot_cw(v̂)` with `s = det(p, v)/‖v‖`, so away is
+///   `sign(s)·rot_ccw(v̂) = sign(s)·(up × v̂)`; ambiguous when `[s] ∋ 0`.
+/// - 3D: `normalize(−[r_m])`; ambiguous when the box `[r_m]` contains 0.
+///
+/// Ambiguous: with `[v̂]` the approach direction, `±normalize(up × [v̂])` by
+/// the side rule (`+` = right of the line of approach, so both agents of a
+/// head-on pair turn right; `Estimate` takes the side of `mid([r_m])`, in 2D
+/// the sign of `mid([s])`); when `[v]` may vanish, straight away from `j`
+/// (`normalize(−[p])`); when `[p]` may vanish too, the side rule applied to
+/// the agent's own heading.
 fn direction<const D: usize>(
     agent: &BoxAgent<D>,
     p: &IVec<D>,
-    v_hat: &IVec<D>,
-    v_may_vanish: bool,
-    miss: &IVec<D>,
+    geo: &Geometry<D>,
     side: Side,
 ) -> IVec<D> {
     let neg = |b: &IVec<D>| b.map(|x| -x);
-    if !has_zero(miss) {
-        return normalize(&neg(miss));
-    }
-    let lateral = if !v_may_vanish {
-        normalize(&left_box(v_hat))
+    let estimate_right = match geo.signed_miss {
+        // 2D: r_m = s·rot_cw(v̂).
+        Some(s) if !geo.v_may_vanish => {
+            if !s.contains(0.0) {
+                let lateral = left_box(&geo.v_hat);
+                return if s.inf() > 0.0 {
+                    lateral
+                } else {
+                    neg(&lateral)
+                };
+            }
+            s.mid() >= 0.0
+        }
+        _ => {
+            if !has_zero(&geo.miss) {
+                return normalize(&neg(&geo.miss));
+            }
+            false
+        }
+    };
+    let lateral = if !geo.v_may_vanish {
+        let l = left_box(&geo.v_hat);
+        // In 2D up × v̂ is already a box of unit vectors.
+        if D == 2 {
+            l
+        } else {
+            normalize(&l)
+        }
     } else if !has_zero(p) {
         return normalize(&neg(p));
     } else {
@@ -119,7 +155,10 @@ fn direction<const D: usize>(
     let right = match side {
         Side::Right | Side::Selection => true,
         Side::Left => false,
-        Side::Estimate => (-iavoid_interval::mid(miss)).dot(&iavoid_interval::mid(&lateral)) >= 0.0,
+        Side::Estimate => match geo.signed_miss {
+            Some(_) if !geo.v_may_vanish => estimate_right,
+            _ => (-iavoid_interval::mid(&geo.miss)).dot(&iavoid_interval::mid(&lateral)) >= 0.0,
+        },
     };
     if right {
         lateral
@@ -128,22 +167,40 @@ fn direction<const D: usize>(
     }
 }
 
-/// The closest-approach enclosures for relative boxes `p`, `v`.
-struct Approach<const D: usize> {
+/// The cheap part of the closest-approach analysis (no normalisation): all
+/// the threat test needs.
+struct Test {
     tau: Interval,
-    v_hat: IVec<D>,
-    v_may_vanish: bool,
-    miss: IVec<D>,
+    /// 2D: `det([p], [v])/‖[v]‖`, the signed miss distance.
+    signed_miss: Option<Interval>,
     resolution: Interval,
     threat: bool,
 }
 
-fn approach<const D: usize>(
+/// `‖r_m‖ = |det(p, v)|/‖v‖` (2D) or `‖p × v‖/‖v‖` (3D), as an interval, and
+/// the signed 2D value; `None` for other dimensions.
+fn perpendicular<const D: usize>(
     p: &IVec<D>,
     v: &IVec<D>,
-    r_safe: Interval,
-    horizon: f64,
-) -> Approach<D> {
+    v_norm: Interval,
+) -> Option<(Interval, Option<Interval>)> {
+    match D {
+        2 => {
+            let s = (p[0] * v[1] - p[1] * v[0]) / v_norm;
+            Some((s.abs(), Some(s)))
+        }
+        3 => {
+            let c0 = p[1] * v[2] - p[2] * v[1];
+            let c1 = p[2] * v[0] - p[0] * v[2];
+            let c2 = p[0] * v[1] - p[1] * v[0];
+            let n = (c0.sqr() + c1.sqr() + c2.sqr()).sqrt();
+            Some((n / v_norm, None))
+        }
+        _ => None,
+    }
+}
+
+fn test<const D: usize>(p: &IVec<D>, v: &IVec<D>, r_safe: Interval, horizon: f64) -> Test {
     let vv = norm_sqr(v);
     let v_is_zero = vv.sup() == 0.0;
     // eq. 6.11. With v ≡ 0 the separation is constant: every time is a
@@ -153,91 +210,156 @@ fn approach<const D: usize>(
     } else {
         -(dot(p, v) / vv)
     };
-    let v_hat = normalize(v);
-    // eqs. 6.10 / 7.2: r_m = p − (p·v̂)v̂ (r_m = p when v ≡ 0).
-    let miss = if v_is_zero {
-        *p
+    let p_norm = norm(p);
+    let v_norm = vv.sqrt();
+    let (miss_norm, signed_miss) = if v_is_zero {
+        (p_norm, None)
     } else {
-        let pv = dot(p, &v_hat);
-        IVec::<D>::from_fn(|k, _| p[k] - v_hat[k] * pv)
+        perpendicular(p, v, v_norm).unwrap_or_else(|| {
+            let v_hat = normalize(v);
+            let pv = dot(p, &v_hat);
+            (norm(&IVec::<D>::from_fn(|k, _| p[k] - v_hat[k] * pv)), None)
+        })
     };
-    // ‖r_m‖ over the velocities whose closest approach lies in [0, horizon]:
-    // there ‖r_m‖ = ‖p + vτ‖ ≥ ‖p‖ − ‖v‖·horizon, which bounds the miss of a
-    // box whose [v] contains 0 (pitfall 1).
-    let miss_norm = norm(&miss);
-    let reach = (norm(p) - norm(v) * horizon).inf();
-    let distance = between(miss_norm.inf().max(reach), miss_norm.sup());
+    // ‖r_m‖ ≤ ‖p‖; and over the velocities whose closest approach lies in
+    // [0, horizon], ‖r_m‖ = ‖p + vτ‖ ≥ ‖p‖ − ‖v‖·horizon, which bounds the
+    // miss of a box whose [v] contains 0 (pitfall 1).
+    let reach = (p_norm - v_norm * horizon).inf();
+    let distance = between(
+        miss_norm.inf().max(reach),
+        miss_norm.sup().min(p_norm.sup()),
+    );
     let resolution = r_safe - distance;
     let threat =
         tau.sup() >= 0.0 && tau.inf() <= horizon && !distance.is_empty() && resolution.sup() > 0.0;
-    Approach {
+    Test {
         tau,
-        v_hat,
-        v_may_vanish: has_zero(v),
-        miss,
+        signed_miss,
         resolution,
         threat,
     }
 }
 
+/// The direction part: `[v̂]` and the miss vector `[r_m]`.
+struct Geometry<const D: usize> {
+    v_hat: IVec<D>,
+    v_may_vanish: bool,
+    miss: IVec<D>,
+    signed_miss: Option<Interval>,
+}
+
+fn geometry<const D: usize>(p: &IVec<D>, v: &IVec<D>, t: &Test) -> Geometry<D> {
+    let v_hat = normalize(v);
+    let miss = match (t.signed_miss, D) {
+        // eq. 6.10: r_m = det(p, v̂)·r̂_m, r̂_m = rot_cw(v̂) (eq. 6.9).
+        (Some(s), 2) => {
+            let mut m = IVec::<D>::repeat(Interval::ZERO);
+            m[0] = s * v_hat[1];
+            m[1] = -(s * v_hat[0]);
+            m
+        }
+        _ if t.tau.is_entire() && norm_sqr(v).sup() == 0.0 => *p,
+        // eq. 7.2: r_m = v̂ × (p × v̂) = p − (p·v̂)v̂.
+        _ => {
+            let pv = dot(p, &v_hat);
+            IVec::<D>::from_fn(|k, _| p[k] - v_hat[k] * pv)
+        }
+    };
+    Geometry {
+        v_hat,
+        v_may_vanish: has_zero(v),
+        miss,
+        signed_miss: t.signed_miss,
+    }
+}
+
+/// Per-call quantities shared by every neighbour.
+pub(crate) struct Context {
+    /// `‖[v_i]‖`.
+    pub speed_box: Interval,
+    /// `‖v_pref‖`.
+    pub pref_speed: f64,
+}
+
+impl Context {
+    pub(crate) fn new<const D: usize>(agent: &BoxAgent<D>) -> Context {
+        Context {
+            speed_box: norm(&agent.velocity),
+            pref_speed: agent.pref_velocity.norm(),
+        }
+    }
+}
+
 /// The interval construction for neighbour `nb` of `agent`. `side` is the
-/// resolved side rule.
+/// resolved side rule; `record` computes `[r_m]` for non-threats too (for
+/// the explanation; the decision never reads it).
 pub(crate) fn neighbor_work<const D: usize>(
     agent: &BoxAgent<D>,
     nb: &BoxNeighbor<D>,
     params: &IaParams,
     side: Side,
+    ctx: &Context,
+    record: bool,
 ) -> Work<D> {
     let p = &nb.rel_position;
     let v = &nb.rel_velocity;
     let horizon = params.tau_max;
     let r_safe = agent.radius + params.safety_factor * nb.radius;
-    let a = approach(p, v, r_safe, horizon);
-    // Hold course when the preferred velocity would bring the conflict back
-    // (relative velocity v_j − v_pref = [v] + [v_i] − v_pref).
-    let held = !a.threat && params.hold && a.tau.sup() >= 0.0 && a.tau.inf() <= horizon && {
-        let vp = IVec::<D>::from_fn(|k, _| v[k] + agent.velocity[k] - agent.pref_velocity[k]);
-        approach(p, &vp, r_safe, horizon).threat
+    let t = test(p, v, r_safe, horizon);
+    // Hold course when turning back to the preferred velocity would bring the
+    // conflict back, assuming the neighbour (running the same rule) turns back
+    // by as much: relative velocity [v] + 2([v_i] − v_pref).
+    let held = !t.threat && params.hold && t.tau.sup() >= 0.0 && t.tau.inf() <= horizon && {
+        let vp =
+            IVec::<D>::from_fn(|k, _| v[k] + (agent.velocity[k] - agent.pref_velocity[k]) * 2.0);
+        test(p, &vp, r_safe, horizon).threat
     };
-    let threat = a.threat || held;
+    let threat = t.threat || held;
     let mut work = Work {
-        tau: a.tau,
-        miss: a.miss,
-        resolution: a.resolution,
+        tau: t.tau,
+        miss: empty_box(),
+        resolution: t.resolution,
         correction: empty_box(),
         region: empty_box(),
         threat,
         held,
     };
     if !threat {
+        if record {
+            work.miss = geometry(p, v, &t).miss;
+        }
         return work;
     }
     let correction = if held {
+        if record {
+            work.miss = geometry(p, v, &t).miss;
+        }
         IVec::<D>::repeat(Interval::ZERO)
     } else {
-        let dir = direction(agent, p, &a.v_hat, a.v_may_vanish, &a.miss, side);
+        let geo = geometry(p, v, &t);
+        work.miss = geo.miss;
+        let dir = direction(agent, p, &geo, side);
         let res = if params.clip_resolution {
-            between(a.resolution.inf().max(0.0), a.resolution.sup())
+            between(t.resolution.inf().max(0.0), t.resolution.sup())
         } else {
-            a.resolution
+            t.resolution
         };
         // eq. 6.16.
-        scale(share_box(agent, v, params.share) * res, &dir)
+        scale(share_box(agent, v, params.share, ctx) * res, &dir)
     };
-    let tau = a.tau;
+    let tau = t.tau;
     let top = horizon.max(params.dt);
     let tau_c = between(
         tau.inf().clamp(params.dt, top),
         tau.sup().clamp(params.dt, top),
     );
     let vi = &agent.velocity;
-    let speed = agent.pref_velocity.norm();
     // eq. 6.17: [U_j] = [v_i][τ] + [r_vsi].
     let displacement = || IVec::<D>::from_fn(|k, _| vi[k] * tau_c + correction[k]);
     work.correction = correction;
     work.region = match params.region {
         Region::Position => displacement(),
-        Region::Heading => normalize(&displacement()).map(|x| x * speed),
+        Region::Heading => normalize(&displacement()).map(|x| x * ctx.pref_speed),
         Region::Velocity => IVec::<D>::from_fn(|k, _| vi[k] + correction[k] / tau_c),
     };
     work

@@ -94,7 +94,7 @@ pub fn concentric_3d() -> Scenario<3> {
 /// What a run produced.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Outcome {
-    /// Pair-steps with `‖Δp‖ < r_i + r_j − ι`.
+    /// Distinct pairs that ever came closer than `r_i + r_j − ι`.
     pub collisions: usize,
     /// Smallest centre-to-centre distance seen.
     pub min_separation: f64,
@@ -135,18 +135,113 @@ impl<const D: usize> View<D> {
     }
 }
 
-/// Run `scenario` for at most `max_steps` steps with `decide`.
+/// A seeded stream of standard normal numbers (SplitMix64 + Box–Muller):
+/// deterministic test noise.
+pub struct Gauss(u64);
+
+impl Gauss {
+    pub fn new(seed: u64) -> Gauss {
+        Gauss(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03)
+    }
+    fn uniform(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        (((z ^ (z >> 31)) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+    pub fn normal(&mut self) -> f64 {
+        let (u, v) = (self.uniform(), self.uniform());
+        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    }
+    fn vector<const D: usize>(&mut self, sigma: f64) -> Vector<D> {
+        Vector::<D>::from_fn(|_, _| sigma * self.normal())
+    }
+}
+
+/// A simplified representative sensing model (thesis Tables 6.1 / 7.2):
+/// each measurement is the truth plus Gaussian noise, boxed at ±3σ. The
+/// neighbour radius box follows from the range box (`[r] = r·[d]/d`).
+#[derive(Clone, Copy, Debug)]
+pub struct Noise {
+    /// Relative position (range) σ (m).
+    pub sigma_r: f64,
+    /// Velocity σ (m/s), own and relative.
+    pub sigma_v: f64,
+    /// Initial position perturbation σ (m), the Monte-Carlo symmetry breaker.
+    pub sigma_p: f64,
+    /// Seed of the run.
+    pub seed: u64,
+}
+
+/// Loop options beyond the scenario.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Loop {
+    /// Sensing noise (`None`: ideal, exact zero-width boxes).
+    pub noise: Option<Noise>,
+    /// Heading-rate limit (rad/s): the commanded direction is turned from the
+    /// current one by at most `rate·dt` (the thesis's 0.25, its code's 0.5).
+    pub turn_rate: Option<f64>,
+}
+
+fn noisy_box<const D: usize>(x: Vector<D>, g: &mut Gauss, sigma: f64) -> iavoid_interval::IVec<D> {
+    let m = x + g.vector::<D>(sigma);
+    iavoid_interval::IVec::<D>::from_fn(|k, _| Interval::around(m[k], 3.0 * sigma).unwrap())
+}
+
+/// Turn `want` so that its direction is within `max_angle` of `current`'s.
+fn limit_turn<const D: usize>(current: Vector<D>, want: Vector<D>, max_angle: f64) -> Vector<D> {
+    let (nc, nw) = (current.norm(), want.norm());
+    if nc == 0.0 || nw == 0.0 {
+        return want;
+    }
+    let (u, w) = (current / nc, want / nw);
+    let cos = u.dot(&w).clamp(-1.0, 1.0);
+    if cos.acos() <= max_angle {
+        return want;
+    }
+    let perp = w - u * cos;
+    let perp = if perp.norm() > 1e-12 {
+        perp / perp.norm()
+    } else {
+        // Straight back: turn toward the left of the current heading.
+        let mut l = Vector::<D>::zeros();
+        l[0] = -u[1];
+        l[1] = u[0];
+        l / l.norm().max(1e-300)
+    };
+    (u * max_angle.cos() + perp * max_angle.sin()) * nw
+}
+
+/// Run `scenario` for at most `max_steps` steps with `decide`, ideal sensing.
 pub fn run<const D: usize>(
     scenario: &Scenario<D>,
     max_steps: usize,
+    decide: impl FnMut(&View<D>) -> Decision<D>,
+) -> Outcome {
+    run_with(scenario, max_steps, Loop::default(), decide)
+}
+
+/// Run `scenario` with the loop options `opts`.
+pub fn run_with<const D: usize>(
+    scenario: &Scenario<D>,
+    max_steps: usize,
+    opts: Loop,
     mut decide: impl FnMut(&View<D>) -> Decision<D>,
 ) -> Outcome {
     let n = scenario.positions.len();
     let dt = scenario.dt;
     let wp = scenario.waypoints();
+    let mut gauss = opts.noise.map(|z| Gauss::new(z.seed));
     let mut pos = scenario.positions.clone();
+    if let (Some(g), Some(z)) = (gauss.as_mut(), opts.noise) {
+        for p in &mut pos {
+            *p += g.vector::<D>(z.sigma_p);
+        }
+    }
     let mut vel = scenario.velocities.clone();
     let mut done = vec![false; n];
+    let mut collided = vec![false; n * n];
     let mut out = Outcome {
         collisions: 0,
         min_separation: f64::INFINITY,
@@ -176,21 +271,46 @@ pub fn run<const D: usize>(
                 .collect();
             near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             near.truncate(MAX_NEIGHBORS);
-            let view = View {
-                agent: BoxAgent {
-                    velocity: from_point(&vel[i]),
-                    pref_velocity: pref,
-                    radius: RADIUS,
-                    max_speed: MAX_SPEED,
+            let view = match (gauss.as_mut(), opts.noise) {
+                (Some(g), Some(z)) => View {
+                    agent: BoxAgent {
+                        velocity: noisy_box(vel[i], g, z.sigma_v),
+                        pref_velocity: pref,
+                        radius: RADIUS,
+                        max_speed: MAX_SPEED,
+                    },
+                    neighbors: near
+                        .iter()
+                        .map(|&(d, j)| {
+                            let spread = (3.0 * z.sigma_r / d).min(1.0);
+                            BoxNeighbor {
+                                rel_position: noisy_box(pos[j] - pos[i], g, z.sigma_r),
+                                rel_velocity: noisy_box(vel[j] - vel[i], g, z.sigma_v),
+                                radius: Interval::new(
+                                    RADIUS * (1.0 - spread),
+                                    RADIUS * (1.0 + spread),
+                                )
+                                .unwrap(),
+                            }
+                        })
+                        .collect(),
                 },
-                neighbors: near
-                    .iter()
-                    .map(|&(_, j)| BoxNeighbor {
-                        rel_position: from_point(&(pos[j] - pos[i])),
-                        rel_velocity: from_point(&(vel[j] - vel[i])),
-                        radius: Interval::point(RADIUS),
-                    })
-                    .collect(),
+                _ => View {
+                    agent: BoxAgent {
+                        velocity: from_point(&vel[i]),
+                        pref_velocity: pref,
+                        radius: RADIUS,
+                        max_speed: MAX_SPEED,
+                    },
+                    neighbors: near
+                        .iter()
+                        .map(|&(_, j)| BoxNeighbor {
+                            rel_position: from_point(&(pos[j] - pos[i])),
+                            rel_velocity: from_point(&(vel[j] - vel[i])),
+                            radius: Interval::point(RADIUS),
+                        })
+                        .collect(),
+                },
             };
             let decision = decide(&view);
             assert!(
@@ -200,7 +320,10 @@ pub fn run<const D: usize>(
                 decision.velocity
             );
             assert!(decision.velocity.norm() <= MAX_SPEED + 1e-9);
-            next[i] = decision.velocity;
+            next[i] = match opts.turn_rate {
+                Some(rate) => limit_turn(vel[i], decision.velocity, rate * dt),
+                None => decision.velocity,
+            };
         }
         vel = next;
         for i in 0..n {
@@ -210,7 +333,8 @@ pub fn run<const D: usize>(
             for j in i + 1..n {
                 let s = (pos[i] - pos[j]).norm();
                 out.min_separation = out.min_separation.min(s);
-                if s < 2.0 * RADIUS - IOTA {
+                if s < 2.0 * RADIUS - IOTA && !collided[i * n + j] {
+                    collided[i * n + j] = true;
                     out.collisions += 1;
                 }
             }
