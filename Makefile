@@ -21,6 +21,7 @@ lint: $(PY)
 	cargo fmt --all --check
 	cargo clippy --workspace --all-targets -- -D warnings
 	cargo clippy -p iavoid --all-targets --features python -- -D warnings
+	RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps -q
 
 # Property tests use fixed seeds here so CI cannot fail by luck of the draw;
 # run `cargo test` / `pytest` directly to explore fresh random cases.
