@@ -57,21 +57,42 @@ const P3: f64 = f64::from_bits(0x3BA3_198A_2E03_7073);
 /// 2^19: the limit of the fast quadrant computation.
 const QUADRANT_FAST_LIMIT: f64 = 524_288.0;
 
+/// Bit pattern of +inf.
+const INF_BITS: u64 = 0x7FF0_0000_0000_0000;
+
+/// `x` moved down by [`LIBM_ULPS`] ulps (branch-free for the usual finite
+/// values; zero, tiny, infinite: the exact std steps).
 #[inline(always)]
-fn down(mut x: f64) -> f64 {
+fn down(x: f64) -> f64 {
+    let bits = x.to_bits();
+    let mag = bits & !(1 << 63);
+    if mag > LIBM_ULPS as u64 && mag < INF_BITS {
+        let neg = (bits as i64) >> 63; // 0 or −1
+        let delta = (-1 - 2 * neg) * LIBM_ULPS as i64;
+        f64::from_bits((bits as i64).wrapping_add(delta) as u64)
+    } else {
+        down_slow(x)
+    }
+}
+
+/// `x` moved up by [`LIBM_ULPS`] ulps.
+#[inline(always)]
+fn up(x: f64) -> f64 {
+    -down(-x)
+}
+
+#[cold]
+fn down_slow(mut x: f64) -> f64 {
     for _ in 0..LIBM_ULPS {
         x = x.next_down();
     }
     x
 }
 
-#[inline(always)]
-fn up(mut x: f64) -> f64 {
-    for _ in 0..LIBM_ULPS {
-        x = x.next_up();
-    }
-    x
-}
+/// 1.5·2^52: adding and subtracting it rounds a double below 2^51 to the
+/// nearest integer (ties to even) without `round`, which is a libcall on
+/// baseline x86_64.
+const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
 
 /// `⌊x / (π/2)⌋` when it can be certified cheaply (see the module docs).
 #[inline]
@@ -79,18 +100,20 @@ fn quadrant_fast(x: f64) -> Option<i64> {
     if x.abs() >= QUADRANT_FAST_LIMIT {
         return None;
     }
-    let k = (x * FRAC_2_PI).round();
+    let k = (x * FRAC_2_PI + ROUND_MAGIC) - ROUND_MAGIC;
     if k == 0.0 {
         // r = x exactly.
         return Some(if x < 0.0 { -1 } else { 0 });
     }
-    let r1 = (-k).mul_add(P1, x) - k * P2;
-    let r = (-k).mul_add(P3, r1);
+    // k·P1 and k·P2 are exact, x − k·P1 is exact (Sterbenz).
+    let r1 = (x - k * P1) - k * P2;
+    let r = r1 - k * P3;
     let err = r.abs() * f64::EPSILON * 0.5 + 1e-30;
     if r.abs() <= err {
         return None;
     }
-    Some(if r > 0.0 { k as i64 } else { k as i64 - 1 })
+    // n = k, or k − 1 when r < 0, as a select (no branch on the data).
+    Some((k - f64::from(u8::from(r < 0.0))) as i64)
 }
 
 /// The quadrant of `x` modulo 4, from the signs of libm's sin and cos.
@@ -136,10 +159,10 @@ fn quadrants_slow(a: f64, b: f64) -> Option<(i64, i64)> {
     (m < 4).then_some((qa, qa + m))
 }
 
-/// Whether some `n` in `(na, nb]` has `n ≡ r (mod 4)`.
+/// Whether some `n` in `(na, nb]` has `n ≡ r (mod 4)` (no loop, no branch).
 #[inline]
 fn crosses(na: i64, nb: i64, r: i64) -> bool {
-    (na + 1..=nb).any(|n| n.rem_euclid(4) == r)
+    (nb - r).div_euclid(4) > (na - r).div_euclid(4)
 }
 
 /// Whether the libm value at `x` must be widened (not an exact special case).
@@ -240,17 +263,12 @@ impl Interval {
             return full;
         };
         let (sa, sb) = (a.sin(), b.sin());
-        // sin 0 = 0 exactly: no widening at a zero endpoint.
-        let hi = if crosses(na, nb, 1) {
-            1.0
-        } else {
-            hi_of(sa, a == 0.0).max(hi_of(sb, b == 0.0)).min(1.0)
-        };
-        let lo = if crosses(na, nb, 3) {
-            -1.0
-        } else {
-            lo_of(sa, a == 0.0).min(lo_of(sb, b == 0.0)).max(-1.0)
-        };
+        // sin 0 = 0 exactly: no widening at a zero endpoint. Both candidates
+        // are computed so the choice is a select, not a branch.
+        let hi_v = hi_of(sa, a == 0.0).max(hi_of(sb, b == 0.0)).min(1.0);
+        let lo_v = lo_of(sa, a == 0.0).min(lo_of(sb, b == 0.0)).max(-1.0);
+        let hi = if crosses(na, nb, 1) { 1.0 } else { hi_v };
+        let lo = if crosses(na, nb, 3) { -1.0 } else { lo_v };
         Interval::raw(lo, hi)
     }
 
@@ -275,16 +293,10 @@ impl Interval {
             return full;
         };
         let (ca, cb) = (a.cos(), b.cos());
-        let hi = if crosses(na, nb, 0) {
-            1.0
-        } else {
-            hi_of(ca.max(cb), false).min(1.0)
-        };
-        let lo = if crosses(na, nb, 2) {
-            -1.0
-        } else {
-            lo_of(ca.min(cb), false).max(-1.0)
-        };
+        let hi_v = hi_of(ca.max(cb), false).min(1.0);
+        let lo_v = lo_of(ca.min(cb), false).max(-1.0);
+        let hi = if crosses(na, nb, 0) { 1.0 } else { hi_v };
+        let lo = if crosses(na, nb, 2) { -1.0 } else { lo_v };
         Interval::raw(lo, hi)
     }
 
