@@ -252,6 +252,18 @@ def test_bad_arguments_fail_before_any_work(tmp_path: Path) -> None:
     assert not (tmp_path / "x").exists()
 
 
+@needs_run
+def test_unknown_names_fail_before_any_work(tmp_path: Path) -> None:
+    for kw, msg in (
+        ({"methods": "vo,nope"}, "unknown method 'nope'"),
+        ({"sensing": "perfect"}, "no sensing condition 'perfect'"),
+        ({"scenarios": "no_such_scenario"}, "no_such_scenario"),
+    ):
+        with pytest.raises(ValueError, match=msg):
+            _mc(tmp_path / "x", runner=None, **kw)
+    assert not (tmp_path / "x").exists()
+
+
 def test_dask_missing_gives_a_clear_error(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setitem(sys.modules, "dask.distributed", None)
     with pytest.raises(mc.MissingExtraError, match=r"pip install 'iavoid\[dask\]'"):

@@ -448,6 +448,21 @@ def cells_of(
     ]
 
 
+def _check_cells(cells: Sequence[Cell]) -> None:
+    """Unknown methods, scenarios or sensing conditions of ``iavoid.run`` fail here, before
+    any work is done."""
+    try:
+        simulate = importlib.import_module("iavoid.simulate")
+        scenarios = importlib.import_module("iavoid.scenarios")
+    except ImportError:  # pragma: no cover - a build without the simulation layer
+        return
+    for cell in cells:
+        if cell.method not in simulate.METHODS:
+            known = ", ".join(simulate.METHODS)
+            raise ValueError(f"unknown method {cell.method!r} (known: {known})")
+        scenarios.get(cell.scenario).sensor(cell.sensing)
+
+
 def plan(
     cells: Sequence[Cell],
     runs: int,
@@ -472,6 +487,8 @@ def plan(
     opts = dict(options or {})
     version = _package_version()
     fingerprints = {c.scenario: scenario_fingerprint(c.scenario) for c in cells}
+    if runner is None:
+        _check_cells(cells)
     out_path = Path(out)
     chunks = out_path / "chunks" if chunk_dir is None else Path(chunk_dir)
     hashes: Dict[Cell, str] = {}

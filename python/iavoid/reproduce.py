@@ -491,6 +491,7 @@ def _collision_histograms(res: TableResult, path: Path) -> None:
             label=f"{_row_name(res.table, row)}: thesis {row.values.get('collisions', np.nan):.3g}"
             f", ours {v.mean():.3g}",
         )
+    ax.xaxis.set_major_locator(mc.require("matplotlib.ticker", "mc").MaxNLocator(integer=True))
     ax.set_xlabel("collisions per run (agents that collided)")
     ax.set_ylabel("share of runs")
     ax.set_title(f"Table {res.table.number}: collisions per run (legend: means)")
@@ -575,7 +576,6 @@ def _sweep_figure(
         return [sw.figure]
 
     groups = list(dict.fromkeys(g for sw, _, _ in sweep_frames for g in panels(sw)))
-    groups.sort()
     fig = figure.Figure(figsize=(5.0 * len(groups), 4.0), layout="constrained")
     axes = fig.subplots(1, len(groups), squeeze=False)[0]
     for ax, g in zip(axes, groups):
