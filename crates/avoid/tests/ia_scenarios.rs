@@ -153,7 +153,8 @@ fn monte_carlo<const D: usize>(
 /// measurements, σ_r 0.5 m (2D) / 0.1 m (3D), σ_v 0.5 m/s — with and without
 /// the heading-rate limits (0.25 rad/s: the thesis's text; 0.5: its code).
 /// Slow in debug builds: run with `IA_RUNS=100 cargo test --release -p iavoid
-/// --test ia_scenarios -- --ignored --nocapture`.
+/// --test ia_scenarios -- --ignored --nocapture` (`IA_OPTIONS` = comma-separated
+/// row labels, as printed, to run only those rows).
 #[test]
 #[ignore]
 fn ablation_table_monte_carlo() {

@@ -209,7 +209,7 @@ fn solve<const D: usize>(
     for (k, nb) in neighbors.iter().enumerate() {
         let w = neighbor_work(agent, nb, params, side, &ctx, record);
         if w.threat {
-            let key = iavoid_interval::norm(&nb.rel_position).inf();
+            let key = w.proximity;
             let slot = scratch.order.len() as u32;
             scratch.order.push((w.held, key, k as u32, slot));
             scratch.regions.extend(w.region.iter().copied());

@@ -3,6 +3,16 @@
 //! Every choice is a named option whose default is the thesis's (Douthwaite
 //! 2020, §6.5, ch. 7, Algorithm 2) or, where the text says nothing, the one
 //! documented on the field. Vector Sharing ([`crate::vs`]) reuses the enums.
+//!
+//! The stepping-loop ablation (`crates/avoid/tests/ia_scenarios.rs`,
+//! `ablation_table_monte_carlo`: 100 perturbed runs per cell, ideal and
+//! representative sensing, heading-rate limits none / 0.25 / 0.5 rad/s)
+//! found the thesis defaults collision-free in the exact table starts but
+//! not with perturbed starts in the four-agent scenario under ideal sensing
+//! (≈ 0.8–1.1 collisions per run: zero-width regions never intersect, so all
+//! but the nearest threat are skipped). `share = "span"` with
+//! `selection = "pass_right"` was collision-free in every cell but one
+//! (3D overlapping, representative sensing, 0.25 rad/s: 0.03 per run).
 
 use crate::error::InvalidArgument;
 use crate::params::{ParamValue, Params};
@@ -20,10 +30,12 @@ pub enum Share {
     Half,
     /// The agent takes the whole correction (the neighbour is not assumed to help).
     Full,
-    /// The responsibility interval `[share of eq. 6.16, 1]`: anything from
-    /// the cooperative share to the whole correction is acceptable, so each
-    /// region is a segment, not a point, even for exact sensing, and
-    /// several threats' regions can intersect. VS uses its midpoint.
+    /// The responsibility interval `[share of eq. 6.16, 1]`: i does not know
+    /// whether j will take its share, so anything from the cooperative share
+    /// to the whole correction is acceptable. Each region is then a segment,
+    /// not a point, even for exact sensing, and several threats' regions can
+    /// intersect (the fix for the skipped-threat collisions of zero-width
+    /// boxes). VS uses its midpoint.
     Span,
 }
 
@@ -45,7 +57,9 @@ pub enum Selection {
 /// sensing, `crates/avoid/tests/ia_scenarios.rs`) it is the only one with no
 /// collision in all five thesis scenarios at `s_f = 1`; the heading and
 /// position boxes coincide on zero-width input and collide in the four-agent
-/// and 3D scenarios.
+/// and 3D scenarios, and under representative sensing they stall the agents
+/// (no waypoint reached: the heading box of a wide `[U_j]` spans most
+/// directions, and its midpoint is near zero).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Region {
     /// Per neighbour, the heading box of eq. 6.17's `[U_j]` (its normalised

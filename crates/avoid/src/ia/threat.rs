@@ -23,6 +23,8 @@ pub(crate) struct Work<const D: usize> {
     pub threat: bool,
     /// A threat only through the hold-course rule (zero correction).
     pub held: bool,
+    /// `inf‖[p]‖`, the proximity key.
+    pub proximity: f64,
 }
 
 /// The empty box.
@@ -171,6 +173,8 @@ fn direction<const D: usize>(
 /// the threat test needs.
 struct Test {
     tau: Interval,
+    /// `inf‖[p]‖`.
+    proximity: f64,
     /// 2D: `det([p], [v])/‖[v]‖`, the signed miss distance.
     signed_miss: Option<Interval>,
     resolution: Interval,
@@ -234,6 +238,7 @@ fn test<const D: usize>(p: &IVec<D>, v: &IVec<D>, r_safe: Interval, horizon: f64
         tau.sup() >= 0.0 && tau.inf() <= horizon && !distance.is_empty() && resolution.sup() > 0.0;
     Test {
         tau,
+        proximity: p_norm.inf(),
         signed_miss,
         resolution,
         threat,
@@ -323,6 +328,7 @@ pub(crate) fn neighbor_work<const D: usize>(
         region: empty_box(),
         threat,
         held,
+        proximity: t.proximity,
     };
     if !threat {
         if record {
