@@ -340,3 +340,45 @@ fn degenerate_geometry_is_finite() {
     );
     assert!(d.velocity.iter().all(|x| x.is_finite()));
 }
+
+/// Unbounded and empty boxes (never produced by the batch layer, which
+/// validates its input) still give a finite command within the limit.
+#[test]
+fn unbounded_and_empty_boxes_are_finite() {
+    let entire = IVec::<3>::repeat(Interval::ENTIRE);
+    let empty = IVec::<3>::repeat(Interval::EMPTY);
+    let wild = BoxAgent::<3> {
+        velocity: entire,
+        pref_velocity: v3(1.0, 2.0, 0.0),
+        radius: 0.5,
+        max_speed: 3.0,
+    };
+    let cases = [
+        (entire, entire, Interval::ENTIRE),
+        (empty, empty, Interval::EMPTY),
+        (from_point(&v3(5.0, 0.0, 0.0)), entire, Interval::point(0.5)),
+        (entire, from_point(&v3(-1.0, 0.0, 0.0)), Interval::point(0.5)),
+    ];
+    for region in [Region::Heading, Region::Position, Region::Velocity] {
+        for selection in [Selection::Mid, Selection::PassRight] {
+            let params = IaParams {
+                region,
+                selection,
+                max_accel: Some(1.0),
+                ..IaParams::default()
+            };
+            for a in [wild, agent(v3(2.0, 0.0, 0.0))] {
+                for (p, v, r) in cases {
+                    let n = BoxNeighbor::<3> {
+                        rel_position: p,
+                        rel_velocity: v,
+                        radius: r,
+                    };
+                    let d = ia(&a, &[n, n], &params, &mut IaScratch::default());
+                    assert!(d.velocity.iter().all(|x| x.is_finite()), "{d:?}");
+                    assert!(d.velocity.norm() <= a.max_speed);
+                }
+            }
+        }
+    }
+}
