@@ -357,7 +357,11 @@ fn unbounded_and_empty_boxes_are_finite() {
         (entire, entire, Interval::ENTIRE),
         (empty, empty, Interval::EMPTY),
         (from_point(&v3(5.0, 0.0, 0.0)), entire, Interval::point(0.5)),
-        (entire, from_point(&v3(-1.0, 0.0, 0.0)), Interval::point(0.5)),
+        (
+            entire,
+            from_point(&v3(-1.0, 0.0, 0.0)),
+            Interval::point(0.5),
+        ),
     ];
     for region in [Region::Heading, Region::Position, Region::Velocity] {
         for selection in [Selection::Mid, Selection::PassRight] {
