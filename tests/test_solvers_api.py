@@ -265,6 +265,30 @@ def test_ia_explain_shapes() -> None:
     assert ex["region"].shape == (1, 2, 1, 2, 2)
     assert ex["threat"].dtype == bool and ex["priority"].dtype == np.int64
     assert ex["final_region"].shape == (1, 2, 2, 2)
+    assert ex["feasible_region"].shape == (1, 2, 2, 2)
+    assert ex["correction"].shape == (1, 2, 1, 2, 2) and ex["held"].dtype == bool
     v, _ = iavoid.avoid("ia", _obs(), radius=0.5, max_speed=1.0, dt=0.25)
     assert np.array_equal(ex["velocity"], v)
     assert np.array_equal(ex["selected"], v)
+
+
+def test_ia_explain_head_on_numbers() -> None:
+    # Agent at the origin flying +x at 1 m/s; neighbour 10 m ahead flying -x:
+    # relative position (10, 0), relative velocity (-2, 0), so τ = 10·2/4 = 5 s
+    # and the miss distance is 0 (a direct hit): a threat, processed first.
+    obs = iavoid.Observations.exact(
+        velocity=[[1.0, 0.0]],
+        pref_velocity=[[1.0, 0.0]],
+        rel_position=[[[10.0, 0.0]]],
+        rel_velocity=[[[-2.0, 0.0]]],
+        neighbor_radius=[[0.5]],
+        mask=[[True]],
+    )
+    ex = iavoid.ia_explain(obs, radius=0.5, max_speed=2.0, dt=0.25)
+    lo, hi = ex["tau"][0, 0]
+    assert lo <= 5.0 <= hi and hi - lo < 1e-9
+    assert ex["threat"][0, 0] and ex["priority"][0, 0] == 0
+    assert ex["resolution"][0, 0, 1] > 0
+    v, info = iavoid.avoid("ia", obs, radius=0.5, max_speed=2.0, dt=0.25)
+    assert np.array_equal(v, ex["velocity"]) and info["threats"][0] == 1
+    assert abs(v[0, 1]) > 0  # it deviates sideways

@@ -243,12 +243,16 @@ def ia_explain(
 ) -> dict[str, np.ndarray]:
     """Interval Avoidance's working, the same numbers ``avoid("ia", ...)`` uses.
 
-    Per ``(B, N, K)``: ``tau``, ``resolution`` (``[..., 2]`` intervals), ``miss``
-    and ``region`` (``[..., D, 2]`` boxes), the flags ``threat`` and
-    ``skipped``, and ``priority`` (processing rank, -1 for non-threats). Per
-    ``(B, N)``: ``final_region`` (``[..., D, 2]``), ``selected`` and
-    ``velocity`` (``[..., D]``), and the ``info`` arrays of :func:`avoid`.
-    Slots without a neighbour hold NaN; an empty interval is ``[inf, -inf]``.
+    Per ``(B, N, K)``: ``tau`` ([τ]) and ``resolution`` ([r_res]) as ``[..., 2]``
+    intervals; ``miss`` ([r_m]), ``correction`` ([r_vsi], eq. 6.16) and
+    ``region`` ([U_j], eq. 6.17) as ``[..., D, 2]`` boxes; the flags ``threat``,
+    ``held`` (a threat kept on course by the hold rule) and ``skipped`` (its
+    intersection would have been empty); ``priority`` (processing rank, -1 for
+    non-threats). Per ``(B, N)``: ``final_region`` ([U*]) and
+    ``feasible_region`` (after the actuator limits) as ``[..., D, 2]``,
+    ``selected`` and ``velocity`` (``[..., D]``), and the ``info`` arrays of
+    :func:`avoid`. Slots without a neighbour hold NaN; an empty interval is
+    ``[inf, -inf]``; ``miss`` is empty for non-threats.
 
     >>> import numpy as np
     >>> obs = Observations.exact(

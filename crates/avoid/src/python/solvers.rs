@@ -481,10 +481,13 @@ fn explanation_arrays<'py, const D: usize>(
     let mut resolution = vec![nan; total * k * 2];
     let mut miss = vec![nan; total * k * D * 2];
     let mut region = vec![nan; total * k * D * 2];
+    let mut correction = vec![nan; total * k * D * 2];
     let mut threat = vec![false; total * k];
+    let mut held = vec![false; total * k];
     let mut skipped = vec![false; total * k];
     let mut priority = vec![-1i64; total * k];
     let mut final_region = vec![nan; total * D * 2];
+    let mut feasible_region = vec![nan; total * D * 2];
     let mut selected = vec![nan; total * D];
     let mut decisions = DecisionBatch::default();
     let put = |dst: &mut [f64], at: usize, x: iavoid_interval::Interval| {
@@ -499,13 +502,16 @@ fn explanation_arrays<'py, const D: usize>(
             for a in 0..D {
                 put(&mut miss, s * D + a, nb.miss[a]);
                 put(&mut region, s * D + a, nb.region[a]);
+                put(&mut correction, s * D + a, nb.correction[a]);
             }
             threat[s] = nb.threat;
+            held[s] = nb.held;
             skipped[s] = nb.skipped;
             priority[s] = nb.priority.map_or(-1, i64::from);
         }
         for a in 0..D {
             put(&mut final_region, i * D + a, ex.final_region[a]);
+            put(&mut feasible_region, i * D + a, ex.feasible_region[a]);
             selected[i * D + a] = ex.selected[a];
         }
         decisions
@@ -520,10 +526,16 @@ fn explanation_arrays<'py, const D: usize>(
     d.set_item("miss", array(py, miss, &o.shape(&[k, D, 2]))?)?;
     d.set_item("resolution", array(py, resolution, &o.shape(&[k, 2]))?)?;
     d.set_item("region", array(py, region, &o.shape(&[k, D, 2]))?)?;
+    d.set_item("correction", array(py, correction, &o.shape(&[k, D, 2]))?)?;
     d.set_item("threat", array(py, threat, &o.shape(&[k]))?)?;
+    d.set_item("held", array(py, held, &o.shape(&[k]))?)?;
     d.set_item("skipped", array(py, skipped, &o.shape(&[k]))?)?;
     d.set_item("priority", array(py, priority, &o.shape(&[k]))?)?;
     d.set_item("final_region", array(py, final_region, &o.shape(&[D, 2]))?)?;
+    d.set_item(
+        "feasible_region",
+        array(py, feasible_region, &o.shape(&[D, 2]))?,
+    )?;
     d.set_item("selected", array(py, selected, &o.shape(&[D]))?)?;
     d.set_item(
         "velocity",
