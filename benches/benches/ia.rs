@@ -16,24 +16,9 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Through
 use iavoid::agent::{BoxAgent, BoxNeighbor, PointAgent, PointNeighbor, Vector};
 use iavoid::ia::{ia, IaParams, IaScratch};
 use iavoid::vs::{vs, VsParams, VsScratch};
+use iavoid_benches::SplitMix;
 use iavoid_interval::{IVec, Interval};
 use std::hint::black_box;
-
-/// SplitMix64: a fixed, seeded input stream (no global randomness).
-struct Seeded(u64);
-
-impl Seeded {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
 
 const AGENTS: usize = 64;
 
@@ -106,7 +91,7 @@ fn around<const D: usize>(c: Vector<D>, r: f64) -> IVec<D> {
 }
 
 /// One agent and `k` neighbours as boxes.
-fn scene<const D: usize>(rng: &mut Seeded, k: usize) -> (BoxAgent<D>, Vec<BoxNeighbor<D>>) {
+fn scene<const D: usize>(rng: &mut SplitMix, k: usize) -> (BoxAgent<D>, Vec<BoxNeighbor<D>>) {
     let mut heading = Vector::<D>::zeros();
     heading[0] = 2.0;
     let agent = BoxAgent {
@@ -132,7 +117,7 @@ fn scene<const D: usize>(rng: &mut Seeded, k: usize) -> (BoxAgent<D>, Vec<BoxNei
 }
 
 fn scenes<const D: usize>(seed: u64, k: usize) -> Vec<(BoxAgent<D>, Vec<BoxNeighbor<D>>)> {
-    let mut rng = Seeded(seed);
+    let mut rng = SplitMix(seed);
     (0..AGENTS).map(|_| scene::<D>(&mut rng, k)).collect()
 }
 

@@ -9,27 +9,12 @@
 //! loads, shared with the `f64` baseline, which uses the midpoints).
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use iavoid_benches::SplitMix;
 use iavoid_interval::{dot, norm, normalize, IVec, Interval};
 use nalgebra::Vector3;
 use std::hint::black_box;
 
 const BANK: usize = 1024;
-
-/// splitmix64: a seeded stream mapped to [0, 1).
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn unit(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-}
 
 fn bank(seed: u64, scale: f64, max_width: f64) -> Vec<Interval> {
     let mut rng = SplitMix(seed);

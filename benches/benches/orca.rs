@@ -8,27 +8,15 @@ use iavoid::agent::{PointAgent, PointNeighbor, Vector};
 use iavoid::batch::{avoid_world, Dims, WorldBatch};
 use iavoid::method::{Method, Solver};
 use iavoid::orca::{orca2, orca3, Obstacles, OrcaParams, OrcaScratch};
+use iavoid_benches::{
+    circle, pref_velocities, SplitMix, DT, MAX_NEIGHBORS, MAX_SPEED, NEIGHBOR_DIST, RADIUS,
+};
 use std::hint::black_box;
 use std::time::Duration;
 
-/// SplitMix64: a tiny deterministic generator for seeded inputs.
-struct Seeded(u64);
-
-impl Seeded {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [lo, hi).
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
-    }
-    fn vector<const D: usize>(&mut self, half: f64) -> Vector<D> {
-        Vector::<D>::from_fn(|_, _| self.uniform(-half, half))
-    }
+/// A uniform random vector in the cube [-half, half]^D.
+fn vector<const D: usize>(g: &mut SplitMix, half: f64) -> Vector<D> {
+    Vector::<D>::from_fn(|_, _| g.range(-half, half))
 }
 
 /// A pool of agent neighbourhoods like a dense crowd: neighbours within
@@ -39,21 +27,21 @@ struct Case<const D: usize> {
 }
 
 fn cases<const D: usize>(k: usize, count: usize, seed: u64) -> Vec<Case<D>> {
-    let mut g = Seeded(seed);
+    let mut g = SplitMix(seed);
     (0..count)
         .map(|_| {
-            let pref = g.vector::<D>(1.0);
+            let pref = vector::<D>(&mut g, 1.0);
             let agent = PointAgent {
-                position: g.vector::<D>(5.0),
-                velocity: g.vector::<D>(1.4),
+                position: vector::<D>(&mut g, 5.0),
+                velocity: vector::<D>(&mut g, 1.4),
                 pref_velocity: pref.normalize() * 1.5,
                 radius: 0.5,
                 max_speed: 2.0,
             };
             let mut neighbors: Vec<PointNeighbor<D>> = (0..k)
                 .map(|_| PointNeighbor {
-                    rel_position: g.vector::<D>(6.0),
-                    rel_velocity: g.vector::<D>(2.8),
+                    rel_position: vector::<D>(&mut g, 6.0),
+                    rel_velocity: vector::<D>(&mut g, 2.8),
                     radius: 0.5,
                 })
                 .collect();
@@ -140,34 +128,15 @@ struct Circle {
 
 impl Circle {
     fn new(n: usize) -> Self {
-        let ring = 200.0 * (n as f64 / 250.0).sqrt();
-        let mut positions = Vec::with_capacity(2 * n);
-        for i in 0..n {
-            let a = std::f64::consts::TAU * i as f64 / n as f64;
-            positions.extend([ring * a.cos(), ring * a.sin()]);
-        }
-        let goals = positions.iter().map(|x| -x).collect();
-        let mut c = Circle {
+        let (positions, goals) = circle(n);
+        Circle {
             n,
+            pref: pref_velocities(&positions, &goals),
             positions,
             velocities: vec![0.0; 2 * n],
             goals,
-            pref: vec![0.0; 2 * n],
-            radius: vec![1.5; n],
-            max_speed: vec![2.0; n],
-        };
-        c.update_pref();
-        c
-    }
-
-    fn update_pref(&mut self) {
-        for i in 0..self.n {
-            let gx = self.goals[2 * i] - self.positions[2 * i];
-            let gy = self.goals[2 * i + 1] - self.positions[2 * i + 1];
-            let d2 = gx * gx + gy * gy;
-            let s = if d2 > 1.0 { 1.0 / d2.sqrt() } else { 1.0 };
-            self.pref[2 * i] = gx * s;
-            self.pref[2 * i + 1] = gy * s;
+            radius: vec![RADIUS; n],
+            max_speed: vec![MAX_SPEED; n],
         }
     }
 
@@ -184,8 +153,8 @@ impl Circle {
             pref_velocities: &self.pref,
             radius: &self.radius,
             max_speed: &self.max_speed,
-            neighbor_dist: 15.0,
-            max_neighbors: 10,
+            neighbor_dist: NEIGHBOR_DIST,
+            max_neighbors: MAX_NEIGHBORS,
         }
     }
 
@@ -193,9 +162,9 @@ impl Circle {
         let out = avoid_world(solver, &self.world(), &Obstacles::empty()).expect("valid world");
         self.velocities = out.velocity;
         for (p, v) in self.positions.iter_mut().zip(&self.velocities) {
-            *p += v * 0.25;
+            *p += v * DT;
         }
-        self.update_pref();
+        self.pref = pref_velocities(&self.positions, &self.goals);
     }
 }
 

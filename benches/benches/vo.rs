@@ -12,26 +12,11 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use iavoid::agent::{Decision, PointAgent, PointNeighbor, Vector};
 use iavoid::vo::{vo2, vo3, ConeKind, VoParams, VoScratch};
+use iavoid_benches::SplitMix;
 use std::hint::black_box;
 
 const BANK: usize = 64;
 const COUNTS: [usize; 3] = [1, 3, 9];
-
-/// splitmix64: a seeded stream of u64, mapped to [0, 1).
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn unit(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-}
 
 /// A neighbour in direction (azimuth, elevation) from +x, at `dist`.
 fn place<const D: usize>(rng: &mut SplitMix) -> PointNeighbor<D> {

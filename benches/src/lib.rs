@@ -52,8 +52,8 @@ pub fn pref_velocities(pos: &[f64], goal: &[f64]) -> Vec<f64> {
     out
 }
 
-/// A deterministic stream of uniform numbers in [0, 1) (SplitMix64), so
-/// bench inputs are seeded without a `rand` dependency.
+/// SplitMix64: a deterministic stream of uniform numbers, so bench inputs
+/// are seeded without a `rand` dependency.
 ///
 /// ```
 /// let mut r = iavoid_benches::SplitMix(7);
@@ -64,17 +64,22 @@ pub fn pref_velocities(pos: &[f64], goal: &[f64]) -> Vec<f64> {
 pub struct SplitMix(pub u64);
 
 impl SplitMix {
-    /// The next number in [0, 1).
-    pub fn next_f64(&mut self) -> f64 {
+    /// The next raw 64-bit value.
+    pub fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        (z ^ (z >> 31)) as f64 / (1u64 << 63) as f64 / 2.0
+        z ^ (z >> 31)
+    }
+
+    /// The next number in [0, 1) (53 random bits).
+    pub fn next_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
     }
 
     /// The next number in [lo, hi).
-    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
         lo + (hi - lo) * self.next_f64()
     }
 }
