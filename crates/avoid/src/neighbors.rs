@@ -12,8 +12,9 @@
 
 use crate::agent::Vector;
 
-/// Leaves hold at most this many points (a measured sweet spot for K ≈ 10).
-const LEAF_SIZE: usize = 12;
+/// Leaves hold at most this many points: with K = 10, 24 beat 6, 12 and 48 by
+/// callgrind instruction counts on the Circle (250 crowded, 10 000 on the ring).
+const LEAF_SIZE: usize = 24;
 
 #[derive(Clone, Debug)]
 struct Node<const D: usize> {
@@ -125,7 +126,21 @@ impl<const D: usize> KdTree<D> {
             out,
         };
         search.run();
-        out.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        sort_small(out);
+    }
+}
+
+/// Insertion sort by (distance², index): `out` holds at most `k` (≈ 10)
+/// finite entries, where this beats the general-purpose sort several times.
+fn sort_small(out: &mut [(f64, u32)]) {
+    for i in 1..out.len() {
+        let x = out[i];
+        let mut j = i;
+        while j > 0 && (x.0 < out[j - 1].0 || (x.0 == out[j - 1].0 && x.1 < out[j - 1].1)) {
+            out[j] = out[j - 1];
+            j -= 1;
+        }
+        out[j] = x;
     }
 }
 
