@@ -542,6 +542,22 @@ def load(path: Union[str, Path]) -> Scenario:
 _THESIS_ORCA = {"time_horizon": 10.0}
 
 
+def _thesis_agents() -> Dict[str, Any]:
+    """Agent and run parameters shared by the generated thesis scenarios (Tables 6.1, 7.2)."""
+    return {
+        "radius": 0.5,
+        "max_speed": 4.0,
+        "pref_speed": 2.0,
+        "max_steps": 1000,
+        "neighbor_dist": 15.0,
+        "turn_rate": 0.25,
+        "waypoint_radius": 0.1,
+        "tolerance": 1e-3,
+        "perturb_position": 0.5,
+        "solver_params": {"orca": dict(_THESIS_ORCA)},
+    }
+
+
 def _ring_angles(n: int) -> FloatArray:
     return np.asarray(2.0 * np.pi * np.arange(n) / n)
 
@@ -575,19 +591,10 @@ def concentric(
         positions=radius * unit,
         velocities=-speed * unit,
         waypoints=[[list(-waypoint_radius * u)] for u in unit],
-        radius=0.5,
-        max_speed=4.0,
-        pref_speed=2.0,
         dt=0.25,
-        max_steps=1000,
-        neighbor_dist=15.0,
         max_neighbors=n - 1,
-        turn_rate=0.25,
-        waypoint_radius=0.1,
-        tolerance=1e-3,
-        perturb_position=0.5,
         perturb_velocity=0.0,
-        solver_params={"orca": dict(_THESIS_ORCA)},
+        **_thesis_agents(),
     )
 
 
@@ -629,19 +636,10 @@ def sphere(
         positions=radius * unit,
         velocities=-speed * unit,
         waypoints=[[list(-waypoint_radius * u)] for u in unit],
-        radius=0.5,
-        max_speed=4.0,
-        pref_speed=2.0,
         dt=0.2,
-        max_steps=1000,
-        neighbor_dist=15.0,
         max_neighbors=min(n - 1, 10),
-        turn_rate=0.25,
-        waypoint_radius=0.1,
-        tolerance=1e-3,
-        perturb_position=0.5,
         perturb_velocity=0.5,
-        solver_params={"orca": dict(_THESIS_ORCA)},
+        **_thesis_agents(),
     )
 
 
