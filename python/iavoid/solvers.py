@@ -40,39 +40,6 @@ def neighbors(positions: ArrayLike, neighbor_dist: float, max_neighbors: int) ->
     return _native.neighbors(positions, neighbor_dist, max_neighbors)
 
 
-def _world(
-    method: str,
-    positions: ArrayLike,
-    velocities: ArrayLike,
-    pref_velocities: ArrayLike,
-    radius: ArrayLike,
-    max_speed: ArrayLike,
-    neighbor_dist: float,
-    max_neighbors: int,
-    time_horizon: Optional[float],
-    time_horizon_obst: Optional[float],
-    dt: float,
-    obstacles: Optional[list[ArrayLike]],
-    params: dict[str, Param],
-) -> np.ndarray:
-    v, _ = _native.avoid_world(
-        method,
-        positions,
-        velocities,
-        pref_velocities,
-        radius,
-        max_speed,
-        neighbor_dist,
-        max_neighbors,
-        dt,
-        time_horizon,
-        time_horizon_obst,
-        obstacles,
-        params,
-    )
-    return v
-
-
 def orca(
     positions: ArrayLike,
     velocities: ArrayLike,
@@ -109,7 +76,7 @@ def orca(
     >>> out.shape
     (2, 2)
     """
-    return _world(
+    v, _ = _native.avoid_world(
         "orca",
         positions,
         velocities,
@@ -118,12 +85,12 @@ def orca(
         max_speed,
         neighbor_dist,
         max_neighbors,
+        dt,
         time_horizon,
         time_horizon_obst,
-        dt,
         obstacles,
-        {},
     )
+    return v
 
 
 def _vo_family(method: str, doc: str) -> Any:
@@ -141,7 +108,7 @@ def _vo_family(method: str, doc: str) -> Any:
         dt: float,
         **params: Param,
     ) -> np.ndarray:
-        return _world(
+        v, _ = _native.avoid_world(
             method,
             positions,
             velocities,
@@ -150,12 +117,13 @@ def _vo_family(method: str, doc: str) -> Any:
             max_speed,
             neighbor_dist,
             max_neighbors,
+            dt,
             time_horizon,
             time_horizon_obst,
-            dt,
             None,
             params,
         )
+        return v
 
     solve.__name__ = solve.__qualname__ = method
     solve.__doc__ = doc
