@@ -100,6 +100,12 @@ impl<const D: usize> KdTree<D> {
         id
     }
 
+    /// Point indices in tree order: spatially close points are close in this
+    /// list (a good order in which to run queries).
+    pub fn order(&self) -> &[u32] {
+        &self.order
+    }
+
     /// The `k` nearest points `j ≠ i` with `‖p_j − p_i‖² < range_sq`, nearest
     /// first, as `(distance², j)` in `out` (cleared first). `points` must be
     /// the slice the tree was built from.
