@@ -57,15 +57,33 @@ pub(crate) fn limit_speed<const D: usize>(mut v: Vector<D>, max_speed: f64) -> V
     } else {
         0.0
     };
-    let n = v.norm();
+    let n = scaled_norm(&v);
     if n > max_speed {
         v *= max_speed / n;
-        // The scaled norm can land an ulp or two above the limit.
-        while v.norm() > max_speed {
-            v *= 1.0 - 4.0 * f64::EPSILON;
+        // The scaled norm can land an ulp or two above the limit. The factor
+        // squares each round, so the loop ends even where one small step
+        // does not change the computed norm (subnormal components).
+        let mut shrink = 1.0 - 4.0 * f64::EPSILON;
+        while scaled_norm(&v) > max_speed {
+            v *= shrink;
+            shrink *= shrink;
         }
     }
     v
+}
+
+/// `‖v‖` of a finite `v`: nalgebra's norm (what callers measure) where the
+/// squares are normal numbers, else rescaled by the largest component so
+/// the squares neither overflow nor underflow.
+fn scaled_norm<const D: usize>(v: &Vector<D>) -> f64 {
+    let m = v.amax();
+    if m == 0.0 {
+        0.0
+    } else if (1e-150..1e150).contains(&m) {
+        v.norm()
+    } else {
+        m * (v / m).norm()
+    }
 }
 
 /// The actuator limits (§6.5.8) applied to a point: first into the reachable

@@ -68,7 +68,8 @@ fn solve_on_line(
     let line = &lines[k];
     let along = line.point.dot(&line.direction);
     let discriminant = along * along + radius * radius - line.point.norm_squared();
-    if discriminant < 0.0 {
+    // NaN (an overflowed constraint) counts as a miss, like a negative value.
+    if discriminant.is_nan() || discriminant < 0.0 {
         // The disc misses the line entirely.
         return None;
     }

@@ -55,7 +55,8 @@ fn solve_on_line(
 ) -> Option<V3> {
     let along = point.dot(&direction);
     let discriminant = along * along + radius * radius - point.norm_squared();
-    if discriminant < 0.0 {
+    // NaN (an overflowed constraint) counts as a miss, like a negative value.
+    if discriminant.is_nan() || discriminant < 0.0 {
         return None;
     }
     let root = discriminant.sqrt();

@@ -254,12 +254,22 @@ fn finish<const D: usize>(
     if !v.iter().all(|c| c.is_finite()) {
         return None;
     }
-    let speed_sq = v.norm_squared();
-    if speed_sq > max_speed * max_speed {
+    // Compare in units of a power of two near the larger of ‖v‖∞ and the
+    // limit, so the squares cannot overflow (exact: no change below 1).
+    let big = v.amax().max(max_speed);
+    let unit = if big >= 1.0 {
+        f64::from_bits(big.to_bits() & 0x7FF0_0000_0000_0000)
+    } else {
+        1.0
+    };
+    let speed_sq = (v / unit).norm_squared();
+    let limit = max_speed / unit;
+    if speed_sq > limit * limit {
         if max_speed == 0.0 {
             return Some(nalgebra::SVector::<f64, D>::zeros());
         }
-        return Some(v * (max_speed / speed_sq.sqrt()));
+        // = max_speed / ‖v‖, bit for bit (the scalings are exact).
+        return Some(v * (limit / speed_sq.sqrt()));
     }
     Some(v)
 }

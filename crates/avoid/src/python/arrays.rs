@@ -121,6 +121,24 @@ pub fn count(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<usize> {
     Ok(x as usize)
 }
 
+/// A per-agent parameter expanded to `B·N` values, with the number of axes
+/// the caller gave (0, 1 or 2), so errors can index the caller's array.
+pub struct PerAgent {
+    /// `B·N` values, row-major.
+    pub values: Vec<f64>,
+    /// 0 for a scalar, 1 for `(N,)`, 2 for `(B, N)`.
+    pub ndim: usize,
+}
+
+impl PerAgent {
+    /// An index into the expanded `(B, N)` (or `(N,)`) array, as an index into
+    /// the caller's array: its last `ndim` entries (`None` for a scalar).
+    pub fn caller_index(&self, index: Option<Vec<usize>>) -> Option<Vec<usize>> {
+        let ix = index?;
+        (self.ndim > 0).then(|| ix[ix.len().saturating_sub(self.ndim)..].to_vec())
+    }
+}
+
 /// A per-agent parameter: scalar, `(N,)` (shared by every world) or `(B, N)`,
 /// expanded to `B·N` values. `batched` says whether the call has a B axis.
 pub fn per_agent(
@@ -129,26 +147,28 @@ pub fn per_agent(
     worlds: usize,
     agents: usize,
     batched: bool,
-) -> PyResult<Vec<f64>> {
+) -> PyResult<PerAgent> {
     let a = float_array(obj, name)?;
     let total = worlds * agents;
-    match a.shape.as_slice() {
-        [] => Ok(vec![a.data[0]; total]),
-        [n] if *n == agents => Ok(a.data.iter().copied().cycle().take(total).collect()),
-        [b, n] if batched && *b == worlds && *n == agents => Ok(a.data),
+    let ndim = a.shape.len();
+    let values = match a.shape.as_slice() {
+        [] => vec![a.data[0]; total],
+        [n] if *n == agents => a.data.iter().copied().cycle().take(total).collect(),
+        [b, n] if batched && *b == worlds && *n == agents => a.data,
         shape => {
             let want = if batched {
                 format!("a scalar, ({agents},) or ({worlds}, {agents})")
             } else {
                 format!("a scalar or ({agents},)")
             };
-            Err(bad(
+            return Err(bad(
                 obj.py(),
                 name,
                 format!("must be {want}, got shape {shape:?}"),
-            ))
+            ));
         }
-    }
+    };
+    Ok(PerAgent { values, ndim })
 }
 
 /// Check that `shape` is `want` (with `None` entries free), naming `name`.

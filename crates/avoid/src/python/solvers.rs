@@ -4,7 +4,9 @@
 //! The friendly signatures (keyword names, defaults, docstrings) live in
 //! `python/iavoid/solvers.py`; these functions take everything explicitly.
 
-use super::arrays::{bool_array, count, expect_shape, float_array, per_agent, scalar, FloatArray};
+use super::arrays::{
+    bool_array, count, expect_shape, float_array, per_agent, scalar, FloatArray, PerAgent,
+};
 use super::errors::{catch_panic, to_py};
 use crate::batch::{self, DecisionBatch, Dims, ObservationBatch, WorldBatch};
 use crate::error::InvalidArgument;
@@ -20,15 +22,31 @@ fn err(py: Python<'_>, e: InvalidArgument) -> PyErr {
     to_py(py, &e)
 }
 
-/// A core error for a call without a B axis: drop the world index (always 0).
-fn core_err(py: Python<'_>, mut e: InvalidArgument, batched: bool) -> PyErr {
+/// A core error as the caller sees it: without the world index for a call
+/// without a B axis (always 0), and indexing the caller's own array for the
+/// per-agent parameters (a scalar `radius` has no element index).
+fn core_err(
+    py: Python<'_>,
+    mut e: InvalidArgument,
+    batched: bool,
+    per_agent: [(&str, &PerAgent); 2],
+) -> PyErr {
     if !batched {
         if let Some(ix) = e.index.as_mut().filter(|ix| ix.len() > 1) {
             ix.remove(0);
         }
     }
+    if let Some((_, p)) = per_agent.iter().find(|(name, _)| *name == e.name) {
+        e.index = p.caller_index(e.index.take());
+    }
     to_py(py, &e)
 }
+
+/// No per-agent parameter (for [`core_err`] in calls without any).
+const NONE: PerAgent = PerAgent {
+    values: Vec::new(),
+    ndim: 0,
+};
 
 /// A new numpy array of `shape` owning `data` (no copy).
 fn array<'py, T: numpy::Element>(
@@ -177,7 +195,7 @@ pub fn neighbors<'py>(
     let table = compute(py, "neighbors", || {
         batch::neighbors(&p.data, b, n, d, nd, k)
     })?
-    .map_err(|e| core_err(py, e, batched))?;
+    .map_err(|e| core_err(py, e, batched, [("", &NONE), ("", &NONE)]))?;
     let shape: Vec<usize> = if batched { vec![b, n, k] } else { vec![n, k] };
     array(py, table, &shape)
 }
@@ -254,15 +272,22 @@ pub fn avoid_world<'py>(
         positions: &p.data,
         velocities: &v.data,
         pref_velocities: &pv.data,
-        radius: &radius,
-        max_speed: &max_speed,
+        radius: &radius.values,
+        max_speed: &max_speed.values,
         neighbor_dist: nd,
         max_neighbors: k,
     };
     let out = compute(py, method, || {
         batch::avoid_world(&solver, &world, &obstacles)
     })?
-    .map_err(|e| core_err(py, e, batched))?;
+    .map_err(|e| {
+        core_err(
+            py,
+            e,
+            batched,
+            [("radius", &radius), ("max_speed", &max_speed)],
+        )
+    })?;
     let lead: Vec<usize> = if batched { vec![b, n] } else { vec![n] };
     let velocity = array(py, out.velocity.clone(), &p.shape)?;
     Ok((velocity, info(py, out, &lead)?))
@@ -279,8 +304,8 @@ struct Observed {
     neighbor_radius: Vec<f64>,
     mask: Vec<bool>,
     position: Option<Vec<f64>>,
-    radius: Vec<f64>,
-    max_speed: Vec<f64>,
+    radius: PerAgent,
+    max_speed: PerAgent,
 }
 
 impl Observed {
@@ -405,9 +430,14 @@ impl Observed {
             neighbor_radius: &self.neighbor_radius,
             mask: &self.mask,
             position: self.position.as_deref(),
-            radius: &self.radius,
-            max_speed: &self.max_speed,
+            radius: &self.radius.values,
+            max_speed: &self.max_speed.values,
         }
+    }
+
+    /// The per-agent parameters, for [`core_err`].
+    fn per_agent(&self) -> [(&'static str, &PerAgent); 2] {
+        [("radius", &self.radius), ("max_speed", &self.max_speed)]
     }
 
     /// `(B, N)` or `(N,)`, followed by `tail`.
@@ -462,7 +492,7 @@ pub fn avoid<'py>(
     let out = compute(py, method, || {
         batch::avoid_observations(&solver, &obs, &obstacles)
     })?
-    .map_err(|e| core_err(py, e, o.batched))?;
+    .map_err(|e| core_err(py, e, o.batched, o.per_agent()))?;
     let velocity = array(py, out.velocity.clone(), &o.shape(&[o.dims.dim]))?;
     Ok((velocity, info(py, out, &o.shape(&[]))?))
 }
@@ -586,13 +616,13 @@ pub fn ia_explain<'py>(
         let rows = compute(py, "ia_explain", || {
             batch::explain_observations::<2>(&p, &obs)
         })?
-        .map_err(|e| core_err(py, e, o.batched))?;
+        .map_err(|e| core_err(py, e, o.batched, o.per_agent()))?;
         explanation_arrays::<2>(py, &o, rows)
     } else {
         let rows = compute(py, "ia_explain", || {
             batch::explain_observations::<3>(&p, &obs)
         })?
-        .map_err(|e| core_err(py, e, o.batched))?;
+        .map_err(|e| core_err(py, e, o.batched, o.per_agent()))?;
         explanation_arrays::<3>(py, &o, rows)
     }
 }

@@ -1,0 +1,3 @@
+//! Interval vector: see `iavoid_fuzz_checks::interval_checks::check_vector`.
+#![no_main]
+libfuzzer_sys::fuzz_target!(|data: &[u8]| iavoid_fuzz_checks::interval_checks::check_vector(data));

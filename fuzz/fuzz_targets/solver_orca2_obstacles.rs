@@ -1,0 +1,4 @@
+//! Solver target `Orca2Obstacles`: see `iavoid_fuzz_checks::solver_checks`.
+#![no_main]
+use iavoid_fuzz_checks::solver_checks::{check_solver, Target};
+libfuzzer_sys::fuzz_target!(|data: &[u8]| check_solver(Target::Orca2Obstacles, data));
