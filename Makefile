@@ -3,7 +3,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 export VIRTUAL_ENV := $(abspath $(VENV))
 
-.PHONY: demo test bench build lint rust-test py-test clean reproduce
+.PHONY: demo test bench build lint rust-test py-test clean fuzz reproduce
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -47,3 +47,15 @@ reproduce: build
 
 clean:
 	rm -rf $(VENV) target
+
+# Coverage-guided fuzzing (not part of `make test`: needs cargo-fuzz and the
+# nightly flags that RUSTC_BOOTSTRAP unlocks on stable). FUZZ_SECONDS per target.
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS := $(basename $(notdir $(wildcard fuzz/fuzz_targets/*.rs)))
+fuzz:
+	command -v cargo-fuzz >/dev/null || cargo install cargo-fuzz
+	cd fuzz && for t in $(FUZZ_TARGETS); do \
+	  RUSTC_BOOTSTRAP=1 cargo fuzz run -O -a -s none $$t -- \
+	    -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=2048 || exit 1; \
+	done
+
