@@ -46,17 +46,11 @@ pub fn to_py(py: Python<'_>, e: &InvalidArgument) -> PyErr {
     err
 }
 
-/// Run `f`, turning a panic into `InternalError` with its message.
+/// Run `f`, turning a panic into `InternalError` with its message
+/// ([`crate::error::catch_panic`], tested there).
 pub fn catch_panic<T>(
     context: &str,
     f: impl FnOnce() -> T + std::panic::UnwindSafe,
 ) -> PyResult<T> {
-    std::panic::catch_unwind(f).map_err(|payload| {
-        let msg = payload
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| payload.downcast_ref::<String>().cloned())
-            .unwrap_or_else(|| "unknown panic".to_string());
-        InternalError::new_err(format!("{context}: {msg}"))
-    })
+    crate::error::catch_panic(context, f).map_err(InternalError::new_err)
 }
