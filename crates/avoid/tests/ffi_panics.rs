@@ -9,14 +9,21 @@
 
 use std::path::Path;
 
-/// The body of the first `fn` at or after `from` (brace-matched).
-fn fn_body(src: &str, from: usize) -> Option<(String, &str)> {
+/// The first `fn` at or after `from`: its name and the byte range of its
+/// brace-matched body.
+fn next_fn(src: &str, from: usize) -> Option<(String, usize, usize)> {
     let at = from + src[from..].find("fn ")?;
     let name: String = src[at + 3..]
         .chars()
         .take_while(|c| c.is_alphanumeric() || *c == '_')
         .collect();
     let open = at + src[at..].find('{')?;
+    let close = matching_brace(src, open)?;
+    Some((name, open, close + 1))
+}
+
+/// The index of the `}` closing the `{` at `open`.
+fn matching_brace(src: &str, open: usize) -> Option<usize> {
     let mut depth = 0usize;
     for (i, c) in src[open..].char_indices() {
         match c {
@@ -24,7 +31,7 @@ fn fn_body(src: &str, from: usize) -> Option<(String, &str)> {
             '}' => {
                 depth -= 1;
                 if depth == 0 {
-                    return Some((name, &src[open..open + i + 1]));
+                    return Some(open + i);
                 }
             }
             _ => {}
@@ -51,26 +58,24 @@ fn every_python_entry_point_catches_panics() {
     for file in files {
         let src = std::fs::read_to_string(&file).unwrap();
         let fname = file.file_name().unwrap().to_string_lossy().to_string();
-        for (at, _) in src.match_indices("#[pyfunction]") {
-            let (name, body) = fn_body(&src, at).expect("a function after #[pyfunction]");
+        let mut check = |name: String, body: &str| {
             checked.push(format!("{fname}::{name}"));
             if !guarded(body) {
                 unguarded.push(format!("{fname}::{name}"));
             }
+        };
+        for (at, _) in src.match_indices("#[pyfunction]") {
+            let (name, a, b) = next_fn(&src, at).expect("a function after #[pyfunction]");
+            check(name, &src[a..b]);
         }
         for (at, _) in src.match_indices("#[pymethods]") {
-            // The impl block, then each fn in it.
-            let open = at + src[at..].find('{').unwrap();
-            let (_, block) = fn_body(&format!("fn impl_block {}", &src[open..]), 0)
-                .map(|(n, b)| (n, b.to_string()))
-                .unwrap();
-            let mut pos = 0;
-            while let Some((name, body)) = fn_body(&block, pos) {
-                checked.push(format!("{fname}::{name}"));
-                if !guarded(body) {
-                    unguarded.push(format!("{fname}::{name}"));
-                }
-                pos = block.find(body).unwrap() + body.len();
+            // Each fn inside the impl block.
+            let open = at + src[at..].find('{').expect("impl block");
+            let close = matching_brace(&src, open).expect("end of impl block");
+            let mut pos = open + 1;
+            while let Some((name, a, b)) = next_fn(&src[..close], pos) {
+                check(name, &src[a..b]);
+                pos = b;
             }
         }
     }

@@ -1,7 +1,7 @@
 //! `iavoid.interval.Interval`: the rigorous interval type of `iavoid-interval`
 //! for Python (operators with intervals and floats, IEEE 1788 functions).
 
-use super::errors::to_py;
+use super::errors::{catch_panic, to_py};
 use crate::error::InvalidArgument;
 use iavoid_interval::Interval;
 use pyo3::basic::CompareOp;
@@ -72,6 +72,7 @@ impl PyInterval {
     #[new]
     #[pyo3(signature = (lo, hi = None))]
     fn py_new(py: Python<'_>, lo: f64, hi: Option<f64>) -> PyResult<Self> {
+        // no-panic: comparisons and a checked constructor only.
         let hi = hi.unwrap_or(lo);
         if lo.is_nan() {
             return Err(invalid(py, "lo", "must not be NaN".into()));
@@ -107,212 +108,226 @@ impl PyInterval {
 
     /// The empty set.
     #[staticmethod]
-    fn empty() -> Self {
-        PyInterval(Interval::EMPTY)
+    fn empty() -> PyResult<Self> {
+        catch_panic("Interval.empty", || PyInterval(Interval::EMPTY))
     }
 
     /// The whole real line.
     #[staticmethod]
-    fn entire() -> Self {
-        PyInterval(Interval::ENTIRE)
+    fn entire() -> PyResult<Self> {
+        catch_panic("Interval.entire", || PyInterval(Interval::ENTIRE))
     }
 
     /// Lower bound (`+inf` for the empty set).
     #[getter]
-    fn inf(&self) -> f64 {
-        self.0.inf()
+    fn inf(&self) -> PyResult<f64> {
+        catch_panic("Interval.inf", || self.0.inf())
     }
 
     /// Upper bound (`-inf` for the empty set).
     #[getter]
-    fn sup(&self) -> f64 {
-        self.0.sup()
+    fn sup(&self) -> PyResult<f64> {
+        catch_panic("Interval.sup", || self.0.sup())
     }
 
     /// Midpoint, rounded to nearest; finite for nonempty intervals, NaN if empty.
     #[getter]
-    fn mid(&self) -> f64 {
-        self.0.mid()
+    fn mid(&self) -> PyResult<f64> {
+        catch_panic("Interval.mid", || self.0.mid())
     }
 
     /// Radius (rounded up) about `mid`; NaN if empty.
     #[getter]
-    fn rad(&self) -> f64 {
-        self.0.rad()
+    fn rad(&self) -> PyResult<f64> {
+        catch_panic("Interval.rad", || self.0.rad())
     }
 
     /// Width `sup - inf` rounded up; NaN if empty.
     #[getter]
-    fn wid(&self) -> f64 {
-        self.0.wid()
+    fn wid(&self) -> PyResult<f64> {
+        catch_panic("Interval.wid", || self.0.wid())
     }
 
     /// Magnitude `max |x|`; NaN if empty.
     #[getter]
-    fn mag(&self) -> f64 {
-        self.0.mag()
+    fn mag(&self) -> PyResult<f64> {
+        catch_panic("Interval.mag", || self.0.mag())
     }
 
     /// Mignitude `min |x|`; NaN if empty.
     #[getter]
-    fn mig(&self) -> f64 {
-        self.0.mig()
+    fn mig(&self) -> PyResult<f64> {
+        catch_panic("Interval.mig", || self.0.mig())
     }
 
     /// Whether this is the empty set.
-    fn is_empty(&self) -> bool {
-        self.0.is_empty()
+    fn is_empty(&self) -> PyResult<bool> {
+        catch_panic("Interval.is_empty", || self.0.is_empty())
     }
 
     /// Whether this is the whole real line.
-    fn is_entire(&self) -> bool {
-        self.0.is_entire()
+    fn is_entire(&self) -> PyResult<bool> {
+        catch_panic("Interval.is_entire", || self.0.is_entire())
     }
 
     /// Whether the real number `x` is a member (False for NaN and ±inf).
-    fn contains(&self, x: f64) -> bool {
-        self.0.contains(x)
+    fn contains(&self, x: f64) -> PyResult<bool> {
+        catch_panic("Interval.contains", || self.0.contains(x))
     }
 
     /// `self ⊆ other`.
-    fn subset(&self, other: PyInterval) -> bool {
-        self.0.subset(other.0)
+    fn subset(&self, other: PyInterval) -> PyResult<bool> {
+        catch_panic("Interval.subset", || self.0.subset(other.0))
     }
 
     /// Whether `self` lies in the interior of `other`.
-    fn interior(&self, other: PyInterval) -> bool {
-        self.0.interior(other.0)
+    fn interior(&self, other: PyInterval) -> PyResult<bool> {
+        catch_panic("Interval.interior", || self.0.interior(other.0))
     }
 
     /// Whether the two sets have no common member.
-    fn disjoint(&self, other: PyInterval) -> bool {
-        self.0.disjoint(other.0)
+    fn disjoint(&self, other: PyInterval) -> PyResult<bool> {
+        catch_panic("Interval.disjoint", || self.0.disjoint(other.0))
     }
 
     /// The smallest interval containing both.
-    fn hull(&self, other: PyInterval) -> Self {
-        PyInterval(self.0.hull(other.0))
+    fn hull(&self, other: PyInterval) -> PyResult<Self> {
+        catch_panic("Interval.hull", || PyInterval(self.0.hull(other.0)))
     }
 
     /// The intersection (possibly empty).
-    fn intersection(&self, other: PyInterval) -> Self {
-        PyInterval(self.0.intersection(other.0))
+    fn intersection(&self, other: PyInterval) -> PyResult<Self> {
+        catch_panic("Interval.intersection", || {
+            PyInterval(self.0.intersection(other.0))
+        })
     }
 
     /// `{x² : x ∈ self}`.
-    fn sqr(&self) -> Self {
-        PyInterval(self.0.sqr())
+    fn sqr(&self) -> PyResult<Self> {
+        catch_panic("Interval.sqr", || PyInterval(self.0.sqr()))
     }
 
     /// `{√x : x ∈ self, x ≥ 0}`.
-    fn sqrt(&self) -> Self {
-        PyInterval(self.0.sqrt())
+    fn sqrt(&self) -> PyResult<Self> {
+        catch_panic("Interval.sqrt", || PyInterval(self.0.sqrt()))
     }
 
     /// `{eˣ : x ∈ self}`.
-    fn exp(&self) -> Self {
-        PyInterval(self.0.exp())
+    fn exp(&self) -> PyResult<Self> {
+        catch_panic("Interval.exp", || PyInterval(self.0.exp()))
     }
 
     /// `{ln x : x ∈ self, x > 0}`.
-    fn log(&self) -> Self {
-        PyInterval(self.0.ln())
+    fn log(&self) -> PyResult<Self> {
+        catch_panic("Interval.log", || PyInterval(self.0.ln()))
     }
 
     /// `{sin x : x ∈ self}`.
-    fn sin(&self) -> Self {
-        PyInterval(self.0.sin())
+    fn sin(&self) -> PyResult<Self> {
+        catch_panic("Interval.sin", || PyInterval(self.0.sin()))
     }
 
     /// `{cos x : x ∈ self}`.
-    fn cos(&self) -> Self {
-        PyInterval(self.0.cos())
+    fn cos(&self) -> PyResult<Self> {
+        catch_panic("Interval.cos", || PyInterval(self.0.cos()))
     }
 
     /// `{tan x : x ∈ self}` (the whole line if it contains a pole).
-    fn tan(&self) -> Self {
-        PyInterval(self.0.tan())
+    fn tan(&self) -> PyResult<Self> {
+        catch_panic("Interval.tan", || PyInterval(self.0.tan()))
     }
 
     /// `{asin x : x ∈ self ∩ [-1, 1]}`.
-    fn asin(&self) -> Self {
-        PyInterval(self.0.asin())
+    fn asin(&self) -> PyResult<Self> {
+        catch_panic("Interval.asin", || PyInterval(self.0.asin()))
     }
 
     /// `{acos x : x ∈ self ∩ [-1, 1]}`.
-    fn acos(&self) -> Self {
-        PyInterval(self.0.acos())
+    fn acos(&self) -> PyResult<Self> {
+        catch_panic("Interval.acos", || PyInterval(self.0.acos()))
     }
 
     /// `{atan x : x ∈ self}`.
-    fn atan(&self) -> Self {
-        PyInterval(self.0.atan())
+    fn atan(&self) -> PyResult<Self> {
+        catch_panic("Interval.atan", || PyInterval(self.0.atan()))
     }
 
     /// `{|x| : x ∈ self}`.
-    fn abs(&self) -> Self {
-        PyInterval(self.0.abs())
+    fn abs(&self) -> PyResult<Self> {
+        catch_panic("Interval.abs", || PyInterval(self.0.abs()))
     }
 
     /// `{min(x, y) : x ∈ self, y ∈ other}`.
     fn min(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
-        Ok(PyInterval(self.0.min(other.get(py)?)))
+        let other = other.get(py)?;
+        catch_panic("Interval.min", || PyInterval(self.0.min(other)))
     }
 
     /// `{max(x, y) : x ∈ self, y ∈ other}`.
     fn max(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
-        Ok(PyInterval(self.0.max(other.get(py)?)))
+        let other = other.get(py)?;
+        catch_panic("Interval.max", || PyInterval(self.0.max(other)))
     }
 
     fn __add__(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
-        Ok(PyInterval(self.0 + other.get(py)?))
+        let other = other.get(py)?;
+        catch_panic("Interval.__add__", || PyInterval(self.0 + other))
     }
 
     fn __radd__(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
-        Ok(PyInterval(other.get(py)? + self.0))
+        let other = other.get(py)?;
+        catch_panic("Interval.__radd__", || PyInterval(other + self.0))
     }
 
     fn __sub__(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
-        Ok(PyInterval(self.0 - other.get(py)?))
+        let other = other.get(py)?;
+        catch_panic("Interval.__sub__", || PyInterval(self.0 - other))
     }
 
     fn __rsub__(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
-        Ok(PyInterval(other.get(py)? - self.0))
+        let other = other.get(py)?;
+        catch_panic("Interval.__rsub__", || PyInterval(other - self.0))
     }
 
     fn __mul__(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
-        Ok(PyInterval(self.0 * other.get(py)?))
+        let other = other.get(py)?;
+        catch_panic("Interval.__mul__", || PyInterval(self.0 * other))
     }
 
     fn __rmul__(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
-        Ok(PyInterval(other.get(py)? * self.0))
+        let other = other.get(py)?;
+        catch_panic("Interval.__rmul__", || PyInterval(other * self.0))
     }
 
     fn __truediv__(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
-        Ok(PyInterval(self.0 / other.get(py)?))
+        let other = other.get(py)?;
+        catch_panic("Interval.__truediv__", || PyInterval(self.0 / other))
     }
 
     fn __rtruediv__(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
-        Ok(PyInterval(other.get(py)? / self.0))
+        let other = other.get(py)?;
+        catch_panic("Interval.__rtruediv__", || PyInterval(other / self.0))
     }
 
-    fn __neg__(&self) -> Self {
-        PyInterval(-self.0)
+    fn __neg__(&self) -> PyResult<Self> {
+        catch_panic("Interval.__neg__", || PyInterval(-self.0))
     }
 
     fn __pos__(&self) -> Self {
+        // no-panic: a copy.
         *self
     }
 
-    fn __abs__(&self) -> Self {
-        PyInterval(self.0.abs())
+    fn __abs__(&self) -> PyResult<Self> {
+        catch_panic("Interval.__abs__", || PyInterval(self.0.abs()))
     }
 
-    fn __contains__(&self, x: f64) -> bool {
-        self.0.contains(x)
+    fn __contains__(&self, x: f64) -> PyResult<bool> {
+        catch_panic("Interval.__contains__", || self.0.contains(x))
     }
 
     fn __richcmp__(&self, py: Python<'_>, other: &Bound<'_, PyAny>, op: CompareOp) -> Py<PyAny> {
+        // no-panic: bound comparisons; conversion failures map to NotImplemented.
         let Ok(other) = other.extract::<PyInterval>() else {
             return py.NotImplemented();
         };
@@ -330,6 +345,7 @@ impl PyInterval {
     }
 
     fn __hash__(&self) -> u64 {
+        // no-panic: hashing two u64s.
         let mut h = DefaultHasher::new();
         // Bounds are stored with +0.0 for zero, so equal intervals hash equal.
         (self.0.inf().to_bits(), self.0.sup().to_bits()).hash(&mut h);
@@ -338,6 +354,7 @@ impl PyInterval {
 
     /// `Interval(lo, hi)` that `eval` reads back exactly.
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        // no-panic: formatting; Python errors propagate as PyErr.
         if self.0.is_empty() {
             return Ok("Interval.empty()".to_string());
         }
@@ -350,6 +367,7 @@ impl PyInterval {
 
     /// `[lo, hi]` (IEEE 1788 notation; `[empty]` for the empty set).
     fn __str__(&self) -> String {
+        // no-panic: formatting two floats.
         self.0.to_string()
     }
 
@@ -358,6 +376,7 @@ impl PyInterval {
         &self,
         py: Python<'py>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        // no-panic: builds a tuple; Python errors propagate as PyErr.
         let cls = py.get_type::<PyInterval>();
         if self.0.is_empty() {
             return Ok((cls.getattr("empty")?, PyTuple::empty(py)));
@@ -369,8 +388,8 @@ impl PyInterval {
 
 /// `atan2(y, x)` over the box `y × x` (values in `(-π, π]`).
 #[pyfunction]
-fn interval_atan2(y: PyInterval, x: PyInterval) -> PyInterval {
-    PyInterval(iavoid_interval::atan2(y.0, x.0))
+fn interval_atan2(y: PyInterval, x: PyInterval) -> PyResult<PyInterval> {
+    catch_panic("atan2", || PyInterval(iavoid_interval::atan2(y.0, x.0)))
 }
 
 /// Register the class and functions on `iavoid._native`.
