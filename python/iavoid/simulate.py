@@ -115,9 +115,18 @@ def _native_solver(method: str) -> Solver:
     return solve
 
 
+def _integer(name: str, value: Any) -> int:
+    """``value`` as an int if it is an integer (not a bool, float or string)."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{name} must be an integer, got {value!r}")
+    return int(value)
+
+
 def _generators(
     seed: Union[int, Sequence[int]], runs: Optional[int]
 ) -> Tuple[List[np.random.Generator], IntArray]:
+    if runs is not None:
+        runs = _integer("runs", runs)
     if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
         count = 1 if runs is None else runs
         if count < 1:
@@ -128,7 +137,14 @@ def _generators(
         return gens, np.full(count, int(seed), dtype=np.int64)
     if isinstance(seed, bool):
         raise ValueError("seed must be an integer or a sequence of integers, got a bool")
-    seeds = [int(s) for s in seed]
+    bad = f"seed must be an integer or a sequence of integers, got {seed!r}"
+    if isinstance(seed, (str, bytes)):
+        raise ValueError(bad)
+    try:
+        items = list(seed)
+    except TypeError:
+        raise ValueError(bad) from None
+    seeds = [_integer("seed", s) for s in items]
     if not seeds:
         raise ValueError("seed: an empty sequence of seeds")
     if runs is not None and runs != len(seeds):
@@ -306,7 +322,9 @@ def run(
     sensing_name, model = _resolve_sensing(sc, sensing)
     gens, seeds = _generators(seed, runs)
     bsz, n, dim = len(gens), sc.n_agents, sc.dim
-    limit = sc.max_steps if steps is None else int(steps)
+    limit = sc.max_steps if steps is None else _integer("steps", steps)
+    if not deadlock_time > 0:
+        raise ValueError(f"deadlock_time must be > 0 (inf: never), got {deadlock_time!r}")
     if limit < 0:
         raise ValueError(f"steps must be >= 0, got {limit}")
     k = sc.max_neighbors
