@@ -20,6 +20,7 @@ import pytest
 
 import iavoid
 from iavoid import scenarios
+from iavoid.interval import Interval, atan2
 
 WORLD = {"orca": iavoid.orca, "vo": iavoid.vo, "rvo": iavoid.rvo, "hrvo": iavoid.hrvo}
 WORLD_3D = ("orca", "vo")
@@ -774,6 +775,15 @@ def test_scenario_file_valid_and_not_executed(tmp_path: Any) -> None:
         {"steps": -1},
         {"turn_rate": -1.0},
         {"turn_rate": float("nan")},
+        {"steps": 2.5},
+        {"steps": "3"},
+        {"runs": 2.5},
+        {"seed": 1.5},
+        {"seed": "7"},
+        {"seed": [1.5]},
+        {"deadlock_time": -1.0},
+        {"deadlock_time": 0.0},
+        {"deadlock_time": float("nan")},
     ],
 )
 def test_run_invalid(kwargs: dict[str, Any]) -> None:
@@ -824,3 +834,141 @@ def test_run_valid_edge_cases(method: str) -> None:
     same = replace(sc, positions=np.zeros_like(sc.positions))
     r = iavoid.run(same, method, "ideal", steps=5, perturb=False)
     assert_finite(r.trajectories)
+
+
+@pytest.mark.parametrize("method", ["orca", "vo"])
+def test_per_agent_index_in_callers_shape(method: str) -> None:
+    # (N,) shared by B worlds: the index is into the caller's (N,) array.
+    args = world(b=2)
+    r = np.full(N, 0.5)
+    r[2] = -1.0
+    expect_invalid(lambda: call_world(method, args, radius=r), "radius", [2])
+    rb = np.full((2, N), 0.5)
+    rb[1, 3] = 0.0
+    expect_invalid(lambda: call_world(method, args, radius=rb), "radius", [1, 3])
+    a = obs_arrays(b=2)
+    s = np.full(N, 2.0)
+    s[1] = -2.0
+    expect_invalid(lambda: call_avoid(method, a, max_speed=s), "max_speed", [1])
+
+
+def test_error_types() -> None:
+    # Validation errors are ValueErrors; a caught panic is a RuntimeError
+    # (never a ValueError: it is a bug, not bad input).
+    assert issubclass(iavoid.InvalidArgumentError, ValueError)
+    assert issubclass(iavoid.InternalError, RuntimeError)
+    assert not issubclass(iavoid.InternalError, ValueError)
+    assert issubclass(scenarios.ScenarioError, ValueError)
+
+
+# ---------------------------------------------------------------- interval
+
+
+@pytest.mark.parametrize(
+    "args, argument",
+    [
+        ((np.nan,), "lo"),
+        ((0.0, np.nan), "hi"),
+        ((np.nan, 1.0), "lo"),
+        ((2.0, 1.0), "lo"),
+        ((np.inf,), "lo"),
+        ((np.inf, np.inf), "lo"),
+        ((-np.inf,), "hi"),
+        ((-np.inf, -np.inf), "hi"),
+    ],
+)
+def test_interval_constructor_invalid(args: tuple, argument: str) -> None:
+    expect_invalid(lambda: Interval(*args), argument, None)
+
+
+@pytest.mark.parametrize("value", ["1", None, [1.0], object()])
+def test_interval_constructor_wrong_type(value: Any) -> None:
+    # Not a number at all: Python's TypeError (from argument conversion).
+    with pytest.raises(TypeError):
+        Interval(value)
+
+
+OPS = {
+    "add": lambda x, y: x + y,
+    "radd": lambda x, y: y + x,
+    "sub": lambda x, y: x - y,
+    "rsub": lambda x, y: y - x,
+    "mul": lambda x, y: x * y,
+    "rmul": lambda x, y: y * x,
+    "div": lambda x, y: x / y,
+    "rdiv": lambda x, y: y / x,
+    "min": lambda x, y: x.min(y),
+    "max": lambda x, y: x.max(y),
+}
+
+
+@pytest.mark.parametrize("op", list(OPS))
+@pytest.mark.parametrize("bad", BAD_VALUES, ids=["nan", "inf", "-inf"])
+def test_interval_op_with_non_finite_float(op: str, bad: float) -> None:
+    expect_invalid(lambda: OPS[op](Interval(1.0, 2.0), bad), "other", None)
+
+
+EDGE_INTERVALS = [
+    Interval.empty(),
+    Interval.entire(),
+    Interval(0.0),
+    Interval(-1e308, 1e308),
+    Interval(5e-324, 1e-300),
+    Interval(0.0, np.inf),
+    Interval(-np.inf, -1.0),
+]
+
+
+def no_nan_bounds(x: Interval) -> None:
+    assert not (np.isnan(x.inf) or np.isnan(x.sup)), repr(x)
+    assert x.is_empty() or x.inf <= x.sup
+
+
+@pytest.mark.parametrize("x", EDGE_INTERVALS, ids=repr)
+@pytest.mark.parametrize("y", EDGE_INTERVALS, ids=repr)
+def test_interval_edge_cases_never_nan(x: Interval, y: Interval) -> None:
+    for f in OPS.values():
+        no_nan_bounds(f(x, y))
+    for f in (x.hull, x.intersection, x.min, x.max):
+        no_nan_bounds(f(y))
+    no_nan_bounds(atan2(x, y))
+    for name in ("sqr", "sqrt", "exp", "log", "sin", "cos", "tan", "asin", "acos", "atan", "abs"):
+        no_nan_bounds(getattr(x, name)())
+    assert not x.contains(np.nan) and not x.contains(np.inf)
+    if not x.is_empty():
+        assert np.isfinite(x.mid)
+
+
+# ------------------------------------------------------------ Monte Carlo
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"scenarios": "no_such_scenario"},
+        {"methods": "rrt"},
+        {"sensing": "telepathy"},
+        {"scenarios": ""},
+        {"methods": []},
+        {"runs": 0},
+        {"runs": -3},
+        {"chunk_size": 0},
+        {"seed": -1},
+        {"seed": 1.5},
+        {"seed": True},
+        {"steps": -1},
+        {"workers": 0},
+        {"dask": "remote"},
+    ],
+)
+def test_monte_carlo_invalid_writes_nothing(tmp_path: Any, kwargs: dict[str, Any]) -> None:
+    mc = pytest.importorskip("iavoid.montecarlo")
+    pytest.importorskip("pyarrow")
+    out = tmp_path / "results"
+    args: dict[str, Any] = dict(
+        scenarios="direct2d", methods="orca", sensing="ideal", runs=2, steps=3, quiet=True
+    )
+    args.update(kwargs)
+    with pytest.raises(ValueError):
+        mc.monte_carlo(out=out, **args)
+    assert not out.exists(), "an invalid call wrote output"
