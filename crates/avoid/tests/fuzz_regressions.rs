@@ -1,17 +1,12 @@
 //! The solver fuzz corpus (`fuzz/regressions/solver_*`) replayed through the
-//! fuzz targets' own checks (`iavoid-fuzz-checks`), and each bug the fuzzers
-//! found as a readable test with the exact failing input.
+//! fuzz targets' own checks (`iavoid-fuzz-checks`): every input must pass
+//! every invariant (no panic, `Ok` for valid input, finite velocities within
+//! the speed limit, errors naming the planted fault). The `bug-*` files are
+//! the fuzzers' failing inputs of fixed bugs; readable versions are in
+//! `fuzz_bugs.rs`.
 
-// Fuzzer-found inputs are kept bit for bit; some happen to equal π/2.
-#![allow(clippy::approx_constant)]
-
-use iavoid::batch::{avoid_observations, avoid_world, Dims, ObservationBatch, WorldBatch};
-use iavoid::method::{Method, Solver};
-use iavoid::orca::Obstacles;
 use iavoid_fuzz_checks::replay::replay;
 use iavoid_fuzz_checks::solver_checks::{check_solver, Target};
-use std::sync::mpsc;
-use std::time::Duration;
 
 fn replay_target(target: Target) {
     let n = replay(target.name(), |data| check_solver(target, data));
@@ -51,156 +46,4 @@ fn corpus_vs() {
 #[test]
 fn corpus_ia() {
     replay_target(Target::Ia);
-}
-
-/// Run `f` on another thread; fail if it takes longer than `secs` (a hang).
-fn within<T: Send + 'static>(secs: u64, f: impl FnOnce() -> T + Send + 'static) -> T {
-    let (tx, rx) = mpsc::channel();
-    std::thread::spawn(move || {
-        let _ = tx.send(f());
-    });
-    rx.recv_timeout(Duration::from_secs(secs))
-        .expect("did not finish in time (hang)")
-}
-
-/// One agent with no neighbour slot: its decision is the preferred velocity
-/// passed through the method's speed limit.
-fn lone_agent(method: Method, pref: [f64; 2], max_speed: f64) -> Vec<f64> {
-    let solver = Solver::new(method, &[]).unwrap();
-    let v = [0.0; 4];
-    let obs = ObservationBatch {
-        dims: Dims {
-            worlds: 1,
-            agents: 1,
-            slots: 0,
-            dim: 2,
-        },
-        velocity: &v,
-        pref_velocity: &pref,
-        rel_position: &[],
-        rel_velocity: &[],
-        neighbor_radius: &[],
-        mask: &[],
-        position: None,
-        radius: &[0.5],
-        max_speed: &[max_speed],
-    };
-    avoid_observations(&solver, &obs, &Obstacles::empty())
-        .unwrap()
-        .velocity
-}
-
-fn norm(v: &[f64]) -> f64 {
-    let m = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    if m == 0.0 {
-        return 0.0;
-    }
-    m * v.iter().map(|x| (x / m).powi(2)).sum::<f64>().sqrt()
-}
-
-/// Fuzz bug (solver_vs): IA/VS's radial speed limit looped for ever when the
-/// limit was tiny (3.8e-161): after scaling, the squares of the components
-/// are subnormal, so shrinking by 1 − 4ε did not change the computed norm.
-#[test]
-fn tiny_speed_limit_terminates() {
-    for method in [Method::Vs, Method::Ia] {
-        let max = 3.8406956686349905e-161;
-        let v = within(10, move || {
-            lone_agent(method, [1.5707963267948966, -0.875], max)
-        });
-        assert!(norm(&v) <= max, "{method:?}: {v:?}");
-        // The direction survives the scaling.
-        assert!(v[0] > 0.0 && v[1] < 0.0, "{method:?}: {v:?}");
-    }
-}
-
-/// Fuzz bug (solver_orca2): an overlapping neighbour of radius 1e150 with a
-/// tiny time step (8.8e-181) overflows the constraint line; linear program 1
-/// then got a NaN discriminant and `f64::clamp` panicked on the NaN bounds.
-/// Exact failing input (observation API, one agent, two slots).
-#[test]
-fn orca2_overflowed_line_does_not_panic() {
-    use iavoid::params::ParamValue;
-    let solver = Solver::new(
-        Method::Orca,
-        &[("dt".into(), ParamValue::Float(8.838844778871333e-181))],
-    )
-    .unwrap();
-    let obs = ObservationBatch {
-        dims: Dims {
-            worlds: 1,
-            agents: 1,
-            slots: 2,
-            dim: 2,
-        },
-        velocity: &[-1.5707963267948966, -1.5707963267948966, -9.03515625, 13.0],
-        pref_velocity: &[6.375, 3.375],
-        rel_position: &[
-            4.337277629620807e-217,
-            4.337277629620807e-217,
-            6.563347309553353e-31,
-            6.563347309553353e-31,
-            55.00390625,
-            55.00390625,
-            4.375,
-            4.375,
-        ],
-        rel_velocity: &[
-            -12.0,
-            -12.0,
-            -1.2908300593422759e-189,
-            -1.2908300593422759e-189,
-            1.6411502238253904e-209,
-            66.93359375,
-            0.5,
-            1e150,
-        ],
-        neighbor_radius: &[1e150, 1e150, 6.125, 6.125],
-        mask: &[true, true],
-        position: Some(&[1e150, -2.455050682611885e-205]),
-        radius: &[2.0],
-        max_speed: &[3.0],
-    };
-    let out = avoid_observations(&solver, &obs, &Obstacles::empty()).unwrap();
-    assert!(out.velocity.iter().all(|x| x.is_finite()), "{out:?}");
-    assert!(norm(&out.velocity) <= 3.0, "{out:?}");
-}
-
-/// Fuzz bug (solver_orca2, solver_orca3): a preferred velocity near
-/// `f64::MAX` was returned unclipped: `‖v‖²` and `max_speed²` both overflow to
-/// inf, and `inf > inf` is false, so neither the linear program nor the final
-/// clip applied the speed limit.
-#[test]
-fn orca_clips_huge_preferred_velocity() {
-    let solver = Solver::new(Method::Orca, &[]).unwrap();
-    let v = lone_agent(
-        Method::Orca,
-        [-12.875, 1.7976931348623157e308],
-        2.3498761375270755e210,
-    );
-    let limit = 2.3498761375270755e210;
-    assert!(norm(&v) <= limit * (1.0 + 1e-9), "{v:?}");
-    assert!(v[1] > 0.5 * limit, "direction kept: {v:?}");
-    // 3D, world API.
-    let world = WorldBatch {
-        dims: Dims {
-            worlds: 1,
-            agents: 1,
-            slots: 0,
-            dim: 3,
-        },
-        positions: &[0.0; 3],
-        velocities: &[0.0; 3],
-        pref_velocities: &[1.7976931348623157e308, -5e-324, 12.5],
-        radius: &[0.5],
-        max_speed: &[2.0010048927834314e182],
-        neighbor_dist: 10.0,
-        max_neighbors: 4,
-    };
-    let out = avoid_world(&solver, &world, &Obstacles::empty()).unwrap();
-    assert!(
-        norm(&out.velocity) <= 2.0010048927834314e182 * (1.0 + 1e-9),
-        "{out:?}"
-    );
-    assert!(out.velocity[0] > 1e182, "direction kept: {out:?}");
 }
