@@ -65,7 +65,10 @@ fn solve_on_line(
     for plane in &planes[..k] {
         let numerator = (plane.point - point).dot(&plane.normal);
         let denominator = direction.dot(&plane.normal);
-        if denominator * denominator <= PARALLEL_EPS {
+        // Parallel only if the plane's violation changes by at most EMPTY_TOL
+        // along the whole chord (RVO2-3D's test, denominator² ≤ 1e-5, let a
+        // plane tilted by up to 3e-3 go unchecked: violations of ~1e-3 m/s).
+        if denominator.abs() * (2.0 * radius) <= EMPTY_TOL {
             // Line parallel to the plane: all allowed or none.
             if numerator > EMPTY_TOL {
                 return None;
@@ -265,6 +268,48 @@ pub fn solve_least_violation(
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    /// Found by the ORCA 3D proptest (orca::tests, 1 case in ~10⁶): planes 0
+    /// and 2 are nearly antiparallel, so the line of planes 1 and 2 is
+    /// tilted by only 3.2e-3 against plane 0. RVO2-3D's parallel test
+    /// (denominator² ≤ 1e-5) skipped plane 0 there and the "feasible" answer
+    /// violated it by 3.2e-3 m/s.
+    #[test]
+    fn nearly_parallel_plane_still_cuts_the_line() {
+        let plane = |p: [f64; 3], n: [f64; 3]| Plane {
+            point: V3::from(p),
+            normal: V3::from(n),
+        };
+        let planes = [
+            plane(
+                [-1.251700033595697, 2.0332759066060744, 2.16012336552155],
+                [1.0, 0.0, 0.0],
+            ),
+            plane(
+                [-2.178935016876874, 2.079149010489663, 0.7588408263934909],
+                [
+                    0.013416200324113059,
+                    -0.03271604069022292,
+                    0.9993746375861352,
+                ],
+            ),
+            plane(
+                [-1.2530806963069647, 2.030412768553251, 2.1629865035743734],
+                [
+                    -0.9999900362539058,
+                    0.003156532346732885,
+                    -0.003156532346732885,
+                ],
+            ),
+        ];
+        let radius = 1.7668103328886837;
+        let mut v = V3::zeros();
+        assert_eq!(solve(&planes, radius, V3::zeros(), false, &mut v), 3);
+        assert!(v.norm() <= radius);
+        for p in &planes {
+            assert!(p.violation(v) <= 1e-9, "violated by {}", p.violation(v));
+        }
+    }
 
     fn unit(x: f64, y: f64, z: f64) -> Option<V3> {
         let v = V3::new(x, y, z);
