@@ -205,9 +205,13 @@ pub fn solve_least_violation(
                     + (det(line_j.direction, line_i.point - line_j.point) / determinant)
                         * line_i.direction
             };
+            let direction = (line_j.direction - line_i.direction).normalize();
+            // Store the bisector by its point nearest the origin: the
+            // intersection of nearly antiparallel lines lies far away, and
+            // linear program 1's |point|² would cancel to ~1e-9 of the radius.
             proj.push(Line {
-                point,
-                direction: (line_j.direction - line_i.direction).normalize(),
+                point: point - point.dot(&direction) * direction,
+                direction,
             });
         }
         let kept = *result;
@@ -326,6 +330,30 @@ mod tests {
     }
 
     /// A brute-force check of the least-violation optimum on a grid.
+    /// Found by the proptest below: two nearly antiparallel lines meet
+    /// ~3000 m away; with the bisector stored by that far point the
+    /// fallback left the disc by 3.4e-9.
+    #[test]
+    fn fallback_stays_in_disc_for_nearly_antiparallel_lines() {
+        let lines = [
+            line_from_angle(0.9667034151102691, -1.0564272166842048, 3.2435429113489227),
+            line_from_angle(-1.4822581184282235, 2.415421818400268, 0.10117964209789952),
+        ];
+        let radius = 0.8257947085809526;
+        let mut v = V2::zeros();
+        let fail = solve(&lines, radius, V2::zeros(), false, &mut v);
+        assert_eq!(fail, 0);
+        solve_least_violation(&lines, 0, fail, radius, &mut v, &mut Vec::new());
+        assert!(
+            v.norm() <= radius * (1.0 + 4.0 * f64::EPSILON),
+            "{}",
+            v.norm() - radius
+        );
+        // Both lines equally violated (the bisector), to rounding.
+        let (a, b) = (lines[0].violation(v), lines[1].violation(v));
+        assert!((a - b).abs() < 1e-9, "{a} {b}");
+    }
+
     fn max_soft_violation(lines: &[Line], n_hard: usize, v: V2) -> f64 {
         lines[n_hard..]
             .iter()
