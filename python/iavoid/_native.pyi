@@ -1,6 +1,6 @@
 """Type stubs for the Rust extension `iavoid._native`."""
 
-from typing import Any, Optional, Union
+from typing import Any, Optional, Sequence, Union
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -33,7 +33,7 @@ def avoid_world(
     dt: Any,
     time_horizon: Optional[Any] = None,
     time_horizon_obst: Optional[Any] = None,
-    obstacles: Optional[list[ArrayLike]] = None,
+    obstacles: Optional[Sequence[ArrayLike]] = None,
     params: Optional[dict[str, _Param]] = None,
 ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """Decide from the true world state (neighbour search in Rust)."""
@@ -50,7 +50,7 @@ def avoid(
     max_speed: ArrayLike,
     dt: Any,
     position: Optional[ArrayLike] = None,
-    obstacles: Optional[list[ArrayLike]] = None,
+    obstacles: Optional[Sequence[ArrayLike]] = None,
     params: Optional[dict[str, _Param]] = None,
 ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """Decide from per-agent observations."""

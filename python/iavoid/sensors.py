@@ -46,11 +46,14 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from dataclasses import dataclass
 from typing import Literal, Optional, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
+
+from iavoid._native import InvalidArgumentError
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -86,7 +89,9 @@ class SensorModel:
     >>> SensorModel(sigma_range=-1.0)
     Traceback (most recent call last):
     ...
-    ValueError: sensor sigma_range must be a finite number >= 0, got -1.0
+    iavoid.InvalidArgumentError: sensor sigma_range: must be a finite number >= 0, got -1.0
+    >>> SensorModel(sigma_range=np.float32(0.5)).sigma_range   # any real number type
+    0.5
     """
 
     sigma_angle: float = 0.0
@@ -98,23 +103,12 @@ class SensorModel:
 
     def __post_init__(self) -> None:
         for name in ("sigma_angle", "sigma_range", "sigma_velocity", "sigma_position"):
-            value = getattr(self, name)
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, (int, float))
-                or not math.isfinite(value)
-                or value < 0
-            ):
-                raise ValueError(f"sensor {name} must be a finite number >= 0, got {value!r}")
-            object.__setattr__(self, name, float(value))
-        c = self.confidence
-        if isinstance(c, bool) or not isinstance(c, (int, float)) or not math.isfinite(c) or c <= 0:
-            raise ValueError(f"sensor confidence must be a finite number > 0, got {c!r}")
-        object.__setattr__(self, "confidence", float(c))
+            object.__setattr__(self, name, _real(name, getattr(self, name), allow_zero=True))
+        object.__setattr__(self, "confidence", _real("confidence", self.confidence, False))
         if self.velocity_model not in VELOCITY_MODELS:
-            raise ValueError(
-                f"sensor velocity_model must be one of {', '.join(VELOCITY_MODELS)}, "
-                f"got {self.velocity_model!r}"
+            raise _invalid(
+                "velocity_model",
+                f"must be one of {', '.join(VELOCITY_MODELS)}, got {self.velocity_model!r}",
             )
 
     @property
@@ -130,6 +124,25 @@ class SensorModel:
     def replace(self, **changes: object) -> SensorModel:
         """A copy with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)  # type: ignore[arg-type]
+
+
+def _invalid(argument: str, message: str) -> InvalidArgumentError:
+    """The validation error every API raises (a ValueError), naming ``argument``."""
+    e = InvalidArgumentError(f"sensor {argument}: {message}")
+    e.argument = argument
+    e.index = None
+    return e
+
+
+def _real(name: str, value: object, allow_zero: bool) -> float:
+    """``value`` as a float: any real number type (int, float, numpy scalar), finite,
+    >= 0 (> 0 unless ``allow_zero``); not a bool or a string."""
+    if isinstance(value, numbers.Real) and not isinstance(value, bool):
+        x = float(value)
+        if math.isfinite(x) and (x >= 0 if allow_zero else x > 0):
+            return x
+    bound = ">= 0" if allow_zero else "> 0"
+    raise _invalid(name, f"must be a finite number {bound}, got {value!r}")
 
 
 #: Thesis condition A: perfect knowledge.

@@ -9,7 +9,7 @@ every world; results never depend on agent order or thread count.
 
 from __future__ import annotations
 
-from typing import Any, Optional, Union
+from typing import Any, Optional, Sequence, Union
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -52,7 +52,7 @@ def orca(
     time_horizon: float,
     time_horizon_obst: Optional[float] = None,
     dt: float,
-    obstacles: Optional[list[ArrayLike]] = None,
+    obstacles: Optional[Sequence[ArrayLike]] = None,
 ) -> np.ndarray:
     """ORCA (RVO2 semantics): new velocities for every agent, same shape as ``positions``.
 
@@ -63,7 +63,7 @@ def orca(
         time_horizon: τ for agents; ``time_horizon_obst`` for obstacles
             (defaults to ``time_horizon``).
         dt: the time step (used when agents already overlap).
-        obstacles: 2D only; a list of ``(M, 2)`` polygons, counter-clockwise
+        obstacles: 2D only; a sequence (list, tuple) of ``(M, 2)`` polygons, counter-clockwise
             like RVO2's ``addObstacle``, shared by all worlds.
 
     Raises:
@@ -160,7 +160,7 @@ def avoid(
     radius: ArrayLike,
     max_speed: ArrayLike,
     dt: float,
-    obstacles: Optional[list[ArrayLike]] = None,
+    obstacles: Optional[Sequence[ArrayLike]] = None,
     **params: Param,
 ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """Run ``method`` from per-agent observations.

@@ -40,6 +40,23 @@ fn point(py: Python<'_>, name: &str, x: f64) -> PyResult<Interval> {
     }
 }
 
+/// A constructor bound: any real number (int, float, numpy scalar) but not a
+/// bool or a string — a `ValueError` naming the bound, like every other bad
+/// argument, rather than Python's conversion `TypeError`.
+fn real(py: Python<'_>, name: &str, x: &Bound<'_, PyAny>) -> PyResult<f64> {
+    let not_real = || {
+        let shown = x
+            .repr()
+            .map(|r| r.to_string())
+            .unwrap_or_else(|_| "?".into());
+        invalid(py, name, format!("must be a real number, got {shown}"))
+    };
+    if x.is_instance_of::<pyo3::types::PyBool>() || x.is_instance_of::<pyo3::types::PyString>() {
+        return Err(not_real());
+    }
+    x.extract::<f64>().map_err(|_| not_real())
+}
+
 impl Operand {
     fn get(self, py: Python<'_>) -> PyResult<Interval> {
         match self {
@@ -71,9 +88,17 @@ impl PyInterval {
     /// `hi = -inf`).
     #[new]
     #[pyo3(signature = (lo, hi = None))]
-    fn py_new(py: Python<'_>, lo: f64, hi: Option<f64>) -> PyResult<Self> {
-        // no-panic: comparisons and a checked constructor only.
-        let hi = hi.unwrap_or(lo);
+    fn py_new(
+        py: Python<'_>,
+        lo: &Bound<'_, PyAny>,
+        hi: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        // no-panic: conversions, comparisons and a checked constructor only.
+        let lo = real(py, "lo", lo)?;
+        let hi = match hi.filter(|h| !h.is_none()) {
+            Some(h) => real(py, "hi", h)?,
+            None => lo,
+        };
         if lo.is_nan() {
             return Err(invalid(py, "lo", "must not be NaN".into()));
         }

@@ -16,7 +16,7 @@ use crate::orca::Obstacles;
 use crate::params::ParamValue;
 use numpy::{PyArray, PyArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyList, PyString};
+use pyo3::types::{PyBool, PyDict, PySequence, PyString};
 
 fn err(py: Python<'_>, e: InvalidArgument) -> PyErr {
     to_py(py, &e)
@@ -108,15 +108,20 @@ fn obstacles(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Obstacl
     let Some(obj) = obj.filter(|o| !o.is_none()) else {
         return Ok(Obstacles::empty());
     };
-    let list = obj.cast::<PyList>().map_err(|_| {
+    // Any sequence of polygons (list, tuple, ...), but not a string.
+    let not_a_sequence = || {
         err(
             py,
-            InvalidArgument::new("obstacles", "must be a list of (M, 2) vertex arrays"),
+            InvalidArgument::new("obstacles", "must be a sequence of (M, 2) vertex arrays"),
         )
-    })?;
-    let mut polygons = Vec::with_capacity(list.len());
-    for (p, poly) in list.iter().enumerate() {
-        let a = float_array(&poly, "obstacles")?;
+    };
+    if obj.is_instance_of::<PyString>() {
+        return Err(not_a_sequence());
+    }
+    let list = obj.cast::<PySequence>().map_err(|_| not_a_sequence())?;
+    let mut polygons = Vec::with_capacity(list.len().unwrap_or(0));
+    for (p, poly) in list.try_iter()?.enumerate() {
+        let a = float_array(&poly?, "obstacles")?;
         if a.shape.len() != 2 || a.shape[1] != 2 {
             return Err(err(
                 py,
