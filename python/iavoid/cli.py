@@ -135,6 +135,13 @@ def _sensing(scenario: _scenarios.Scenario, args: argparse.Namespace) -> Any:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
+    # Everything that can be checked is checked before the simulation runs.
+    if args.plot is not None and args.runs >= 1 and not 0 <= args.plot_run < args.runs:
+        raise ValueError(f"--plot-run must be in [0, {args.runs}), got {args.plot_run}")
+    if args.plot is not None:
+        _montecarlo.require("matplotlib", "sim")
+    if args.csv is not None:
+        _montecarlo.require("pandas", "sim")
     scenario = _scenarios.get(args.scenario)
     result = iavoid.run(
         scenario,
@@ -258,6 +265,6 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             return _cmd_run(args)
         if args.command == "scenarios":
             return _cmd_scenarios(args)
-    except (ValueError, ImportError, RuntimeError) as exc:
+    except (ValueError, ImportError, RuntimeError, OSError) as exc:
         parser.exit(2, f"iavoid: error: {exc}\n")
     return 0

@@ -44,6 +44,7 @@ import argparse
 import dataclasses
 import hashlib
 import importlib
+import inspect
 import json
 import math
 import os
@@ -448,19 +449,33 @@ def cells_of(
     ]
 
 
-def _check_cells(cells: Sequence[Cell]) -> None:
-    """Unknown methods, scenarios or sensing conditions of ``iavoid.run`` fail here, before
-    any work is done."""
+def _check_cells(cells: Sequence[Cell], options: Mapping[str, Any]) -> None:
+    """Unknown methods, scenarios or sensing conditions of ``iavoid.run``, unknown or
+    invalid options and solver parameters fail here, before any work is done: each cell
+    is run once with ``steps=0`` (which validates every argument and simulates nothing)."""
     try:
         simulate = importlib.import_module("iavoid.simulate")
         scenarios = importlib.import_module("iavoid.scenarios")
     except ImportError:  # pragma: no cover - a build without the simulation layer
         return
+    accepted = set(inspect.signature(simulate.run).parameters)
+    fixed = {"scenario", "method", "sensing", "seed", "runs", "steps", "record"}
+    for key in options:
+        if key not in accepted or key in fixed:
+            known = ", ".join(sorted(accepted - fixed))
+            raise ValueError(f"options: unknown option {key!r} (known: {known})")
     for cell in cells:
         if cell.method not in simulate.METHODS:
             known = ", ".join(simulate.METHODS)
             raise ValueError(f"unknown method {cell.method!r} (known: {known})")
         scenarios.get(cell.scenario).sensor(cell.sensing)
+        simulate.run(
+            cell.scenario, cell.method, cell.sensing, seed=[0], steps=0, record=False, **options
+        )
+
+
+def _is_int(value: Any) -> bool:
+    return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
 
 
 def plan(
@@ -481,14 +496,17 @@ def plan(
         raise ValueError("no cells to run (an empty list)")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
-    if steps is not None and (isinstance(steps, bool) or int(steps) < 0):
-        raise ValueError(f"steps must be >= 0, got {steps!r}")
+    if steps is not None and (not _is_int(steps) or steps < 0):
+        raise ValueError(f"steps must be an integer >= 0, got {steps!r}")
+    for name, value in (("runs", runs), ("chunk_size", chunk_size)):
+        if not _is_int(value):
+            raise ValueError(f"{name} must be an integer, got {value!r}")
     ranges = chunk_ranges(int(runs), int(chunk_size))
     opts = dict(options or {})
     version = _package_version()
     fingerprints = {c.scenario: scenario_fingerprint(c.scenario) for c in cells}
     if runner is None:
-        _check_cells(cells)
+        _check_cells(cells, opts)
     out_path = Path(out)
     chunks = out_path / "chunks" if chunk_dir is None else Path(chunk_dir)
     hashes: Dict[Cell, str] = {}
@@ -737,7 +755,7 @@ def run_cells(
         require("dask.distributed", "dask")
         if dask is not None and dask != "local":
             raise ValueError(f"dask must be 'local', got {dask!r}")
-    if workers < 1:
+    if not _is_int(workers) or workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
     require("pyarrow", "mc")
     require("pandas", "mc")

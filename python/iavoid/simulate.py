@@ -115,6 +115,18 @@ def _native_solver(method: str) -> Solver:
     return solve
 
 
+def _empty_observation(dim: int) -> Dict[str, Any]:
+    """Observation-API arrays of one world with no agents and no slots."""
+    return {
+        "velocity": np.zeros((1, 0, dim, 2)),
+        "pref_velocity": np.zeros((1, 0, dim)),
+        "rel_position": np.zeros((1, 0, 0, dim, 2)),
+        "rel_velocity": np.zeros((1, 0, 0, dim, 2)),
+        "neighbor_radius": np.zeros((1, 0, 0, 2)),
+        "mask": np.zeros((1, 0, 0), dtype=bool),
+    }
+
+
 def _integer(name: str, value: Any) -> int:
     """``value`` as an int if it is an integer (not a bool, float or string)."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
@@ -339,6 +351,16 @@ def run(
     solver_params: Dict[str, Any] = dict(sc.solver_params.get(method_name, {}))
     if params:
         solver_params.update(params)
+    if isinstance(method, str):
+        # Bad solver parameters fail now, before any work: one empty batch
+        # (no agents) goes through the solver's full argument validation.
+        solver(
+            _empty_observation(dim),
+            radius=sc.radius[:0][None],
+            max_speed=sc.max_speed[:0][None],
+            dt=sc.dt,
+            **solver_params,
+        )
 
     # Initial conditions (perturbation drawn first from each run's generator).
     w = sc.waypoints.shape[1]
