@@ -1,13 +1,16 @@
 """The bad-input matrix over the public Python API (issue 6).
 
 Every invalid case must raise a ``ValueError`` subclass that names the argument
-(``iavoid.InvalidArgumentError.argument``, or ``ScenarioError.field`` for scenario
-files) and, where one element is at fault, its index (``.index``, in the
-caller's own array shape); every valid edge case must give finite output.
+(``iavoid.InvalidArgumentError.argument``; for scenario files
+``ScenarioError.argument`` is the field's dotted path) and, where one element is
+at fault, its index (``.index``, in the caller's own array shape); every valid
+edge case must give finite output. Errors come before any work: nothing is
+written by ``monte_carlo`` or the command line on error.
 
-Functions covered: ``neighbors``, ``orca``/``vo``/``rvo``/``hrvo``, ``avoid`` (every
-method) with ``Observations``, ``ia_explain``, ``run`` and scenario loading
-(``scenarios.loads``/``load``/``get``), ``SensorModel``.
+Functions covered: ``interval.Interval``, ``neighbors``, ``orca``/``vo``/``rvo``/``hrvo``,
+``avoid`` (every method) with ``Observations``, ``ia_explain``, ``run``, scenario
+loading (``scenarios.loads``/``load``/``get``), ``SensorModel``,
+``montecarlo.monte_carlo`` and the ``python -m iavoid`` command line.
 """
 
 from __future__ import annotations
@@ -203,8 +206,26 @@ def test_orca_bad_obstacles(poly: np.ndarray, index: Any) -> None:
     expect_invalid(lambda: call_world("orca", world(), obstacles=[poly]), "obstacles", index)
 
 
-def test_orca_obstacles_not_a_list() -> None:
-    expect_invalid(lambda: call_world("orca", world(), obstacles=np.zeros((3, 2))), "obstacles")
+@pytest.mark.parametrize(
+    "obstacles", [np.zeros((3, 2)), "abc", 3.0, {"a": np.zeros((3, 2))}], ids=repr
+)
+def test_orca_obstacles_not_a_sequence(obstacles: Any) -> None:
+    expect_invalid(lambda: call_world("orca", world(), obstacles=obstacles), "obstacles")
+
+
+def test_orca_obstacles_any_sequence() -> None:
+    # A list, a tuple, of arrays or of nested lists: the same polygons.
+    tri = np.array([[1.0, -0.5], [2.0, -0.5], [1.5, 0.5]])
+    box = np.array([[-3.0, -3.0], [-2.0, -3.0], [-2.0, -2.0], [-3.0, -2.0]])
+    ref = call_world("orca", world(), obstacles=[tri, box])
+    assert not np.array_equal(ref, call_world("orca", world()))  # they matter
+    for obstacles in ((tri, box), [tri.tolist(), box.tolist()], (tri.tolist(), box)):
+        np.testing.assert_array_equal(call_world("orca", world(), obstacles=obstacles), ref)
+    a = obs_arrays()
+    a["position"] = world()["positions"]
+    v1, _ = call_avoid("orca", a, obstacles=[tri, box])
+    v2, _ = call_avoid("orca", a, obstacles=(tri, box))
+    np.testing.assert_array_equal(v1, v2)
 
 
 @pytest.mark.parametrize("method", list(WORLD))
@@ -560,6 +581,52 @@ def test_avoid_layouts_work(method: str, layout: str) -> None:
     np.testing.assert_array_equal(v, ref)
 
 
+@pytest.mark.parametrize("layout", ["strided", "fortran", "readonly", "list", "int", "float32"])
+def test_neighbors_layouts_work(layout: str) -> None:
+    p = np.round(world(n=12)["positions"] * 2)
+    ref = iavoid.neighbors(p, 5.0, 3)
+    q: Any = {
+        "strided": np.repeat(p, 2, axis=1)[:, ::2],
+        "fortran": np.asfortranarray(p),
+        "readonly": np.require(p, requirements="C").copy(),
+        "list": p.tolist(),
+        "int": p.astype(np.int16),
+        "float32": p.astype(np.float32),
+    }[layout]
+    if layout == "readonly":
+        q.setflags(write=False)
+    np.testing.assert_array_equal(iavoid.neighbors(q, 5.0, 3), ref)
+    assert iavoid.neighbors(q, 5.0, 0).shape == (12, 0)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_avoid_ints_convert(method: str) -> None:
+    a = obs_arrays()
+    ints = {k: (np.round(v * 4).astype(np.int32) if k != "mask" else v) for k, v in a.items()}
+    ints["neighbor_radius"] = np.abs(ints["neighbor_radius"])
+    floats = {k: (v.astype(float) if k != "mask" else v) for k, v in ints.items()}
+    v_int, _ = call_avoid(method, ints, radius=1, max_speed=np.full(N, 2, np.int64))
+    v_float, _ = call_avoid(method, floats, radius=1.0, max_speed=np.full(N, 2.0))
+    np.testing.assert_array_equal(v_int, v_float)
+    assert v_int.dtype == np.float64
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("name", BOX_ARRAYS + ("pref_velocity",))
+@pytest.mark.parametrize("kind", ["str", "object", "complex"])
+def test_avoid_non_numeric_dtypes(method: str, name: str, kind: str) -> None:
+    a = obs_arrays()
+    x = a[name]
+    a[name] = {
+        "str": x.astype(str),
+        "object": x.astype(object),
+        "complex": x.astype(complex),
+    }[kind]
+    if kind == "object":
+        a[name].flat[0] = None
+    expect_invalid(lambda: call_avoid(method, a), name, None)
+
+
 @pytest.mark.parametrize("method", list(WORLD))
 @pytest.mark.parametrize("d", [2, 3])
 def test_world_empty(method: str, d: int) -> None:
@@ -744,9 +811,21 @@ def test_scenario_file_invalid(text: str, field: str) -> None:
     with pytest.raises(scenarios.ScenarioError) as info:
         scenarios.loads(text, source="test.toml")
     e = info.value
-    assert isinstance(e, ValueError)
-    assert e.field.startswith(field), f"field {e.field!r}: {e}"
-    assert field in str(e)
+    assert isinstance(e, iavoid.InvalidArgumentError) and isinstance(e, ValueError)
+    assert e.argument.startswith(field), f"argument {e.argument!r}: {e}"
+    assert e.field == e.argument and e.index is None
+    assert field in str(e) and "test.toml" in str(e)
+
+
+def test_scenario_error_pickles() -> None:
+    # Raised inside a Monte-Carlo worker process, it must survive pickling.
+    import pickle
+
+    with pytest.raises(scenarios.ScenarioError) as info:
+        scenarios.loads(edit("dt = 0.25", "dt = -0.25"), source="w.toml")
+    back = pickle.loads(pickle.dumps(info.value))
+    assert type(back) is scenarios.ScenarioError
+    assert (back.argument, back.index, str(back)) == ("dt", None, str(info.value))
 
 
 def test_scenario_file_valid_and_not_executed(tmp_path: Any) -> None:
@@ -804,6 +883,12 @@ def test_run_bad_solver_params(params: dict[str, Any], argument: str) -> None:
     expect_invalid(
         lambda: iavoid.run(scenarios.loads(SCENARIO), "orca", params=params), argument, None
     )
+    # Before any work: even a run of no steps validates them.
+    expect_invalid(
+        lambda: iavoid.run(scenarios.loads(SCENARIO), "orca", params=params, steps=0),
+        argument,
+        None,
+    )
 
 
 @pytest.mark.parametrize(
@@ -813,14 +898,30 @@ def test_run_bad_solver_params(params: dict[str, Any], argument: str) -> None:
         {"sigma_angle": float("nan")},
         {"sigma_velocity": float("inf")},
         {"confidence": 0.0},
+        {"confidence": -3},
         {"velocity_model": "guessed"},
         {"sigma_position": "1"},
+        {"sigma_position": None},
+        {"sigma_range": True},
+        {"sigma_range": np.bool_(True)},
+        {"sigma_angle": np.float32("nan")},
+        {"sigma_velocity": np.float32(-0.5)},
+        {"sigma_range": np.array([0.5])},
+        {"confidence": np.inf},
     ],
+    ids=repr,
 )
 def test_sensor_model_invalid(sigma: dict[str, Any]) -> None:
-    with pytest.raises(ValueError) as info:
-        iavoid.SensorModel(**sigma)
-    assert next(iter(sigma)) in str(info.value)
+    expect_invalid(lambda: iavoid.SensorModel(**sigma), next(iter(sigma)), None)
+
+
+@pytest.mark.parametrize(
+    "value", [np.float32(0.5), np.float64(0.5), np.int64(2), np.uint8(1), 3, 0.25], ids=repr
+)
+def test_sensor_model_any_real_number(value: Any) -> None:
+    m = iavoid.SensorModel(sigma_range=value, sigma_angle=value, confidence=value)
+    assert type(m.sigma_range) is float and m.sigma_range == float(value)
+    assert type(m.confidence) is float and m.confidence == float(value)
 
 
 @pytest.mark.parametrize("method", METHODS)
@@ -881,11 +982,21 @@ def test_interval_constructor_invalid(args: tuple, argument: str) -> None:
     expect_invalid(lambda: Interval(*args), argument, None)
 
 
-@pytest.mark.parametrize("value", ["1", None, [1.0], object()])
+@pytest.mark.parametrize("value", ["1", "x", None, [1.0], object(), True, b"1", 1j], ids=repr)
 def test_interval_constructor_wrong_type(value: Any) -> None:
-    # Not a number at all: Python's TypeError (from argument conversion).
-    with pytest.raises(TypeError):
-        Interval(value)
+    # Not a real number: a ValueError naming the bound, like every bad argument.
+    expect_invalid(lambda: Interval(value), "lo", None)
+    if value is not None:  # Interval(x, None) is the point x
+        expect_invalid(lambda: Interval(0.0, value), "hi", None)
+
+
+@pytest.mark.parametrize(
+    "value", [np.float32(1.5), np.float64(1.5), np.int64(2), np.uint16(7), 3, 10**20], ids=repr
+)
+def test_interval_constructor_any_real_number(value: Any) -> None:
+    x = Interval(value)
+    assert x.contains(float(value)) and x.inf == x.sup == float(value)
+    assert Interval(-1, value) == Interval(-1.0, float(value))
 
 
 OPS = {
@@ -958,8 +1069,20 @@ def test_interval_edge_cases_never_nan(x: Interval, y: Interval) -> None:
         {"seed": True},
         {"steps": -1},
         {"workers": 0},
+        {"workers": "2"},
         {"dask": "remote"},
+        {"runs": 2.5},
+        {"chunk_size": 1.5},
+        {"steps": 2.5},
+        {"options": {"bogus": 1}},
+        {"options": {"seed": 3}},
+        {"options": {"turn_rate": -1.0}},
+        {"options": {"deadlock_time": 0.0}},
+        {"options": {"params": {"time_horizon": -1.0}}},
+        {"options": {"params": {"horizon": 3.0}}},
+        {"methods": "ia", "options": {"params": {"share": "most"}}},
     ],
+    ids=repr,
 )
 def test_monte_carlo_invalid_writes_nothing(tmp_path: Any, kwargs: dict[str, Any]) -> None:
     mc = pytest.importorskip("iavoid.montecarlo")
@@ -972,3 +1095,54 @@ def test_monte_carlo_invalid_writes_nothing(tmp_path: Any, kwargs: dict[str, Any
     with pytest.raises(ValueError):
         mc.monte_carlo(out=out, **args)
     assert not out.exists(), "an invalid call wrote output"
+
+
+# ------------------------------------------------------------ command line
+
+CLI_INVALID = [
+    (["run", "direct2d", "--method", "orca", "--steps", "-1"], "steps"),
+    (["run", "direct2d", "--method", "orca", "--param", "time_horizon=-1"], "time_horizon"),
+    (["run", "direct2d", "--method", "orca", "--param", "horizon=3"], "horizon"),
+    (["run", "direct2d", "--method", "orca", "--sigma-range", "-1"], "sigma_range"),
+    (["run", "direct2d", "--method", "orca", "--sigma-angle", "nan"], "sigma_angle"),
+    (["run", "direct2d", "--method", "orca", "--confidence", "0"], "confidence"),
+    (["run", "direct2d", "--method", "orca", "--turn-rate", "-1"], "turn_rate"),
+    (["run", "direct2d", "--method", "orca", "--runs", "0"], "runs"),
+    (["run", "direct2d", "--method", "orca", "--seed", "-1"], "seed"),
+    (["run", "direct2d", "--method", "orca", "--plot-run", "1"], "--plot-run"),
+    (["run", "no_such_scenario", "--method", "orca"], "no_such_scenario"),
+    (["run", "MISSING.toml", "--method", "orca"], "MISSING.toml"),
+    (["run", "BAD.toml", "--method", "orca"], "dt"),
+    (["run", "direct2d", "--sensing", "telepathy"], "telepathy"),
+    (["mc", "direct2d", "--methods", "orca", "--runs", "0"], "runs"),
+    (["mc", "direct2d", "--methods", "rrt"], "rrt"),
+    (["mc", "direct2d", "--methods", "orca", "--chunk-size", "0"], "chunk_size"),
+    (["mc", "direct2d", "--methods", "orca", "--param", "time_horizon=-1"], "time_horizon"),
+    (["mc", "direct2d", "--methods", "orca", "--option", "bogus=1"], "bogus"),
+    (["mc", "direct2d", "--methods", "orca", "--option", "turn_rate=-1"], "turn_rate"),
+    (["mc", "BAD.toml", "--methods", "orca"], "dt"),
+]
+
+
+@pytest.mark.parametrize("argv, named", CLI_INVALID, ids=[" ".join(a) for a, _ in CLI_INVALID])
+def test_cli_invalid_exits_2_and_writes_nothing(
+    tmp_path: Any, capsys: Any, monkeypatch: Any, argv: list[str], named: str
+) -> None:
+    cli = pytest.importorskip("iavoid.cli")
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "BAD.toml").write_text(edit("dt = 0.25", "dt = -0.25"))
+    # Every output option set: nothing may appear on error.
+    if argv[0] == "mc":
+        pytest.importorskip("pyarrow")
+        argv = argv + ["--out", "results", "--steps", "3", "--quiet"]
+        argv += [] if "--runs" in argv else ["--runs", "2"]
+    else:
+        argv = argv + ["--csv", "out.csv", "--plot", "out.png"]
+        argv += [] if "--steps" in argv else ["--steps", "3"]
+    with pytest.raises(SystemExit) as info:
+        cli.main(argv)
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert named in err, err
+    assert "Traceback" not in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["BAD.toml"], "wrote output on error"
