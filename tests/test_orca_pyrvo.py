@@ -141,15 +141,36 @@ def one_ulp(a: np.ndarray, rng: np.random.Generator) -> np.ndarray:
     return out.astype(np.float64)
 
 
-def obstacle_violation(sim: Any, i: int, v: np.ndarray) -> float:
-    """The largest violation of agent i's obstacle ORCA lines (as pyrvo built
-    them; they come first) by velocity v; ≤ 0 when all hold."""
-    n_obst = sim.get_agent_num_orca_lines(i) - sim.get_agent_num_agent_neighbors(i)
-    worst = -np.inf
-    for j in range(n_obst):
+def line_violations(sim: Any, i: int, v: np.ndarray) -> tuple[float, float]:
+    """The largest violation by v of agent i's obstacle lines (hard) and of its
+    agent lines (soft), as pyrvo built them; -inf when there are none."""
+    n_lines = sim.get_agent_num_orca_lines(i)
+    n_obst = n_lines - sim.get_agent_num_agent_neighbors(i)
+    worst = [-np.inf, -np.inf]
+    for j in range(n_lines):
         (dx, dy), (px, py) = sim.get_agent_orca_line(i, j)
-        worst = max(worst, dx * (py - v[1]) - dy * (px - v[0]))
-    return float(worst)
+        k = int(j >= n_obst)
+        worst[k] = max(worst[k], dx * (py - v[1]) - dy * (px - v[0]))
+    return float(worst[0]), float(worst[1])
+
+
+def at_least_as_good_fallback(
+    sim: Any, i: int, ours: np.ndarray, theirs: np.ndarray, max_speed: float
+) -> bool:
+    """Both answers are RVO2's least-violation fallback (pyrvo's violates its own
+    agent lines) and ours is at least as good by that fallback's objective: within
+    the speed limit and the obstacle lines, its largest agent-line violation is no
+    larger than pyrvo's, up to float32 line precision (1e-5) plus whatever pyrvo
+    gained by leaving its speed limit."""
+    hard_ours, soft_ours = line_violations(sim, i, ours)
+    hard_theirs, soft_theirs = line_violations(sim, i, theirs)
+    excess = max(0.0, float(np.linalg.norm(theirs)) - max_speed)
+    return bool(
+        soft_theirs > 1e-5
+        and np.linalg.norm(ours) <= max_speed + 1e-9
+        and hard_ours <= max(1e-5, hard_theirs)
+        and soft_ours <= soft_theirs + 1e-5 + excess
+    )
 
 
 def compare(state: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
@@ -170,11 +191,22 @@ def compare(state: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
       coincide up to rounding, so rounding orders their edges and the
       "already covered" test keeps one or the other.
     * hard constraint lost: pyrvo's answer violates one of its own obstacle
-      lines by more than TOL while ours satisfies all of them (to 1e-5,
-      float32 line precision). This happens when the obstacle lines leave a
-      single feasible point (an agent pressed into a corner): float32 rounds
-      that point away, RVO2's programs fail and it keeps the preferred
-      velocity, while in float64 the point is found.
+      lines by more than 1e-4 (ten times float32 line precision) while ours
+      satisfies all of them (to 1e-5). This happens when the obstacle lines
+      leave a single feasible point (an agent pressed into a corner): float32
+      rounds that point away, RVO2's programs fail and it keeps the preferred
+      velocity or a point slightly outside (seen: 1.7e-4 beyond a corner,
+      0.14 m/s from it), while in float64 the point is found.
+    * worse fallback: both answers are RVO2's least-violation fallback and
+      ours is at least as good by its objective, the largest agent-line
+      violation (:func:`at_least_as_good_fallback`). Two systematic float32
+      failures, which 1-ulp noise does not reveal: between two nearly
+      opposite agent lines the violation barely changes along their bisector,
+      whose far-away intersection point float32 holds to ~1e-2 m/s, so pyrvo
+      stops short of (or beyond) the speed limit; and when one of its
+      projected programs fails by rounding, RVO2 keeps the previous result
+      ("should not happen" in RVO2's source), up to 0.5 m/s away and with a
+      larger violation than ours (seen: 1.40 against 1.15 m/s).
 
     Any other difference fails.
     """
@@ -210,8 +242,13 @@ def compare(state: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
         unstable = suspect & noisy & ((ours_moves <= TOL / 10) | (matched <= TOL))
         for i in np.nonzero(suspect & ~unstable)[0]:
             if (
-                obstacle_violation(sim, int(i), theirs[i]) > TOL
-                and obstacle_violation(sim, int(i), ours[i]) <= 1e-5
+                line_violations(sim, int(i), theirs[i])[0] > 1e-4
+                and line_violations(sim, int(i), ours[i])[0] <= 1e-5
+            ):
+                unstable[i] = True
+                continue
+            if at_least_as_good_fallback(
+                sim, int(i), ours[i], theirs[i], float(state["max_speed"][i])
             ):
                 unstable[i] = True
                 continue
