@@ -80,7 +80,10 @@ fn solve_on_line(
     for other in &lines[..k] {
         let denominator = det(line.direction, other.direction);
         let numerator = det(other.direction, line.point - other.point);
-        if denominator.abs() <= PARALLEL_EPS {
+        // Parallel only if `other`'s violation changes by at most EMPTY_TOL
+        // along the whole chord (RVO2's |det| ≤ 1e-5 let a line tilted by up
+        // to 1e-5 go unchecked: violations of ~1e-5 m/s).
+        if denominator.abs() * (2.0 * radius) <= EMPTY_TOL {
             // Parallel: either `other` forbids the whole line or none of it.
             if numerator < -EMPTY_TOL {
                 return None;
@@ -352,6 +355,27 @@ mod tests {
         // Both lines equally violated (the bisector), to rounding.
         let (a, b) = (lines[0].violation(v), lines[1].violation(v));
         assert!((a - b).abs() < 1e-9, "{a} {b}");
+    }
+
+    /// Two lines through one point, antiparallel but for 8.8e-6 rad (found by
+    /// a proptest of nearly parallel lines): RVO2's parallel test
+    /// (|det| ≤ 1e-5) skipped the first when optimising on the second, and
+    /// reported a "feasible" answer violating it by 1.9e-5 m/s.
+    #[test]
+    fn nearly_parallel_line_still_cuts_the_line() {
+        let (x, a) = (-2.230736946464237, 0.2442212119843878);
+        let lines = [
+            line_from_angle(x, 0.0, a),
+            line_from_angle(x, 0.0, a + std::f64::consts::PI - 8.79299687263868e-6),
+        ];
+        let radius = 2.058501755361878;
+        let mut v = V2::zeros();
+        // The thin wedge between them opens away from the disc: infeasible
+        // (a brute-force scan of the chord finds no point violating both by
+        // less than 1e-6), so `solve` must report line 1.
+        assert_eq!(solve(&lines, radius, V2::zeros(), false, &mut v), 1);
+        assert!(v.norm() <= radius + 1e-9);
+        assert!(lines[0].violation(v) <= 1e-9);
     }
 
     fn max_soft_violation(lines: &[Line], n_hard: usize, v: V2) -> f64 {
