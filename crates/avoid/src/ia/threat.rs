@@ -4,7 +4,7 @@
 use super::geom::{heading, left_of};
 use super::options::{IaParams, Region, Share, Side};
 use crate::agent::{BoxAgent, BoxNeighbor, Vector};
-use iavoid_interval::{contains, dot, from_point, norm, norm_sqr, normalize, IVec, Interval};
+use iavoid_interval::{contains, dot, from_point, norm, normalize, IVec, Interval};
 
 /// What the construction yields for one neighbour.
 #[derive(Clone, Copy, Debug)]
@@ -104,9 +104,11 @@ fn share_box<const D: usize>(
 ///
 /// - 2D (eq. 6.10): `r_m = s·rot_cw(v̂)` with `s = det(p, v)/‖v‖`, so away is
 ///   `sign(s)·rot_ccw(v̂) = sign(s)·(up × v̂)`; ambiguous when `[s] ∋ 0`.
-/// - 3D: `normalize(−[r_m])`; ambiguous when the box `[r_m]` contains 0.
+/// - 3D: `normalize(−v × (p × v))` (`= normalize(−r_m)`, eq. 7.2 times
+///   `‖v‖² > 0`, without the enclosure of `[v̂]`); ambiguous when that box
+///   contains 0.
 ///
-/// Ambiguous: with `[v̂]` the approach direction, `±normalize(up × [v̂])` by
+/// Ambiguous: `±normalize(up × [v])` (2D: `up × [v̂]`, already unit) by
 /// the side rule (`+` = right of the line of approach, so both agents of a
 /// head-on pair turn right; `Estimate` takes the side of `mid([r_m])`, in 2D
 /// the sign of `mid([s])`); when `[v]` may vanish, straight away from `j`
@@ -115,6 +117,7 @@ fn share_box<const D: usize>(
 fn direction<const D: usize>(
     agent: &BoxAgent<D>,
     p: &IVec<D>,
+    v: &IVec<D>,
     geo: &Geometry<D>,
     side: Side,
 ) -> IVec<D> {
@@ -133,19 +136,20 @@ fn direction<const D: usize>(
             s.mid() >= 0.0
         }
         _ => {
-            if !has_zero(&geo.miss) {
-                return normalize(&neg(&geo.miss));
+            if !has_zero(&geo.away) {
+                return normalize(&geo.away);
             }
             false
         }
     };
     let lateral = if !geo.v_may_vanish {
-        let l = left_box(&geo.v_hat);
-        // In 2D up × v̂ is already a box of unit vectors.
         if D == 2 {
-            l
+            // In 2D up × v̂ is already a box of unit vectors.
+            left_box(&geo.v_hat)
         } else {
-            normalize(&l)
+            // The exact set {up × v} normalised: as tight as, or tighter
+            // than, normalising up × [v̂].
+            normalize(&left_box(v))
         }
     } else if !has_zero(p) {
         return normalize(&neg(p));
@@ -159,7 +163,7 @@ fn direction<const D: usize>(
         Side::Left => false,
         Side::Estimate => match geo.signed_miss {
             Some(_) if !geo.v_may_vanish => estimate_right,
-            _ => (-iavoid_interval::mid(&geo.miss)).dot(&iavoid_interval::mid(&lateral)) >= 0.0,
+            _ => iavoid_interval::mid(&geo.away).dot(&iavoid_interval::mid(&lateral)) >= 0.0,
         },
     };
     if right {
@@ -177,94 +181,186 @@ struct Test {
     proximity: f64,
     /// 2D: `det([p], [v])/‖[v]‖`, the signed miss distance.
     signed_miss: Option<Interval>,
+    /// `[v]·[v]`.
+    vv: Interval,
+    /// 3D: `[p] × [v]` (zeros otherwise, and when `[v] ≡ 0`).
+    cross: [Interval; 3],
     resolution: Interval,
     threat: bool,
 }
 
-/// `‖r_m‖ = |det(p, v)|/‖v‖` (2D) or `‖p × v‖/‖v‖` (3D), as an interval, and
-/// the signed 2D value; `None` for other dimensions.
+/// `‖r_m‖ = |det(p, v)|/‖v‖` (2D) or `‖p × v‖/‖v‖` (3D), as an interval,
+/// the signed 2D value and the 3D cross product; `None` for other dimensions.
+type Perpendicular = (Interval, Option<Interval>, [Interval; 3]);
+
 fn perpendicular<const D: usize>(
     p: &IVec<D>,
     v: &IVec<D>,
     v_norm: Interval,
-) -> Option<(Interval, Option<Interval>)> {
+) -> Option<Perpendicular> {
     match D {
         2 => {
             let s = (p[0] * v[1] - p[1] * v[0]) / v_norm;
-            Some((s.abs(), Some(s)))
+            Some((s.abs(), Some(s), [Interval::ZERO; 3]))
         }
         3 => {
-            let c0 = p[1] * v[2] - p[2] * v[1];
-            let c1 = p[2] * v[0] - p[0] * v[2];
-            let c2 = p[0] * v[1] - p[1] * v[0];
-            let n = (c0.sqr() + c1.sqr() + c2.sqr()).sqrt();
-            Some((n / v_norm, None))
+            let c = [
+                p[1] * v[2] - p[2] * v[1],
+                p[2] * v[0] - p[0] * v[2],
+                p[0] * v[1] - p[1] * v[0],
+            ];
+            let n = (c[0].sqr() + c[1].sqr() + c[2].sqr()).sqrt();
+            Some((n / v_norm, None, c))
         }
         _ => None,
     }
 }
 
-fn test<const D: usize>(p: &IVec<D>, v: &IVec<D>, r_safe: Interval, horizon: f64) -> Test {
-    let vv = norm_sqr(v);
+/// `Σ a_k b_k` (as [`iavoid_interval::dot`] without the leading `0 +`: the same interval).
+fn dot_<const D: usize>(a: &IVec<D>, b: &IVec<D>) -> Interval {
+    (1..D).fold(a[0] * b[0], |acc, k| acc + a[k] * b[k])
+}
+
+/// `Σ v_k²` (as [`iavoid_interval::norm_sqr`] without the leading `0 +`).
+fn norm_sqr_<const D: usize>(v: &IVec<D>) -> Interval {
+    (1..D).fold(v[0].sqr(), |acc, k| acc + v[k].sqr())
+}
+
+/// The threat test. With `full` false it stops as soon as the answer is
+/// known to be "no threat" (the remaining fields are then `EMPTY` / `None`
+/// and never read): first when `[τ]` misses `[0, horizon]` (two dot
+/// products, no square root), then when the reach bound
+/// `‖[p]‖ − ‖[v]‖·horizon` alone keeps the miss beyond `r_safe` (before the
+/// perpendicular distance is formed).
+fn test<const D: usize>(
+    p: &IVec<D>,
+    v: &IVec<D>,
+    r_safe: Interval,
+    horizon: f64,
+    full: bool,
+) -> Test {
+    let vv = norm_sqr_(v);
     let v_is_zero = vv.sup() == 0.0;
     // eq. 6.11. With v ≡ 0 the separation is constant: every time is a
     // closest approach.
     let tau = if v_is_zero {
         Interval::ENTIRE
     } else {
-        -(dot(p, v) / vv)
+        -(dot_(p, v) / vv)
     };
-    let p_norm = norm(p);
+    let in_window = tau.sup() >= 0.0 && tau.inf() <= horizon;
+    let no_threat = |tau| Test {
+        tau,
+        proximity: f64::INFINITY,
+        signed_miss: None,
+        vv,
+        cross: [Interval::ZERO; 3],
+        resolution: Interval::EMPTY,
+        threat: false,
+    };
+    if !in_window && !full {
+        return no_threat(tau);
+    }
+    let p_norm = norm_sqr_(p).sqrt();
     let v_norm = vv.sqrt();
-    let (miss_norm, signed_miss) = if v_is_zero {
-        (p_norm, None)
+    // Over the velocities whose closest approach lies in [0, horizon],
+    // ‖r_m‖ = ‖p + vτ‖ ≥ ‖p‖ − ‖v‖·horizon, which bounds the miss of a box
+    // whose [v] contains 0 (pitfall 1).
+    let reach = (p_norm - v_norm * horizon).inf();
+    if !full && reach >= r_safe.sup() {
+        return no_threat(tau);
+    }
+    let (miss_norm, signed_miss, cross) = if v_is_zero {
+        (p_norm, None, [Interval::ZERO; 3])
     } else {
         perpendicular(p, v, v_norm).unwrap_or_else(|| {
             let v_hat = normalize(v);
             let pv = dot(p, &v_hat);
-            (norm(&IVec::<D>::from_fn(|k, _| p[k] - v_hat[k] * pv)), None)
+            let m = IVec::<D>::from_fn(|k, _| p[k] - v_hat[k] * pv);
+            (norm(&m), None, [Interval::ZERO; 3])
         })
     };
-    // ‖r_m‖ ≤ ‖p‖; and over the velocities whose closest approach lies in
-    // [0, horizon], ‖r_m‖ = ‖p + vτ‖ ≥ ‖p‖ − ‖v‖·horizon, which bounds the
-    // miss of a box whose [v] contains 0 (pitfall 1).
-    let reach = (p_norm - v_norm * horizon).inf();
+    // ‖r_m‖ ≤ ‖p‖, and the reach bound above.
     let distance = between(
         miss_norm.inf().max(reach),
         miss_norm.sup().min(p_norm.sup()),
     );
     let resolution = r_safe - distance;
-    let threat =
-        tau.sup() >= 0.0 && tau.inf() <= horizon && !distance.is_empty() && resolution.sup() > 0.0;
+    let threat = in_window && !distance.is_empty() && resolution.sup() > 0.0;
     Test {
         tau,
         proximity: p_norm.inf(),
         signed_miss,
+        vv,
+        cross,
         resolution,
         threat,
     }
 }
 
-/// The direction part: `[v̂]` and the miss vector `[r_m]`.
+/// The direction part: `[r_m]` and what [`direction`] reads.
 struct Geometry<const D: usize> {
+    /// 2D (and D > 3): `[v̂]`; unused (zeros) in 3D.
     v_hat: IVec<D>,
     v_may_vanish: bool,
+    /// `[r_m]` (the empty box when `need_miss` is false and the decision
+    /// does not read it).
     miss: IVec<D>,
+    /// A box of positive multiples of `−r_m` (3D: `−v × (p × v)`; else
+    /// `−[r_m]`): its normalisation is the away direction.
+    away: IVec<D>,
     signed_miss: Option<Interval>,
 }
 
-fn geometry<const D: usize>(p: &IVec<D>, v: &IVec<D>, t: &Test) -> Geometry<D> {
+/// `[r_m]`, from the quantities the threat test already formed:
+/// - 2D, eq. 6.10: `r_m = det(p, v̂)·r̂_m`, `r̂_m = rot_cw(v̂)` (eq. 6.9);
+/// - 3D, eq. 7.2: `r_m = v̂ × (p × v̂) = v × (p × v) / ‖v‖²` (one cross
+///   product with the test's `p × v`, no `[v̂]`);
+/// - `[v] ≡ 0`: `[p]` (the separation never changes).
+///
+/// `need_miss` asks for `[r_m]` even where the decision does not read it.
+fn geometry<const D: usize>(p: &IVec<D>, v: &IVec<D>, t: &Test, need_miss: bool) -> Geometry<D> {
+    let v_may_vanish = has_zero(v);
+    let neg = |b: &IVec<D>| b.map(|x| -x);
+    let v_is_zero = t.tau.is_entire() && t.vv.sup() == 0.0;
+    if D == 3 {
+        let (miss, away) = if v_is_zero {
+            (*p, neg(p))
+        } else {
+            let c = &t.cross;
+            let w = [
+                v[1] * c[2] - v[2] * c[1],
+                v[2] * c[0] - v[0] * c[2],
+                v[0] * c[1] - v[1] * c[0],
+            ];
+            let away = IVec::<D>::from_fn(|k, _| -w[k]);
+            let miss = if need_miss {
+                IVec::<D>::from_fn(|k, _| w[k] / t.vv)
+            } else {
+                empty_box()
+            };
+            (miss, away)
+        };
+        return Geometry {
+            v_hat: IVec::<D>::repeat(Interval::ZERO),
+            v_may_vanish,
+            miss,
+            away,
+            signed_miss: None,
+        };
+    }
     let v_hat = normalize(v);
     let miss = match (t.signed_miss, D) {
-        // eq. 6.10: r_m = det(p, v̂)·r̂_m, r̂_m = rot_cw(v̂) (eq. 6.9).
+        // 2D, side known from [s]: the decision never reads [r_m].
+        (Some(_), 2) if !need_miss && !v_may_vanish => empty_box(),
         (Some(s), 2) => {
             let mut m = IVec::<D>::repeat(Interval::ZERO);
             m[0] = s * v_hat[1];
             m[1] = -(s * v_hat[0]);
             m
         }
-        _ if t.tau.is_entire() && norm_sqr(v).sup() == 0.0 => *p,
-        // eq. 7.2: r_m = v̂ × (p × v̂) = p − (p·v̂)v̂.
+        _ if v_is_zero => *p,
+        // r_m = p − (p·v̂)v̂.
         _ => {
             let pv = dot(p, &v_hat);
             IVec::<D>::from_fn(|k, _| p[k] - v_hat[k] * pv)
@@ -272,7 +368,8 @@ fn geometry<const D: usize>(p: &IVec<D>, v: &IVec<D>, t: &Test) -> Geometry<D> {
     };
     Geometry {
         v_hat,
-        v_may_vanish: has_zero(v),
+        v_may_vanish,
+        away: neg(&miss),
         miss,
         signed_miss: t.signed_miss,
     }
@@ -310,14 +407,14 @@ pub(crate) fn neighbor_work<const D: usize>(
     let v = &nb.rel_velocity;
     let horizon = params.tau_max;
     let r_safe = agent.radius + params.safety_factor * nb.radius;
-    let t = test(p, v, r_safe, horizon);
+    let t = test(p, v, r_safe, horizon, record);
     // Hold course when turning back to the preferred velocity would bring the
     // conflict back, assuming the neighbour (running the same rule) turns back
     // by as much: relative velocity [v] + 2([v_i] − v_pref).
     let held = !t.threat && params.hold && t.tau.sup() >= 0.0 && t.tau.inf() <= horizon && {
         let vp =
             IVec::<D>::from_fn(|k, _| v[k] + (agent.velocity[k] - agent.pref_velocity[k]) * 2.0);
-        test(p, &vp, r_safe, horizon).threat
+        test(p, &vp, r_safe, horizon, false).threat
     };
     let threat = t.threat || held;
     let mut work = Work {
@@ -332,26 +429,31 @@ pub(crate) fn neighbor_work<const D: usize>(
     };
     if !threat {
         if record {
-            work.miss = geometry(p, v, &t).miss;
+            work.miss = geometry(p, v, &t, true).miss;
         }
         return work;
     }
-    let correction = if held {
+    // [r_vsi] = amount·[d̂] (eq. 6.16); `None` for a held threat (zero).
+    let lateral = if held {
         if record {
-            work.miss = geometry(p, v, &t).miss;
+            work.miss = geometry(p, v, &t, true).miss;
         }
-        IVec::<D>::repeat(Interval::ZERO)
+        None
     } else {
-        let geo = geometry(p, v, &t);
+        let geo = geometry(p, v, &t, record);
         work.miss = geo.miss;
-        let dir = direction(agent, p, &geo, side);
+        let dir = direction(agent, p, v, &geo, side);
         let res = if params.clip_resolution {
             between(t.resolution.inf().max(0.0), t.resolution.sup())
         } else {
             t.resolution
         };
-        // eq. 6.16.
-        scale(share_box(agent, v, params.share, ctx) * res, &dir)
+        Some((share_box(agent, v, params.share, ctx) * res, dir))
+    };
+    let correction = match &lateral {
+        None => IVec::<D>::repeat(Interval::ZERO),
+        Some(_) if !record && params.region == Region::Velocity => empty_box(),
+        Some((amount, dir)) => scale(*amount, dir),
     };
     let tau = t.tau;
     let top = horizon.max(params.dt);
@@ -366,7 +468,15 @@ pub(crate) fn neighbor_work<const D: usize>(
     work.region = match params.region {
         Region::Position => displacement(),
         Region::Heading => normalize(&displacement()).map(|x| x * ctx.pref_speed),
-        Region::Velocity => IVec::<D>::from_fn(|k, _| vi[k] + correction[k] / tau_c),
+        // [v_i] + [r_vsi]/[τ] = [v_i] + [d̂]·(amount/[τ]): each variable
+        // once either way, so the same range, with one division instead of D.
+        Region::Velocity => match &lateral {
+            None => *vi,
+            Some((amount, dir)) => {
+                let q = *amount / tau_c;
+                IVec::<D>::from_fn(|k, _| vi[k] + dir[k] * q)
+            }
+        },
     };
     work
 }
