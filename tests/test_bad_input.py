@@ -804,7 +804,43 @@ def edit(old: str, new: str) -> str:
         (edit("velocity = [-2.0, 0.0]", "velocity = [-2.0, inf]"), "agents[1].velocity[1]"),
         (edit("waypoints = [[5.0, 0.0]]", "waypoints = [[5.0]]"), "agents[0].waypoints[0]"),
         (SCENARIO.split("[[agents]]")[0], "agents"),
+        (SCENARIO.split("[[agents]]")[0] + "agents = 3\n", "agents"),
         ("[[agents]]\nposition = [0.0, 0.0]\n", "name"),
+        (edit('name = "tiny"', "name = 3"), "name"),
+        (edit('name = "tiny"', 'name = "tiny"\nbogus = 1'), "bogus"),
+        (edit("tolerance = 1e-3", "tolerance = -1.0"), "tolerance"),
+        (edit("max_speed = 4.0", "max_speed = inf"), "max_speed"),
+        (edit("waypoints = [[5.0, 0.0]]", "waypoints = []"), "agents[0].waypoints"),
+        (
+            edit("waypoints = [[5.0, 0.0]]", "waypoints = [[5.0, 0.0]]\nradius = 0.0"),
+            "agents[0].radius",
+        ),
+        (edit("tolerance = 1e-3", "tolerance = 1e-3\nsensing = [1]"), "sensing"),
+        (
+            edit("tolerance = 1e-3", "tolerance = 1e-3\n[sensing.ideal]\nrange = -1.0"),
+            "sensing.ideal.range",
+        ),
+        (
+            edit("tolerance = 1e-3", 'tolerance = 1e-3\n[sensing.ideal]\nangle = "x"'),
+            "sensing.ideal.angle",
+        ),
+        (
+            edit("tolerance = 1e-3", "tolerance = 1e-3\n[solver.orca]\ntime_horizon = [1]"),
+            "solver.orca.time_horizon",
+        ),
+        # Solver parameters of the built-in methods are validated at load time.
+        (
+            edit("tolerance = 1e-3", "tolerance = 1e-3\n[solver.orca]\ntime_horizon = -1.0"),
+            "solver.orca.time_horizon",
+        ),
+        (
+            edit("tolerance = 1e-3", "tolerance = 1e-3\n[solver.orca]\nhorizon = 3.0"),
+            "solver.orca.horizon",
+        ),
+        (
+            edit("tolerance = 1e-3", 'tolerance = 1e-3\n[solver.ia]\nshare = "most"'),
+            "solver.ia.share",
+        ),
     ],
 )
 def test_scenario_file_invalid(text: str, field: str) -> None:
@@ -831,6 +867,9 @@ def test_scenario_error_pickles() -> None:
 def test_scenario_file_valid_and_not_executed(tmp_path: Any) -> None:
     sc = scenarios.loads(SCENARIO)
     assert sc.n_agents == 2 and sc.dim == 2
+    # A table for a custom solver's name is kept as data, not validated.
+    custom = scenarios.loads(edit("tolerance = 1e-3", "tolerance = 1e-3\n[solver.mine]\nk = 1"))
+    assert dict(custom.solver_params["mine"]) == {"k": 1}
     p = tmp_path / "tiny.toml"
     # Data only: a Python expression in a string field is kept as text.
     p.write_text(SCENARIO.replace('name = "tiny"', "name = \"__import__('os').getcwd()\""))

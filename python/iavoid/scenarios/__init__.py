@@ -275,6 +275,32 @@ def _check_scalar(key: str, value: Any, source: str = "") -> None:
         raise ScenarioError(key, f"must be >= 0, got {value!r}", source)
 
 
+def _check_solver_params(scenario: Scenario, source: str) -> None:
+    """Solver parameters of the built-in methods are checked at load time, naming the
+    field: each method validates them on an empty batch (no agents, no work). Tables of
+    other names are kept for custom solvers (``iavoid.run`` looks them up by name)."""
+    from iavoid.observations import Observations
+    from iavoid.solvers import METHODS, avoid
+
+    d = scenario.dim
+    empty = Observations(
+        velocity=np.zeros((0, d, 2)),
+        pref_velocity=np.zeros((0, d)),
+        rel_position=np.zeros((0, 0, d, 2)),
+        rel_velocity=np.zeros((0, 0, d, 2)),
+        neighbor_radius=np.zeros((0, 0, 2)),
+        mask=np.zeros((0, 0), dtype=bool),
+    )
+    for method, params in scenario.solver_params.items():
+        if method not in METHODS:
+            continue
+        try:
+            avoid(method, empty, radius=1.0, max_speed=1.0, dt=scenario.dt, **params)
+        except InvalidArgumentError as e:
+            message = str(e).split(": ", 1)[-1]
+            raise ScenarioError(f"solver.{method}.{e.argument}", message, source) from None
+
+
 def _default_sensing(dim: int) -> Dict[str, SensorModel]:
     return {"ideal": IDEAL, "representative": REPRESENTATIVE_2D if dim == 2 else REPRESENTATIVE_3D}
 
@@ -473,7 +499,7 @@ def from_dict(data: Mapping[str, Any], source: str = "") -> Scenario:
                 )
         solver[str(method)] = dict(table)
 
-    return _assemble(
+    scenario = _assemble(
         name=name,
         description=str(data.get("description", "")),
         source=str(data.get("source", "")),
@@ -491,6 +517,8 @@ def from_dict(data: Mapping[str, Any], source: str = "") -> Scenario:
         solver_params=solver,
         **scalars,
     )
+    _check_solver_params(scenario, src)
+    return scenario
 
 
 def _assemble(
