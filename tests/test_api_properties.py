@@ -4,7 +4,9 @@ For random finite inputs of every method, through ``avoid`` (observation API)
 and the world functions: the call succeeds, the output is finite, its speed is
 at most ``max_speed``, and the diagnostics have one entry per agent. A
 stateful test steps random worlds with randomly chosen methods and checks the
-same invariants at every step.
+same invariants at every step. Any scalar argument (NaN, ±inf, negative, numpy
+scalars, bools, non-numbers) is either accepted with valid output or rejected by
+the validation error naming it.
 """
 
 from __future__ import annotations
@@ -184,3 +186,63 @@ class SteppedWorld(RuleBasedStateMachine):
 
 TestSteppedWorld = SteppedWorld.TestCase
 TestSteppedWorld.settings = settings(max_examples=15, stateful_step_count=12, deadline=None)
+
+
+# Scalars of every kind a caller might pass: any float (NaN, ±inf, negative,
+# zero, subnormal), ints, numpy scalars, bools and non-numbers.
+any_scalar = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True, width=64),
+    st.floats(width=32).map(np.float32),
+    st.integers(-3, 3),
+    st.integers(-3, 3).map(np.int64),
+    st.booleans(),
+    st.sampled_from(["1.0", None, [1.0], (0.5,)]),
+)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    method=st.sampled_from(iavoid.METHODS),
+    name=st.sampled_from(["radius", "max_speed", "dt"]),
+    value=any_scalar,
+)
+def test_avoid_scalar_is_accepted_or_named(method: str, name: str, value: Any) -> None:
+    """Every scalar argument either works (finite output) or raises the one
+    validation error naming it; never another exception, never NaN."""
+    rng = np.random.default_rng(3)
+    n, k, d = 3, 2, 2
+    c = rng.uniform(-3, 3, (n, k, d))
+    obs = iavoid.Observations(
+        velocity=np.stack([np.zeros((n, d))] * 2, -1),
+        pref_velocity=rng.uniform(-1, 1, (n, d)),
+        rel_position=np.stack([c - 0.1, c + 0.1], -1),
+        rel_velocity=np.zeros((n, k, d, 2)),
+        neighbor_radius=np.full((n, k, 2), 0.5),
+        mask=np.ones((n, k), bool),
+    )
+    kwargs: dict[str, Any] = {"radius": 0.5, "max_speed": 2.0, "dt": 0.25, name: value}
+    try:
+        v, _ = iavoid.avoid(method, obs, **kwargs)
+    except iavoid.InvalidArgumentError as e:
+        assert e.argument == name, e
+        return
+    assert np.all(np.isfinite(v))
+    limit = float(kwargs["max_speed"])
+    assert np.all(np.linalg.norm(v, axis=-1) <= limit * (1 + 1e-12) + 1e-300)
+
+
+@settings(max_examples=300, deadline=None)
+@given(field=st.sampled_from(["sigma_angle", "sigma_range", "confidence"]), value=any_scalar)
+def test_sensor_model_accepts_exactly_the_valid_numbers(field: str, value: Any) -> None:
+    """A sigma is valid iff it is a real number (not a bool), finite and >= 0
+    (confidence: > 0); then it is stored as that float."""
+    real = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(
+        value, (bool, np.bool_)
+    )
+    ok = real and np.isfinite(value) and (value > 0 if field == "confidence" else value >= 0)
+    try:
+        m = iavoid.SensorModel(**{field: value})
+    except iavoid.InvalidArgumentError as e:
+        assert not ok and e.argument == field, e
+        return
+    assert ok and getattr(m, field) == float(value)
