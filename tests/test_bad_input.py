@@ -1038,6 +1038,26 @@ def test_interval_constructor_any_real_number(value: Any) -> None:
     assert Interval(-1, value) == Interval(-1.0, float(value))
 
 
+@pytest.mark.parametrize("value", ["x", None, [1.0], 1.5, True], ids=repr)
+@pytest.mark.parametrize("name", ["hull", "intersection", "subset", "interior", "disjoint"])
+def test_interval_method_needs_an_interval(name: str, value: Any) -> None:
+    # A named set operation takes an Interval (a float is not silently a point).
+    expect_invalid(lambda: getattr(Interval(1.0, 2.0), name)(value), "other", None)
+
+
+@pytest.mark.parametrize("value", ["x", None, [1.0], True], ids=repr)
+def test_interval_functions_wrong_type(value: Any) -> None:
+    expect_invalid(lambda: atan2(value, Interval(1.0)), "y", None)
+    expect_invalid(lambda: atan2(Interval(1.0), value), "x", None)
+    expect_invalid(lambda: Interval(1.0, 2.0).contains(value), "x", None)
+    expect_invalid(lambda: Interval(1.0, 2.0).min(value), "other", None)
+    expect_invalid(lambda: Interval(1.0, 2.0).max(value), "other", None)
+    # The operators follow Python: an unsupported operand is a TypeError.
+    if not isinstance(value, bool):
+        with pytest.raises(TypeError):
+            Interval(1.0, 2.0) + value
+
+
 OPS = {
     "add": lambda x, y: x + y,
     "radd": lambda x, y: y + x,

@@ -57,6 +57,26 @@ fn real(py: Python<'_>, name: &str, x: &Bound<'_, PyAny>) -> PyResult<f64> {
     x.extract::<f64>().map_err(|_| not_real())
 }
 
+/// A named method's interval argument: an `Interval`, else a `ValueError`
+/// naming it (a float is not silently taken for a point here).
+fn interval_arg(py: Python<'_>, name: &str, x: &Bound<'_, PyAny>) -> PyResult<Interval> {
+    x.extract::<PyInterval>().map(|i| i.0).map_err(|_| {
+        let shown = x
+            .repr()
+            .map(|r| r.to_string())
+            .unwrap_or_else(|_| "?".into());
+        invalid(py, name, format!("must be an Interval, got {shown}"))
+    })
+}
+
+/// `min`/`max`'s argument: an interval or a finite real number.
+fn operand_arg(py: Python<'_>, x: &Bound<'_, PyAny>) -> PyResult<Interval> {
+    match x.extract::<PyInterval>() {
+        Ok(i) => Ok(i.0),
+        Err(_) => point(py, "other", real(py, "other", x)?),
+    }
+}
+
 impl Operand {
     fn get(self, py: Python<'_>) -> PyResult<Interval> {
         match self {
@@ -196,34 +216,40 @@ impl PyInterval {
     }
 
     /// Whether the real number `x` is a member (False for NaN and ±inf).
-    fn contains(&self, x: f64) -> PyResult<bool> {
+    fn contains(&self, py: Python<'_>, x: &Bound<'_, PyAny>) -> PyResult<bool> {
+        let x = real(py, "x", x)?;
         catch_panic("Interval.contains", || self.0.contains(x))
     }
 
     /// `self ⊆ other`.
-    fn subset(&self, other: PyInterval) -> PyResult<bool> {
-        catch_panic("Interval.subset", || self.0.subset(other.0))
+    fn subset(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<bool> {
+        let other = interval_arg(py, "other", other)?;
+        catch_panic("Interval.subset", || self.0.subset(other))
     }
 
     /// Whether `self` lies in the interior of `other`.
-    fn interior(&self, other: PyInterval) -> PyResult<bool> {
-        catch_panic("Interval.interior", || self.0.interior(other.0))
+    fn interior(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<bool> {
+        let other = interval_arg(py, "other", other)?;
+        catch_panic("Interval.interior", || self.0.interior(other))
     }
 
     /// Whether the two sets have no common member.
-    fn disjoint(&self, other: PyInterval) -> PyResult<bool> {
-        catch_panic("Interval.disjoint", || self.0.disjoint(other.0))
+    fn disjoint(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<bool> {
+        let other = interval_arg(py, "other", other)?;
+        catch_panic("Interval.disjoint", || self.0.disjoint(other))
     }
 
     /// The smallest interval containing both.
-    fn hull(&self, other: PyInterval) -> PyResult<Self> {
-        catch_panic("Interval.hull", || PyInterval(self.0.hull(other.0)))
+    fn hull(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let other = interval_arg(py, "other", other)?;
+        catch_panic("Interval.hull", || PyInterval(self.0.hull(other)))
     }
 
     /// The intersection (possibly empty).
-    fn intersection(&self, other: PyInterval) -> PyResult<Self> {
+    fn intersection(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let other = interval_arg(py, "other", other)?;
         catch_panic("Interval.intersection", || {
-            PyInterval(self.0.intersection(other.0))
+            PyInterval(self.0.intersection(other))
         })
     }
 
@@ -283,14 +309,14 @@ impl PyInterval {
     }
 
     /// `{min(x, y) : x ∈ self, y ∈ other}`.
-    fn min(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
-        let other = other.get(py)?;
+    fn min(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let other = operand_arg(py, other)?;
         catch_panic("Interval.min", || PyInterval(self.0.min(other)))
     }
 
     /// `{max(x, y) : x ∈ self, y ∈ other}`.
-    fn max(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
-        let other = other.get(py)?;
+    fn max(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let other = operand_arg(py, other)?;
         catch_panic("Interval.max", || PyInterval(self.0.max(other)))
     }
 
@@ -413,8 +439,13 @@ impl PyInterval {
 
 /// `atan2(y, x)` over the box `y × x` (values in `(-π, π]`).
 #[pyfunction]
-fn interval_atan2(y: PyInterval, x: PyInterval) -> PyResult<PyInterval> {
-    catch_panic("atan2", || PyInterval(iavoid_interval::atan2(y.0, x.0)))
+fn interval_atan2(
+    py: Python<'_>,
+    y: &Bound<'_, PyAny>,
+    x: &Bound<'_, PyAny>,
+) -> PyResult<PyInterval> {
+    let (y, x) = (interval_arg(py, "y", y)?, interval_arg(py, "x", x)?);
+    catch_panic("atan2", || PyInterval(iavoid_interval::atan2(y, x)))
 }
 
 /// Register the class and functions on `iavoid._native`.
