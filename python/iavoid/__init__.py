@@ -8,7 +8,8 @@ in 2D and 3D, over batches of independent worlds.
 True
 """
 
-from iavoid import scenarios
+# _cpu first: a clear ImportError on a CPU the native module cannot run on.
+from iavoid import _cpu, scenarios  # noqa: F401
 from iavoid._native import InternalError, InvalidArgumentError, __version__
 from iavoid.observations import Observations
 from iavoid.scenarios import Scenario, ScenarioError

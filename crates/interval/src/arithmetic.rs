@@ -6,8 +6,9 @@
 //! each bound is the tightest `f64` (the exact hull rounded outward).
 
 use crate::rounding::{
-    add_down, add_up, div_down, div_down_g, div_up, div_up_g, mul_down_g, mul_up_g, sqrt_down_g,
-    sqrt_up_g, sub_down, sub_up,
+    add_down, add_up, div_down, div_down_g, div_up, div_up_g, mul_down_g, mul_up_g, pred_if,
+    prod_err, prod_fast, quot_dir, quot_fast, sqrt_down_g, sqrt_res, sqrt_up_g, succ_if,
+    two_sum_err_small, HAS_FMA, SPLIT_LIMIT, SUM_LIMIT, TINY,
 };
 use crate::Interval;
 use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
@@ -23,10 +24,7 @@ impl Interval {
     #[inline]
     #[allow(clippy::should_implement_trait)]
     pub fn add(self, y: Interval) -> Interval {
-        if self.is_empty() || y.is_empty() {
-            return Interval::EMPTY;
-        }
-        Interval::raw(add_down(self.inf(), y.inf()), add_up(self.sup(), y.sup()))
+        add_bounds(self.inf(), self.sup(), y.inf(), y.sup())
     }
 
     /// `x − y`.
@@ -39,10 +37,9 @@ impl Interval {
     #[inline]
     #[allow(clippy::should_implement_trait)]
     pub fn sub(self, y: Interval) -> Interval {
-        if self.is_empty() || y.is_empty() {
-            return Interval::EMPTY;
-        }
-        Interval::raw(sub_down(self.inf(), y.sup()), sub_up(self.sup(), y.inf()))
+        // x − y = x + (−y); negating the bounds is exact (and keeps an empty
+        // y's (+inf, −inf) pair).
+        add_bounds(self.inf(), self.sup(), -y.sup(), -y.inf())
     }
 
     /// `x × y`, with `0 × ∞ = 0` (IEEE 1788 set-based: `[0,0] × entire = [0,0]`).
@@ -56,7 +53,7 @@ impl Interval {
     #[inline]
     #[allow(clippy::should_implement_trait)]
     pub fn mul(self, y: Interval) -> Interval {
-        dispatch!(mul_impl, mul_fma, self, y)
+        mul_impl::<HAS_FMA>(self, y)
     }
 
     /// `x ÷ y`: the hull of `{a/b : a ∈ x, b ∈ y, b ≠ 0}`. Division by an
@@ -73,7 +70,7 @@ impl Interval {
     #[inline]
     #[allow(clippy::should_implement_trait)]
     pub fn div(self, y: Interval) -> Interval {
-        dispatch!(div_impl, div_fma, self, y)
+        div_impl::<HAS_FMA>(self, y)
     }
 
     /// `-x`.
@@ -111,7 +108,7 @@ impl Interval {
     /// ```
     #[inline]
     pub fn sqr(self) -> Interval {
-        dispatch!(sqr_impl, sqr_fma, self)
+        sqr_impl::<HAS_FMA>(self)
     }
 
     /// `{√x : x ∈ self, x ≥ 0}` (empty when the interval is negative).
@@ -123,64 +120,151 @@ impl Interval {
     /// ```
     #[inline]
     pub fn sqrt(self) -> Interval {
-        dispatch!(sqrt_impl, sqrt_fma, self)
+        sqrt_impl::<HAS_FMA>(self)
     }
 }
 
-/// Run `$impl::<true>` (FMA residuals) when the CPU has FMA but the build
-/// does not assume it, else `$impl::<false>` (Dekker's product, or FMA when
-/// the build targets it). Both give identical results.
-macro_rules! dispatch {
-    ($impl:ident, $fma:ident, $($arg:expr),+) => {{
-        #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
-        if std::arch::is_x86_feature_detected!("fma") {
-            // SAFETY: the CPU supports FMA, just checked.
-            return unsafe { $fma($($arg),+) };
-        }
-        $impl::<false>($($arg),+)
-    }};
+/// The four corner products of `[a0, a1] × [b0, b1]`, each rounded down and
+/// up exactly (FMA or Dekker residual, then a float-only one-ulp step), the
+/// bounds being their min and max; `None` off the fast range (empty or
+/// infinite bounds, `0·∞`, tiny or huge products). The lanes are independent and
+/// branch-free, so the compiler vectorises them (4 lanes with AVX).
+#[inline(always)]
+fn mul_fast<const FMA: bool>(a0: f64, a1: f64, b0: f64, b1: f64) -> Option<Interval> {
+    let a = [a0, a0, a1, a1];
+    let b = [b0, b1, b0, b1];
+    let mut lo = [0.0; 4];
+    let mut hi = [0.0; 4];
+    let mut fast = [false; 4];
+    for k in 0..4 {
+        let p = a[k] * b[k];
+        let e = prod_err::<FMA>(a[k], b[k], p);
+        // An exact zero (a zero factor, the other finite) needs no step.
+        let zero = ((a[k] == 0.0) | (b[k] == 0.0)) & (p == 0.0);
+        fast[k] = prod_fast::<FMA>(a[k], b[k], p) | zero;
+        lo[k] = pred_if(p, e < 0.0);
+        hi[k] = succ_if(p, e > 0.0);
+    }
+    if !(fast[0] & fast[1] & fast[2] & fast[3]) {
+        return None;
+    }
+    Some(Interval::raw(
+        min2(min2(lo[0], lo[1]), min2(lo[2], lo[3])),
+        max2(max2(hi[0], hi[1]), max2(hi[2], hi[3])),
+    ))
 }
-use dispatch;
 
-macro_rules! fma_variant {
-    ($fma:ident, $impl:ident, ($($a:ident: $t:ty),+)) => {
-        /// The FMA-compiled variant (x86_64 without a compile-time `fma`).
-        #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
-        #[target_feature(enable = "fma")]
-        fn $fma($($a: $t),+) -> Interval {
-            $impl::<true>($($a),+)
-        }
-    };
+/// `if c { a } else { b }` as bit operations: the conditions here are data
+/// signs, which a branch would mispredict half the time.
+#[inline(always)]
+fn sel(c: bool, a: f64, b: f64) -> f64 {
+    std::hint::select_unpredictable(c, a, b)
 }
 
-fma_variant!(mul_fma, mul_impl, (x: Interval, y: Interval));
-fma_variant!(div_fma, div_impl, (x: Interval, y: Interval));
-fma_variant!(sqr_fma, sqr_impl, (x: Interval));
-fma_variant!(sqrt_fma, sqrt_impl, (x: Interval));
+/// `min` for non-NaN operands (one `minsd`; `f64::min` adds NaN handling).
+#[inline(always)]
+fn min2(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+/// `max` for non-NaN operands.
+#[inline(always)]
+fn max2(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
 
 #[inline(always)]
 fn mul_impl<const FMA: bool>(x: Interval, y: Interval) -> Interval {
-    if x.is_empty() || y.is_empty() {
+    let (a0, a1, b0, b1) = (x.inf(), x.sup(), y.inf(), y.sup());
+    match mul_fast::<FMA>(a0, a1, b0, b1) {
+        Some(r) => r,
+        None => mul_general::<FMA>(a0, a1, b0, b1),
+    }
+}
+
+/// [`mul_impl`] off its fast path: empty operands, zero or infinite bounds,
+/// tiny or huge products, and both operands straddling 0.
+#[inline(never)]
+fn mul_general<const FMA: bool>(a0: f64, a1: f64, b0: f64, b1: f64) -> Interval {
+    if a0 > a1 || b0 > b1 {
         return Interval::EMPTY;
     }
-    let a = [x.inf(), x.sup()];
-    let b = [y.inf(), y.sup()];
-    let k = 3 * sign_class(a[0], a[1]) + sign_class(b[0], b[1]);
+    let k = 3 * sign_class(a0, a1) + sign_class(b0, b1);
+    let (a, b) = ([a0, a1], [b0, b1]);
     if k == 8 {
         // Both straddle 0: two candidates per bound.
         return Interval::raw(
-            mul_down_g::<FMA>(a[0], b[1]).min(mul_down_g::<FMA>(a[1], b[0])),
-            mul_up_g::<FMA>(a[0], b[0]).max(mul_up_g::<FMA>(a[1], b[1])),
+            mul_down_g::<FMA>(a0, b1).min(mul_down_g::<FMA>(a1, b0)),
+            mul_up_g::<FMA>(a0, b0).max(mul_up_g::<FMA>(a1, b1)),
         );
     }
-    // Otherwise each bound is one product of bounds, chosen by table
-    // lookup (no data-dependent branch).
     let (i, j, m, n) = MUL_CASES[k];
     Interval::raw(mul_down_g::<FMA>(a[i], b[j]), mul_up_g::<FMA>(a[m], b[n]))
 }
 
+/// `[a0, a1] + [b0, b1]`. Fast path: all bounds below 2^1021 (so no
+/// overflow and Knuth's TwoSum is exact) and each sum either exact or not
+/// tiny (so the float-only step applies); both lanes branch-free.
+#[inline(always)]
+fn add_bounds(a0: f64, a1: f64, b0: f64, b1: f64) -> Interval {
+    let (s0, s1) = (a0 + b0, a1 + b1);
+    let e0 = two_sum_err_small(a0, b0, s0);
+    let e1 = two_sum_err_small(a1, b1, s1);
+    let big = max2(max2(a0.abs(), b0.abs()), max2(a1.abs(), b1.abs()));
+    let ok0 = (s0.abs() >= TINY) | (e0 == 0.0);
+    let ok1 = (s1.abs() >= TINY) | (e1 == 0.0);
+    if (big < SUM_LIMIT) & ok0 & ok1 {
+        Interval::raw(pred_if(s0, e0 < 0.0), succ_if(s1, e1 > 0.0))
+    } else {
+        add_general(a0, a1, b0, b1)
+    }
+}
+
+/// [`add_bounds`] off the fast path: empty or unbounded operands, huge or
+/// tiny inexact sums.
+#[inline(never)]
+fn add_general(a0: f64, a1: f64, b0: f64, b1: f64) -> Interval {
+    if a0 > a1 || b0 > b1 {
+        return Interval::EMPTY;
+    }
+    Interval::raw(add_down(a0, b0), add_up(a1, b1))
+}
+
 #[inline(always)]
 fn div_impl<const FMA: bool>(x: Interval, y: Interval) -> Interval {
+    let (a0, a1, b0, b1) = (x.inf(), x.sup(), y.inf(), y.sup());
+    // For 0 ∉ y, the corners giving each bound (DIV_CASES as selects).
+    let yneg = b1 < 0.0;
+    let lo_x = sel(yneg, a1, a0);
+    let lo_y = sel((yneg & (a1 > 0.0)) | (!yneg & (a0 >= 0.0)), b1, b0);
+    let hi_x = sel(yneg, a0, a1);
+    let hi_y = sel((yneg & (a0 < 0.0)) | (!yneg & (a1 <= 0.0)), b1, b0);
+    let (ql, qh) = (lo_x / lo_y, hi_x / hi_y);
+    // A zero numerator gives an exact 0 (residual 0, no step). An empty x
+    // fails both tests (infinite bounds), an empty y the `b0 ≤ b1` test.
+    let ok_l = quot_fast(lo_x, lo_y, ql) | (lo_x == 0.0);
+    let ok_h = quot_fast(hi_x, hi_y, qh) | (hi_x == 0.0);
+    let nonzero = ((b0 > 0.0) | yneg) & (b0 <= b1);
+    if nonzero & ok_l & ok_h {
+        Interval::raw(
+            pred_if(ql, quot_dir::<FMA>(lo_x, lo_y, ql) < 0.0),
+            succ_if(qh, quot_dir::<FMA>(hi_x, hi_y, qh) > 0.0),
+        )
+    } else {
+        div_general::<FMA>(x, y)
+    }
+}
+
+#[inline(never)]
+fn div_general<const FMA: bool>(x: Interval, y: Interval) -> Interval {
     if x.is_empty() || y.is_empty() {
         return Interval::EMPTY;
     }
@@ -199,6 +283,24 @@ fn div_impl<const FMA: bool>(x: Interval, y: Interval) -> Interval {
 
 #[inline(always)]
 fn sqr_impl<const FMA: bool>(x: Interval) -> Interval {
+    let (a0, a1) = (x.inf(), x.sup());
+    let (p0, p1) = (a0 * a0, a1 * a1);
+    // A zero bound squares to an exact 0 (e = 0, no step).
+    let ok0 = prod_fast::<FMA>(a0, a0, p0) | (a0 == 0.0);
+    let ok1 = prod_fast::<FMA>(a1, a1, p1) | (a1 == 0.0);
+    if !(ok0 & ok1) {
+        return sqr_general::<FMA>(x);
+    }
+    let (e0, e1) = (prod_err::<FMA>(a0, a0, p0), prod_err::<FMA>(a1, a1, p1));
+    let lo = min2(pred_if(p0, e0 < 0.0), pred_if(p1, e1 < 0.0));
+    let hi = max2(succ_if(p0, e0 > 0.0), succ_if(p1, e1 > 0.0));
+    let straddles = (a0 < 0.0) & (a1 > 0.0);
+    Interval::raw(if straddles { 0.0 } else { lo }, hi)
+}
+
+/// [`sqr_impl`] off the fast path (empty, unbounded, tiny or huge).
+#[inline(never)]
+fn sqr_general<const FMA: bool>(x: Interval) -> Interval {
     if x.is_empty() {
         return x;
     }
@@ -214,6 +316,23 @@ fn sqr_impl<const FMA: bool>(x: Interval) -> Interval {
 
 #[inline(always)]
 fn sqrt_impl<const FMA: bool>(x: Interval) -> Interval {
+    let (a0, a1) = (x.inf(), x.sup());
+    let fast = TINY..SPLIT_LIMIT;
+    // √0 = 0 exactly (residual 0, no step).
+    if !((fast.contains(&a0) | (a0 == 0.0)) & fast.contains(&a1)) {
+        return sqrt_general::<FMA>(x);
+    }
+    let (s0, s1) = (a0.sqrt(), a1.sqrt());
+    // √a − s has the sign of a − s² = d − e.
+    let (d0, e0) = sqrt_res::<FMA>(a0, s0);
+    let (d1, e1) = sqrt_res::<FMA>(a1, s1);
+    Interval::raw(pred_if(s0, d0 < e0), succ_if(s1, d1 > e1))
+}
+
+/// [`sqrt_impl`] off the fast path (empty, zero, negative, tiny, huge or
+/// unbounded bounds).
+#[inline(never)]
+fn sqrt_general<const FMA: bool>(x: Interval) -> Interval {
     if x.is_empty() || x.sup() < 0.0 {
         return Interval::EMPTY;
     }
@@ -465,6 +584,11 @@ mod tests {
             assert!(r.is_empty());
         }
         assert!((Interval::point(1.0) + f64::NAN).is_empty());
+        // Zero bounds take shortcuts on the fast paths; not with an empty operand.
+        let z = Interval::ZERO;
+        for r in [z / e, e / z, z * e, e * z, z + e, z - e, e / 1.0] {
+            assert!(r.is_empty());
+        }
     }
 
     #[test]

@@ -25,6 +25,22 @@
 //! norm_sqr normalize cross det hull intersection mid from_point contains
 //! is_empty`, re-exported at the crate root). `IVec` also works with
 //! nalgebra's own `+ − ×`, `dot` and `component_mul`.
+//!
+//! # Speed and portability
+//!
+//! `+ − × ÷ sqr sqrt` are inlined, branch-free fast paths (finite, not tiny,
+//! not huge bounds; the sign cases are selects, and `×` takes the min and max
+//! of the four corner products, which the compiler vectorises), with every
+//! other case out of line. Each exact residual is one FMA instruction when
+//! the build targets FMA, else Dekker's TwoProduct; either is exact, so the
+//! results are identical (the tests force both forms, and the suite is run
+//! under both builds). The workspace's `.cargo/config.toml` enables FMA on
+//! x86_64 (`-C target-feature=+fma`, which implies AVX: every x86-64 CPU
+//! since 2013); there is no run-time dispatch, which would keep the
+//! operations from inlining. The Python package checks the CPU before loading
+//! the native module and raises a clear `ImportError` on one without FMA. A
+//! portable build: `RUSTFLAGS="-C target-feature=-fma"` (RUSTFLAGS replaces
+//! the configured flags).
 
 mod arithmetic;
 mod elementary;

@@ -7,11 +7,12 @@
 //! bound is the correctly rounded (directed) value of the exact result.
 //!
 //! The common case is branch-free (the step is a select on the bit pattern,
-//! so random signs cost no mispredictions) and needs no FMA instruction:
-//! TwoProduct is the FMA residual when the target has FMA (`-C
-//! target-feature=+fma`), else Dekker's exact product by Veltkamp splitting
-//! (valid for operands below 2^995 and products above [`TINY`]). Anything else
-//! (over/underflow, infinities, huge operands) takes a cold exact path.
+//! or, in the interval fast paths, the float-only [`pred_if`]/[`succ_if`],
+//! so random signs cost no mispredictions): TwoProduct is the FMA residual
+//! when the target has FMA (`-C target-feature=+fma`, see [`HAS_FMA`]), else
+//! Dekker's exact product by Veltkamp splitting (valid for operands below
+//! 2^995 and products above [`TINY`]). Anything else (over/underflow,
+//! infinities, huge operands) takes a cold exact path.
 //!
 //! Edge cases:
 //! * overflow: a finite operation that overflows to ±inf rounds toward zero to
@@ -24,6 +25,12 @@
 
 use std::cmp::Ordering;
 
+/// Whether the build targets FMA (`-C target-feature=+fma`, see the crate
+/// docs): then the exact product residual is one `vfmadd` instruction and the
+/// fast paths use it; otherwise Dekker's TwoProduct. Either form is exact, so
+/// results never depend on it (tests force both).
+pub(crate) const HAS_FMA: bool = cfg!(target_feature = "fma");
+
 /// Below this magnitude a residual (product or quotient error) may fall under
 /// the subnormal grid and so be unrepresentable: 2^-960.
 pub(crate) const TINY: f64 = f64::from_bits(((1023 - 960) as u64) << 52);
@@ -33,7 +40,7 @@ const SCALE_UP: f64 = f64::from_bits(((1023 + 200) as u64) << 52);
 const SCALE_UP_SQRT: f64 = f64::from_bits(((1023 + 100) as u64) << 52);
 
 /// 2^1021: below it no intermediate of Knuth's TwoSum can overflow.
-const SUM_LIMIT: f64 = f64::from_bits(((1023 + 1021) as u64) << 52);
+pub(crate) const SUM_LIMIT: f64 = f64::from_bits(((1023 + 1021) as u64) << 52);
 
 /// The error of `s = RN(a + b)`: `a + b = s + e` exactly, for finite `s`.
 ///
@@ -51,6 +58,14 @@ pub(crate) fn two_sum_err(a: f64, b: f64, s: f64) -> f64 {
     }
 }
 
+/// Knuth's TwoSum error of `s = RN(a + b)` for `|a|, |b| < 2^1021` (see
+/// [`two_sum_err`]; no branch, for the vectorised fast paths).
+#[inline(always)]
+pub(crate) fn two_sum_err_small(a: f64, b: f64, s: f64) -> f64 {
+    let bb = s - a;
+    (a - (s - bb)) + (b - bb)
+}
+
 #[cold]
 fn two_sum_err_big(a: f64, b: f64, s: f64) -> f64 {
     let (big, small) = if a.abs() >= b.abs() { (a, b) } else { (b, a) };
@@ -60,7 +75,7 @@ fn two_sum_err_big(a: f64, b: f64, s: f64) -> f64 {
 /// `next_down(r)` if `cond`, else `r`, branch-free; `r` must be nonzero and
 /// not NaN when `cond` holds (then `+inf` steps to `MAX`).
 #[inline(always)]
-fn step_down(r: f64, cond: bool) -> f64 {
+pub(crate) fn step_down(r: f64, cond: bool) -> f64 {
     let bits = r.to_bits() as i64;
     let neg = bits >> 63; // 0 or −1
                           // Positive: one ulp toward zero (bits − 1); negative: away (bits + 1).
@@ -70,11 +85,43 @@ fn step_down(r: f64, cond: bool) -> f64 {
 
 /// `next_up(r)` if `cond`, else `r`, branch-free; `r` nonzero, not NaN.
 #[inline(always)]
-fn step_up(r: f64, cond: bool) -> f64 {
+pub(crate) fn step_up(r: f64, cond: bool) -> f64 {
     let bits = r.to_bits() as i64;
     let neg = bits >> 63;
     let delta = (1 + 2 * neg) & -(cond as i64);
     f64::from_bits(bits.wrapping_add(delta) as u64)
+}
+
+/// φ = 2^-53 + 2^-105 (= 2^-53·(1 + 2^-52), a double).
+const PHI: f64 = f64::from_bits(((1023 - 53) << 52) | 1);
+
+/// `pred(r)` if `cond`, else `r`, for `TINY ≤ |r| ≤ MAX`, in floating-point
+/// operations only (so it vectorises across bounds):
+/// `pred(r) = RN(r − RN(|r|·φ))`.
+///
+/// Proof (Rump, Zimmermann, Boldo and Melquiond's successor formula; our
+/// range keeps `|r|·2^-53` normal). Let `u = ulp(r)`, the spacing at `|r|`
+/// going away from 0. `|r|·2^-53` lies in `[u/2, u)`, is exact, and `t =
+/// RN(|r|·φ) ≥ |r|·2^-53` is `> u/2` (when `|r|` is a power of two, `t =
+/// (u/2)(1 + 2^-52)` exactly) and `≤ u(1 + 2^-52)`. Away from 0 (r < 0):
+/// `|r| + t` lies in `(|r| + u/2, |r| + 3u/2)`, which rounds to `|r| + u` (also
+/// when that is the next power of two, whose upper neighbours are 2u apart),
+/// and to +inf when `|r| = MAX` (the correct directed step). Toward 0 (r > 0):
+/// if `r` is a power of two the spacing below is `u/2` and `r − t` is within
+/// `2^-52·u/2` of `r − u/2`, so it rounds there; otherwise the spacing is `u`
+/// and `r − t` ∈ `[r − u(1 + 2^-52), r − u/2)` rounds to `r − u` (when that
+/// is a power of two, `r − t` is within `2^-52·u` of it, below half its lower
+/// spacing `u/4`).
+#[inline(always)]
+pub(crate) fn pred_if(r: f64, cond: bool) -> f64 {
+    r - if cond { r.abs() * PHI } else { 0.0 }
+}
+
+/// `succ(r)` if `cond`, else `r`, for `TINY ≤ |r| ≤ MAX` (mirror of
+/// [`pred_if`]).
+#[inline(always)]
+pub(crate) fn succ_if(r: f64, cond: bool) -> f64 {
+    r + if cond { r.abs() * PHI } else { 0.0 }
 }
 
 /// Step `r` down when the exact value is below it (cold paths; any `r`).
@@ -162,7 +209,7 @@ pub(crate) fn sub_up(a: f64, b: f64) -> f64 {
 }
 
 /// 2^995: below this, Veltkamp's split `(2^27 + 1)·x` cannot overflow.
-const SPLIT_LIMIT: f64 = f64::from_bits(((1023 + 995) as u64) << 52);
+pub(crate) const SPLIT_LIMIT: f64 = f64::from_bits(((1023 + 995) as u64) << 52);
 
 /// `x = hi + lo` with `hi` of 26 significant bits (Veltkamp), `|x| < 2^995`.
 #[inline(always)]
@@ -175,12 +222,13 @@ fn split(x: f64) -> (f64, f64) {
 /// The error of `p = RN(a·b)`: `a·b = p + e` exactly, for `|a|, |b| < 2^995`
 /// and `TINY ≤ |p| ≤ MAX` (then every partial product is exact).
 ///
-/// `FMA` selects the FMA residual; callers set it only inside code compiled
-/// with the `fma` target feature (see `arithmetic.rs`), where `mul_add` is one
-/// instruction. Both forms are exact, so the choice never changes a result.
+/// `FMA` selects the FMA residual (one instruction when the build targets
+/// FMA, see [`HAS_FMA`]; a slow libm call otherwise, used only by tests), else
+/// Dekker's product. Both forms are exact, so the choice never changes a
+/// result.
 #[inline(always)]
-fn prod_err<const FMA: bool>(a: f64, b: f64, p: f64) -> f64 {
-    if FMA || cfg!(target_feature = "fma") {
+pub(crate) fn prod_err<const FMA: bool>(a: f64, b: f64, p: f64) -> f64 {
+    if FMA {
         a.mul_add(b, -p)
     } else {
         let (ah, al) = split(a);
@@ -192,11 +240,17 @@ fn prod_err<const FMA: bool>(a: f64, b: f64, p: f64) -> f64 {
 /// 2^1020: products above it could overflow inside Dekker's `ah·bh`.
 const PROD_LIMIT: f64 = f64::from_bits(((1023 + 1020) as u64) << 52);
 
-/// Whether the fast product path applies to `a·b = p`.
+/// Whether the fast product path applies to `a·b = p`: the residual is
+/// representable (`|p| ≥ TINY`) and, for Dekker's form, no partial product
+/// overflows. With FMA only `p` matters (finite and not tiny).
 #[inline(always)]
-fn prod_fast(a: f64, b: f64, p: f64) -> bool {
+pub(crate) fn prod_fast<const FMA: bool>(a: f64, b: f64, p: f64) -> bool {
     let ap = p.abs();
-    (TINY..PROD_LIMIT).contains(&ap) && a.abs() < SPLIT_LIMIT && b.abs() < SPLIT_LIMIT
+    if FMA {
+        (TINY..f64::INFINITY).contains(&ap)
+    } else {
+        (TINY..PROD_LIMIT).contains(&ap) && a.abs() < SPLIT_LIMIT && b.abs() < SPLIT_LIMIT
+    }
 }
 
 /// Compare the exact `a · b` with `p = RN(a · b)`, for finite nonzero `a`, `b`
@@ -240,20 +294,20 @@ fn prod_cmp_tiny(a: f64, b: f64, p: f64) -> Ordering {
 /// `a · b` rounded toward −∞; `0 · x = 0` for every `x` (incl. ±inf).
 #[inline]
 pub(crate) fn mul_down(a: f64, b: f64) -> f64 {
-    mul_down_g::<false>(a, b)
+    mul_down_g::<HAS_FMA>(a, b)
 }
 
 /// `a · b` rounded toward +∞; `0 · x = 0` for every `x` (incl. ±inf).
 #[inline]
 pub(crate) fn mul_up(a: f64, b: f64) -> f64 {
-    mul_up_g::<false>(a, b)
+    mul_up_g::<HAS_FMA>(a, b)
 }
 
 /// [`mul_down`], with the FMA residual when `FMA`.
 #[inline(always)]
 pub(crate) fn mul_down_g<const FMA: bool>(a: f64, b: f64) -> f64 {
     let p = a * b;
-    if prod_fast(a, b, p) {
+    if prod_fast::<FMA>(a, b, p) {
         step_down(p, prod_err::<FMA>(a, b, p) < 0.0)
     } else {
         mul_slow(a, b, p, Ordering::Less)
@@ -264,7 +318,7 @@ pub(crate) fn mul_down_g<const FMA: bool>(a: f64, b: f64) -> f64 {
 #[inline(always)]
 pub(crate) fn mul_up_g<const FMA: bool>(a: f64, b: f64) -> f64 {
     let p = a * b;
-    if prod_fast(a, b, p) {
+    if prod_fast::<FMA>(a, b, p) {
         step_up(p, prod_err::<FMA>(a, b, p) > 0.0)
     } else {
         mul_slow(a, b, p, Ordering::Greater)
@@ -339,21 +393,37 @@ fn quot_cmp_tiny(a: f64, b: f64, q: f64) -> Ordering {
 /// `TwoProduct(q, b) = P + E` is exact, `a − P` is exact (Sterbenz: `P` is
 /// within a factor 2 of `a`), and `a − q·b = (a − P) − E`.
 #[inline(always)]
-fn quot_fast(a: f64, b: f64, q: f64) -> bool {
+pub(crate) fn quot_fast(a: f64, b: f64, q: f64) -> bool {
     let fast = TINY..SPLIT_LIMIT;
     // |a| < 2^995 also keeps q·b ≈ a from overflowing.
-    fast.contains(&q.abs()) && fast.contains(&a.abs()) && b.abs() < SPLIT_LIMIT
+    fast.contains(&q.abs()) & fast.contains(&a.abs()) & (b.abs() < SPLIT_LIMIT)
 }
 
-/// The sign of `a/b − q` as (below, above), for the fast path.
+/// A value with the sign of `a/b − q` (zero iff `q` is exact), on the fast
+/// quotient path: the residual `a − q·b = d − e`, whose float difference has
+/// the exact sign, with the sign of `b` folded in (bit flip, no branch).
 #[inline(always)]
-fn quot_side<const FMA: bool>(a: f64, b: f64, q: f64) -> (bool, bool) {
-    let (d, e) = if FMA || cfg!(target_feature = "fma") {
+pub(crate) fn quot_dir<const FMA: bool>(a: f64, b: f64, q: f64) -> f64 {
+    let (d, e) = quot_res::<FMA>(a, b, q);
+    let r = d - e;
+    f64::from_bits(r.to_bits() ^ (b.to_bits() & (1 << 63)))
+}
+
+/// `(d, e)` with `a − q·b = d − e` exactly, on the fast quotient path.
+#[inline(always)]
+pub(crate) fn quot_res<const FMA: bool>(a: f64, b: f64, q: f64) -> (f64, f64) {
+    if FMA {
         ((-q).mul_add(b, a), 0.0)
     } else {
         let p = q * b;
         (a - p, prod_err::<false>(q, b, p))
-    };
+    }
+}
+
+/// The sign of `a/b − q` as (below, above), for the fast path.
+#[inline(always)]
+pub(crate) fn quot_side<const FMA: bool>(a: f64, b: f64, q: f64) -> (bool, bool) {
+    let (d, e) = quot_res::<FMA>(a, b, q);
     // residual r = d − e; a/b − q has the sign of r·b.
     let (r_neg, r_pos) = (d < e, d > e);
     let b_neg = b < 0.0;
@@ -365,13 +435,13 @@ fn quot_side<const FMA: bool>(a: f64, b: f64, q: f64) -> (bool, bool) {
 /// `a / b` rounded toward −∞, for `b ≠ 0` and not both infinite.
 #[inline]
 pub(crate) fn div_down(a: f64, b: f64) -> f64 {
-    div_down_g::<false>(a, b)
+    div_down_g::<HAS_FMA>(a, b)
 }
 
 /// `a / b` rounded toward +∞, for `b ≠ 0` and not both infinite.
 #[inline]
 pub(crate) fn div_up(a: f64, b: f64) -> f64 {
-    div_up_g::<false>(a, b)
+    div_up_g::<HAS_FMA>(a, b)
 }
 
 /// [`div_down`], with the FMA residual when `FMA`.
@@ -441,25 +511,32 @@ fn sqrt_cmp(x: f64, s: f64) -> Ordering {
 /// `x − s² = (x − P) − E` with `TwoProduct(s, s) = P + E`, `x − P` exact.
 #[inline(always)]
 fn sqrt_side<const FMA: bool>(x: f64, s: f64) -> (bool, bool) {
-    let (d, e) = if FMA || cfg!(target_feature = "fma") {
+    let (d, e) = sqrt_res::<FMA>(x, s);
+    (d < e, d > e)
+}
+
+/// `(d, e)` with `x − s² = d − e` exactly, for `TINY ≤ x < 2^995` and
+/// `s = RN(√x)`.
+#[inline(always)]
+pub(crate) fn sqrt_res<const FMA: bool>(x: f64, s: f64) -> (f64, f64) {
+    if FMA {
         ((-s).mul_add(s, x), 0.0)
     } else {
         let p = s * s;
         (x - p, prod_err::<false>(s, s, p))
-    };
-    (d < e, d > e)
+    }
 }
 
 /// `√x` rounded toward −∞, for `x ≥ 0` (incl. +inf).
 #[inline]
 pub(crate) fn sqrt_down(x: f64) -> f64 {
-    sqrt_down_g::<false>(x)
+    sqrt_down_g::<HAS_FMA>(x)
 }
 
 /// `√x` rounded toward +∞, for `x ≥ 0` (incl. +inf).
 #[inline]
 pub(crate) fn sqrt_up(x: f64) -> f64 {
-    sqrt_up_g::<false>(x)
+    sqrt_up_g::<HAS_FMA>(x)
 }
 
 /// [`sqrt_down`], with the FMA residual when `FMA`.
@@ -548,6 +625,37 @@ mod tests {
             // And the directed pair brackets the nearest result by ≤ 1 ulp.
             let (lo, hi) = (mul_down(a, b), mul_up(a, b));
             assert!(lo <= a * b && a * b <= hi && (lo == hi || lo.next_up() == hi));
+        }
+    }
+
+    /// The float-only steps equal `next_down`/`next_up` on their whole range
+    /// `TINY ≤ |r| ≤ MAX`: random values of every exponent, powers of two and
+    /// their neighbours, the range ends.
+    #[test]
+    fn float_steps_are_exact_ulp_steps() {
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        let mut vals = vec![TINY, f64::MAX, 1.0, f64::MAX.next_down()];
+        for e in -960..=1023 {
+            let p = 2f64.powi(e);
+            vals.extend([p, p.next_up(), p.next_down()]);
+        }
+        for _ in 0..100_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let e = 63 + (state >> 52) % (2047 - 63 - 1); // biased exponent ≥ 63
+            vals.push(f64::from_bits((e << 52) | (state & ((1 << 52) - 1))));
+        }
+        for v in vals {
+            for r in [v, -v] {
+                if !(TINY..=f64::MAX).contains(&r.abs()) {
+                    continue;
+                }
+                assert_eq!(pred_if(r, true), r.next_down(), "{r:e}");
+                assert_eq!(succ_if(r, true), r.next_up(), "{r:e}");
+                assert_eq!(pred_if(r, false), r);
+                assert_eq!(succ_if(r, false), r);
+            }
         }
     }
 
