@@ -14,7 +14,7 @@ use crate::agent::{BoxAgent, BoxNeighbor, Decision, PointAgent, PointNeighbor, V
 use crate::error::InvalidArgument;
 use crate::ia::{self, Explanation, IaScratch};
 use crate::method::Solver;
-use crate::neighbors::KdTree;
+use crate::neighbors::NeighborIndex;
 use crate::orca::{self, Obstacles, OrcaScratch};
 use crate::vo::{self, VoScratch};
 use crate::vs::{self, VsScratch};
@@ -440,13 +440,26 @@ fn for_each_agent<const D: usize>(
         )
         .collect();
     debug_assert_eq!(views.len(), total.div_ceil(CHUNK));
-    views.into_par_iter().enumerate().for_each(|(c, mut view)| {
+    let run = |(c, mut view): (usize, DecisionView<'_>)| {
         let mut scratch = Scratch::<D>::default();
         for j in 0..view.threats.len() {
             let d = decide(c * CHUNK + j, &mut scratch);
             store(&mut view, j, &d);
         }
-    });
+    };
+    if parallel(total) {
+        views.into_par_iter().enumerate().for_each(run);
+    } else {
+        views.into_iter().enumerate().for_each(run);
+    }
+}
+
+/// Whether `agents` decisions are worth handing to the thread pool: not with
+/// one thread (a hand-off to the pool costs two context switches, a large
+/// share of a small step, and far more on a loaded machine), nor for fewer
+/// agents than two chunks.
+fn parallel(agents: usize) -> bool {
+    agents > CHUNK && rayon::current_num_threads() > 1
 }
 
 /// Like [`for_each_agent`], but visiting agents in `order` (a permutation of
@@ -459,13 +472,15 @@ fn for_each_agent_in<const D: usize>(
     out: &mut DecisionBatch,
     decide: impl Fn(usize, &mut Scratch<D>) -> Decision<D> + Sync,
 ) {
-    let decided: Vec<Vec<Decision<D>>> = order
-        .par_chunks(CHUNK)
-        .map(|chunk| {
-            let mut scratch = Scratch::<D>::default();
-            chunk.iter().map(|&i| decide(i, &mut scratch)).collect()
-        })
-        .collect();
+    let run = |chunk: &[usize]| -> Vec<Decision<D>> {
+        let mut scratch = Scratch::<D>::default();
+        chunk.iter().map(|&i| decide(i, &mut scratch)).collect()
+    };
+    let decided: Vec<Vec<Decision<D>>> = if parallel(order.len()) {
+        order.par_chunks(CHUNK).map(run).collect()
+    } else {
+        vec![run(order)]
+    };
     let mut view = DecisionView {
         velocity: &mut out.velocity,
         threats: &mut out.threats,
@@ -670,7 +685,7 @@ fn neighbor_table<const D: usize>(
         .enumerate()
         .for_each(|(w, table)| {
             let points = world_points::<D>(positions, n, w);
-            let tree = KdTree::build(&points);
+            let tree = NeighborIndex::build(&points, neighbor_dist);
             let mut found = Vec::with_capacity(k);
             for (i, row) in table.chunks_mut(k).enumerate() {
                 tree.nearest(&points, i, range_sq, k, &mut found);
@@ -735,21 +750,27 @@ fn world_step<const D: usize>(
     Dim: Dispatch<D>,
 {
     let n = world.dims.agents;
-    let points: Vec<Vec<Vector<D>>> = (0..world.dims.worlds)
-        .into_par_iter()
-        .map(|w| world_points::<D>(world.positions, n, w))
-        .collect();
-    let trees: Vec<KdTree<D>> = points.par_iter().map(|p| KdTree::build(p)).collect();
+    let worlds = world.dims.worlds;
+    let index_of = |w: usize| {
+        let pts = world_points::<D>(world.positions, n, w);
+        let index = NeighborIndex::build(&pts, world.neighbor_dist);
+        (pts, index)
+    };
+    let indexes: Vec<(Vec<Vector<D>>, NeighborIndex<D>)> = if worlds > 1 && parallel(worlds * n) {
+        (0..worlds).into_par_iter().map(index_of).collect()
+    } else {
+        (0..worlds).map(index_of).collect()
+    };
     let range_sq = world.neighbor_dist * world.neighbor_dist;
-    let order: Vec<usize> = trees
+    let order: Vec<usize> = indexes
         .iter()
         .enumerate()
-        .flat_map(|(w, t)| t.order().iter().map(move |&j| w * n + j as usize))
+        .flat_map(|(w, (_, t))| t.order().iter().map(move |&j| w * n + j as usize))
         .collect();
     for_each_agent_in::<D>(&order, out, |i, s| {
         let (w, a) = (i / n, i % n);
-        let pts = &points[w];
-        trees[w].nearest(pts, a, range_sq, world.max_neighbors, &mut s.found);
+        let (pts, index) = &indexes[w];
+        index.nearest(pts, a, range_sq, world.max_neighbors, &mut s.found);
         let velocity = vector::<D>(world.velocities, i);
         s.points.clear();
         for &(_, j) in &s.found {

@@ -1,9 +1,11 @@
 //! Neighbour search: the `k` nearest other agents strictly within a range.
 //!
-//! A static k-d tree over one world's positions, rebuilt each step (agents
-//! move; a build is O(N log N) and cheaper than maintaining a dynamic index).
-//! Unlike a uniform grid it is insensitive to the spread of the positions, so
-//! huge coordinates or a dense crowd cannot blow up memory or time.
+//! Two static indexes, rebuilt each step (agents move; a rebuild is cheaper
+//! than maintaining a dynamic index): a uniform grid (2D, O(N) counting-sort
+//! build, the fastest when the points are compact), and a k-d tree, which is
+//! insensitive to the spread of the positions, so huge coordinates or far
+//! outliers cannot blow up memory or time. [`NeighborIndex`] picks one; both
+//! return exactly the same neighbours.
 //!
 //! Selection rule (RVO2's): an agent `j ≠ i` is a candidate when
 //! `‖p_j − p_i‖² < range²`; the `k` candidates with the smallest squared
@@ -125,45 +127,371 @@ impl<const D: usize> KdTree<D> {
             tree: self,
             query: points[i],
             self_index: i as u32,
-            k,
-            range_sq,
-            bound: range_sq,
-            worst: 0,
-            out,
+            best: KBest::new(k, range_sq, out),
         };
         search.run();
-        sort_small(out);
     }
 }
 
-/// Insertion sort by (distance², index): `out` holds at most `k` (≈ 10)
-/// finite entries, where this beats the general-purpose sort several times.
-fn sort_small(out: &mut [(f64, u32)]) {
-    for i in 1..out.len() {
-        let x = out[i];
-        let mut j = i;
-        while j > 0 && (x.0 < out[j - 1].0 || (x.0 == out[j - 1].0 && x.1 < out[j - 1].1)) {
-            out[j] = out[j - 1];
-            j -= 1;
+/// Cells of the uniform grid are (at least) `range / CELLS_PER_RANGE` wide:
+/// 3 beat 2 and 4 by callgrind instruction counts on the Circle (250
+/// agents, 1 500 steps: 1.84 G against 2.00 G and 1.86 G).
+const CELLS_PER_RANGE: f64 = 3.0;
+/// The grid is used only when its bounding box needs at most this many
+/// cells per point (else the k-d tree: far-flung points would make it huge).
+const MAX_CELLS_PER_POINT: usize = 4;
+
+/// A uniform grid over the first two coordinates, built in O(N) by a
+/// counting sort; 2D only. A query scans the 3 × 3 cells around the query's
+/// cell, then the rows of cells still within reach of the k-th best, each
+/// row's cells being one contiguous run of points.
+///
+/// ```
+/// use iavoid::neighbors::Grid;
+/// use nalgebra::Vector2;
+/// let pts = [Vector2::new(0.0, 0.0), Vector2::new(1.0, 0.0), Vector2::new(5.0, 0.0)];
+/// let grid = Grid::build(&pts, 2.0).expect("compact enough for a grid");
+/// let mut out = Vec::new();
+/// grid.nearest(&pts, 0, 2.0 * 2.0, 10, &mut out);
+/// assert_eq!(out.iter().map(|&(_, j)| j).collect::<Vec<_>>(), vec![1]);
+/// ```
+#[derive(Clone, Debug)]
+pub struct Grid<const D: usize> {
+    /// Lower corner of the bounding box.
+    lo: [f64; 2],
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    /// Safety margin added to every cell box: covers rounding in the cell
+    /// assignment, so pruning by a cell's box never drops a true neighbour.
+    margin: f64,
+    /// Cell `c` holds `order[start[c]..start[c + 1]]`.
+    start: Vec<u32>,
+    /// Point indices in cell order (ascending index within a cell).
+    order: Vec<u32>,
+    /// The points in cell order.
+    sorted: Vec<Vector<D>>,
+}
+
+impl<const D: usize> Grid<D> {
+    /// A grid for queries within `range` over `points`, or `None` when a grid
+    /// does not fit: not 2D, no points, range not finite and > 0, or more
+    /// than a few cells per point would be needed.
+    pub fn build(points: &[Vector<D>], range: f64) -> Option<Self> {
+        let limit = (MAX_CELLS_PER_POINT * points.len()).max(64);
+        Self::build_limited(points, range, limit as f64)
+    }
+
+    /// [`Grid::build`] with an explicit cap on the number of cells.
+    fn build_limited(points: &[Vector<D>], range: f64, limit: f64) -> Option<Self> {
+        let n = points.len();
+        if D != 2 || n == 0 || !(range.is_finite() && range > 0.0) {
+            return None;
         }
-        out[j] = x;
+        let mut lo = points[0];
+        let mut hi = lo;
+        for p in points {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        let (w, h) = (hi[0] - lo[0], hi[1] - lo[1]);
+        let cells = |cell: f64| ((w / cell).floor() + 1.0) * ((h / cell).floor() + 1.0);
+        let mut cell = range / CELLS_PER_RANGE;
+        if !(w.is_finite() && h.is_finite()) {
+            return None;
+        }
+        if cells(cell) > limit {
+            // Sparse (e.g. agents on a ring): coarser cells, up to twice the range.
+            cell = cell.max((w * h / limit).sqrt()).max(w.max(h) / limit);
+            while cells(cell) > limit && cell <= 2.0 * range {
+                cell *= 1.25;
+            }
+            if cell > 2.0 * range {
+                return None;
+            }
+        }
+        let (fx, fy) = (w / cell, h / cell);
+        let (nx, ny) = (fx as usize + 1, fy as usize + 1);
+        let scale = lo
+            .amax()
+            .max(hi.amax())
+            .max(lo.amin().abs())
+            .max(hi.amin().abs());
+        let mut grid = Grid {
+            lo: [lo[0], lo[1]],
+            cell,
+            nx,
+            ny,
+            margin: 1e-12 * (scale + cell),
+            start: vec![0; nx * ny + 1],
+            order: vec![0; n],
+            sorted: Vec::with_capacity(n),
+        };
+        let cells: Vec<u32> = points.iter().map(|p| grid.cell_of(p) as u32).collect();
+        // Counting sort: counts, inclusive prefix sums (= ends), then place
+        // backwards so each cell ends up in ascending index order and
+        // `start[c]` becomes the cell's beginning.
+        for &c in &cells {
+            grid.start[c as usize] += 1;
+        }
+        let mut sum = 0;
+        for s in &mut grid.start[..nx * ny] {
+            sum += *s;
+            *s = sum;
+        }
+        grid.start[nx * ny] = n as u32;
+        for (i, &c) in cells.iter().enumerate().rev() {
+            let s = &mut grid.start[c as usize];
+            *s -= 1;
+            grid.order[*s as usize] = i as u32;
+        }
+        grid.sorted = grid.order.iter().map(|&i| points[i as usize]).collect();
+        Some(grid)
+    }
+
+    /// Cell coordinates of `p` (clamped into the grid).
+    #[inline]
+    fn cell_xy(&self, p: &Vector<D>) -> (usize, usize) {
+        let x = ((p[0] - self.lo[0]) / self.cell) as usize;
+        let y = ((p[1] - self.lo[1]) / self.cell) as usize;
+        (x.min(self.nx - 1), y.min(self.ny - 1))
+    }
+
+    #[inline]
+    fn cell_of(&self, p: &Vector<D>) -> usize {
+        let (x, y) = self.cell_xy(p);
+        y * self.nx + x
+    }
+
+    /// Point indices in cell order: spatially close points are close in
+    /// this list (a good order in which to run queries).
+    pub fn order(&self) -> &[u32] {
+        &self.order
+    }
+
+    /// The cell coordinate of `v` along one axis, clamped into `0..n`
+    /// (monotone in `v`, like the assignment in [`Grid::cell_xy`]).
+    #[inline]
+    fn clamp_cell(&self, v: f64, lo: f64, n: usize) -> isize {
+        let f = ((v - lo) / self.cell).floor();
+        if f <= 0.0 {
+            0
+        } else {
+            (f as usize).min(n - 1) as isize
+        }
+    }
+
+    /// Offer the points of cells `x0..=x1` of row `y` (contiguous in cell order).
+    #[inline]
+    fn scan_run(
+        &self,
+        best: &mut KBest<'_>,
+        q: &Vector<D>,
+        me: u32,
+        y: isize,
+        x0: isize,
+        x1: isize,
+    ) {
+        if x0 > x1 {
+            return;
+        }
+        let row = y as usize * self.nx;
+        let r = self.start[row + x0 as usize] as usize..self.start[row + x1 as usize + 1] as usize;
+        best.scan(q, me, &self.sorted[r.clone()], &self.order[r]);
+    }
+
+    /// Same contract as [`KdTree::nearest`].
+    pub fn nearest(
+        &self,
+        points: &[Vector<D>],
+        i: usize,
+        range_sq: f64,
+        k: usize,
+        out: &mut Vec<(f64, u32)>,
+    ) {
+        out.clear();
+        if k == 0 {
+            return;
+        }
+        let q = points[i];
+        let me = i as u32;
+        let mut best = KBest::new(k, range_sq, out);
+        let (cx, cy) = self.cell_xy(&q);
+        let (cx, cy) = (cx as isize, cy as isize);
+        let (nx, ny) = (self.nx as isize, self.ny as isize);
+        // Phase 1: the 3 × 3 cells around the query, usually enough for the k nearest.
+        let (bx0, bx1) = ((cx - 1).max(0), (cx + 1).min(nx - 1));
+        let (by0, by1) = ((cy - 1).max(0), (cy + 1).min(ny - 1));
+        for y in by0..=by1 {
+            self.scan_run(&mut best, &q, me, y, bx0, bx1);
+        }
+        // Phase 2: every other cell within the bound, row by row outwards,
+        // each row clipped to the bound's circle (widened by the margin, which
+        // covers rounding in the cell assignment).
+        let m = self.margin;
+        let reach = best.bound.sqrt() + m;
+        let ylo = self.clamp_cell(q[1] - reach, self.lo[1], self.ny);
+        let yhi = self.clamp_cell(q[1] + reach, self.lo[1], self.ny);
+        let row = |best: &mut KBest<'_>, y: isize| {
+            let band_lo = self.lo[1] + y as f64 * self.cell - m;
+            let band_hi = self.lo[1] + (y + 1) as f64 * self.cell + m;
+            let ey = (band_lo - q[1]).max(q[1] - band_hi).max(0.0);
+            let rest = best.bound - ey * ey;
+            if rest < 0.0 {
+                return;
+            }
+            let half = rest.sqrt() + m;
+            let x0 = self.clamp_cell(q[0] - half, self.lo[0], self.nx);
+            let x1 = self.clamp_cell(q[0] + half, self.lo[0], self.nx);
+            if (by0..=by1).contains(&y) {
+                self.scan_run(best, &q, me, y, x0, x1.min(bx0 - 1));
+                self.scan_run(best, &q, me, y, x0.max(bx1 + 1), x1);
+            } else {
+                self.scan_run(best, &q, me, y, x0, x1);
+            }
+        };
+        for d in 0.. {
+            let (up, down) = (cy - d, cy + d);
+            if up < ylo && down > yhi {
+                break;
+            }
+            if up >= ylo && up <= yhi {
+                row(&mut best, up);
+            }
+            if d > 0 && down >= ylo && down <= yhi {
+                row(&mut best, down);
+            }
+        }
     }
 }
 
-/// One query's state. The `k` best so far sit unsorted in `out` (sorted once
-/// at the end); `worst` indexes the largest, `bound` is the pruning radius².
-struct Search<'a, const D: usize> {
-    tree: &'a KdTree<D>,
-    query: Vector<D>,
-    self_index: u32,
+/// The index a world's queries use: a [`Grid`] when the points are compact
+/// enough (2D), else a [`KdTree`]. Both answer exactly the same queries.
+#[derive(Clone, Debug)]
+pub enum NeighborIndex<const D: usize> {
+    /// Uniform grid.
+    Grid(Grid<D>),
+    /// k-d tree.
+    Tree(KdTree<D>),
+}
+
+impl<const D: usize> NeighborIndex<D> {
+    /// Build the better index for queries within `range` (centre to centre).
+    ///
+    /// ```
+    /// use iavoid::neighbors::NeighborIndex;
+    /// use nalgebra::Vector2;
+    /// let pts = [Vector2::new(0.0, 0.0), Vector2::new(1.0, 0.0), Vector2::new(5.0, 0.0)];
+    /// let index = NeighborIndex::build(&pts, 2.0);
+    /// let mut out = Vec::new();
+    /// index.nearest(&pts, 1, 2.0 * 2.0, 10, &mut out);
+    /// assert_eq!(out, vec![(1.0, 0)]);
+    /// ```
+    pub fn build(points: &[Vector<D>], range: f64) -> Self {
+        match Grid::build(points, range) {
+            Some(g) => NeighborIndex::Grid(g),
+            None => NeighborIndex::Tree(KdTree::build(points)),
+        }
+    }
+
+    /// Point indices in a spatially coherent order.
+    pub fn order(&self) -> &[u32] {
+        match self {
+            NeighborIndex::Grid(g) => g.order(),
+            NeighborIndex::Tree(t) => t.order(),
+        }
+    }
+
+    /// Same contract as [`KdTree::nearest`].
+    #[inline]
+    pub fn nearest(
+        &self,
+        points: &[Vector<D>],
+        i: usize,
+        range_sq: f64,
+        k: usize,
+        out: &mut Vec<(f64, u32)>,
+    ) {
+        match self {
+            NeighborIndex::Grid(g) => g.nearest(points, i, range_sq, k, out),
+            NeighborIndex::Tree(t) => t.nearest(points, i, range_sq, k, out),
+        }
+    }
+}
+
+/// The `k` best candidates so far, kept sorted by (distance², index) in
+/// `out` by insertion (k ≈ 10: cheaper than a heap or a rescan); `bound` is
+/// the pruning radius², the worst kept distance once `k` are kept.
+struct KBest<'a> {
     k: usize,
-    range_sq: f64,
     bound: f64,
-    worst: usize,
     out: &'a mut Vec<(f64, u32)>,
 }
 
-impl<const D: usize> Search<'_, D> {
+impl<'a> KBest<'a> {
+    fn new(k: usize, range_sq: f64, out: &'a mut Vec<(f64, u32)>) -> Self {
+        out.clear();
+        KBest {
+            k,
+            bound: range_sq,
+            out,
+        }
+    }
+
+    /// Keep `(dist_sq, j)` if it is among the `k` best (by distance, then
+    /// index). Called only with `dist_sq ≤ bound`.
+    #[inline(always)]
+    fn offer(&mut self, dist_sq: f64, j: u32) {
+        let full = self.out.len() == self.k;
+        if full {
+            // Equal to the bound: it wins only on the index.
+            let w = self.out[self.k - 1];
+            if dist_sq == w.0 && j > w.1 {
+                return;
+            }
+            self.out.pop();
+        } else if dist_sq == self.bound {
+            // Not full, the bound is still the range: strictly inside only.
+            return;
+        }
+        // Shift larger entries up by one (no memmove call for ≈ 10 entries).
+        self.out.push((dist_sq, j));
+        let out = self.out.as_mut_slice();
+        let mut at = out.len() - 1;
+        while at > 0 && {
+            let e = out[at - 1];
+            dist_sq < e.0 || (dist_sq == e.0 && j < e.1)
+        } {
+            out[at] = out[at - 1];
+            at -= 1;
+        }
+        out[at] = (dist_sq, j);
+        if self.out.len() == self.k {
+            self.bound = self.out[self.k - 1].0;
+        }
+    }
+
+    /// Offer every point of a contiguous run (skipping the query itself).
+    #[inline]
+    fn scan<const D: usize>(&mut self, query: &Vector<D>, me: u32, pts: &[Vector<D>], ids: &[u32]) {
+        for (p, &j) in pts.iter().zip(ids) {
+            let d = (p - query).norm_squared();
+            if d <= self.bound && j != me {
+                self.offer(d, j);
+            }
+        }
+    }
+}
+
+/// One k-d tree query.
+struct Search<'t, 'a, const D: usize> {
+    tree: &'t KdTree<D>,
+    query: Vector<D>,
+    self_index: u32,
+    best: KBest<'a>,
+}
+
+impl<const D: usize> Search<'_, '_, D> {
     /// Squared distance from the query to a node's box.
     #[inline]
     fn box_dist_sq(&self, node: &Node<D>) -> f64 {
@@ -176,39 +504,6 @@ impl<const D: usize> Search<'_, D> {
         d
     }
 
-    /// Keep `(dist_sq, j)` if it is among the `k` best (by distance, then index).
-    #[inline]
-    fn offer(&mut self, dist_sq: f64, j: u32) {
-        if self.out.len() < self.k {
-            // Not full: anything strictly inside the range.
-            if dist_sq < self.range_sq {
-                self.out.push((dist_sq, j));
-                if self.out.len() == self.k {
-                    self.rescan();
-                }
-            }
-            return;
-        }
-        let w = self.out[self.worst];
-        if dist_sq < w.0 || (dist_sq == w.0 && j < w.1) {
-            self.out[self.worst] = (dist_sq, j);
-            self.rescan();
-        }
-    }
-
-    /// Find the worst kept neighbour; the bound becomes its distance.
-    fn rescan(&mut self) {
-        let mut worst = 0;
-        for (i, e) in self.out.iter().enumerate() {
-            let w = self.out[worst];
-            if e.0 > w.0 || (e.0 == w.0 && e.1 > w.1) {
-                worst = i;
-            }
-        }
-        self.worst = worst;
-        self.bound = self.out[worst].0;
-    }
-
     fn run(&mut self) {
         // Depth-first with an explicit stack, nearer child on top so the bound
         // tightens early; boxes farther than the bound are pruned (strictly:
@@ -219,21 +514,18 @@ impl<const D: usize> Search<'_, D> {
         while top > 0 {
             top -= 1;
             let (id, dist) = stack[top];
-            if dist > self.bound {
+            if dist > self.best.bound {
                 continue;
             }
             let node = &self.tree.nodes[id as usize];
             if node.left == u32::MAX {
                 let range = node.begin as usize..node.end as usize;
-                for (p, &j) in self.tree.sorted[range.clone()]
-                    .iter()
-                    .zip(&self.tree.order[range])
-                {
-                    let d = (p - self.query).norm_squared();
-                    if d <= self.bound && j != self.self_index {
-                        self.offer(d, j);
-                    }
-                }
+                self.best.scan(
+                    &self.query,
+                    self.self_index,
+                    &self.tree.sorted[range.clone()],
+                    &self.tree.order[range],
+                );
                 continue;
             }
             let (l, r) = (node.left, node.right);
@@ -288,6 +580,55 @@ mod tests {
                 prop_assert_eq!(&out, &brute(&points, i, range * range, k));
             }
         }
+
+        /// The grid with a generous cell cap (so it never declines here):
+        /// integer points on cell boundaries and ranges that are whole
+        /// multiples of the cell size probe the rounding margin.
+        #[test]
+        fn grid_matches_brute_force(
+            pts in prop::collection::vec((-30i32..30, -30i32..30), 1..150),
+            range in prop_oneof![0.3f64..40.0, (1u32..20).prop_map(f64::from)],
+            k in 0usize..15,
+            offset in prop_oneof![Just(0.0f64), -1e6f64..1e6],
+        ) {
+            let points: Vec<Vector2<f64>> = pts
+                .iter()
+                .map(|&(x, y)| Vector2::new(x as f64 + offset, y as f64 - offset))
+                .collect();
+            let grid = Grid::build_limited(&points, range, 1e6).expect("within the cap");
+            let mut out = Vec::new();
+            for i in 0..points.len() {
+                grid.nearest(&points, i, range * range, k, &mut out);
+                prop_assert_eq!(&out, &brute(&points, i, range * range, k));
+            }
+        }
+    }
+
+    #[test]
+    fn grid_declines_sparse_or_degenerate_inputs() {
+        let far = vec![Vector2::new(0.0, 0.0), Vector2::new(1e9, 1e9)];
+        assert!(Grid::build(&far, 15.0).is_none());
+        assert!(Grid::build(&far[..1], 0.0).is_none());
+        assert!(Grid::build(&far[..1], f64::INFINITY).is_none());
+        assert!(Grid::<2>::build(&[], 1.0).is_none());
+        let huge = vec![Vector2::new(-1e308, 0.0), Vector2::new(1e308, 0.0)];
+        assert!(Grid::build(&huge, 15.0).is_none());
+        let p3 = vec![nalgebra::Vector3::new(0.0, 0.0, 0.0)];
+        assert!(Grid::build(&p3, 1.0).is_none());
+    }
+
+    #[test]
+    fn grid_is_chosen_for_a_dense_crowd() {
+        let pts: Vec<Vector2<f64>> = (0..400)
+            .map(|i| Vector2::new((i % 20) as f64 * 3.0, (i / 20) as f64 * 3.0))
+            .collect();
+        assert!(matches!(
+            NeighborIndex::build(&pts, 15.0),
+            NeighborIndex::Grid(_)
+        ));
+        let mut out = Vec::new();
+        NeighborIndex::build(&pts, 15.0).nearest(&pts, 210, 225.0, 10, &mut out);
+        assert_eq!(out, brute(&pts, 210, 225.0, 10));
     }
 
     #[test]
