@@ -214,7 +214,8 @@ pub fn vs_neighbor<const D: usize>(
         resolution
     };
     let correction = dir * (share * res);
-    let tau_c = tau.clamp(params.dt, params.tau_max.max(params.dt));
+    let (floor, top) = params.tau_clip();
+    let tau_c = tau.clamp(floor, top);
     let displacement = agent.velocity * tau_c + correction;
     let speed = agent.pref_velocity.norm();
     out.correction = correction;

@@ -386,3 +386,113 @@ fn unbounded_and_empty_boxes_are_finite() {
         }
     }
 }
+
+/// `closing_bound`: a receding neighbour whose relative-velocity box contains
+/// 0 (3D, 12 m away, moving off at ≈ 1 m/s ± 1.5 per axis): `[τ]` is
+/// unbounded and the speed bound `‖[p]‖ − ‖[v]‖·10 ≤ 12.1 − 10·√(2.5² + 2·1.5²)`
+/// `< 0` (sup‖[v]‖ = 3.3), so without the closing bound it is a threat.
+/// Closing bound: `inf[p·v] = −12.1·0.5 − 2·0.1·1.5 = −6.35`, closing speed
+/// ≤ 6.35/11.9 = 0.534, miss ≥ 11.9 − 5.34 = 6.56 > r_safe = 1: no threat.
+/// A closing neighbour (the mirrored velocity) stays a threat either way.
+#[test]
+fn closing_bound_releases_receding_neighbours() {
+    let i = |lo: f64, hi: f64| Interval::new(lo, hi).unwrap();
+    let a = agent(v3(2.0, 0.0, 0.0));
+    let receding = BoxNeighbor::<3> {
+        rel_position: IVec::<3>::new(i(11.9, 12.1), i(-0.1, 0.1), i(-0.1, 0.1)),
+        rel_velocity: IVec::<3>::new(i(-0.5, 2.5), i(-1.5, 1.5), i(-1.5, 1.5)),
+        radius: Interval::point(0.5),
+    };
+    let closing = BoxNeighbor::<3> {
+        rel_velocity: IVec::<3>::new(i(-2.5, 0.5), i(-1.5, 1.5), i(-1.5, 1.5)),
+        ..receding
+    };
+    let mut s = IaScratch::default();
+    let off = IaParams {
+        closing_bound: false,
+        ..IaParams::default()
+    };
+    let on = IaParams::default();
+    assert!(on.closing_bound);
+    assert_eq!(ia(&a, &[receding], &off, &mut s).threats, 1);
+    assert_eq!(ia(&a, &[receding], &on, &mut s).threats, 0);
+    assert_eq!(ia(&a, &[closing], &on, &mut s).threats, 1);
+    // With no threat the command is the preferred velocity.
+    close(ia(&a, &[receding], &on, &mut s).velocity, v3(2.0, 0.0, 0.0));
+}
+
+/// The closing bound is sound: sampled exact states of a box around a
+/// near-miss approach whose closest approach falls inside the horizon never
+/// miss by less than the box's distance bound (`r_safe − sup[r_res]`).
+#[test]
+fn closing_bound_encloses_sampled_misses() {
+    let i = |lo: f64, hi: f64| Interval::new(lo, hi).unwrap();
+    let a = agent(v2(2.0, 0.0));
+    let n = BoxNeighbor::<2> {
+        rel_position: IVec::<2>::new(i(7.0, 8.0), i(0.5, 2.0)),
+        rel_velocity: IVec::<2>::new(i(-3.0, 0.5), i(-1.0, 0.2)),
+        radius: Interval::point(0.5),
+    };
+    let (_, e) = ia_explain(&a, &[n], &IaParams::default(), &mut IaScratch::default());
+    let bound = 1.0 - e.neighbors[0].resolution.sup();
+    let steps = 12;
+    for ix in 0..=steps {
+        for iy in 0..=steps {
+            for jx in 0..=steps {
+                for jy in 0..=steps {
+                    let f = |k: usize| k as f64 / steps as f64;
+                    let p = v2(7.0 + f(ix), 0.5 + 1.5 * f(iy));
+                    let v = v2(-3.0 + 3.5 * f(jx), -1.0 + 1.2 * f(jy));
+                    let vv = v.dot(&v);
+                    if vv == 0.0 {
+                        continue;
+                    }
+                    let tau = -p.dot(&v) / vv;
+                    if (0.0..=10.0).contains(&tau) {
+                        let miss = (p + v * tau).norm();
+                        assert!(miss >= bound - 1e-9, "{p:?} {v:?}: {miss} < {bound}");
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// `keep_speed`: the command keeps the selected heading at `‖v_pref‖`;
+/// without threats it changes nothing; `tau_min` parses and bounds the
+/// correction rate (a larger floor never gives a larger correction here).
+#[test]
+fn keep_speed_and_tau_min() {
+    use iavoid::params::{ParamValue, Params};
+    let a = agent(v2(2.0, 0.0));
+    let n = nb(v2(0.0, 0.0), v2(2.0, 0.0), v2(15.0, 0.3), v2(-2.0, 0.0));
+    let mut s = IaScratch::default();
+    let mut p = IaParams::default();
+    p.set("keep_speed", &ParamValue::Bool(true)).unwrap();
+    let d = ia(&a, &[n], &p, &mut s);
+    assert_eq!(d.threats, 1);
+    assert!((d.velocity.norm() - 2.0).abs() < 1e-12, "{d:?}");
+    let plain = ia(&a, &[n], &IaParams::default(), &mut s).velocity;
+    let cos = d.velocity.dot(&plain) / (d.velocity.norm() * plain.norm());
+    assert!(cos > 1.0 - 1e-12, "same heading: {plain:?} {d:?}");
+    let far = nb(v2(0.0, 0.0), v2(2.0, 0.0), v2(0.0, 14.0), v2(0.0, 2.0));
+    close(ia(&a, &[far], &p, &mut s).velocity, v2(2.0, 0.0));
+
+    let mut q = IaParams::default();
+    q.set("tau_min", &ParamValue::Float(2.0)).unwrap();
+    assert_eq!(q.tau_min, Some(2.0));
+    q.set("tau_min", &ParamValue::Str("none".into())).unwrap();
+    assert_eq!(q.tau_min, None);
+    assert!(q.set("tau_min", &ParamValue::Float(-1.0)).is_err());
+    // Imminent head-on (τ = 0.5 s): the floor of 2 s quarters the lateral rate.
+    let near = nb(v2(0.0, 0.0), v2(2.0, 0.0), v2(2.0, 0.3), v2(-2.0, 0.0));
+    let mut lateral = |t: Option<f64>| {
+        let r = IaParams {
+            tau_min: t,
+            ..IaParams::default()
+        };
+        ia(&a, &[near], &r, &mut s).velocity[1].abs()
+    };
+    let (floored, plain) = (lateral(Some(2.0)), lateral(None));
+    assert!(floored < plain, "{floored} vs {plain}");
+}

@@ -18,7 +18,9 @@
 //!   evaluated on the boxes, capped by `‖[p]‖` and its lower bound raised to
 //!   `‖[p]‖ − ‖[v]‖·tau_max` (valid for every closest approach inside the
 //!   horizon; it is what keeps a neighbour whose `[v]` contains 0 from being a
-//!   threat forever).
+//!   threat forever) and, with [`IaParams::closing_bound`] (default), to
+//!   `‖[p]‖ − tau_max·max(0, −inf[p·v])/inf‖[p]‖` (the same bound with the
+//!   closing speed only, which releases a receding neighbour).
 //! - `j` is a **threat** when `sup[τ] ≥ 0`, `inf[τ] ≤ tau_max` and
 //!   `sup[r_res] > 0`.
 //! - The correction points **away from j's closest-approach point**:
@@ -35,7 +37,7 @@
 //!   right, the thesis's right-hand pass, Fig. 6.18). A `[v]` that may vanish
 //!   steps straight away from `[p]`.
 //! - `[r_vsi] = share·max([r_res], 0)·[d̂]` (eq. 6.16, [`Share`]), and with
-//!   `[τ_c] = [τ]` clipped to `[dt, tau_max]`,
+//!   `[τ_c] = [τ]` clipped to `[max(dt, tau_min), tau_max]`,
 //!   `[U_j] = [v_i]·[τ_c] + [r_vsi]` (eq. 6.17), turned into the box that is
 //!   intersected per [`Region`].
 //! - Hold course ([`IaParams::hold`]): a neighbour that is safe on the
@@ -49,8 +51,9 @@
 //!   (speed box `[−v_max, v_max]^D` and, with `max_accel`, `[v_i] + dt·[−a,a]^D`);
 //!   a point is selected ([`Selection`]). When that intersection is empty the
 //!   point is selected from the threat region and clamped into the limits
-//!   (`region_empty` is set). Finally `‖v‖ ≤ v_max` radially. No threat: the
-//!   preferred velocity under the same limits.
+//!   (`region_empty` is set). With [`IaParams::keep_speed`] the selected
+//!   heading is flown at `‖v_pref‖`. Finally `‖v‖ ≤ v_max` radially. No
+//!   threat: the preferred velocity under the same limits.
 //!
 //! The command is always finite (a non-finite result, possible only from
 //! unbounded input boxes, becomes zero).
@@ -272,6 +275,11 @@ fn solve<const D: usize>(
         select::select(&velocities, agent, params.selection)
     } else {
         agent.pref_velocity
+    };
+    let picked = if params.keep_speed && threats > 0 {
+        geom::unit(&picked).map_or(picked, |u| u * speed)
+    } else {
+        picked
     };
     let reach = select::reach_bounds(agent, params.dt, params.max_accel);
     let velocity = actuate(picked, reach, agent.max_speed);

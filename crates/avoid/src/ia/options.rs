@@ -155,6 +155,43 @@ pub struct IaParams {
     /// keeps avoiding "until `[τ] < 0`" (§6.6.1); this is that rule,
     /// restricted to neighbours that matter.
     pub hold: bool,
+    /// Bound the miss inside the horizon by the closing speed as well:
+    /// `‖r_m‖ ≥ inf‖[p]‖ − tau_max·max(0, −inf[p·v])/inf‖[p]‖` (the
+    /// component of `[v]` along the line of sight; rigorous for every
+    /// closest approach in `[0, tau_max]`, like the speed bound
+    /// `‖[p]‖ − ‖[v]‖·tau_max` that is always applied). Without it a
+    /// receding neighbour whose relative-velocity box contains 0 (±3σ
+    /// velocity noise on both agents) stays a threat until it is
+    /// `‖[v]‖·tau_max` away, tens of metres: the agents keep deviating long
+    /// after the pass and, under the turn-rate limit, end up orbiting
+    /// waypoints they can no longer reach (the 3D waypoint shortfall). The
+    /// thesis has no horizon; on by default.
+    pub closing_bound: bool,
+    /// Lower clip of `[τ]` when regions are built (s, > 0; `None`: `dt`).
+    /// The velocity region adds `[r_vsi]/[τ]`: with a wide `[τ]` whose lower
+    /// bound is one step, the box reaches `r_res/dt` (5 m/s for a 1 m
+    /// resolution at dt = 0.2 s) and its midpoint commands half of that —
+    /// far more than the correction flown over the rest of the encounter.
+    /// A floor of about a second bounds the correction rate at `r_res` per
+    /// second (the thesis has no clip).
+    pub tau_min: Option<f64>,
+    /// Command the selected heading at the desired speed `‖v_pref‖` instead
+    /// of the selected velocity itself (when there is a threat). The
+    /// velocity region is anchored on the agent's own velocity box, whose
+    /// midpoint is a noisy reading (σ_v per component); flown as is, that
+    /// noise is fed back every cycle and the speed random-walks for as
+    /// long as a threat persists (the turn-rate limit filters only the
+    /// heading). The thesis's reference code flies the heading at the
+    /// desired speed (Fig. 6.15b); off by default (§6.5.8 selects a velocity).
+    pub keep_speed: bool,
+}
+
+impl IaParams {
+    /// `(floor, top)`: the clip of `[τ]` before regions are built.
+    pub(crate) fn tau_clip(&self) -> (f64, f64) {
+        let floor = self.tau_min.map_or(self.dt, |t| t.max(self.dt));
+        (floor, self.tau_max.max(floor))
+    }
 }
 
 impl Default for IaParams {
@@ -170,6 +207,9 @@ impl Default for IaParams {
             max_accel: None,
             clip_resolution: true,
             hold: true,
+            closing_bound: true,
+            tau_min: None,
+            keep_speed: false,
         }
     }
 }
@@ -186,6 +226,9 @@ pub(crate) const IA_NAMES: &[&str] = &[
     "max_accel",
     "clip_resolution",
     "hold",
+    "closing_bound",
+    "tau_min",
+    "keep_speed",
 ];
 
 fn bool_value(name: &str, value: &ParamValue) -> Result<bool, InvalidArgument> {
@@ -260,8 +303,8 @@ fn parse_selection(name: &str, value: &ParamValue) -> Result<Selection, InvalidA
     }
 }
 
-/// Parse `max_accel`: a positive number or `"none"`.
-fn parse_max_accel(name: &str, value: &ParamValue) -> Result<Option<f64>, InvalidArgument> {
+/// Parse `max_accel` / `tau_min`: a positive number or `"none"`.
+fn parse_optional_positive(name: &str, value: &ParamValue) -> Result<Option<f64>, InvalidArgument> {
     match value {
         ParamValue::Str(s) if s == "none" => Ok(None),
         v => v.positive(name, false).map(Some),
@@ -278,9 +321,12 @@ impl Params for IaParams {
             "side" => self.side = parse_side(name, value)?,
             "tau_max" => self.tau_max = value.positive(name, false)?,
             "dt" => self.dt = value.positive(name, false)?,
-            "max_accel" => self.max_accel = parse_max_accel(name, value)?,
+            "max_accel" => self.max_accel = parse_optional_positive(name, value)?,
             "clip_resolution" => self.clip_resolution = bool_value(name, value)?,
             "hold" => self.hold = bool_value(name, value)?,
+            "closing_bound" => self.closing_bound = bool_value(name, value)?,
+            "tau_min" => self.tau_min = parse_optional_positive(name, value)?,
+            "keep_speed" => self.keep_speed = bool_value(name, value)?,
             _ => {
                 return Err(InvalidArgument::new(
                     name,

@@ -231,22 +231,25 @@ fn norm_sqr_<const D: usize>(v: &IVec<D>) -> Interval {
 /// and never read): first when `[τ]` misses `[0, horizon]` (two dot
 /// products, no square root), then when the reach bound
 /// `‖[p]‖ − ‖[v]‖·horizon` alone keeps the miss beyond `r_safe` (before the
-/// perpendicular distance is formed).
+/// perpendicular distance is formed). `closing` adds the closing-speed
+/// bound ([`IaParams::closing_bound`]).
 fn test<const D: usize>(
     p: &IVec<D>,
     v: &IVec<D>,
     r_safe: Interval,
     horizon: f64,
+    closing: bool,
     full: bool,
 ) -> Test {
     let vv = norm_sqr_(v);
     let v_is_zero = vv.sup() == 0.0;
     // eq. 6.11. With v ≡ 0 the separation is constant: every time is a
     // closest approach.
+    let pv = dot_(p, v);
     let tau = if v_is_zero {
         Interval::ENTIRE
     } else {
-        -(dot_(p, v) / vv)
+        -(pv / vv)
     };
     let in_window = tau.sup() >= 0.0 && tau.inf() <= horizon;
     let no_threat = |tau| Test {
@@ -266,7 +269,17 @@ fn test<const D: usize>(
     // Over the velocities whose closest approach lies in [0, horizon],
     // ‖r_m‖ = ‖p + vτ‖ ≥ ‖p‖ − ‖v‖·horizon, which bounds the miss of a box
     // whose [v] contains 0 (pitfall 1).
-    let reach = (p_norm - v_norm * horizon).inf();
+    let mut reach = (p_norm - v_norm * horizon).inf();
+    // The closing-speed bound: for t ∈ [0, horizon],
+    // ‖p + vt‖ ≥ ⟨p̂, p + vt⟩ = ‖p‖ + t⟨p, v⟩/‖p‖ ≥ ‖p‖ − horizon·c with
+    // c = max(0, −inf[p·v]) / inf‖[p]‖ ≥ the closing speed. Unlike the
+    // bound above it ignores the velocity across the line of sight, so it
+    // rules out a receding neighbour whose [v] contains 0.
+    if closing && p_norm.inf() > 0.0 && pv.inf() > f64::NEG_INFINITY {
+        let d = Interval::point(p_norm.inf());
+        let c = (Interval::point((-pv.inf()).max(0.0)) / d).sup();
+        reach = reach.max((d - Interval::point(c) * horizon).inf());
+    }
     if !full && reach >= r_safe.sup() {
         return no_threat(tau);
     }
@@ -280,7 +293,7 @@ fn test<const D: usize>(
             (norm(&m), None, [Interval::ZERO; 3])
         })
     };
-    // ‖r_m‖ ≤ ‖p‖, and the reach bound above.
+    // ‖r_m‖ ≤ ‖p‖, and the reach bounds above.
     let distance = between(
         miss_norm.inf().max(reach),
         miss_norm.sup().min(p_norm.sup()),
@@ -407,14 +420,15 @@ pub(crate) fn neighbor_work<const D: usize>(
     let v = &nb.rel_velocity;
     let horizon = params.tau_max;
     let r_safe = agent.radius + params.safety_factor * nb.radius;
-    let t = test(p, v, r_safe, horizon, record);
+    let closing = params.closing_bound;
+    let t = test(p, v, r_safe, horizon, closing, record);
     // Hold course when turning back to the preferred velocity would bring the
     // conflict back, assuming the neighbour (running the same rule) turns back
     // by as much: relative velocity [v] + 2([v_i] − v_pref).
     let held = !t.threat && params.hold && t.tau.sup() >= 0.0 && t.tau.inf() <= horizon && {
         let vp =
             IVec::<D>::from_fn(|k, _| v[k] + (agent.velocity[k] - agent.pref_velocity[k]) * 2.0);
-        test(p, &vp, r_safe, horizon, false).threat
+        test(p, &vp, r_safe, horizon, closing, false).threat
     };
     let threat = t.threat || held;
     let mut work = Work {
@@ -456,11 +470,8 @@ pub(crate) fn neighbor_work<const D: usize>(
         Some((amount, dir)) => scale(*amount, dir),
     };
     let tau = t.tau;
-    let top = horizon.max(params.dt);
-    let tau_c = between(
-        tau.inf().clamp(params.dt, top),
-        tau.sup().clamp(params.dt, top),
-    );
+    let (floor, top) = params.tau_clip();
+    let tau_c = between(tau.inf().clamp(floor, top), tau.sup().clamp(floor, top));
     let vi = &agent.velocity;
     // eq. 6.17: [U_j] = [v_i][τ] + [r_vsi].
     let displacement = || IVec::<D>::from_fn(|k, _| vi[k] * tau_c + correction[k]);
