@@ -29,7 +29,9 @@
 //! so `k·P1`, `k·P2` are exact for `|k| < 2^20` and `x − k·P1` is exact by
 //! Sterbenz; `|δ| < 1.1·10⁻³⁷`). The two remaining roundings add at most
 //! `2^-53·(|r₁| + |r|)`, so `|r − r_exact| ≤ 2^-51·|r| + 10⁻³⁰`; when `|r|`
-//! exceeds that bound its sign is certain and `n = k` (r > 0) or `k − 1`.
+//! exceeds that bound (tested as `|r| > 2·10⁻³⁰`, which implies it) its sign
+//! is certain and `n = k` (r > 0) or `k − 1`. Both endpoints are reduced as
+//! independent branch-free lanes, with one test for the pair.
 //! Otherwise (x within ~10⁻³⁰ of a multiple of π/2, or |x| ≥ 2^19) the quadrant
 //! modulo 4 is read from the signs of libm's `sin x` and `cos x` (a faithful
 //! result has the sign of the exact value, which is never 0 for a nonzero
@@ -94,26 +96,52 @@ fn down_slow(mut x: f64) -> f64 {
 /// baseline x86_64.
 const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
 
-/// `⌊x / (π/2)⌋` when it can be certified cheaply (see the module docs).
-#[inline]
+/// `|r|` above this certifies the sign of the reduced argument: it exceeds
+/// the reduction error bound `2^-51·|r| + 10⁻³⁰` (see the module docs).
+const R_CERTAIN: f64 = 2e-30;
+
+/// `(k, r)`: `k = round(x·2/π)` and `r ≈ x − k·π/2` for `|x| < 2^19`
+/// (three-part π/2, see the module docs); branch-free.
+#[inline(always)]
+fn reduce(x: f64) -> (f64, f64) {
+    let k = (x * FRAC_2_PI + ROUND_MAGIC) - ROUND_MAGIC;
+    // k·P1 and k·P2 are exact, x − k·P1 is exact (Sterbenz).
+    let r1 = (x - k * P1) - k * P2;
+    (k, r1 - k * P3)
+}
+
+/// `⌊x / (π/2)⌋` when it can be certified cheaply (see the module docs); the
+/// one-point form of [`quadrants_fast`], for the tests.
+#[cfg(test)]
 fn quadrant_fast(x: f64) -> Option<i64> {
     if x.abs() >= QUADRANT_FAST_LIMIT {
         return None;
     }
-    let k = (x * FRAC_2_PI + ROUND_MAGIC) - ROUND_MAGIC;
-    if k == 0.0 {
-        // r = x exactly.
-        return Some(if x < 0.0 { -1 } else { 0 });
-    }
-    // k·P1 and k·P2 are exact, x − k·P1 is exact (Sterbenz).
-    let r1 = (x - k * P1) - k * P2;
-    let r = r1 - k * P3;
-    let err = r.abs() * f64::EPSILON * 0.5 + 1e-30;
-    if r.abs() <= err {
+    let (k, r) = reduce(x);
+    // k = 0: r = x exactly, whose sign is certain.
+    if k != 0.0 && r.abs() <= R_CERTAIN {
         return None;
     }
     // n = k, or k − 1 when r < 0, as a select (no branch on the data).
     Some((k - f64::from(u8::from(r < 0.0))) as i64)
+}
+
+/// [`quadrants`] of both ends at once, when both are certified cheaply:
+/// the two reductions are independent lanes and the one test is a
+/// predictable branch.
+#[inline(always)]
+fn quadrants_fast(a: f64, b: f64) -> Option<(i64, i64)> {
+    let (ka, ra) = reduce(a);
+    let (kb, rb) = reduce(b);
+    let small = (a.abs() < QUADRANT_FAST_LIMIT) & (b.abs() < QUADRANT_FAST_LIMIT);
+    let certain_a = (ra.abs() > R_CERTAIN) | (ka == 0.0);
+    let certain_b = (rb.abs() > R_CERTAIN) | (kb == 0.0);
+    if !(small & certain_a & certain_b) {
+        return None;
+    }
+    let na = (ka - f64::from(u8::from(ra < 0.0))) as i64;
+    let nb = (kb - f64::from(u8::from(rb < 0.0))) as i64;
+    Some((na, nb))
 }
 
 /// The quadrant of `x` modulo 4, from the signs of libm's sin and cos.
@@ -130,14 +158,16 @@ fn quadrant_mod4(x: f64) -> i64 {
 /// Quadrants `(n_a, n_b)` of finite `a ≤ b`, or `None` when they are at
 /// least 4 apart (a full period or more). `n_a` may be relative (only the
 /// residues modulo 4 and the difference are meaningful).
+#[inline(always)]
 fn quadrants(a: f64, b: f64) -> Option<(i64, i64)> {
-    if let (Some(na), Some(nb)) = (quadrant_fast(a), quadrant_fast(b)) {
-        return (nb - na < 4).then_some((na, nb));
+    match quadrants_fast(a, b) {
+        Some((na, nb)) => (nb - na < 4).then_some((na, nb)),
+        None => quadrants_slow(a, b),
     }
-    quadrants_slow(a, b)
 }
 
 /// [`quadrants`] from libm's signs and the width (any finite `a ≤ b`).
+#[inline(never)]
 fn quadrants_slow(a: f64, b: f64) -> Option<(i64, i64)> {
     let w_up = add_up(b, -a);
     let w_down = sub_down(b, a);
@@ -162,7 +192,8 @@ fn quadrants_slow(a: f64, b: f64) -> Option<(i64, i64)> {
 /// Whether some `n` in `(na, nb]` has `n ≡ r (mod 4)` (no loop, no branch).
 #[inline]
 fn crosses(na: i64, nb: i64, r: i64) -> bool {
-    (nb - r).div_euclid(4) > (na - r).div_euclid(4)
+    // An arithmetic shift by 2 is ⌊·/4⌋.
+    ((nb - r) >> 2) > ((na - r) >> 2)
 }
 
 /// Whether the libm value at `x` must be widened (not an exact special case).
@@ -263,10 +294,13 @@ impl Interval {
             return full;
         };
         let (sa, sb) = (a.sin(), b.sin());
-        // sin 0 = 0 exactly: no widening at a zero endpoint. Both candidates
-        // are computed so the choice is a select, not a branch.
-        let hi_v = hi_of(sa, a == 0.0).max(hi_of(sb, b == 0.0)).min(1.0);
-        let lo_v = lo_of(sa, a == 0.0).min(lo_of(sb, b == 0.0)).max(-1.0);
+        // Widen only the larger and the smaller value, not at an exact zero
+        // endpoint (sin 0 = 0) when that value comes from it.
+        let (max, min) = (sa.max(sb), sa.min(sb));
+        let max_exact = ((a == 0.0) & (sa >= sb)) | ((b == 0.0) & (sb >= sa));
+        let min_exact = ((a == 0.0) & (sa <= sb)) | ((b == 0.0) & (sb <= sa));
+        let hi_v = hi_of(max, max_exact).min(1.0);
+        let lo_v = lo_of(min, min_exact).max(-1.0);
         let hi = if crosses(na, nb, 1) { 1.0 } else { hi_v };
         let lo = if crosses(na, nb, 3) { -1.0 } else { lo_v };
         Interval::raw(lo, hi)
@@ -613,7 +647,9 @@ mod tests {
                     continue;
                 }
                 let fast = (quadrant_fast(a), quadrant_fast(b));
-                let (Some(na), Some(nb)) = fast else { continue };
+                let both = fast.0.zip(fast.1);
+                assert_eq!(quadrants_fast(a, b), both, "{a} {b}");
+                let Some((na, nb)) = both else { continue };
                 let slow = quadrants_slow(a, b);
                 if nb - na >= 4 {
                     assert!(slow.is_none_or(|(sa, sb)| sb - sa >= 4), "{a} {b}");

@@ -199,10 +199,11 @@ pub fn normalize<const D: usize>(v: &IVec<D>) -> IVec<D> {
     }
     let sq: [Interval; D] = std::array::from_fn(|k| v[k].sqr());
     IVec::<D>::from_fn(|k, _| {
-        let s = (0..D)
-            .filter(|&j| j != k)
-            .fold(Interval::ZERO, |acc, j| acc + sq[j]);
-        unit_component_range(v[k], s)
+        // The sum of the other squares, starting from the first of them (no
+        // `0 + …` step).
+        let mut others = (0..D).filter(|&j| j != k).map(|j| sq[j]);
+        let first = others.next().unwrap_or(Interval::ZERO);
+        unit_component_range(v[k], others.fold(first, |acc, q| acc + q))
     })
 }
 
@@ -253,10 +254,11 @@ fn unit_up(x: f64, s: f64) -> f64 {
     if s == f64::INFINITY || x == 0.0 {
         return 0.0;
     }
-    let big = x.abs().max(s.sqrt());
-    let c = if big > BIG {
+    // Scale when x² or s could over- or underflow; s is compared with the
+    // squared limits, so no square root is needed.
+    let c = if (x.abs() > BIG) | (s > BIG * BIG) {
         DOWN_600
-    } else if big < SMALL {
+    } else if (x.abs() < SMALL) & (s < SMALL * SMALL) {
         UP_600
     } else {
         1.0
