@@ -39,6 +39,8 @@ test: lint rust-test py-test
 bench: build
 	cargo bench -p iavoid-benches
 	$(PY) benches/compare_pyrvo.py
+	RAYON_NUM_THREADS=1 $(PY) benches/python_overhead.py
+	$(PY) benches/python_overhead.py
 
 # The thesis's Monte-Carlo tables beside ours: report/README.md (RUNS=50 for a quick look).
 RUNS ?= 1000

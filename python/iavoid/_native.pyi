@@ -35,8 +35,10 @@ def avoid_world(
     time_horizon_obst: Optional[Any] = None,
     obstacles: Optional[Sequence[ArrayLike]] = None,
     params: Optional[dict[str, _Param]] = None,
+    with_info: bool = True,
 ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """Decide from the true world state (neighbour search in Rust)."""
+    """Decide from the true world state (neighbour search in Rust); ``info`` is empty
+    without ``with_info``."""
 
 def avoid(
     method: str,

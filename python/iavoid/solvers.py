@@ -89,6 +89,7 @@ def orca(
         time_horizon,
         time_horizon_obst,
         obstacles,
+        with_info=False,
     )
     return v
 
@@ -122,6 +123,7 @@ def _vo_family(method: str, doc: str) -> Any:
             time_horizon_obst,
             None,
             params,
+            with_info=False,
         )
         return v
 

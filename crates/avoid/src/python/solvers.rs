@@ -207,11 +207,12 @@ pub fn neighbors<'py>(
 
 /// `_native.avoid_world(method, positions, velocities, pref_velocities, radius,
 /// max_speed, neighbor_dist, max_neighbors, dt, time_horizon, time_horizon_obst,
-/// obstacles, params)` → `(v_new, info)`.
+/// obstacles, params, with_info=True)` → `(v_new, info)`; `info` is empty
+/// without `with_info` (callers that drop it skip building three arrays).
 #[pyfunction]
 #[pyo3(signature = (method, positions, velocities, pref_velocities, radius, max_speed,
     neighbor_dist, max_neighbors, dt, time_horizon=None, time_horizon_obst=None,
-    obstacles=None, params=None))]
+    obstacles=None, params=None, with_info=true))]
 #[allow(clippy::too_many_arguments)]
 pub fn avoid_world<'py>(
     py: Python<'py>,
@@ -228,6 +229,7 @@ pub fn avoid_world<'py>(
     time_horizon_obst: Option<&Bound<'py, PyAny>>,
     obstacles: Option<&Bound<'py, PyAny>>,
     params: Option<&Bound<'py, PyDict>>,
+    with_info: bool,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
     let p = float_array(positions, "positions")?;
     let (b, n, d, batched) = world_dims(py, "positions", &p)?;
@@ -294,8 +296,15 @@ pub fn avoid_world<'py>(
         )
     })?;
     let lead: Vec<usize> = if batched { vec![b, n] } else { vec![n] };
-    let velocity = array(py, out.velocity.clone(), &p.shape)?;
-    Ok((velocity, info(py, out, &lead)?))
+    let mut out = out;
+    // Moved, not copied, into numpy.
+    let velocity = array(py, std::mem::take(&mut out.velocity), &p.shape)?;
+    let info = if with_info {
+        info(py, out, &lead)?
+    } else {
+        PyDict::new(py)
+    };
+    Ok((velocity, info))
 }
 
 /// The observation arrays, copied and shape-checked against each other.

@@ -1,0 +1,93 @@
+//! Rust-side time of one ORCA world step on inputs written by
+//! `benches/python_overhead.py` (so both sides step the very same arrays):
+//! `step_time <file> <worlds> <agents> <reps>`. The file holds raw
+//! little-endian f64: positions, velocities, preferred velocities, each
+//! `worlds · agents · 2`. Prints the median seconds of `reps` calls, wall
+//! clock and this thread's CPU time (`CLOCK_THREAD_CPUTIME_ID`; with one
+//! thread the whole step runs on the calling thread, and CPU time is what a
+//! loaded machine distorts least).
+
+use iavoid::batch::{avoid_world, Dims, WorldBatch};
+use iavoid::method::{Method, Solver};
+use iavoid::orca::Obstacles;
+use iavoid::params::ParamValue;
+use iavoid_benches::*;
+use std::time::Instant;
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let usage = "usage: step_time <file> <worlds> <agents> <reps>";
+    let path = args.get(1).expect(usage);
+    let num = |i: usize| -> usize { args.get(i).and_then(|a| a.parse().ok()).expect(usage) };
+    let (b, n, reps) = (num(2), num(3), num(4).max(1));
+    let bytes = std::fs::read(path).expect("readable input file");
+    let values: Vec<f64> = bytes
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+        .collect();
+    let m = b * n * 2;
+    assert_eq!(
+        values.len(),
+        3 * m,
+        "file must hold 3 · worlds · agents · 2 values"
+    );
+    let p = ParamValue::Float;
+    let solver = Solver::new(
+        Method::Orca,
+        &[
+            ("time_horizon".into(), p(TIME_HORIZON)),
+            ("time_horizon_obst".into(), p(TIME_HORIZON)),
+            ("dt".into(), p(DT)),
+        ],
+    )
+    .expect("valid parameters");
+    // As the Python binding passes them: scalars expanded per agent.
+    let (radius, max_speed) = (vec![RADIUS; b * n], vec![MAX_SPEED; b * n]);
+    let world = WorldBatch {
+        dims: Dims {
+            worlds: b,
+            agents: n,
+            slots: MAX_NEIGHBORS,
+            dim: 2,
+        },
+        positions: &values[..m],
+        velocities: &values[m..2 * m],
+        pref_velocities: &values[2 * m..],
+        radius: &radius,
+        max_speed: &max_speed,
+        neighbor_dist: NEIGHBOR_DIST,
+        max_neighbors: MAX_NEIGHBORS,
+    };
+    let (mut wall, mut cpu) = (Vec::with_capacity(reps), Vec::with_capacity(reps));
+    let mut check = 0.0;
+    for _ in 0..reps {
+        let (t, c) = (Instant::now(), thread_cpu());
+        let out = avoid_world(&solver, &world, &Obstacles::empty()).expect("valid input");
+        wall.push(t.elapsed().as_secs_f64());
+        cpu.push(thread_cpu() - c);
+        check += out.velocity[0];
+    }
+    println!(
+        "{{\"median\": {}, \"median_cpu\": {}, \"check\": {}}}",
+        median(wall),
+        median(cpu),
+        check
+    );
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// This thread's CPU time in seconds.
+fn thread_cpu() -> f64 {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `t` is a valid, writable timespec for the duration of the call.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    assert_eq!(rc, 0, "CLOCK_THREAD_CPUTIME_ID unavailable");
+    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+}
