@@ -7,7 +7,7 @@
 
 use crate::rounding::{
     add_down, add_up, div_down, div_down_g, div_up, div_up_g, mul_down_g, mul_up_g, pred_if,
-    prod_err, prod_fast, quot_dir, quot_fast, sqrt_down_g, sqrt_res, sqrt_up_g, succ_if,
+    prod_err, prod_fast, quot_dir, quot_fast, sel, sqrt_down_g, sqrt_res, sqrt_up_g, succ_if,
     two_sum_err_small, HAS_FMA, SPLIT_LIMIT, SUM_LIMIT, TINY,
 };
 use crate::Interval;
@@ -152,13 +152,6 @@ fn mul_fast<const FMA: bool>(a0: f64, a1: f64, b0: f64, b1: f64) -> Option<Inter
         min2(min2(lo[0], lo[1]), min2(lo[2], lo[3])),
         max2(max2(hi[0], hi[1]), max2(hi[2], hi[3])),
     ))
-}
-
-/// `if c { a } else { b }` as bit operations: the conditions here are data
-/// signs, which a branch would mispredict half the time.
-#[inline(always)]
-fn sel(c: bool, a: f64, b: f64) -> f64 {
-    std::hint::select_unpredictable(c, a, b)
 }
 
 /// `min` for non-NaN operands (one `minsd`; `f64::min` adds NaN handling).

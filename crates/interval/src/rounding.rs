@@ -124,6 +124,13 @@ pub(crate) fn succ_if(r: f64, cond: bool) -> f64 {
     r + if cond { r.abs() * PHI } else { 0.0 }
 }
 
+/// `if c { a } else { b }` without a branch: the conditions in the fast
+/// paths are data signs, which a branch would mispredict half the time.
+#[inline(always)]
+pub(crate) fn sel(c: bool, a: f64, b: f64) -> f64 {
+    std::hint::select_unpredictable(c, a, b)
+}
+
 /// Step `r` down when the exact value is below it (cold paths; any `r`).
 #[inline(always)]
 fn down_if(r: f64, exact_cmp_r: Ordering) -> f64 {

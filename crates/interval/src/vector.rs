@@ -5,7 +5,10 @@
 //! component is the empty set, and the set-valued functions here return it
 //! with every component empty.
 
-use crate::rounding::{add_down, add_up, div_down, div_up, mul_down, mul_up, sqrt_down, sqrt_up};
+use crate::rounding::{
+    add_down, add_up, div_down, div_up, mul_down, mul_up, pred_if, prod_err, quot_dir, sel,
+    sqrt_down, sqrt_res, sqrt_up, succ_if, two_sum_err_small, HAS_FMA,
+};
 use crate::{IVec, Interval};
 use nalgebra::SVector;
 
@@ -254,6 +257,16 @@ fn unit_up(x: f64, s: f64) -> f64 {
     if s == f64::INFINITY || x == 0.0 {
         return 0.0;
     }
+    if (FAST_MIN..=FAST_MAX).contains(&x.abs()) & (s <= FAST_MAX * FAST_MAX) {
+        return unit_up_fast(x, s);
+    }
+    unit_up_scaled(x, s)
+}
+
+/// [`unit_up`] for finite nonzero `x` and finite `s ≥ 0`, rescaled when
+/// squares could over- or underflow, one directed operation at a time.
+#[inline(never)]
+fn unit_up_scaled(x: f64, s: f64) -> f64 {
     // Scale when x² or s could over- or underflow; s is compared with the
     // squared limits, so no square root is needed.
     let c = if (x.abs() > BIG) | (s > BIG * BIG) {
@@ -286,6 +299,35 @@ fn unit_up(x: f64, s: f64) -> f64 {
             -div_down(-x, den)
         }
     }
+}
+
+/// 2^∓400: for `|x|` in this range and `0 ≤ s ≤ 2^800` every step of
+/// [`unit_up_fast`] is on the fast range of the directed roundings (`x²`,
+/// `x² + s` in `[2^-800, 2^801]`, the root in `[2^-400, 2^401]`, the quotient
+/// in `[2^-801, 2]`).
+const FAST_MIN: f64 = f64::from_bits(((1023 - 400) as u64) << 52);
+const FAST_MAX: f64 = f64::from_bits(((1023 + 400) as u64) << 52);
+
+/// [`unit_up`] on the fast range (see [`FAST_MIN`]): with `m = |x|`,
+/// `u ≤ RU(m / RD(√RD(RD(m²) + s)))` for `x > 0` and
+/// `u ≤ −RD(m / RU(√RU(RU(m²) + s)))` for `x < 0`. Both directions are
+/// computed as independent lanes and the sign of `x` selects (no branch).
+#[inline(always)]
+fn unit_up_fast(x: f64, s: f64) -> f64 {
+    let m = x.abs();
+    let pos = x > 0.0;
+    let p = m * m;
+    let e = prod_err::<HAS_FMA>(m, m, p);
+    let (p_d, p_u) = (pred_if(p, e < 0.0), succ_if(p, e > 0.0));
+    let (t_d, t_u) = (p_d + s, p_u + s);
+    let t_d = pred_if(t_d, two_sum_err_small(p_d, s, t_d) < 0.0);
+    let t_u = succ_if(t_u, two_sum_err_small(p_u, s, t_u) > 0.0);
+    let (r_d, r_u) = (t_d.sqrt(), t_u.sqrt());
+    let ((dd, ed), (du, eu)) = (sqrt_res::<HAS_FMA>(t_d, r_d), sqrt_res::<HAS_FMA>(t_u, r_u));
+    let den = sel(pos, pred_if(r_d, dd < ed), succ_if(r_u, du > eu));
+    let q = m / den;
+    let dir = quot_dir::<HAS_FMA>(m, den, q);
+    sel(pos, succ_if(q, dir > 0.0), -pred_if(q, dir < 0.0))
 }
 
 /// A lower bound of `x / √(x² + s)` for a nonzero `x` or a positive `s`.
@@ -343,6 +385,34 @@ mod tests {
         assert_eq!((-a)[0], i(-2.0, -1.0));
         assert_eq!(a.dot(&b), dot(&a, &b));
         assert_eq!(a.component_mul(&b)[1], i(-4.0, 4.0));
+    }
+
+    /// The branch-free fast path gives the same bound, bit for bit, as the
+    /// one-operation-at-a-time path (both are the same chain of correctly
+    /// rounded directed operations).
+    #[test]
+    fn unit_fast_path_matches_the_scaled_path() {
+        let mut state = 0x0DDB_1A5E_5BAD_5EEDu64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for _ in 0..20_000 {
+            let (r1, r2) = (next(), next());
+            // |x| over 2^±400, s over [0, 2^800] with zeros, random mantissas.
+            let ex = (r1 >> 52) % 800;
+            let x = f64::from_bits(((1023 - 400 + ex) << 52) | (r1 & ((1 << 52) - 1)));
+            let x = if r1 & 1 == 0 { x } else { -x };
+            let es = (r2 >> 52) % 1600;
+            let s = if r2 % 17 == 0 {
+                0.0
+            } else {
+                f64::from_bits(((1023 - 800 + es) << 52) | (r2 & ((1 << 52) - 1)))
+            };
+            assert_eq!(unit_up_fast(x, s), unit_up_scaled(x, s), "{x:e} {s:e}");
+        }
     }
 
     #[test]
