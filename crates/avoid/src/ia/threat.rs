@@ -76,27 +76,83 @@ fn share_box<const D: usize>(
         Share::Thesis => {
             // f(a, b) = b/(a + b) rises with b = ‖v_j‖ and falls with a = ‖v_i‖,
             // so its range over the boxes is [f(a₂, b₁), f(a₁, b₂)]; 0/0 (both
-            // stopped) is given its limit range [0, 1].
+            // stopped) is given its limit range [0, 1]. Only these two bounds
+            // are needed, so they are computed in floating point and pushed
+            // outward by a relative margin above the few roundings' error.
             let ni = ctx.speed_box;
             let vj = IVec::<D>::from_fn(|k, _| agent.velocity[k] + v[k]);
-            let nj = norm(&vj);
-            let ratio = |b: f64, a: f64| {
-                let b = Interval::point(b);
-                b / (Interval::point(a) + b)
-            };
-            let lo = if ni.sup() + nj.inf() > 0.0 {
-                ratio(nj.inf(), ni.sup()).inf()
+            let (nj_lo, nj_hi) = norm_bounds(&vj);
+            let lo = if ni.sup() + nj_lo > 0.0 {
+                below(nj_lo / (ni.sup() + nj_lo))
             } else {
                 0.0
             };
-            let hi = if ni.inf() + nj.sup() > 0.0 {
-                ratio(nj.sup(), ni.inf()).sup()
+            let hi = if ni.inf() + nj_hi > 0.0 {
+                above(nj_hi / (ni.inf() + nj_hi))
             } else {
                 1.0
             };
+            // NaN (∞/∞) gives the whole range.
+            let lo = if lo.is_nan() { 0.0 } else { lo };
+            let hi = if hi.is_nan() { 1.0 } else { hi };
             between(lo.max(0.0), hi.min(1.0))
         }
     }
+}
+
+/// Relative margin of [`below`] / [`above`]: 16 ε, well above the error of
+/// the at most D + 3 correctly rounded operations they follow (each ≤ ε/2
+/// relative, all on non-negative operands, so errors do not cancel).
+const MARGIN: f64 = 16.0 * f64::EPSILON;
+
+/// A lower bound of the exact non-negative value `x` approximates.
+fn below(x: f64) -> f64 {
+    x * (1.0 - MARGIN)
+}
+
+/// An upper bound of the exact non-negative value `x` approximates.
+fn above(x: f64) -> f64 {
+    x * (1.0 + MARGIN)
+}
+
+/// `(inf, sup)` of `‖b‖` over the box: `√Σ mig²` and `√Σ mag²` (each
+/// component's smallest and largest magnitude), pushed outward. Where the
+/// squares could under- or overflow, the cruder `max mig ≤ ‖b‖ ≤ √D·max mag`
+/// (below 1e-140, the upper bound `D·2e-140`).
+fn norm_bounds<const D: usize>(b: &IVec<D>) -> (f64, f64) {
+    let (mut top_mig, mut top_mag) = (0.0f64, 0.0f64);
+    for k in 0..D {
+        let (a, z) = (b[k].inf(), b[k].sup());
+        top_mig = top_mig.max(if a > 0.0 {
+            a
+        } else if z < 0.0 {
+            -z
+        } else {
+            0.0
+        });
+        top_mag = top_mag.max(a.abs().max(z.abs()));
+    }
+    if top_mag < 1e-140 {
+        return (top_mig, 2e-140 * (D as f64));
+    }
+    if top_mag > 1e140 {
+        return (top_mig, above(top_mag * (D as f64).sqrt()));
+    }
+    let (mut lo, mut hi) = (0.0, 0.0);
+    for k in 0..D {
+        let (a, z) = (b[k].inf(), b[k].sup());
+        let mig = if a > 0.0 {
+            a
+        } else if z < 0.0 {
+            -z
+        } else {
+            0.0
+        };
+        let mag = a.abs().max(z.abs());
+        lo += mig * mig;
+        hi += mag * mag;
+    }
+    (below(lo.sqrt()), above(hi.sqrt()))
 }
 
 /// The unit correction direction box `[d̂]`: away from the closest-approach
@@ -490,4 +546,48 @@ pub(crate) fn neighbor_work<const D: usize>(
         },
     };
     work
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn i(a: f64, b: f64) -> Interval {
+        Interval::new(a, b).unwrap()
+    }
+
+    /// The float bounds of ‖b‖ enclose the rigorous interval norm (tight up
+    /// to outward rounding) in the normal range, and the exact range where
+    /// squares under- or overflow.
+    #[test]
+    fn norm_bounds_enclose_the_norm() {
+        let boxes = [
+            IVec::<3>::new(i(-1.0, 2.0), i(0.5, 3.0), i(-4.0, -0.25)),
+            IVec::<3>::new(i(0.1, 0.3), i(0.7, f64::INFINITY), i(-2.0, -1.0)),
+            IVec::<3>::new(i(3.0, 3.0), i(4.0, 4.0), i(0.0, 0.0)),
+        ];
+        for b in boxes {
+            let (lo, hi) = norm_bounds(&b);
+            let exact = norm(&b);
+            assert!(
+                lo <= exact.inf() && exact.sup() <= hi,
+                "{b:?}: [{lo}, {hi}] vs {exact:?}"
+            );
+            if hi.is_finite() {
+                assert!(
+                    exact.inf() - lo <= 1e-12 * exact.inf(),
+                    "{b:?}: {lo} vs {exact:?}"
+                );
+                assert!(hi - exact.sup() <= 1e-12 * exact.sup());
+            }
+        }
+        // Exact ranges: [1e-200, ≈1e-180] and [1e200, ≈3e200·(1 + 1e-20)].
+        let tiny = IVec::<3>::new(i(1e-200, 3e-200), i(0.0, 1e-190), i(-1e-180, 0.0));
+        let (lo, hi) = norm_bounds(&tiny);
+        assert!(lo <= 1e-200 && hi >= 1.000_001e-180, "[{lo}, {hi}]");
+        let huge = IVec::<3>::new(i(1e200, 3e200), i(-1e190, 1.0), i(0.0, 1e180));
+        let (lo, hi) = norm_bounds(&huge);
+        assert!(lo <= 1e200 && hi >= 3.000_001e200, "[{lo}, {hi}]");
+        assert_eq!(norm_bounds(&IVec::<2>::repeat(Interval::ZERO)).0, 0.0);
+    }
 }
