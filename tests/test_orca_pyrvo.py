@@ -191,12 +191,13 @@ def compare(state: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
       coincide up to rounding, so rounding orders their edges and the
       "already covered" test keeps one or the other.
     * hard constraint lost: pyrvo's answer violates one of its own obstacle
-      lines by more than 1e-4 (ten times float32 line precision) while ours
-      satisfies all of them (to 1e-5). This happens when the obstacle lines
-      leave a single feasible point (an agent pressed into a corner): float32
-      rounds that point away, RVO2's programs fail and it keeps the preferred
-      velocity or a point slightly outside (seen: 1.7e-4 beyond a corner,
-      0.14 m/s from it), while in float64 the point is found.
+      lines by more than 1e-5 while ours satisfies all of them to 1e-6 (the
+      float32 precision of a line evaluated at these speeds is ~1e-7). This
+      happens when the obstacle lines leave a single feasible point (an agent
+      pressed into a corner): float32 rounds that point away, RVO2's programs
+      fail and it keeps the preferred velocity or a point outside (seen:
+      8.6e-5 beyond a corner, 0.54 m/s from it), while in float64 the point
+      is found.
     * worse fallback: both answers are RVO2's least-violation fallback and
       ours is at least as good by its objective, the largest agent-line
       violation (:func:`at_least_as_good_fallback`). Two systematic float32
@@ -242,8 +243,8 @@ def compare(state: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
         unstable = suspect & noisy & ((ours_moves <= TOL / 10) | (matched <= TOL))
         for i in np.nonzero(suspect & ~unstable)[0]:
             if (
-                line_violations(sim, int(i), theirs[i])[0] > 1e-4
-                and line_violations(sim, int(i), ours[i])[0] <= 1e-5
+                line_violations(sim, int(i), theirs[i])[0] > 1e-5
+                and line_violations(sim, int(i), ours[i])[0] <= 1e-6
             ):
                 unstable[i] = True
                 continue
