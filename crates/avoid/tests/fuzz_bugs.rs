@@ -157,3 +157,61 @@ fn orca_clips_huge_preferred_velocity() {
     );
     assert!(out.velocity[0] > 1e182, "direction kept: {out:?}");
 }
+
+/// Found by the hypothesis property `test_avoid_finite_within_speed_limit`
+/// (tests/test_api_properties.py): a tiny preferred velocity (7.7e-201 per
+/// component) passed a speed limit of 0 unclipped in VO/RVO/HRVO and ORCA:
+/// `‖v‖²` underflows to 0, and `0 > 0` is false. The same in 3D.
+#[test]
+fn tiny_preferred_velocity_respects_a_zero_speed_limit() {
+    let tiny = 7.74466439e-201;
+    for method in [
+        Method::Vo,
+        Method::Rvo,
+        Method::Hrvo,
+        Method::Orca,
+        Method::Vs,
+        Method::Ia,
+    ] {
+        let v = lone_agent(method, [tiny, tiny], 0.0);
+        assert_eq!(v, [0.0, 0.0], "{method:?}");
+        // A tiny positive limit: clipped onto it, direction kept.
+        let max = 1e-201;
+        let v = lone_agent(method, [tiny, tiny], max);
+        assert!(norm(&v) <= max * (1.0 + 1e-12), "{method:?}: {v:?}");
+        assert!(v[0] > 0.0 && v[1] > 0.0, "{method:?}: {v:?}");
+    }
+}
+
+/// Fuzz bug (solver_orca2, solver_orca2_obstacles; in the new uniform-grid
+/// neighbour search): a subnormal detection range (5e-324) makes cells of
+/// width 0, so points on a vertical line (width 0, height > 0) needed
+/// `inf as usize + 1` cells: an overflow panic (a wrapped, 0-column grid
+/// without overflow checks). The grid now declines and the k-d tree answers.
+#[test]
+fn subnormal_range_neighbour_search() {
+    use iavoid::neighbors::{Grid, NeighborIndex};
+    use nalgebra::Vector2;
+    let pts = [
+        Vector2::new(-9.375, -9.375),
+        Vector2::new(-9.375, 709.782712893384),
+        Vector2::new(-9.375, 3.0),
+    ];
+    let range = 5e-324;
+    assert!(Grid::build(&pts, range).is_none());
+    let index = NeighborIndex::build(&pts, range);
+    let mut out = Vec::new();
+    for i in 0..pts.len() {
+        index.nearest(&pts, i, range * range, 4, &mut out);
+        assert!(out.is_empty(), "{i}: {out:?}");
+    }
+    // A coincident pair at distance 0 is within any positive range.
+    let same = [
+        Vector2::new(1.0, 2.0),
+        Vector2::new(1.0, 2.0),
+        Vector2::new(1.0, 7.0),
+    ];
+    let index = NeighborIndex::build(&same, range);
+    index.nearest(&same, 0, range, 4, &mut out);
+    assert_eq!(out.iter().map(|&(_, j)| j).collect::<Vec<_>>(), vec![1]);
+}

@@ -255,10 +255,15 @@ fn finish<const D: usize>(
         return None;
     }
     // Compare in units of a power of two near the larger of ‖v‖∞ and the
-    // limit, so the squares cannot overflow (exact: no change below 1).
+    // limit, so the squares can neither overflow nor underflow (a speed of
+    // 1e-200 against a limit of 0 would otherwise pass as 0). The scalings
+    // are exact, so nothing changes where the squares are normal numbers.
     let big = v.amax().max(max_speed);
-    let unit = if big >= 1.0 {
+    let unit = if big >= f64::MIN_POSITIVE {
         f64::from_bits(big.to_bits() & 0x7FF0_0000_0000_0000)
+    } else if big > 0.0 {
+        // Subnormal: in units of the smallest one, components are integers.
+        f64::from_bits(1)
     } else {
         1.0
     };

@@ -13,7 +13,15 @@ const SPEED_SLACK: f64 = 1e-12;
 
 /// `v` scaled down to speed `max_speed` if it is faster.
 pub(crate) fn clip<const D: usize>(v: &Vector<D>, max_speed: f64) -> Vector<D> {
-    let s = v.norm();
+    let mut s = v.norm();
+    if s == 0.0 || s.is_infinite() {
+        // The squares under- or overflowed (‖v‖ ≈ 1e-200 would pass a limit
+        // of 0): measure in units of the largest component instead.
+        let m = v.amax();
+        if m > 0.0 && m.is_finite() {
+            s = m * (v / m).norm();
+        }
+    }
     if s > max_speed {
         v * (max_speed / s)
     } else {
