@@ -197,6 +197,11 @@ impl<const D: usize> Grid<D> {
         let (w, h) = (hi[0] - lo[0], hi[1] - lo[1]);
         let cells = |cell: f64| ((w / cell).floor() + 1.0) * ((h / cell).floor() + 1.0);
         let mut cell = range / CELLS_PER_RANGE;
+        if cell == 0.0 {
+            // A subnormal range (5e-324) gives cells of width 0: w / 0 would
+            // make a grid of usize::MAX cells. The k-d tree handles it.
+            return None;
+        }
         if !(w.is_finite() && h.is_finite()) {
             return None;
         }
