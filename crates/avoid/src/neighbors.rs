@@ -275,15 +275,11 @@ impl<const D: usize> Grid<D> {
     }
 
     /// The cell coordinate of `v` along one axis, clamped into `0..n`
-    /// (monotone in `v`, like the assignment in [`Grid::cell_xy`]).
+    /// (monotone in `v`, like the assignment in [`Grid::cell_xy`]; the cast
+    /// truncates, saturating below 0, so no `floor` call is needed).
     #[inline]
     fn clamp_cell(&self, v: f64, lo: f64, n: usize) -> isize {
-        let f = ((v - lo) / self.cell).floor();
-        if f <= 0.0 {
-            0
-        } else {
-            (f as usize).min(n - 1) as isize
-        }
+        (((v - lo) / self.cell) as usize).min(n - 1) as isize
     }
 
     /// Offer the points of cells `x0..=x1` of row `y` (contiguous in cell order).
