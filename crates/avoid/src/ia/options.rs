@@ -10,9 +10,29 @@
 //! found the thesis defaults collision-free in the exact table starts but
 //! not with perturbed starts in the four-agent scenario under ideal sensing
 //! (≈ 0.8–1.1 collisions per run: zero-width regions never intersect, so all
-//! but the nearest threat are skipped). `share = "span"` with
-//! `selection = "pass_right"` was collision-free in every cell but one
-//! (3D overlapping, representative sensing, 0.25 rad/s: 0.03 per run).
+//! but the nearest threat are skipped).
+//!
+//! Through the real simulation (`tests/ia_ablation.py`: `iavoid.run`, the
+//! thesis scenarios, representative sensing, turn limit 0.25 rad/s, 1000
+//! runs) the defaults give 0.02 / 0.49 / 0.04 / 0.01 / 0.04 collisions per run
+//! (2D direct, four-agent, 3D overlapping, direct, concentric). `ia_explain`
+//! on the worst runs showed three causes, each now an option:
+//! - the side of passing flips with the noise when `[r_m]` straddles 0
+//!   (`mid` → [`Side::Estimate`]): fixed by `selection = "pass_right"` (or
+//!   `side = "right"`);
+//! - the velocity region is anchored on the noisy own-velocity box, whose
+//!   midpoint fed back every cycle makes the speed random-walk:
+//!   [`IaParams::keep_speed`];
+//! - a receding neighbour whose `[v]` contains 0 stays a threat:
+//!   [`IaParams::closing_bound`] (on by default; rigorous).
+//!
+//! `keep_speed = true, share = "span", selection = "pass_right"` gives 0 / 0 /
+//! 0.04 / 0 / 0.002 collisions per run (2D minimum separation ≥ 4.5 m in
+//! every run, all waypoints), but in 3D both agents turning right can
+//! circle each other (overlapping paths: 1.37 of 2 waypoints); the
+//! remaining 3D waypoint shortfall (default 1.79 / 1.96 / 2.53) is agents
+//! orbiting a waypoint inside their turning circle after the encounter
+//! (8 m at 2 m/s and 0.25 rad/s; at the code's 0.5 rad/s: 1.96 / 2.00 / 2.98).
 
 use crate::error::InvalidArgument;
 use crate::params::{ParamValue, Params};
