@@ -112,9 +112,10 @@ pub fn intersection<const D: usize>(a: &IVec<D>, b: &IVec<D>) -> IVec<D> {
 /// assert_eq!(dot(&a, &b), Interval::new(1.0, 5.0).unwrap());
 /// ```
 pub fn dot<const D: usize>(a: &IVec<D>, b: &IVec<D>) -> Interval {
-    a.iter()
-        .zip(b.iter())
-        .fold(Interval::ZERO, |acc, (x, y)| acc + *x * *y)
+    let mut terms = a.iter().zip(b.iter()).map(|(x, y)| *x * *y);
+    // Start from the first term: no `0 + …` step.
+    let first = terms.next().unwrap_or(Interval::ZERO);
+    terms.fold(first, |acc, t| acc + t)
 }
 
 /// `Σ vₖ²` with the tight square of each component (exact range of the sum
@@ -126,7 +127,9 @@ pub fn dot<const D: usize>(a: &IVec<D>, b: &IVec<D>) -> Interval {
 /// assert_eq!(norm_sqr(&v), Interval::new(1.0, 5.0).unwrap());
 /// ```
 pub fn norm_sqr<const D: usize>(v: &IVec<D>) -> Interval {
-    v.iter().fold(Interval::ZERO, |acc, x| acc + x.sqr())
+    let mut terms = v.iter().map(|x| x.sqr());
+    let first = terms.next().unwrap_or(Interval::ZERO);
+    terms.fold(first, |acc, t| acc + t)
 }
 
 /// The Euclidean norm `√(Σ vₖ²)`: the range of `‖v‖` over the box, rounded
