@@ -12,7 +12,10 @@ computed outside the timed region for both. Timed:
 
 Each configuration runs in its own process so ``RAYON_NUM_THREADS`` (and
 ``OMP_NUM_THREADS`` for pyrvo) take effect. Prints a table, then
-``ratio_vs_pyrvo_1thread X`` (250 agents, one thread).
+``ratio_vs_pyrvo_1thread X`` (250 agents, one thread). With one thread both
+step on the calling thread, so the table also gives the ratio of that
+thread's CPU time (``cpu ratio``), which machine load distorts far less than
+the wall-clock ratio.
 
 Usage: python benches/compare_pyrvo.py [--quick] [--configs 250:1,2000:2,10000:2]
 """
@@ -67,23 +70,24 @@ def run_iavoid(n: int, steps: int, complete: bool) -> dict[str, Any]:
 
     pos, goal = circle(n)
     vel = np.zeros_like(pos)
-    timed, done_at, worst, k = 0.0, None, 0.0, 0
+    timed, cpu, done_at, worst, k = 0.0, 0.0, None, 0.0, 0
     while k < steps:
         pref = pref_velocity(pos, goal)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         vel = iavoid.orca(
             pos, vel, pref, radius=RADIUS, max_speed=MAX_SPEED, neighbor_dist=NEIGHBOR_DIST,
             max_neighbors=MAX_NEIGHBORS, time_horizon=TAU, time_horizon_obst=TAU, dt=DT,
         )  # fmt: skip
         pos = pos + vel * DT
         timed += time.perf_counter() - t0
+        cpu += time.thread_time() - c0
         k += 1
         if complete:
             worst = max(worst, overlap(pos))
             if reached(pos, goal):
                 done_at = k
                 break
-    return {"steps": k, "seconds": timed, "done_at": done_at, "max_overlap": worst}
+    return {"steps": k, "seconds": timed, "cpu": cpu, "done_at": done_at, "max_overlap": worst}
 
 
 def run_pyrvo(n: int, steps: int, complete: bool) -> dict[str, Any]:
@@ -94,13 +98,14 @@ def run_pyrvo(n: int, steps: int, complete: bool) -> dict[str, Any]:
     for p in pos0:
         sim.add_agent((float(p[0]), float(p[1])))
     pos = pos0.copy()
-    timed, done_at, worst, k = 0.0, None, 0.0, 0
+    timed, cpu, done_at, worst, k = 0.0, 0.0, None, 0.0, 0
     while k < steps:
         for i, v in enumerate(pref_velocity(pos, goal)):
             sim.set_agent_pref_velocity(i, (float(v[0]), float(v[1])))
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         sim.do_step()
         timed += time.perf_counter() - t0
+        cpu += time.thread_time() - c0
         k += 1
         pos = np.array([(q.x, q.y) for q in map(sim.get_agent_position, range(n))])
         if complete:
@@ -108,7 +113,7 @@ def run_pyrvo(n: int, steps: int, complete: bool) -> dict[str, Any]:
             if reached(pos, goal):
                 done_at = k
                 break
-    return {"steps": k, "seconds": timed, "done_at": done_at, "max_overlap": worst}
+    return {"steps": k, "seconds": timed, "cpu": cpu, "done_at": done_at, "max_overlap": worst}
 
 
 def worker(args: argparse.Namespace) -> None:
@@ -144,7 +149,8 @@ def main() -> None:
     rows = []
     print(
         f"{'agents':>7} {'threads':>7} {'pyrvo steps/s':>14} {'iavoid steps/s':>15} {'ratio':>6}"
-        f" {'pyrvo done':>10} {'iavoid done':>11} {'pyrvo ovl':>9} {'iavoid ovl':>10}"
+        f" {'cpu ratio':>9} {'pyrvo done':>10} {'iavoid done':>11}"
+        f" {'pyrvo ovl':>9} {'iavoid ovl':>10}"
     )
     for cfg in args.configs.split(","):
         n, threads = (int(x) for x in cfg.split(":"))
@@ -155,9 +161,12 @@ def main() -> None:
         rate_r = n * r["steps"] / r["seconds"]
         rate_s = n * s["steps"] / s["seconds"]
         rows.append((n, threads, rate_s / rate_r))
+        # Per agent-step CPU time of the calling thread (meaningful with one thread).
+        cpu_ratio = (r["cpu"] / r["steps"]) / (s["cpu"] / s["steps"]) if threads == 1 else None
+        cpu_text = f"{cpu_ratio:.2f}" if cpu_ratio is not None else "-"
         print(
             f"{n:>7} {threads:>7} {rate_r:>14.3e} {rate_s:>15.3e} {rate_s / rate_r:>6.2f}"
-            f" {str(r['done_at']):>10} {str(s['done_at']):>11}"
+            f" {cpu_text:>9} {str(r['done_at']):>10} {str(s['done_at']):>11}"
             f" {r['max_overlap']:>9.2e} {s['max_overlap']:>10.2e}",
             flush=True,
         )
