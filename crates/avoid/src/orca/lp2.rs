@@ -332,7 +332,6 @@ mod tests {
         }
     }
 
-    /// A brute-force check of the least-violation optimum on a grid.
     /// Found by the proptest below: two nearly antiparallel lines meet
     /// ~3000 m away; with the bisector stored by that far point the
     /// fallback left the disc by 3.4e-9.
@@ -378,6 +377,7 @@ mod tests {
         assert!(lines[0].violation(v) <= 1e-9);
     }
 
+    /// A brute-force check of the least-violation optimum on a grid.
     fn max_soft_violation(lines: &[Line], n_hard: usize, v: V2) -> f64 {
         lines[n_hard..]
             .iter()
