@@ -165,14 +165,7 @@ fn orca_clips_huge_preferred_velocity() {
 #[test]
 fn tiny_preferred_velocity_respects_a_zero_speed_limit() {
     let tiny = 7.74466439e-201;
-    for method in [
-        Method::Vo,
-        Method::Rvo,
-        Method::Hrvo,
-        Method::Orca,
-        Method::Vs,
-        Method::Ia,
-    ] {
+    for method in Method::ALL {
         let v = lone_agent(method, [tiny, tiny], 0.0);
         assert_eq!(v, [0.0, 0.0], "{method:?}");
         // A tiny positive limit: clipped onto it, direction kept.
