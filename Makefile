@@ -27,6 +27,10 @@ lint: $(PY)
 # run `cargo test` / `pytest` directly to explore fresh random cases.
 rust-test:
 	PROPTEST_RNG_SEED=1788 cargo test --workspace
+	# The portable (no-FMA, Dekker) interval build, in its own target dir so
+	# the default build's artefacts stay valid.
+	RUSTFLAGS="-C target-feature=-fma" CARGO_TARGET_DIR=target/portable \
+		PROPTEST_RNG_SEED=1788 cargo test -q -p iavoid-interval
 
 py-test: build
 	$(VENV)/bin/ruff check python tests benches
