@@ -56,7 +56,14 @@ def test_closing_bound_releases_a_receding_box() -> None:
 
 @pytest.mark.parametrize(
     ("name", "value"),
-    [("keep_speed", 1.5), ("closing_bound", "yes"), ("tau_min", -1.0), ("tau_min", 0.0)],
+    [
+        ("keep_speed", 1.5),
+        ("closing_bound", "yes"),
+        ("tau_min", -1.0),
+        ("tau_min", 0.0),
+        ("disjoint", "sum"),
+        ("disjoint", True),
+    ],
 )
 def test_bad_option_values_name_the_argument(name: str, value: object) -> None:
     with pytest.raises(ValueError, match=name):
@@ -70,3 +77,26 @@ def test_tau_min_accepts_none_and_a_positive_floor() -> None:
     np.testing.assert_array_equal(a, b)
     c, _ = iavoid.avoid("ia", obs, radius=0.5, max_speed=4.0, dt=0.25, tau_min=1.0)
     assert np.all(np.isfinite(c))
+
+
+def test_disjoint_add_flies_both_corrections() -> None:
+    # One agent flying (2, 0), two oncoming neighbours (exact, so point regions
+    # that never intersect): A at (10, 0.5) asks (2, -0.2), B at (20, +-0.75)
+    # shifts by (0, -+0.05) (tests/ia_cases.rs derives the numbers).
+    for y, want in [(0.75, -0.25), (-0.75, -0.15)]:
+        obs = iavoid.Observations.exact(
+            velocity=[[2.0, 0.0]],
+            pref_velocity=[[2.0, 0.0]],
+            rel_position=[[[10.0, 0.5], [20.0, y]]],
+            rel_velocity=[[[-4.0, 0.0], [-4.0, 0.0]]],
+            neighbor_radius=[[0.5, 0.5]],
+            mask=[[True, True]],
+        )
+        kw = dict(radius=0.5, max_speed=4.0, dt=0.25, share="full")
+        skip, info = iavoid.avoid("ia", obs, **kw)
+        add, info_add = iavoid.avoid("ia", obs, disjoint="add", **kw)
+        default, _ = iavoid.avoid("ia", obs, disjoint="skip", **kw)
+        np.testing.assert_array_equal(skip, default)
+        np.testing.assert_allclose(skip, [[2.0, -0.2]], atol=1e-9)
+        np.testing.assert_allclose(add, [[2.0, want]], atol=1e-9)
+        assert info["threats_skipped"].tolist() == info_add["threats_skipped"].tolist() == [1]

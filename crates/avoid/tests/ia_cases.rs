@@ -5,7 +5,7 @@
 //! Expected numbers are derived in the comments from the equations.
 
 use iavoid::agent::{BoxAgent, BoxNeighbor, PointAgent, PointNeighbor, Vector};
-use iavoid::ia::{ia, ia_explain, IaParams, IaScratch, Region, Selection, Side};
+use iavoid::ia::{ia, ia_explain, Disjoint, IaParams, IaScratch, Region, Selection, Share, Side};
 use iavoid::vs::{vs, VsParams, VsScratch};
 use iavoid_interval::{from_point, IVec, Interval};
 
@@ -495,4 +495,57 @@ fn keep_speed_and_tau_min() {
     };
     let (floored, plain) = (lateral(Some(2.0)), lateral(None));
     assert!(floored < plain, "{floored} vs {plain}");
+}
+
+/// `disjoint`: exact sensing, agent flying (2, 0), `share = "full"`, two
+/// oncoming neighbours closing at (−4, 0) (r_safe = 1):
+/// - A at (10, 0.5): τ = 40/16 = 2.5 s, r_m = (0, 0.5), r_res = 0.5,
+///   r_vsi = (0, −0.5) (away from j), region (2, 0) + r_vsi/τ = (2, −0.2);
+/// - B at (20, 0.75): τ = 5 s, r_m = (0, 0.75), r_res = 0.25,
+///   r_vsi = (0, −0.25), shift r_vsi/τ = (0, −0.05), region (2, −0.05);
+/// - C at (20, −0.75): the mirror of B, shift (0, +0.05).
+///
+/// The point regions are disjoint: `skip` flies A's (2, −0.2) whichever the
+/// second threat; `add` flies (2, −0.25) with B (same side: both
+/// corrections) and (2, −0.15) with C (opposite sides: partly cancelling).
+/// Either way the second threat counts as skipped (not intersected).
+#[test]
+fn disjoint_threats_skip_or_add() {
+    use iavoid::params::{ParamValue, Params};
+    let a = agent(v2(2.0, 0.0));
+    let (o, vi, vj) = (v2(0.0, 0.0), v2(2.0, 0.0), v2(-2.0, 0.0));
+    let na = nb(o, vi, v2(10.0, 0.5), vj);
+    let nb_ = nb(o, vi, v2(20.0, 0.75), vj);
+    let nc = nb(o, vi, v2(20.0, -0.75), vj);
+    let mut s = IaScratch::default();
+    let skip = IaParams {
+        share: Share::Full,
+        ..IaParams::default()
+    };
+    assert_eq!(skip.disjoint, Disjoint::Skip);
+    let mut add = skip.clone();
+    add.set("disjoint", &ParamValue::Str("add".into())).unwrap();
+    assert_eq!(add.disjoint, Disjoint::Add);
+    assert!(add.set("disjoint", &ParamValue::Str("sum".into())).is_err());
+    assert!(add.set("disjoint", &ParamValue::Bool(true)).is_err());
+    for (second, want_add) in [(nb_, v2(2.0, -0.25)), (nc, v2(2.0, -0.15))] {
+        // Input order does not matter: A is nearer either way.
+        for pair in [[na, second], [second, na]] {
+            let d = ia(&a, &pair, &skip, &mut s);
+            assert_eq!((d.threats, d.threats_skipped), (2, 1));
+            close(d.velocity, v2(2.0, -0.2));
+            let d = ia(&a, &pair, &add, &mut s);
+            assert_eq!((d.threats, d.threats_skipped), (2, 1));
+            close(d.velocity, want_add);
+            let (e_d, e) = ia_explain(&a, &pair, &add, &mut s);
+            assert_eq!(e_d, d);
+            assert_eq!(e.neighbors.iter().filter(|n| n.skipped).count(), 1);
+        }
+    }
+    // One threat, or overlapping regions: `add` is `skip`.
+    assert_eq!(ia(&a, &[na], &add, &mut s), ia(&a, &[na], &skip, &mut s));
+    assert_eq!(
+        ia(&a, &[na, na], &add, &mut s),
+        ia(&a, &[na, na], &skip, &mut s)
+    );
 }

@@ -46,7 +46,8 @@
 //! - Threats are ordered by `inf‖[p]‖` (nearest first; ties by input index;
 //!   held threats after all others) and intersected successively; a threat
 //!   whose intersection would be empty is skipped and counted (the nearest
-//!   keeps priority, §6.5.7).
+//!   keeps priority, §6.5.7); with [`Disjoint::Add`] its correction is
+//!   added to the running region instead.
 //! - The result, as velocities, is intersected with the actuator limits
 //!   (speed box `[−v_max, v_max]^D` and, with `max_accel`, `[v_i] + dt·[−a,a]^D`);
 //!   a point is selected ([`Selection`]). When that intersection is empty the
@@ -88,7 +89,7 @@ mod threat;
 use crate::agent::{BoxAgent, BoxNeighbor, Decision, Vector};
 use geom::actuate;
 use iavoid_interval::{from_point, intersection, is_empty, normalize, IVec, Interval};
-pub use options::{IaParams, Region, Selection, Share, Side};
+pub use options::{Disjoint, IaParams, Region, Selection, Share, Side};
 use threat::{empty_box, neighbor_work};
 
 /// Reusable buffers for one thread's IA calls: once warm (as many threats as
@@ -99,6 +100,8 @@ pub struct IaScratch {
     order: Vec<(bool, f64, u32, u32)>,
     /// The threats' regions, `D` intervals each, in discovery order.
     regions: Vec<Interval>,
+    /// The threats' shifts (for [`Disjoint::Add`]), laid out as `regions`.
+    shifts: Vec<Interval>,
 }
 
 /// What IA computed for one neighbour (the numbers the decision used).
@@ -209,6 +212,7 @@ fn solve<const D: usize>(
     let record = rows.is_some();
     scratch.order.clear();
     scratch.regions.clear();
+    scratch.shifts.clear();
     for (k, nb) in neighbors.iter().enumerate() {
         let w = neighbor_work(agent, nb, params, side, &ctx, record);
         if w.threat {
@@ -216,6 +220,7 @@ fn solve<const D: usize>(
             let slot = scratch.order.len() as u32;
             scratch.order.push((w.held, key, k as u32, slot));
             scratch.regions.extend(w.region.iter().copied());
+            scratch.shifts.extend(w.shift.iter().copied());
         }
         if let Some(rows) = rows.as_deref_mut() {
             rows.push(NeighborExplanation {
@@ -252,6 +257,9 @@ fn solve<const D: usize>(
             star = Some(next);
         } else {
             skipped += 1;
+            if let (Disjoint::Add, Some(s)) = (params.disjoint, &star) {
+                star = Some(IVec::<D>::from_fn(|k, _| s[k] + scratch.shifts[at + k]));
+            }
         }
         if let Some(rows) = rows.as_deref_mut() {
             let row = &mut rows[index as usize];

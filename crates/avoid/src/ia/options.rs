@@ -33,6 +33,16 @@
 //! remaining 3D waypoint shortfall (default 1.79 / 1.96 / 2.53) is agents
 //! orbiting a waypoint inside their turning circle after the encounter
 //! (8 m at 2 m/s and 0.25 rad/s; at the code's 0.5 rad/s: 1.96 / 2.00 / 2.98).
+//!
+//! Under ideal sensing (`tests/ia_ablation.py` with `"_sensing": "ideal"`,
+//! 1000 runs) the defaults collide 2.12 times per run in the four-agent
+//! scenario (point regions never intersect: only the nearest threat is
+//! avoided). [`IaParams::disjoint`] `= "add"` (superpose the skipped
+//! threats' corrections) gives 0.004 there and 0 / 0.01 / 0 / 0 in the
+//! other four scenarios (defaults: 0 / 0.01 / 0 / 0.008); with
+//! `keep_speed, share = "span", selection = "pass_right"` it lowers the
+//! ideal four-agent figure from 1.80 to 0.53. Under representative sensing
+//! it changes nothing in either configuration (the boxes overlap).
 
 use crate::error::InvalidArgument;
 use crate::params::{ParamValue, Params};
@@ -93,6 +103,29 @@ pub enum Region {
     /// The implied velocity boxes `[v_i] + [r_vsi]/[τ]` (the velocity that
     /// reaches `[U_j]` at `[τ]`) intersected.
     Velocity,
+}
+
+/// What happens to a threat whose region is disjoint from the running
+/// intersection `[U*]` (Algorithm 2 leaves no point in common).
+///
+/// With exact sensing every region is a point, so two threats' regions never
+/// intersect and [`Disjoint::Skip`] keeps only the nearest threat's
+/// correction (IA becomes nearest-only Vector Sharing): in the four-agent
+/// scenario with perturbed starts that collides about twice per run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Disjoint {
+    /// Skip the threat and count it in `threats_skipped` (§6.5.7: the
+    /// nearest keeps priority; the thesis's rule, the default).
+    Skip,
+    /// Superpose: translate `[U*]` by the threat's shift, its region's
+    /// offset from the uncorrected course (`[r_vsi]/[τ_c]` for the velocity
+    /// and heading regions, `[r_vsi]` for position; zero for a held threat),
+    /// so both corrections are flown, as Vector Sharing's sum of corrections
+    /// (§6.4). A modelling choice, not an enclosure: the sum is computed
+    /// rigorously (`[U*] + [shift]`, outward rounding), but the result need
+    /// not lie in the threat's own region, and the threat is still counted
+    /// as skipped (its region was not intersected).
+    Add,
 }
 
 /// How the side of passing is chosen when it is ambiguous: the miss box
@@ -204,6 +237,9 @@ pub struct IaParams {
     /// heading). The thesis's reference code flies the heading at the
     /// desired speed (Fig. 6.15b); off by default (§6.5.8 selects a velocity).
     pub keep_speed: bool,
+    /// What to do with a threat whose region is disjoint from the running
+    /// intersection ([`Disjoint`]; default [`Disjoint::Skip`], the thesis's).
+    pub disjoint: Disjoint,
 }
 
 impl IaParams {
@@ -230,6 +266,7 @@ impl Default for IaParams {
             closing_bound: true,
             tau_min: None,
             keep_speed: false,
+            disjoint: Disjoint::Skip,
         }
     }
 }
@@ -249,6 +286,7 @@ pub(crate) const IA_NAMES: &[&str] = &[
     "closing_bound",
     "tau_min",
     "keep_speed",
+    "disjoint",
 ];
 
 fn bool_value(name: &str, value: &ParamValue) -> Result<bool, InvalidArgument> {
@@ -323,6 +361,15 @@ fn parse_selection(name: &str, value: &ParamValue) -> Result<Selection, InvalidA
     }
 }
 
+/// Parse `disjoint`.
+fn parse_disjoint(name: &str, value: &ParamValue) -> Result<Disjoint, InvalidArgument> {
+    match value.choice(name)? {
+        "skip" => Ok(Disjoint::Skip),
+        "add" => Ok(Disjoint::Add),
+        s => Err(bad_choice(name, s, "\"skip\", \"add\"")),
+    }
+}
+
 /// Parse `max_accel` / `tau_min`: a positive number or `"none"`.
 fn parse_optional_positive(name: &str, value: &ParamValue) -> Result<Option<f64>, InvalidArgument> {
     match value {
@@ -347,6 +394,7 @@ impl Params for IaParams {
             "closing_bound" => self.closing_bound = bool_value(name, value)?,
             "tau_min" => self.tau_min = parse_optional_positive(name, value)?,
             "keep_speed" => self.keep_speed = bool_value(name, value)?,
+            "disjoint" => self.disjoint = parse_disjoint(name, value)?,
             _ => {
                 return Err(InvalidArgument::new(
                     name,

@@ -19,6 +19,11 @@ pub(crate) struct Work<const D: usize> {
     pub correction: IVec<D>,
     /// The box intersected for this neighbour (the empty box for non-threats).
     pub region: IVec<D>,
+    /// The region's offset from the uncorrected course in the region's space
+    /// (what [`super::Disjoint::Add`] adds): `[r_vsi]/[τ_c]` for the velocity
+    /// and heading regions, `[r_vsi]` for position; zero for held threats,
+    /// the empty box for non-threats.
+    pub shift: IVec<D>,
     /// Judged a threat.
     pub threat: bool,
     /// A threat only through the hold-course rule (zero correction).
@@ -493,6 +498,7 @@ pub(crate) fn neighbor_work<const D: usize>(
         resolution: t.resolution,
         correction: empty_box(),
         region: empty_box(),
+        shift: empty_box(),
         threat,
         held,
         proximity: t.proximity,
@@ -531,6 +537,13 @@ pub(crate) fn neighbor_work<const D: usize>(
     let vi = &agent.velocity;
     // eq. 6.17: [U_j] = [v_i][τ] + [r_vsi].
     let displacement = || IVec::<D>::from_fn(|k, _| vi[k] * tau_c + correction[k]);
+    work.shift = match &lateral {
+        None => IVec::<D>::repeat(Interval::ZERO),
+        Some((amount, dir)) => match params.region {
+            Region::Position => scale(*amount, dir),
+            Region::Heading | Region::Velocity => scale(*amount / tau_c, dir),
+        },
+    };
     work.correction = correction;
     work.region = match params.region {
         Region::Position => displacement(),
