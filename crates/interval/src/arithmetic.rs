@@ -154,6 +154,17 @@ fn mul_fast<const FMA: bool>(a0: f64, a1: f64, b0: f64, b1: f64) -> Option<Inter
     ))
 }
 
+/// [`mul_fast`], as AVX vector code when the target has AVX and FMA (the
+/// `FMA` instantiation; the Dekker one stays portable for the tests).
+#[inline(always)]
+fn mul_fast_dispatch<const FMA: bool>(a0: f64, a1: f64, b0: f64, b1: f64) -> Option<Interval> {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma"))]
+    if FMA {
+        return crate::mul_avx::mul_fast_avx(a0, a1, b0, b1);
+    }
+    mul_fast::<FMA>(a0, a1, b0, b1)
+}
+
 /// `min` for non-NaN operands (one `minsd`; `f64::min` adds NaN handling).
 #[inline(always)]
 fn min2(a: f64, b: f64) -> f64 {
@@ -177,7 +188,7 @@ fn max2(a: f64, b: f64) -> f64 {
 #[inline(always)]
 fn mul_impl<const FMA: bool>(x: Interval, y: Interval) -> Interval {
     let (a0, a1, b0, b1) = (x.inf(), x.sup(), y.inf(), y.sup());
-    match mul_fast::<FMA>(a0, a1, b0, b1) {
+    match mul_fast_dispatch::<FMA>(a0, a1, b0, b1) {
         Some(r) => r,
         None => mul_general::<FMA>(a0, a1, b0, b1),
     }
@@ -604,5 +615,79 @@ mod tests {
         assert_eq!(x, i(0.0, 1.0));
         let s: Interval = [i(1.0, 2.0), i(3.0, 4.0)].into_iter().sum();
         assert_eq!(s, i(4.0, 6.0));
+    }
+
+    /// The AVX fast path (if compiled in), the portable FMA one and the Dekker
+    /// one agree bit for bit, and so do the whole products, on random
+    /// intervals of every magnitude and on edge bounds (zeros, infinities,
+    /// the `TINY` and overflow thresholds, subnormals, empty).
+    #[test]
+    fn mul_fast_paths_agree_bit_for_bit() {
+        let mut state = 0x51_7CC1_B727_220Au64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut edge = vec![0.0, -0.0, INF, -INF, f64::MAX, f64::MIN_POSITIVE, 1.0, 3.0];
+        for t in [
+            TINY,
+            f64::MAX.sqrt(),
+            TINY.sqrt(),
+            f64::from_bits(1),
+            SPLIT_LIMIT,
+        ] {
+            edge.extend([t, t.next_up(), t.next_down()]);
+        }
+        let edge: Vec<f64> = edge.iter().flat_map(|&v| [v, -v]).collect();
+        let val = |n: u64| -> f64 {
+            if n.is_multiple_of(4) {
+                edge[(n >> 8) as usize % edge.len()]
+            } else {
+                // Any finite or infinite pattern (NaN patterns map to 0).
+                let v = f64::from_bits(n >> 2 | (n << 63));
+                if v.is_nan() {
+                    0.0
+                } else if n % 4 == 1 {
+                    // Moderate exponents, where the fast path applies.
+                    let e = 1023 - 40 + (n >> 2) % 80;
+                    f64::from_bits((e << 52) | (n >> 12) | (n << 63))
+                } else {
+                    v
+                }
+            }
+        };
+        let bits = |x: Interval| (x.inf().to_bits(), x.sup().to_bits());
+        let mut on_fast_path = 0;
+        for _ in 0..300_000 {
+            let mut iv = || {
+                let (u, v) = (val(next()), val(next()));
+                let (lo, hi) = if u <= v { (u, v) } else { (v, u) };
+                Interval::new(lo, hi).unwrap_or(Interval::EMPTY)
+            };
+            let (x, y) = (iv(), iv());
+            let (a0, a1, b0, b1) = (x.inf(), x.sup(), y.inf(), y.sup());
+            let fast = mul_fast::<true>(a0, a1, b0, b1).map(bits);
+            on_fast_path += fast.is_some() as u32;
+            assert_eq!(
+                mul_fast_dispatch::<true>(a0, a1, b0, b1).map(bits),
+                fast,
+                "{x:?} {y:?}"
+            );
+            let dekker = mul_fast::<false>(a0, a1, b0, b1).map(bits);
+            if let (Some(f), Some(d)) = (fast, dekker) {
+                assert_eq!(f, d, "{x:?} {y:?}");
+            }
+            let whole = bits(mul_impl::<true>(x, y));
+            assert_eq!(whole, bits(mul_impl::<false>(x, y)), "{x:?} {y:?}");
+            assert_eq!(
+                whole,
+                bits(mul_general::<true>(a0, a1, b0, b1)),
+                "{x:?} {y:?}"
+            );
+        }
+        // Both sides of the guard are exercised.
+        assert!((30_000..270_000).contains(&on_fast_path), "{on_fast_path}");
     }
 }

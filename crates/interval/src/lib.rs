@@ -45,6 +45,8 @@
 mod arithmetic;
 mod elementary;
 mod interval;
+#[cfg(all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma"))]
+mod mul_avx;
 mod rounding;
 mod set_ops;
 mod vector;

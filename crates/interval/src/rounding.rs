@@ -93,7 +93,7 @@ pub(crate) fn step_up(r: f64, cond: bool) -> f64 {
 }
 
 /// φ = 2^-53 + 2^-105 (= 2^-53·(1 + 2^-52), a double).
-const PHI: f64 = f64::from_bits(((1023 - 53) << 52) | 1);
+pub(crate) const PHI: f64 = f64::from_bits(((1023 - 53) << 52) | 1);
 
 /// `pred(r)` if `cond`, else `r`, for `TINY ≤ |r| ≤ MAX`, in floating-point
 /// operations only (so it vectorises across bounds):
