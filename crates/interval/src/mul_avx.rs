@@ -11,10 +11,11 @@
 use crate::rounding::{PHI, TINY};
 use crate::Interval;
 use std::arch::x86_64::{
-    __m256d, _mm256_add_pd, _mm256_and_pd, _mm256_andnot_pd, _mm256_castpd256_pd128, _mm256_cmp_pd,
-    _mm256_fmsub_pd, _mm256_max_pd, _mm256_min_pd, _mm256_movemask_pd, _mm256_mul_pd, _mm256_or_pd,
-    _mm256_permute2f128_pd, _mm256_permute_pd, _mm256_set1_pd, _mm256_setr_pd, _mm256_setzero_pd,
-    _mm256_sub_pd, _mm_cvtsd_f64, _CMP_EQ_OQ, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_LT_OQ,
+    __m256d, _mm256_add_pd, _mm256_and_pd, _mm256_andnot_pd, _mm256_castpd256_pd128,
+    _mm256_castsi256_pd, _mm256_cmp_pd, _mm256_extractf128_pd, _mm256_fmsub_pd, _mm256_max_pd,
+    _mm256_mul_pd, _mm256_or_pd, _mm256_permute2f128_pd, _mm256_permute_pd, _mm256_set1_epi64x,
+    _mm256_set1_pd, _mm256_setr_pd, _mm256_setzero_pd, _mm256_sub_pd, _mm256_testc_pd,
+    _mm_cvtsd_f64, _CMP_EQ_OQ, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_LT_OQ,
 };
 
 /// `[a0, a1] × [b0, b1]` on the fast range, or `None` off it (empty or
@@ -38,34 +39,39 @@ pub(crate) fn mul_fast_avx(a0: f64, a1: f64, b0: f64, b1: f64) -> Option<Interva
         let sign = _mm256_set1_pd(-0.0);
         let ap = _mm256_andnot_pd(sign, p); // |p|
         let zero = _mm256_setzero_pd();
-        // NaN products fail every ordered comparison, so land off the path.
-        let in_range = _mm256_and_pd(
-            _mm256_cmp_pd::<_CMP_GE_OQ>(ap, _mm256_set1_pd(TINY)),
+        // Lane by lane: `|p| < ∞` (NaN fails every ordered comparison) and
+        // either `|p| ≥ TINY` or a zero factor (then, `p` being finite, the
+        // other factor is finite and `p = ±0` is exact).
+        let ok = _mm256_and_pd(
             _mm256_cmp_pd::<_CMP_LT_OQ>(ap, _mm256_set1_pd(f64::INFINITY)),
-        );
-        let exact_zero = _mm256_and_pd(
             _mm256_or_pd(
-                _mm256_cmp_pd::<_CMP_EQ_OQ>(a, zero),
-                _mm256_cmp_pd::<_CMP_EQ_OQ>(b, zero),
+                _mm256_cmp_pd::<_CMP_GE_OQ>(ap, _mm256_set1_pd(TINY)),
+                _mm256_or_pd(
+                    _mm256_cmp_pd::<_CMP_EQ_OQ>(a, zero),
+                    _mm256_cmp_pd::<_CMP_EQ_OQ>(b, zero),
+                ),
             ),
-            _mm256_cmp_pd::<_CMP_EQ_OQ>(p, zero),
         );
-        if _mm256_movemask_pd(_mm256_or_pd(in_range, exact_zero)) != 0b1111 {
+        // All four sign bits of `ok` set.
+        if _mm256_testc_pd(ok, _mm256_castsi256_pd(_mm256_set1_epi64x(-1))) == 0 {
             return None;
         }
         // pred_if / succ_if: p ∓ |p|·φ where the residual says p is too high
-        // (e < 0) or too low (e > 0).
+        // (e < 0) or too low (e > 0); the lower ones negated, `t − p =
+        // −(p − t)` exactly, so one max reduction serves both bounds.
         let t = _mm256_mul_pd(ap, _mm256_set1_pd(PHI));
-        let lo = _mm256_sub_pd(p, _mm256_and_pd(t, _mm256_cmp_pd::<_CMP_LT_OQ>(e, zero)));
+        let neg_lo = _mm256_sub_pd(_mm256_and_pd(t, _mm256_cmp_pd::<_CMP_LT_OQ>(e, zero)), p);
         let hi = _mm256_add_pd(p, _mm256_and_pd(t, _mm256_cmp_pd::<_CMP_GT_OQ>(e, zero)));
-        // Horizontal min of lo and max of hi: halves, then neighbours.
-        let lo2 = _mm256_min_pd(lo, _mm256_permute2f128_pd::<1>(lo, lo));
-        let hi2 = _mm256_max_pd(hi, _mm256_permute2f128_pd::<1>(hi, hi));
-        let lo4 = _mm256_min_pd(lo2, _mm256_permute_pd::<0b0101>(lo2));
-        let hi4 = _mm256_max_pd(hi2, _mm256_permute_pd::<0b0101>(hi2));
+        // [max(−lo₀,−lo₂), max(−lo₁,−lo₃), max(hi₀,hi₂), max(hi₁,hi₃)], then
+        // neighbours: lane 0 is −min(lo), lane 2 is max(hi).
+        let m = _mm256_max_pd(
+            _mm256_permute2f128_pd::<0x20>(neg_lo, hi),
+            _mm256_permute2f128_pd::<0x31>(neg_lo, hi),
+        );
+        let m = _mm256_max_pd(m, _mm256_permute_pd::<0b0101>(m));
         Some(Interval::raw(
-            _mm_cvtsd_f64(_mm256_castpd256_pd128(lo4)),
-            _mm_cvtsd_f64(_mm256_castpd256_pd128(hi4)),
+            -_mm_cvtsd_f64(_mm256_castpd256_pd128(m)),
+            _mm_cvtsd_f64(_mm256_extractf128_pd::<1>(m)),
         ))
     }
 }
