@@ -281,6 +281,7 @@ impl Interval {
     /// assert_eq!((s.inf(), s.sup()), (0.0, 1.0));
     /// assert_eq!(Interval::ENTIRE.sin(), Interval::new(-1.0, 1.0).unwrap());
     /// ```
+    #[inline]
     pub fn sin(self) -> Interval {
         if self.is_empty() {
             return self;
