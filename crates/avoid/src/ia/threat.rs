@@ -110,14 +110,26 @@ fn share_box<const D: usize>(
 /// relative, all on non-negative operands, so errors do not cancel).
 const MARGIN: f64 = 16.0 * f64::EPSILON;
 
+/// Below this the relative error bound fails (subnormal results carry an
+/// absolute error), so [`below`] gives 0 and [`above`] `2 · TINY_RESULT`.
+const TINY_RESULT: f64 = 1e-290;
+
 /// A lower bound of the exact non-negative value `x` approximates.
 fn below(x: f64) -> f64 {
-    x * (1.0 - MARGIN)
+    if x < TINY_RESULT {
+        0.0
+    } else {
+        x * (1.0 - MARGIN)
+    }
 }
 
 /// An upper bound of the exact non-negative value `x` approximates.
 fn above(x: f64) -> f64 {
-    x * (1.0 + MARGIN)
+    if x < TINY_RESULT {
+        2.0 * TINY_RESULT
+    } else {
+        x * (1.0 + MARGIN)
+    }
 }
 
 /// `(inf, sup)` of `‖b‖` over the box: `√Σ mig²` and `√Σ mag²` (each
@@ -157,7 +169,16 @@ fn norm_bounds<const D: usize>(b: &IVec<D>) -> (f64, f64) {
         lo += mig * mig;
         hi += mag * mag;
     }
-    (below(lo.sqrt()), above(hi.sqrt()))
+    // A sum of squares whose terms may have underflowed (a tiny mig beside a
+    // large mag; (2e-162)² rounds up to the smallest subnormal) has no
+    // relative error bound below TINY_RESULT: the largest mig, exact, is
+    // then the lower bound.
+    let lo = if lo < TINY_RESULT {
+        top_mig
+    } else {
+        below(lo.sqrt())
+    };
+    (lo, above(hi.sqrt()))
 }
 
 /// The unit correction direction box `[d̂]`: away from the closest-approach
@@ -602,5 +623,21 @@ mod tests {
         let (lo, hi) = norm_bounds(&huge);
         assert!(lo <= 1e200 && hi >= 3.000_001e200, "[{lo}, {hi}]");
         assert_eq!(norm_bounds(&IVec::<2>::repeat(Interval::ZERO)).0, 0.0);
+        // A tiny mig beside a large mag: (2e-162)² rounds up to the smallest
+        // subnormal, whose root (2.2e-162) exceeded the exact minimum 2e-162.
+        let mixed = IVec::<2>::new(i(2e-162, 1.0), i(0.0, 0.0));
+        let (lo, hi) = norm_bounds(&mixed);
+        assert!(lo <= 2e-162 && hi >= 1.0, "[{lo}, {hi}]");
+        assert!(lo >= 1e-162, "{lo}");
+    }
+
+    /// Quotients in the subnormal range have no relative error bound.
+    #[test]
+    fn below_and_above_enclose_tiny_values() {
+        for x in [0.0, 5e-324, 1e-310, 9e-291] {
+            assert_eq!(below(x), 0.0);
+            assert!(above(x) >= 1e-290);
+        }
+        assert!(below(1.0) < 1.0 && above(1.0) > 1.0);
     }
 }
