@@ -1,9 +1,9 @@
 //! Criterion bench of the interval arithmetic next to the same operations on
-//! plain `f64`: `mul add div sqrt sin atan2` and the box functions
+//! plain `f64`: `mul add div sqrt sin cos atan2` and the box functions
 //! `dot norm normalize` (3D).
 //!
 //! Inputs are seeded (splitmix64): a bank of 1024 intervals of mixed signs
-//! and widths (|bounds| up to 100, widths up to 2; `sin` arguments up to 50
+//! and widths (|bounds| up to 100, widths up to 2; `sin`/`cos` arguments up to 50
 //! rad, widths up to 0.5) is cycled through, one element per iteration, so
 //! each figure is the time of one operation (plus an index step and the
 //! loads, shared with the `f64` baseline, which uses the midpoints).
@@ -85,6 +85,9 @@ fn bench(c: &mut Criterion) {
     });
     pair!("sin", |i: usize| black_box(ang[i]).sin(), |i: usize| {
         black_box(af[i]).sin()
+    });
+    pair!("cos", |i: usize| black_box(ang[i]).cos(), |i: usize| {
+        black_box(af[i]).cos()
     });
     pair!(
         "atan2",

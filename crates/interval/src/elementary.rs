@@ -315,6 +315,7 @@ impl Interval {
     /// assert_eq!(c.sup(), 1.0);
     /// assert!(c.contains(1f64.cos()));
     /// ```
+    #[inline]
     pub fn cos(self) -> Interval {
         if self.is_empty() {
             return self;
