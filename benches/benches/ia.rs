@@ -127,24 +127,7 @@ fn point_scenes<const D: usize>(
 ) -> Vec<(PointAgent<D>, Vec<PointNeighbor<D>>)> {
     scenes::<D>(seed, k)
         .into_iter()
-        .map(|(a, n)| {
-            let pa = PointAgent {
-                position: Vector::<D>::zeros(),
-                velocity: iavoid_interval::mid(&a.velocity),
-                pref_velocity: a.pref_velocity,
-                radius: a.radius,
-                max_speed: a.max_speed,
-            };
-            let pn = n
-                .iter()
-                .map(|b| PointNeighbor {
-                    rel_position: iavoid_interval::mid(&b.rel_position),
-                    rel_velocity: iavoid_interval::mid(&b.rel_velocity),
-                    radius: b.radius.mid(),
-                })
-                .collect();
-            (pa, pn)
-        })
+        .map(|(a, n)| (a.midpoint(), n.iter().map(BoxNeighbor::midpoint).collect()))
         .collect()
 }
 

@@ -62,6 +62,65 @@ pub struct BoxAgent<const D: usize> {
     pub max_speed: f64,
 }
 
+impl<const D: usize> BoxNeighbor<D> {
+    /// The point estimate a point method reads: the box midpoints
+    /// ([`Interval::mid`]; exact for degenerate boxes).
+    ///
+    /// ```
+    /// use iavoid::agent::{BoxNeighbor, Vector};
+    /// use iavoid_interval::{from_point, IVec, Interval};
+    /// let i = |lo, hi| Interval::new(lo, hi).unwrap();
+    /// let nb = BoxNeighbor::<2> {
+    ///     rel_position: IVec::<2>::new(i(9.0, 11.0), i(-1.0, 1.0)),
+    ///     rel_velocity: from_point(&Vector::<2>::new(-2.0, 0.5)),
+    ///     radius: i(0.4, 0.6),
+    /// };
+    /// let p = nb.midpoint();
+    /// assert_eq!(p.rel_position, Vector::<2>::new(10.0, 0.0));
+    /// assert_eq!(p.rel_velocity, Vector::<2>::new(-2.0, 0.5));
+    /// assert_eq!(p.radius, 0.5);
+    /// ```
+    pub fn midpoint(&self) -> PointNeighbor<D> {
+        PointNeighbor {
+            rel_position: iavoid_interval::mid(&self.rel_position),
+            rel_velocity: iavoid_interval::mid(&self.rel_velocity),
+            radius: self.radius.mid(),
+        }
+    }
+}
+
+impl<const D: usize> BoxAgent<D> {
+    /// The point estimate a point method reads: the velocity box's midpoint,
+    /// the rest unchanged, at the origin (the frame is the agent's; set
+    /// `position` where static obstacles need it).
+    ///
+    /// ```
+    /// use iavoid::agent::{BoxAgent, PointAgent, Vector};
+    /// use iavoid_interval::{IVec, Interval};
+    /// let i = |lo, hi| Interval::new(lo, hi).unwrap();
+    /// let agent = BoxAgent::<2> {
+    ///     velocity: IVec::<2>::new(i(1.5, 2.5), i(-0.5, 0.5)),
+    ///     pref_velocity: Vector::<2>::new(2.0, 0.0),
+    ///     radius: 0.5,
+    ///     max_speed: 4.0,
+    /// };
+    /// let a = agent.midpoint();
+    /// assert_eq!(a.velocity, Vector::<2>::new(2.0, 0.0));
+    /// assert_eq!(a.position, Vector::<2>::zeros());
+    /// let placed = PointAgent { position: Vector::<2>::new(3.0, 4.0), ..a };
+    /// assert_eq!(placed.max_speed, 4.0);
+    /// ```
+    pub fn midpoint(&self) -> PointAgent<D> {
+        PointAgent {
+            position: Vector::<D>::zeros(),
+            velocity: iavoid_interval::mid(&self.velocity),
+            pref_velocity: self.pref_velocity,
+            radius: self.radius,
+            max_speed: self.max_speed,
+        }
+    }
+}
+
 /// What a solver decides for one agent, with diagnostics.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Decision<const D: usize> {

@@ -115,23 +115,8 @@ pub struct View<const D: usize> {
 impl<const D: usize> View<D> {
     /// The point form (box midpoints: exact here).
     pub fn points(&self) -> (PointAgent<D>, Vec<PointNeighbor<D>>) {
-        let a = PointAgent {
-            position: Vector::<D>::zeros(),
-            velocity: iavoid_interval::mid(&self.agent.velocity),
-            pref_velocity: self.agent.pref_velocity,
-            radius: self.agent.radius,
-            max_speed: self.agent.max_speed,
-        };
-        let n = self
-            .neighbors
-            .iter()
-            .map(|b| PointNeighbor {
-                rel_position: iavoid_interval::mid(&b.rel_position),
-                rel_velocity: iavoid_interval::mid(&b.rel_velocity),
-                radius: b.radius.mid(),
-            })
-            .collect();
-        (a, n)
+        let n = self.neighbors.iter().map(BoxNeighbor::midpoint).collect();
+        (self.agent.midpoint(), n)
     }
 }
 
