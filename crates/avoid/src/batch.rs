@@ -309,22 +309,6 @@ fn ibox<const D: usize>(flat: &[f64], i: usize) -> IVec<D> {
     IVec::<D>::from_fn(|a, _| interval(&flat[(i * D + a) * 2..(i * D + a) * 2 + 2]))
 }
 
-/// The midpoint of `[lo, hi]`, exact for degenerate boxes, overflow-free.
-fn midpoint(lo: f64, hi: f64) -> f64 {
-    if lo == hi {
-        lo
-    } else {
-        0.5 * lo + 0.5 * hi
-    }
-}
-
-fn mid_vector<const D: usize>(flat: &[f64], i: usize) -> Vector<D> {
-    Vector::<D>::from_fn(|a, _| {
-        let k = (i * D + a) * 2;
-        midpoint(flat[k], flat[k + 1])
-    })
-}
-
 /// Per-thread buffers reused across the agents of a chunk.
 #[derive(Default)]
 struct Scratch<const D: usize> {
@@ -536,7 +520,8 @@ pub fn avoid_observations(
     Ok(out)
 }
 
-/// Gather agent `i`'s masked slots into the scratch (boxes, or midpoints).
+/// Gather agent `i`'s masked slots into the scratch (boxes, or their
+/// midpoints: [`BoxNeighbor::midpoint`]).
 fn gather<const D: usize>(obs: &ObservationBatch<'_>, i: usize, boxes: bool, s: &mut Scratch<D>) {
     let k = obs.dims.slots;
     s.points.clear();
@@ -547,19 +532,15 @@ fn gather<const D: usize>(obs: &ObservationBatch<'_>, i: usize, boxes: bool, s: 
             continue;
         }
         s.slots.push(slot - i * k);
-        let r = &obs.neighbor_radius[2 * slot..2 * slot + 2];
+        let nb = BoxNeighbor {
+            rel_position: ibox::<D>(obs.rel_position, slot),
+            rel_velocity: ibox::<D>(obs.rel_velocity, slot),
+            radius: interval(&obs.neighbor_radius[2 * slot..2 * slot + 2]),
+        };
         if boxes {
-            s.boxes.push(BoxNeighbor {
-                rel_position: ibox::<D>(obs.rel_position, slot),
-                rel_velocity: ibox::<D>(obs.rel_velocity, slot),
-                radius: interval(r),
-            });
+            s.boxes.push(nb);
         } else {
-            s.points.push(PointNeighbor {
-                rel_position: mid_vector::<D>(obs.rel_position, slot),
-                rel_velocity: mid_vector::<D>(obs.rel_velocity, slot),
-                radius: midpoint(r[0], r[1]),
-            });
+            s.points.push(nb.midpoint());
         }
     }
 }
@@ -592,10 +573,7 @@ where
         position: obs
             .position
             .map_or_else(Vector::<D>::zeros, |p| vector::<D>(p, i)),
-        velocity: mid_vector::<D>(obs.velocity, i),
-        pref_velocity: vector::<D>(obs.pref_velocity, i),
-        radius: obs.radius[i],
-        max_speed: obs.max_speed[i],
+        ..box_agent::<D>(obs, i).midpoint()
     };
     <Dim as Dispatch<D>>::point(solver, &agent, obstacles, s)
 }
