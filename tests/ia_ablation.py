@@ -3,9 +3,13 @@
 Not a test: a script.  Each cell is the mean over ``runs`` Monte-Carlo runs (seeds
 0..runs-1, representative sensing unless a config sets ``_sensing``) of collisions per
 run, minimum separation (mean, and the worst run's in brackets) and waypoints reached.
-A config is a JSON object of IA parameters; ``_turn`` overrides the turn-rate limit.
+A config is a JSON object of IA parameters; ``_turn`` overrides the turn-rate limit,
+``_sensing`` the sensing condition (``"ideal"``) and ``_guidance`` the waypoint guidance
+(``"fit_turn"``, see ``iavoid.agents.fit_turn_speed``).  ``IA_SCENARIOS`` (comma
+separated) restricts the scenarios.
 
     .venv/bin/python tests/ia_ablation.py 1000 '{}' '{"keep_speed": true}'
+    .venv/bin/python tests/ia_ablation.py 200 '{"_guidance": "fit_turn", "_sensing": "ideal"}'
 """
 
 from __future__ import annotations
@@ -31,7 +35,10 @@ def main(argv: list[str]) -> None:
         cfg = json.loads(text)
         sensing = cfg.pop("_sensing", "representative")
         turn = cfg.pop("_turn", None)
+        guidance = cfg.pop("_guidance", None)
         label = json.dumps(cfg) + ("" if turn is None else f" turn {turn}")
+        if guidance is not None:
+            label += f" guidance {guidance}"
         if sensing != "representative":
             label += f" {sensing}"
         cells = []
@@ -45,6 +52,7 @@ def main(argv: list[str]) -> None:
                 record=False,
                 params=cfg,
                 turn_rate=turn,
+                guidance=guidance,
             )
             m = res.metrics
             n = res.scenario.n_agents

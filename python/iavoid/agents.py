@@ -12,6 +12,13 @@ clips at 0.5 rad/s (DESIGN.md section 3, pitfall 3).  The limit is a scenario / 
 parameter with the text's 0.25 as the default of the thesis scenarios; ``inf`` gives a
 holonomic agent (the RVO2 examples).
 
+Guidance (``iavoid.run(..., guidance=...)``, or ``guidance`` in a scenario file): the
+thesis's agents steer straight at the waypoint at the nominal speed (``"direct"``, the
+default).  A waypoint that ends up inside the agent's turning circle (radius
+``v / turn_rate``: 8 m at 2 m/s and 0.25 rad/s, e.g. after an avoidance manoeuvre) is
+then never reached: the agent orbits it.  ``"fit_turn"`` slows the agent down until
+the turn fits (:func:`fit_turn_speed`).
+
 A waypoint counts as reached when ``||p - w|| < r_i + r_wp - iota`` (section 2.1.2 /
 7.6.1); the agent then takes its next waypoint, or, after its last one, is *done*:
 the thesis's agents then stop and go idle (``stop=True``); RVO2's keep avoiding others
@@ -71,6 +78,99 @@ def direction_of(yaw: FloatArray, pitch: FloatArray, dim: int) -> FloatArray:
         return np.stack([np.cos(yaw), np.sin(yaw)], axis=-1)
     cp = np.cos(pitch)
     return np.stack([cp * np.cos(yaw), cp * np.sin(yaw), np.sin(pitch)], axis=-1)
+
+
+#: The guidance laws of :func:`guidance_speed` (the first is the default).
+GUIDANCE = ("direct", "fit_turn")
+
+
+def fit_turn_speed(
+    delta: FloatArray,
+    heading: FloatArray,
+    pref_speed: ArrayLike,
+    turn_rate: float,
+    min_speed: ArrayLike,
+) -> FloatArray:
+    """The preferred speed capped so that the waypoint lies outside the turning circle.
+
+    ``delta`` (..., D) is the waypoint relative to the agent (distance ``d``), ``heading``
+    (..., D) the agent's unit heading, ``e`` the angle between them.  Flying at speed
+    ``v`` and turning at the limit ``w = turn_rate`` the agent describes a circle of
+    radius ``v / w`` tangent to its heading.  The circle tangent to the heading that
+    passes through the waypoint has radius ``rho = d / (2 sin|e|)`` (the chord ``d``
+    subtends ``2|e|`` at its centre), so the waypoint is reachable by turning toward it
+    when ``v / w <= rho``, i.e. ::
+
+        v <= w d / (2 sin|e|)
+
+    Above that speed the waypoint lies inside the turning circle and a pursuit at full
+    turn rate orbits it for ever.  Under the cap the heading error shrinks at least at
+    ``w / 2`` (the line of sight turns at ``v sin|e| / d <= w / 2`` while the heading
+    turns at ``w``), whatever the start, so the waypoint is reached in bounded time:
+    the error is gone within ``2 pi / w``, then the agent flies straight at it.  The cap
+    is inactive far from the waypoint or when heading at it (``sin e = 0``: no cap), and
+    ``turn_rate = inf`` disables it.  In 3D yaw and pitch are limited separately to the
+    same ``w``; the heading's angular rate toward the waypoint is then at least ``w cos
+    pitch`` and the factor 2 of the circle keeps the error shrinking for ``|pitch| <=
+    60`` degrees.
+
+    Floor: the speed never falls below ``min(pref_speed, min_speed)``, so the agent never
+    stalls.  :func:`guidance_speed` uses ``min_speed = w r_reach / 2`` (``r_reach`` the
+    waypoint-reached distance): the cap falls below it only when ``d < r_reach sin|e|``,
+    i.e. once the waypoint is already reached, so the floor cannot bring the orbit back.
+
+    >>> v = fit_turn_speed(np.array([[0.0, 4.0]]), np.array([[1.0, 0.0]]), 2.0, 0.25, 0.05)
+    >>> v.tolist()  # waypoint 4 m abeam: radius at most 2 m, 0.5 m/s
+    [0.5]
+    >>> fit_turn_speed(np.array([[10.0, 0.0]]), np.array([[1.0, 0.0]]), 2.0, 0.25, 0.05).tolist()
+    [2.0]
+    """
+    pref = np.asarray(pref_speed, dtype=np.float64)
+    d = np.sqrt(np.sum(delta * delta, axis=-1))
+    u = delta / np.where(d > 0.0, d, 1.0)[..., None]
+    if delta.shape[-1] == 2:
+        sin_e = np.abs(heading[..., 0] * u[..., 1] - heading[..., 1] * u[..., 0])
+    else:
+        c = np.cross(heading, u)
+        sin_e = np.sqrt(np.sum(c * c, axis=-1))
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        cap = np.where(sin_e > 0.0, turn_rate * d / (2.0 * sin_e), np.inf)
+    cap = np.where(np.isnan(cap), np.inf, cap)
+    floor = np.minimum(pref, np.asarray(min_speed, dtype=np.float64))
+    return np.asarray(np.maximum(np.minimum(pref, cap), floor))
+
+
+def guidance_speed(
+    guidance: str,
+    position: FloatArray,
+    waypoint: FloatArray,
+    yaw: FloatArray,
+    pitch: FloatArray,
+    pref_speed: ArrayLike,
+    turn_rate: float,
+    reach_distance: ArrayLike,
+) -> FloatArray:
+    """The preferred speed of each agent (B, N) under a guidance law (:data:`GUIDANCE`).
+
+    ``"direct"``: ``pref_speed`` (eq. 6.4).  ``"fit_turn"``: :func:`fit_turn_speed`
+    with the heading of ``yaw`` / ``pitch`` and the floor ``turn_rate * reach_distance /
+    2``.
+
+    >>> z = np.zeros((1, 1))
+    >>> guidance_speed("fit_turn", np.zeros((1, 1, 2)), np.array([[[0.0, 4.0]]]), z, z,
+    ...                2.0, 0.25, 0.6).tolist()
+    [[0.5]]
+    """
+    speed = np.broadcast_to(np.asarray(pref_speed, dtype=np.float64), position.shape[:-1])
+    if guidance == "direct":
+        return np.asarray(speed)
+    if guidance != "fit_turn":
+        raise ValueError(f"guidance must be one of {', '.join(GUIDANCE)}, got {guidance!r}")
+    if not np.isfinite(turn_rate):
+        return np.asarray(speed)
+    heading = direction_of(yaw, pitch, position.shape[-1])
+    floor = turn_rate * np.asarray(reach_distance, dtype=np.float64) / 2.0
+    return fit_turn_speed(waypoint - position, heading, speed, turn_rate, floor)
 
 
 def preferred_velocity(

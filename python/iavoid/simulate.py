@@ -298,6 +298,7 @@ def run(
     ignore_idle: bool = True,
     turn_rate: Optional[float] = None,
     params: Optional[Mapping[str, Any]] = None,
+    guidance: Optional[str] = None,
     deadlock_time: float = 20.0,
     stop_when_stuck: bool = False,
 ) -> Result:
@@ -320,6 +321,12 @@ def run(
         ignore_idle: agents that are done are invisible to the others (see above).
         turn_rate: override the scenario's heading-rate limit (rad/s; ``inf``: none).
         params: keyword parameters for the solver, over the scenario's defaults.
+        guidance: override the scenario's waypoint guidance (``iavoid.agents.GUIDANCE``):
+            ``"direct"`` (the thesis's, eq. 6.4, the default of every built-in scenario)
+            or ``"fit_turn"``, which caps the preferred speed so that the waypoint lies
+            outside the turning circle (``iavoid.agents.fit_turn_speed``): an agent
+            that finishes an avoidance manoeuvre close to its waypoint slows down
+            and reaches it instead of orbiting it under the turn-rate limit.
         deadlock_time: seconds without progress that make an agent "deadlocked".
         stop_when_stuck: end a run early once every agent is done or deadlocked
             (e.g. orbiting a waypoint it can no longer reach under the turn limit);
@@ -331,6 +338,8 @@ def run(
     sc = get(scenario)
     if turn_rate is not None:
         sc = sc.with_params(turn_rate=turn_rate)
+    if guidance is not None:
+        sc = sc.with_params(guidance=guidance)
     sensing_name, model = _resolve_sensing(sc, sensing)
     gens, seeds = _generators(seed, runs)
     bsz, n, dim = len(gens), sc.n_agents, sc.dim
@@ -450,7 +459,17 @@ def run(
             memory.ids[a] = ob.memory.ids
             memory.box[a] = ob.memory.box
         goal = _agents.current_waypoint(wps[a], sub.waypoint_index, counts)
-        pref = _agents.preferred_velocity(ob.position_estimate, goal, vpref[a], sc.arrival_time)
+        speed = _agents.guidance_speed(
+            sc.guidance,
+            ob.position_estimate,
+            goal,
+            sub.yaw,
+            sub.pitch,
+            vpref[a],
+            sc.turn_rate,
+            reach[a],
+        )
+        pref = _agents.preferred_velocity(ob.position_estimate, goal, speed, sc.arrival_time)
         pref = np.where(idle[..., None], 0.0, pref)
         obs = {
             "velocity": ob.velocity,

@@ -53,6 +53,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from iavoid._native import InvalidArgumentError
+from iavoid.agents import GUIDANCE
 from iavoid.sensors import (
     IDEAL,
     REPRESENTATIVE_2D,
@@ -147,6 +148,9 @@ class Scenario:
             ``||p_i - p_j|| < r_i + r_j - iota``.
         arrival_time: None for the thesis's constant preferred speed (eq. 6.4); a
             time in s makes the preferred speed ``min(v_pref, distance / arrival_time)``.
+        guidance: waypoint guidance law (``iavoid.agents.GUIDANCE``): ``"direct"``
+            (eq. 6.4, the thesis's) or ``"fit_turn"`` (the preferred speed capped so
+            that the waypoint lies outside the turning circle).
         idle_at_goal: True (the thesis): an agent at its last waypoint stops and goes
             idle; False (RVO2): it keeps steering to its goal and avoiding others.
         perturb_position, perturb_velocity: Monte-Carlo sigmas (m, m/s).
@@ -174,6 +178,7 @@ class Scenario:
     waypoint_radius: float = 0.1
     tolerance: float = 1e-3
     arrival_time: Optional[float] = None
+    guidance: str = "direct"
     idle_at_goal: bool = True
     perturb_position: float = 0.0
     perturb_velocity: float = 0.0
@@ -244,6 +249,7 @@ _SCALAR_FIELDS = {
     "waypoint_radius",
     "tolerance",
     "arrival_time",
+    "guidance",
     "perturb_position",
     "perturb_velocity",
 }
@@ -260,6 +266,10 @@ def _check_scalar(key: str, value: Any, source: str = "") -> None:
             raise ScenarioError(key, f"must be an integer >= 1, got {value!r}", source)
         return
     if key == "arrival_time" and value is None:
+        return
+    if key == "guidance":
+        if value not in GUIDANCE:
+            raise ScenarioError(key, f"must be one of {', '.join(GUIDANCE)}, got {value!r}", source)
         return
     if not _is_number(value) or math.isnan(value):
         raise ScenarioError(key, f"must be a number, got {value!r}", source)
@@ -393,7 +403,8 @@ def from_dict(data: Mapping[str, Any], source: str = "") -> Scenario:
     for key in _SCALAR_FIELDS - {"perturb_position", "perturb_velocity"}:
         if key in data:
             _check_scalar(key, data[key], src)
-            scalars[key] = data[key] if key in ("max_steps", "max_neighbors") else float(data[key])
+            keep = key in ("max_steps", "max_neighbors", "guidance")
+            scalars[key] = data[key] if keep else float(data[key])
     if "idle_at_goal" in data:
         if not isinstance(data["idle_at_goal"], bool):
             raise ScenarioError(
