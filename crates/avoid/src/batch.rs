@@ -64,6 +64,67 @@ pub struct ObservationBatch<'a> {
     pub max_speed: &'a [f64],
 }
 
+/// Owned storage for an [`ObservationBatch`]: the same fields in buffers of
+/// any type that views as a slice (`Vec` by default; the Python binding uses
+/// pooled buffers), borrowed as a batch by [`ObservationBuffers::batch`].
+///
+/// ```
+/// use iavoid::batch::{avoid_observations, Dims, ObservationBuffers};
+/// use iavoid::method::{Method, Solver};
+/// use iavoid::orca::Obstacles;
+/// let obs: ObservationBuffers = ObservationBuffers {
+///     dims: Dims { worlds: 1, agents: 1, slots: 0, dim: 2 },
+///     velocity: vec![0.0; 4],
+///     pref_velocity: vec![1.0, 0.0],
+///     rel_position: vec![], rel_velocity: vec![], neighbor_radius: vec![], mask: vec![],
+///     position: None, radius: vec![0.5], max_speed: vec![2.0],
+/// };
+/// let solver = Solver::new(Method::Vo, &[]).unwrap();
+/// let out = avoid_observations(&solver, &obs.batch(), &Obstacles::empty()).unwrap();
+/// assert_eq!(out.velocity, vec![1.0, 0.0]);
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObservationBuffers<F = Vec<f64>, M = Vec<bool>> {
+    /// Sizes.
+    pub dims: Dims,
+    /// See [`ObservationBatch::velocity`].
+    pub velocity: F,
+    /// See [`ObservationBatch::pref_velocity`].
+    pub pref_velocity: F,
+    /// See [`ObservationBatch::rel_position`].
+    pub rel_position: F,
+    /// See [`ObservationBatch::rel_velocity`].
+    pub rel_velocity: F,
+    /// See [`ObservationBatch::neighbor_radius`].
+    pub neighbor_radius: F,
+    /// See [`ObservationBatch::mask`].
+    pub mask: M,
+    /// See [`ObservationBatch::position`].
+    pub position: Option<F>,
+    /// See [`ObservationBatch::radius`].
+    pub radius: F,
+    /// See [`ObservationBatch::max_speed`].
+    pub max_speed: F,
+}
+
+impl<F: AsRef<[f64]>, M: AsRef<[bool]>> ObservationBuffers<F, M> {
+    /// The buffers as a borrowed batch.
+    pub fn batch(&self) -> ObservationBatch<'_> {
+        ObservationBatch {
+            dims: self.dims,
+            velocity: self.velocity.as_ref(),
+            pref_velocity: self.pref_velocity.as_ref(),
+            rel_position: self.rel_position.as_ref(),
+            rel_velocity: self.rel_velocity.as_ref(),
+            neighbor_radius: self.neighbor_radius.as_ref(),
+            mask: self.mask.as_ref(),
+            position: self.position.as_ref().map(AsRef::as_ref),
+            radius: self.radius.as_ref(),
+            max_speed: self.max_speed.as_ref(),
+        }
+    }
+}
+
 /// The world-state inputs.
 #[derive(Clone, Copy, Debug)]
 pub struct WorldBatch<'a> {

@@ -22,7 +22,7 @@
 
 use crate::bytes::Bytes;
 use iavoid::batch::{
-    avoid_observations, avoid_world, unravel, DecisionBatch, Dims, ObservationBatch, WorldBatch,
+    avoid_observations, avoid_world, unravel, DecisionBatch, Dims, ObservationBuffers, WorldBatch,
 };
 use iavoid::error::InvalidArgument;
 use iavoid::method::{Method, Solver};
@@ -234,88 +234,60 @@ fn radii(r: &mut Bytes<'_>, n: usize, limit: f64) -> Vec<f64> {
 }
 
 /// The observation arrays, owned.
-#[derive(Clone, Debug)]
-struct Obs {
-    dims: Dims,
-    velocity: Vec<f64>,
-    pref_velocity: Vec<f64>,
-    rel_position: Vec<f64>,
-    rel_velocity: Vec<f64>,
-    neighbor_radius: Vec<f64>,
-    mask: Vec<bool>,
-    position: Option<Vec<f64>>,
-    radius: Vec<f64>,
-    max_speed: Vec<f64>,
+type Obs = ObservationBuffers;
+
+/// Valid observations of `dims` from the fuzzer's bytes.
+fn read_obs(r: &mut Bytes<'_>, dims: Dims, limit: f64, with_position: bool) -> Obs {
+    let Dims {
+        worlds: b,
+        agents: n,
+        slots: k,
+        dim: d,
+    } = dims;
+    let (bn, bnk) = (b * n, b * n * k);
+    Obs {
+        dims,
+        velocity: pairs(r, bn * d, limit, false),
+        pref_velocity: values(r, bn * d, limit),
+        rel_position: pairs(r, bnk * d, limit, false),
+        rel_velocity: pairs(r, bnk * d, limit, false),
+        neighbor_radius: pairs(r, bnk, limit, true),
+        mask: (0..bnk).map(|_| r.below(4) != 0).collect(),
+        position: with_position.then(|| values(r, bn * d, limit)),
+        radius: radii(r, bn, limit),
+        max_speed: (0..bn).map(|_| r.non_negative(limit)).collect(),
+    }
 }
 
-impl Obs {
-    fn read(r: &mut Bytes<'_>, dims: Dims, limit: f64, with_position: bool) -> Obs {
-        let Dims {
-            worlds: b,
-            agents: n,
-            slots: k,
-            dim: d,
-        } = dims;
-        let (bn, bnk) = (b * n, b * n * k);
-        Obs {
-            dims,
-            velocity: pairs(r, bn * d, limit, false),
-            pref_velocity: values(r, bn * d, limit),
-            rel_position: pairs(r, bnk * d, limit, false),
-            rel_velocity: pairs(r, bnk * d, limit, false),
-            neighbor_radius: pairs(r, bnk, limit, true),
-            mask: (0..bnk).map(|_| r.below(4) != 0).collect(),
-            position: with_position.then(|| values(r, bn * d, limit)),
-            radius: radii(r, bn, limit),
-            max_speed: (0..bn).map(|_| r.non_negative(limit)).collect(),
-        }
-    }
-
-    fn batch(&self) -> ObservationBatch<'_> {
-        ObservationBatch {
-            dims: self.dims,
-            velocity: &self.velocity,
-            pref_velocity: &self.pref_velocity,
-            rel_position: &self.rel_position,
-            rel_velocity: &self.rel_velocity,
-            neighbor_radius: &self.neighbor_radius,
-            mask: &self.mask,
-            position: self.position.as_deref(),
-            radius: &self.radius,
-            max_speed: &self.max_speed,
-        }
-    }
-
-    /// The same agents in reverse order (over the flat B·N axis).
-    fn reversed(&self) -> Obs {
-        let Dims {
-            worlds: b,
-            agents: n,
-            slots: k,
-            dim: d,
-        } = self.dims;
-        let rev = |v: &[f64], per: usize| -> Vec<f64> {
-            (0..b * n)
-                .rev()
-                .flat_map(|i| v[i * per..(i + 1) * per].iter().copied())
-                .collect()
-        };
-        let mask: Vec<bool> = (0..b * n)
+/// The same agents in reverse order (over the flat B·N axis).
+fn reversed(o: &Obs) -> Obs {
+    let Dims {
+        worlds: b,
+        agents: n,
+        slots: k,
+        dim: d,
+    } = o.dims;
+    let rev = |v: &[f64], per: usize| -> Vec<f64> {
+        (0..b * n)
             .rev()
-            .flat_map(|i| self.mask[i * k..(i + 1) * k].iter().copied())
-            .collect();
-        Obs {
-            dims: self.dims,
-            velocity: rev(&self.velocity, 2 * d),
-            pref_velocity: rev(&self.pref_velocity, d),
-            rel_position: rev(&self.rel_position, 2 * k * d),
-            rel_velocity: rev(&self.rel_velocity, 2 * k * d),
-            neighbor_radius: rev(&self.neighbor_radius, 2 * k),
-            mask,
-            position: self.position.as_ref().map(|p| rev(p, d)),
-            radius: rev(&self.radius, 1),
-            max_speed: rev(&self.max_speed, 1),
-        }
+            .flat_map(|i| v[i * per..(i + 1) * per].iter().copied())
+            .collect()
+    };
+    let mask: Vec<bool> = (0..b * n)
+        .rev()
+        .flat_map(|i| o.mask[i * k..(i + 1) * k].iter().copied())
+        .collect();
+    Obs {
+        dims: o.dims,
+        velocity: rev(&o.velocity, 2 * d),
+        pref_velocity: rev(&o.pref_velocity, d),
+        rel_position: rev(&o.rel_position, 2 * k * d),
+        rel_velocity: rev(&o.rel_velocity, 2 * k * d),
+        neighbor_radius: rev(&o.neighbor_radius, 2 * k),
+        mask,
+        position: o.position.as_ref().map(|p| rev(p, d)),
+        radius: rev(&o.radius, 1),
+        max_speed: rev(&o.max_speed, 1),
     }
 }
 
@@ -524,7 +496,7 @@ fn run_observations(
 ) {
     let (solver, obstacles) = (setup.solver, setup.obstacles);
     let with_position = need_position || r.flag();
-    let mut o = Obs::read(r, dims, limit, with_position);
+    let mut o = read_obs(r, dims, limit, with_position);
     let fault = if r.below(8) == 0 {
         plant_observation_fault(r, &mut o)
     } else {
@@ -546,7 +518,7 @@ fn run_observations(
         panic!("{what}: {f}\ninput: {o:?}");
     }
     // Agent order must not matter (results are per agent, scratch reused).
-    let reversed = o.reversed();
+    let reversed = reversed(&o);
     let rev = no_panic(&what, &reversed, || {
         avoid_observations(solver, &reversed.batch(), obstacles)
     })
