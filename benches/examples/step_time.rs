@@ -58,19 +58,21 @@ fn main() {
         neighbor_dist: NEIGHBOR_DIST,
         max_neighbors: MAX_NEIGHBORS,
     };
-    let (mut wall, mut cpu) = (Vec::with_capacity(reps), Vec::with_capacity(reps));
+    let (mut wall, mut cpu, mut faults) = (Vec::new(), Vec::new(), Vec::new());
     let mut check = 0.0;
     for _ in 0..reps {
-        let (t, c) = (Instant::now(), thread_cpu());
+        let (t, c, f) = (Instant::now(), thread_cpu(), minor_faults());
         let out = avoid_world(&solver, &world, &Obstacles::empty()).expect("valid input");
         wall.push(t.elapsed().as_secs_f64());
         cpu.push(thread_cpu() - c);
+        faults.push((minor_faults() - f) as f64);
         check += out.velocity[0];
     }
     println!(
-        "{{\"median\": {}, \"median_cpu\": {}, \"check\": {}}}",
+        "{{\"median\": {}, \"median_cpu\": {}, \"median_minor_faults\": {}, \"check\": {}}}",
         median(wall),
         median(cpu),
+        median(faults),
         check
     );
 }
@@ -90,4 +92,14 @@ fn thread_cpu() -> f64 {
     let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
     assert_eq!(rc, 0, "CLOCK_THREAD_CPUTIME_ID unavailable");
     t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+}
+
+/// Minor page faults of this thread so far (`getrusage(RUSAGE_THREAD)`).
+fn minor_faults() -> i64 {
+    // SAFETY: an all-zero `rusage` is a valid value of this plain C struct.
+    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    // SAFETY: `u` is a valid, writable rusage for the duration of the call.
+    let rc = unsafe { libc::getrusage(libc::RUSAGE_THREAD, &mut u) };
+    assert_eq!(rc, 0, "getrusage(RUSAGE_THREAD) failed");
+    u.ru_minflt
 }

@@ -4,9 +4,14 @@
 //! integer dtypes convert to `f64`; booleans, strings and objects are rejected
 //! (strings would otherwise convert silently). Non-contiguous and read-only
 //! arrays work: `ascontiguousarray` makes a C-ordered view or copy, which is
-//! then copied once into a `Vec` the compute owns (so the GIL can be released).
+//! then copied once into a buffer the compute owns (so the GIL can be released
+//! without reading memory another Python thread may write). The buffers come
+//! from [`super::pool`], so the copy lands in memory already faulted in.
+//! A contiguous float64 (or bool) input is copied exactly once; other dtypes
+//! or layouts are first converted by numpy (a second copy).
 
 use super::errors::to_py;
+use super::pool::{Pooled, BOOLS, FLOATS};
 use crate::error::InvalidArgument;
 use numpy::{
     PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
@@ -16,7 +21,7 @@ use pyo3::prelude::*;
 /// A float64 array copied out of Python.
 pub struct FloatArray {
     /// Row-major values.
-    pub data: Vec<f64>,
+    pub data: Pooled<f64>,
     /// numpy shape.
     pub shape: Vec<usize>,
 }
@@ -58,13 +63,13 @@ pub fn float_array(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<FloatArray> {
         .map_err(|_| bad(py, name, "could not convert to float64".to_string()))?;
     let ro = f.readonly();
     Ok(FloatArray {
-        data: ro.as_slice()?.to_vec(),
+        data: FLOATS.copy_of(ro.as_slice()?),
         shape: arr.shape().to_vec(),
     })
 }
 
 /// `obj` as a bool array with its shape (bool dtype, or integers 0/1).
-pub fn bool_array(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<bool>, Vec<usize>)> {
+pub fn bool_array(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Pooled<bool>, Vec<usize>)> {
     let py = obj.py();
     let arr = as_ndarray(obj, name)?;
     let dtype = arr.dtype();
@@ -76,7 +81,7 @@ pub fn bool_array(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<bool>, Ve
             .cast::<PyArrayDyn<bool>>()
             .map_err(|_| bad(py, name, "could not convert to bool".to_string()))?;
         let ro = b.readonly();
-        return Ok((ro.as_slice()?.to_vec(), arr.shape().to_vec()));
+        return Ok((BOOLS.copy_of(ro.as_slice()?), arr.shape().to_vec()));
     }
     if matches!(kind, b'i' | b'u') {
         let f = float_array(obj, name)?;
@@ -86,7 +91,9 @@ pub fn bool_array(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<bool>, Ve
                     .at(crate::batch::unravel(i, &f.shape));
             return Err(to_py(py, &e));
         }
-        return Ok((f.data.iter().map(|&x| x == 1.0).collect(), f.shape));
+        let mut b = BOOLS.take(f.data.len());
+        b.extend(f.data.iter().map(|&x| x == 1.0));
+        return Ok((b, f.shape));
     }
     Err(bad(
         py,
@@ -125,18 +132,17 @@ pub fn count(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<usize> {
 /// the caller gave (0, 1 or 2), so errors can index the caller's array.
 pub struct PerAgent {
     /// `B·N` values, row-major.
-    pub values: Vec<f64>,
+    pub values: Pooled<f64>,
     /// 0 for a scalar, 1 for `(N,)`, 2 for `(B, N)`.
     pub ndim: usize,
 }
 
-impl PerAgent {
-    /// An index into the expanded `(B, N)` (or `(N,)`) array, as an index into
-    /// the caller's array: its last `ndim` entries (`None` for a scalar).
-    pub fn caller_index(&self, index: Option<Vec<usize>>) -> Option<Vec<usize>> {
-        let ix = index?;
-        (self.ndim > 0).then(|| ix[ix.len().saturating_sub(self.ndim)..].to_vec())
-    }
+/// An index into an expanded `(B, N)` (or `(N,)`) per-agent array, as an
+/// index into the caller's array of `ndim` axes: its last `ndim` entries
+/// (`None` for a scalar).
+pub fn caller_index(ndim: usize, index: Option<Vec<usize>>) -> Option<Vec<usize>> {
+    let ix = index?;
+    (ndim > 0).then(|| ix[ix.len().saturating_sub(ndim)..].to_vec())
 }
 
 /// A per-agent parameter: scalar, `(N,)` (shared by every world) or `(B, N)`,
@@ -152,8 +158,14 @@ pub fn per_agent(
     let total = worlds * agents;
     let ndim = a.shape.len();
     let values = match a.shape.as_slice() {
-        [] => vec![a.data[0]; total],
-        [n] if *n == agents => a.data.iter().copied().cycle().take(total).collect(),
+        [] => FLOATS.filled(a.data[0], total),
+        [n] if *n == agents => {
+            let mut v = FLOATS.take(total);
+            for _ in 0..worlds {
+                v.extend_from_slice(&a.data);
+            }
+            v
+        }
         [b, n] if batched && *b == worlds && *n == agents => a.data,
         shape => {
             let want = if batched {

@@ -8,6 +8,7 @@ use pyo3::prelude::*;
 pub mod arrays;
 pub mod errors;
 pub mod interval;
+pub mod pool;
 pub mod solvers;
 
 /// The `iavoid._native` module.

@@ -5,10 +5,11 @@
 //! `python/iavoid/solvers.py`; these functions take everything explicitly.
 
 use super::arrays::{
-    bool_array, count, expect_shape, float_array, per_agent, scalar, FloatArray, PerAgent,
+    bool_array, caller_index, count, expect_shape, float_array, per_agent, scalar, FloatArray,
 };
 use super::errors::{catch_panic, to_py};
-use crate::batch::{self, DecisionBatch, Dims, ObservationBatch, WorldBatch};
+use super::pool::Pooled;
+use crate::batch::{self, DecisionBatch, Dims, ObservationBuffers, WorldBatch};
 use crate::error::InvalidArgument;
 use crate::ia::Explanation;
 use crate::method::{Method, Solver};
@@ -29,24 +30,21 @@ fn core_err(
     py: Python<'_>,
     mut e: InvalidArgument,
     batched: bool,
-    per_agent: [(&str, &PerAgent); 2],
+    per_agent: [(&str, usize); 2],
 ) -> PyErr {
     if !batched {
         if let Some(ix) = e.index.as_mut().filter(|ix| ix.len() > 1) {
             ix.remove(0);
         }
     }
-    if let Some((_, p)) = per_agent.iter().find(|(name, _)| *name == e.name) {
-        e.index = p.caller_index(e.index.take());
+    if let Some(&(_, ndim)) = per_agent.iter().find(|(name, _)| *name == e.name) {
+        e.index = caller_index(ndim, e.index.take());
     }
     to_py(py, &e)
 }
 
 /// No per-agent parameter (for [`core_err`] in calls without any).
-const NONE: PerAgent = PerAgent {
-    values: Vec::new(),
-    ndim: 0,
-};
+const NONE: (&str, usize) = ("", 0);
 
 /// A new numpy array of `shape` owning `data` (no copy).
 fn array<'py, T: numpy::Element>(
@@ -200,7 +198,7 @@ pub fn neighbors<'py>(
     let table = compute(py, "neighbors", || {
         batch::neighbors(&p.data, b, n, d, nd, k)
     })?
-    .map_err(|e| core_err(py, e, batched, [("", &NONE), ("", &NONE)]))?;
+    .map_err(|e| core_err(py, e, batched, [NONE, NONE]))?;
     let shape: Vec<usize> = if batched { vec![b, n, k] } else { vec![n, k] };
     array(py, table, &shape)
 }
@@ -292,7 +290,7 @@ pub fn avoid_world<'py>(
             py,
             e,
             batched,
-            [("radius", &radius), ("max_speed", &max_speed)],
+            [("radius", radius.ndim), ("max_speed", max_speed.ndim)],
         )
     })?;
     let lead: Vec<usize> = if batched { vec![b, n] } else { vec![n] };
@@ -307,19 +305,14 @@ pub fn avoid_world<'py>(
     Ok((velocity, info))
 }
 
-/// The observation arrays, copied and shape-checked against each other.
+/// The observation arrays, copied (into pooled buffers) and shape-checked
+/// against each other.
 struct Observed {
-    dims: Dims,
+    buffers: ObservationBuffers<Pooled<f64>, Pooled<bool>>,
     batched: bool,
-    velocity: Vec<f64>,
-    pref_velocity: Vec<f64>,
-    rel_position: Vec<f64>,
-    rel_velocity: Vec<f64>,
-    neighbor_radius: Vec<f64>,
-    mask: Vec<bool>,
-    position: Option<Vec<f64>>,
-    radius: PerAgent,
-    max_speed: PerAgent,
+    /// The caller's axes of `radius` and `max_speed` (0, 1 or 2).
+    radius_ndim: usize,
+    max_speed_ndim: usize,
 }
 
 impl Observed {
@@ -414,52 +407,51 @@ impl Observed {
             }
             None => None,
         };
+        let radius = per_agent(radius, "radius", b, n, batched)?;
+        let max_speed = per_agent(max_speed, "max_speed", b, n, batched)?;
         Ok(Observed {
-            dims: Dims {
-                worlds: b,
-                agents: n,
-                slots: k,
-                dim: d,
+            buffers: ObservationBuffers {
+                dims: Dims {
+                    worlds: b,
+                    agents: n,
+                    slots: k,
+                    dim: d,
+                },
+                velocity: v.data,
+                pref_velocity: pv.data,
+                rel_position: rp.data,
+                rel_velocity: rv.data,
+                neighbor_radius: nr.data,
+                mask: m,
+                position,
+                radius: radius.values,
+                max_speed: max_speed.values,
             },
             batched,
-            velocity: v.data,
-            pref_velocity: pv.data,
-            rel_position: rp.data,
-            rel_velocity: rv.data,
-            neighbor_radius: nr.data,
-            mask: m,
-            position,
-            radius: per_agent(radius, "radius", b, n, batched)?,
-            max_speed: per_agent(max_speed, "max_speed", b, n, batched)?,
+            radius_ndim: radius.ndim,
+            max_speed_ndim: max_speed.ndim,
         })
     }
 
-    fn batch(&self) -> ObservationBatch<'_> {
-        ObservationBatch {
-            dims: self.dims,
-            velocity: &self.velocity,
-            pref_velocity: &self.pref_velocity,
-            rel_position: &self.rel_position,
-            rel_velocity: &self.rel_velocity,
-            neighbor_radius: &self.neighbor_radius,
-            mask: &self.mask,
-            position: self.position.as_deref(),
-            radius: &self.radius.values,
-            max_speed: &self.max_speed.values,
-        }
+    fn dims(&self) -> Dims {
+        self.buffers.dims
     }
 
-    /// The per-agent parameters, for [`core_err`].
-    fn per_agent(&self) -> [(&'static str, &PerAgent); 2] {
-        [("radius", &self.radius), ("max_speed", &self.max_speed)]
+    /// The per-agent parameters' axes, for [`core_err`].
+    fn per_agent(&self) -> [(&'static str, usize); 2] {
+        [
+            ("radius", self.radius_ndim),
+            ("max_speed", self.max_speed_ndim),
+        ]
     }
 
     /// `(B, N)` or `(N,)`, followed by `tail`.
     fn shape(&self, tail: &[usize]) -> Vec<usize> {
+        let dims = self.dims();
         let lead = if self.batched {
-            vec![self.dims.worlds, self.dims.agents]
+            vec![dims.worlds, dims.agents]
         } else {
-            vec![self.dims.agents]
+            vec![dims.agents]
         };
         lead.into_iter().chain(tail.iter().copied()).collect()
     }
@@ -500,14 +492,14 @@ pub fn avoid<'py>(
         max_speed,
     )?;
     let dt = scalar(dt, "dt")?;
-    let solver = solver(py, method, o.dims.dim, &[("dt", Some(dt))], params)?;
+    let solver = solver(py, method, o.dims().dim, &[("dt", Some(dt))], params)?;
     let obstacles = self::obstacles(py, obstacles)?;
-    let obs = o.batch();
+    let obs = o.buffers.batch();
     let out = compute(py, method, || {
         batch::avoid_observations(&solver, &obs, &obstacles)
     })?
     .map_err(|e| core_err(py, e, o.batched, o.per_agent()))?;
-    let velocity = array(py, out.velocity.clone(), &o.shape(&[o.dims.dim]))?;
+    let velocity = array(py, out.velocity.clone(), &o.shape(&[o.dims().dim]))?;
     Ok((velocity, info(py, out, &o.shape(&[]))?))
 }
 
@@ -518,7 +510,7 @@ fn explanation_arrays<'py, const D: usize>(
     o: &Observed,
     rows: Vec<(crate::agent::Decision<D>, Explanation<D>, Vec<usize>)>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let k = o.dims.slots;
+    let k = o.dims().slots;
     let total = rows.len();
     let nan = f64::NAN;
     let mut tau = vec![nan; total * k * 2];
@@ -622,11 +614,11 @@ pub fn ia_explain<'py>(
         max_speed,
     )?;
     let dt = scalar(dt, "dt")?;
-    let Solver::Ia(p) = solver(py, "ia", o.dims.dim, &[("dt", Some(dt))], params)? else {
+    let Solver::Ia(p) = solver(py, "ia", o.dims().dim, &[("dt", Some(dt))], params)? else {
         unreachable!("Method::Ia always configures Solver::Ia")
     };
-    let obs = o.batch();
-    if o.dims.dim == 2 {
+    let obs = o.buffers.batch();
+    if o.dims().dim == 2 {
         let rows = compute(py, "ia_explain", || {
             batch::explain_observations::<2>(&p, &obs)
         })?
