@@ -220,7 +220,9 @@ fn solve<const D: usize>(
             let slot = scratch.order.len() as u32;
             scratch.order.push((w.held, key, k as u32, slot));
             scratch.regions.extend(w.region.iter().copied());
-            scratch.shifts.extend(w.shift.iter().copied());
+            if params.disjoint == Disjoint::Add {
+                scratch.shifts.extend(w.shift.iter().copied());
+            }
         }
         if let Some(rows) = rows.as_deref_mut() {
             rows.push(NeighborExplanation {

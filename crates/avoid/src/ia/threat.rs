@@ -2,7 +2,7 @@
 //! threat test, the correction `[r_vsi]` and the region (eqs. 6.10–6.17).
 
 use super::geom::{heading, left_of};
-use super::options::{IaParams, Region, Share, Side};
+use super::options::{Disjoint, IaParams, Region, Share, Side};
 use crate::agent::{BoxAgent, BoxNeighbor, Vector};
 use iavoid_interval::{contains, dot, from_point, norm, normalize, IVec, Interval};
 
@@ -22,7 +22,8 @@ pub(crate) struct Work<const D: usize> {
     /// The region's offset from the uncorrected course in the region's space
     /// (what [`super::Disjoint::Add`] adds): `[r_vsi]/[τ_c]` for the velocity
     /// and heading regions, `[r_vsi]` for position; zero for held threats,
-    /// the empty box for non-threats.
+    /// the empty box for non-threats and unless [`super::Disjoint::Add`]
+    /// (the only reader).
     pub shift: IVec<D>,
     /// Judged a threat.
     pub threat: bool,
@@ -558,25 +559,31 @@ pub(crate) fn neighbor_work<const D: usize>(
     let vi = &agent.velocity;
     // eq. 6.17: [U_j] = [v_i][τ] + [r_vsi].
     let displacement = || IVec::<D>::from_fn(|k, _| vi[k] * tau_c + correction[k]);
-    work.shift = match &lateral {
-        None => IVec::<D>::repeat(Interval::ZERO),
-        Some((amount, dir)) => match params.region {
-            Region::Position => scale(*amount, dir),
-            Region::Heading | Region::Velocity => scale(*amount / tau_c, dir),
-        },
+    // The region's offset in the velocity space, `[r_vsi]/[τ_c]` =
+    // `[d̂]·(amount/[τ_c])`: one division instead of D.
+    let step = match (&lateral, params.region) {
+        (Some((amount, dir)), Region::Heading | Region::Velocity) => {
+            Some(scale(*amount / tau_c, dir))
+        }
+        _ => None,
     };
+    // Only Disjoint::Add reads the shift.
+    if params.disjoint == Disjoint::Add {
+        work.shift = match (&lateral, step) {
+            (None, _) => IVec::<D>::repeat(Interval::ZERO),
+            (Some(_), Some(step)) => step,
+            (Some((amount, dir)), None) => scale(*amount, dir),
+        };
+    }
     work.correction = correction;
     work.region = match params.region {
         Region::Position => displacement(),
         Region::Heading => normalize(&displacement()).map(|x| x * ctx.pref_speed),
         // [v_i] + [r_vsi]/[τ] = [v_i] + [d̂]·(amount/[τ]): each variable
-        // once either way, so the same range, with one division instead of D.
-        Region::Velocity => match &lateral {
+        // once either way, so the same range.
+        Region::Velocity => match step {
             None => *vi,
-            Some((amount, dir)) => {
-                let q = *amount / tau_c;
-                IVec::<D>::from_fn(|k, _| vi[k] + dir[k] * q)
-            }
+            Some(step) => vi + step,
         },
     };
     work
