@@ -49,6 +49,8 @@ mod interval;
 mod mul_avx;
 mod rounding;
 mod set_ops;
+#[cfg(all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma"))]
+mod unit_avx;
 mod vector;
 
 pub use elementary::{atan2, LIBM_ULPS};

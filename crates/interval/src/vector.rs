@@ -7,7 +7,7 @@
 
 use crate::rounding::{
     add_down, add_up, div_down, div_up, mul_down, mul_up, pred_if, prod_err, quot_dir, sel,
-    sqrt_down, sqrt_res, sqrt_up, succ_if, two_sum_err_small, HAS_FMA,
+    sqrt_down, sqrt_res, sqrt_up, succ_if, two_sum_err_small, HAS_FMA, PHI,
 };
 use crate::{IVec, Interval};
 use nalgebra::SVector;
@@ -204,13 +204,175 @@ pub fn normalize<const D: usize>(v: &IVec<D>) -> IVec<D> {
         return empty_box();
     }
     let sq: [Interval; D] = std::array::from_fn(|k| v[k].sqr());
-    IVec::<D>::from_fn(|k, _| {
+    // Each component's range needs two bounds, each one u↑(x, s) (see
+    // `unit_arg`): the 2D bounds are evaluated together as four lanes, 3D
+    // in two groups (six lanes and two idle ones), so the square roots and
+    // divisions of a group issue together (as vector instructions where the
+    // target has them).
+    let mut lanes = [UnitLane::IDLE; 8];
+    for k in 0..D.min(4) {
         // The sum of the other squares, starting from the first of them (no
         // `0 + …` step).
         let mut others = (0..D).filter(|&j| j != k).map(|j| sq[j]);
         let first = others.next().unwrap_or(Interval::ZERO);
-        unit_component_range(v[k], others.fold(first, |acc, q| acc + q))
+        let ss = others.fold(first, |acc, q| acc + q);
+        let (hi, lo) = unit_args(v[k], ss);
+        lanes[2 * k] = hi;
+        lanes[2 * k + 1] = lo;
+    }
+    let mut bounds = [0.0; 8];
+    for g in 0..(2 * D.min(4)).div_ceil(4) {
+        let group: [UnitLane; 4] = std::array::from_fn(|i| lanes[4 * g + i]);
+        bounds[4 * g..4 * g + 4].copy_from_slice(&unit_up4(&group));
+    }
+    IVec::<D>::from_fn(|k, _| {
+        if k >= 4 {
+            // D > 4: one component at a time.
+            let mut others = (0..D).filter(|&j| j != k).map(|j| sq[j]);
+            let first = others.next().unwrap_or(Interval::ZERO);
+            return unit_component_range(v[k], others.fold(first, |acc, q| acc + q));
+        }
+        // The lower bound is −u↑(−x₁, s) (u is odd in x).
+        Interval::raw((-bounds[2 * k + 1]).max(-1.0), bounds[2 * k].min(1.0))
     })
+}
+
+/// One bound of [`unit_component_range`] as a lane of [`unit_up4`]: the
+/// value `u↑(x, s)` to compute, or a constant (`konst`, not NaN) where the
+/// formula meets the excluded zero vector.
+#[derive(Clone, Copy)]
+struct UnitLane {
+    x: f64,
+    s: f64,
+    konst: f64,
+}
+
+impl UnitLane {
+    /// A lane with nothing to compute (an argument on the fast range).
+    const IDLE: UnitLane = UnitLane {
+        x: 1.0,
+        s: 1.0,
+        konst: 0.0,
+    };
+
+    fn eval(x: f64, s: f64) -> UnitLane {
+        UnitLane {
+            x,
+            s,
+            konst: f64::NAN,
+        }
+    }
+
+    fn constant(c: f64) -> UnitLane {
+        UnitLane {
+            x: 1.0,
+            s: 1.0,
+            konst: c,
+        }
+    }
+}
+
+/// The two bounds of [`unit_component_range`] as lanes: `(hi, lo)` with
+/// `sup = u↑(hi)` and `inf = −u↑(lo)` (before the clamp to `[−1, 1]`).
+fn unit_args(xs: Interval, ss: Interval) -> (UnitLane, UnitLane) {
+    let (x1, x2) = (xs.inf(), xs.sup());
+    let (s1, s2) = (ss.inf(), ss.sup());
+    let hi = if x2 > 0.0 {
+        UnitLane::eval(x2, s1)
+    } else if s2 > 0.0 {
+        UnitLane::eval(x2, s2)
+    } else if x1 < 0.0 {
+        UnitLane::constant(-1.0) // others are all zero: u = -1 wherever x < 0
+    } else {
+        UnitLane::constant(1.0) // the zero box: undefined direction
+    };
+    // inf u = unit_down(x₁, ·) = −u↑(−x₁, ·); the constants are negated too.
+    let lo = if x1 < 0.0 {
+        UnitLane::eval(-x1, s1)
+    } else if s2 > 0.0 {
+        UnitLane::eval(-x1, s2)
+    } else if x2 > 0.0 {
+        UnitLane::constant(-1.0)
+    } else {
+        UnitLane::constant(1.0)
+    };
+    (hi, lo)
+}
+
+/// [`unit_up`] of four lanes (constants passed through). When every lane
+/// is on the fast range, one directed chain per lane whose rounding
+/// direction is a data select (so the four chains are the same
+/// instructions, which the compiler vectorises): with `m = |x|` and `σ =
+/// −1` (round down) for `x > 0`, `+1` (up) for `x < 0`, `den = √(m² + s)`
+/// rounded toward `σ` at each of its three steps and `u↑ = −σ·(m / den)`
+/// rounded toward `−σ` — exactly [`unit_up_fast`]'s `x > 0` or `x < 0`
+/// lane, so the same bound bit for bit (tested). Otherwise lane by lane.
+#[inline(always)]
+fn unit_up4(lanes: &[UnitLane; 4]) -> [f64; 4] {
+    let fast = lanes.iter().all(|l| {
+        (FAST_MIN..=FAST_MAX).contains(&l.x.abs()) & (l.s <= FAST_MAX * FAST_MAX) & (l.s >= 0.0)
+    });
+    let out: [f64; 4] = if fast {
+        unit_up4_fast(&lanes.map(|l| l.x), &lanes.map(|l| l.s))
+    } else {
+        std::array::from_fn(|i| {
+            if lanes[i].konst.is_nan() {
+                unit_up(lanes[i].x, lanes[i].s)
+            } else {
+                0.0
+            }
+        })
+    };
+    std::array::from_fn(|i| {
+        if lanes[i].konst.is_nan() {
+            out[i]
+        } else {
+            lanes[i].konst
+        }
+    })
+}
+
+/// [`unit_up4`]'s fast path: AVX vector code where the target has AVX and
+/// FMA, else [`unit_up_lane`] per lane (the same bounds).
+#[inline(always)]
+fn unit_up4_fast(x: &[f64; 4], s: &[f64; 4]) -> [f64; 4] {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma"))]
+    return crate::unit_avx::unit_up4_avx(x, s);
+    #[allow(unreachable_code)]
+    std::array::from_fn(|i| unit_up_lane(x[i], s[i]))
+}
+
+/// One lane of [`unit_up4`]'s fast path (`FAST_MIN ≤ |x| ≤ FAST_MAX`,
+/// `0 ≤ s ≤ FAST_MAX²`): each step is rounded to nearest and moved one ulp
+/// toward `σ` when its exact residual lies on the other side
+/// (`r + σ·|r|·φ` is [`pred_if`] for `σ = −1`, [`succ_if`] for `+1`).
+#[inline(always)]
+fn unit_up_lane(x: f64, s: f64) -> f64 {
+    let m = x.abs();
+    let pos = x > 0.0;
+    // σ: −1 rounds the denominator down (x > 0), +1 up (x < 0).
+    let sigma = sel(pos, -1.0, 1.0);
+    // Toward σ when the exact value is on σ's side of the rounded one.
+    let toward = |r: f64, below: bool, above: bool| {
+        let step = (pos & below) | (!pos & above);
+        r + if step { sigma * (r.abs() * PHI) } else { 0.0 }
+    };
+    let p = m * m;
+    let e = prod_err::<HAS_FMA>(m, m, p);
+    let p = toward(p, e < 0.0, e > 0.0);
+    let t = p + s;
+    let et = two_sum_err_small(p, s, t);
+    let t = toward(t, et < 0.0, et > 0.0);
+    let r = t.sqrt();
+    let (d, e) = sqrt_res::<HAS_FMA>(t, r);
+    let den = toward(r, d < e, d > e);
+    let q = m / den;
+    let dir = quot_dir::<HAS_FMA>(m, den, q);
+    // The quotient toward −σ: up for x > 0 (then u↑ = q), down for x < 0
+    // (then u↑ = −q).
+    let step = (pos & (dir > 0.0)) | (!pos & (dir < 0.0));
+    let q = q - if step { sigma * (q * PHI) } else { 0.0 };
+    -sigma * q
 }
 
 /// Range of `x / √(x² + s)` over `x ∈ xs`, `s ∈ ss` (`ss ⊆ [0, ∞]`), see
@@ -415,6 +577,81 @@ mod tests {
                 f64::from_bits(((1023 - 800 + es) << 52) | (r2 & ((1 << 52) - 1)))
             };
             assert_eq!(unit_up_fast(x, s), unit_up_scaled(x, s), "{x:e} {s:e}");
+        }
+    }
+
+    /// The lane form gives the one-bound-at-a-time bounds bit for bit:
+    /// `unit_up4` against `unit_up` lane by lane (fast and off-range lanes
+    /// mixed), and `normalize` against `unit_component_range` per component,
+    /// on random boxes with zero, straddling, huge, tiny and infinite bounds.
+    #[test]
+    fn unit_lanes_match_one_bound_at_a_time() {
+        let mut state = 0x05EE_D0F1_A9E5_u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let value = |r: u64| -> f64 {
+            match r % 16 {
+                0 => 0.0,
+                1 => f64::INFINITY,
+                2 => 1e-300 * (r % 1000) as f64,
+                3 => 1e250 * (r % 1000) as f64,
+                _ => {
+                    // Exponents over 2^±450, random mantissas.
+                    let e = (r >> 20) % 900;
+                    f64::from_bits(((1023 - 450 + e) << 52) | (r >> 12 & ((1 << 52) - 1)))
+                }
+            }
+        };
+        for _ in 0..20_000 {
+            let lanes: [UnitLane; 4] = std::array::from_fn(|_| {
+                let (a, b) = (next(), next());
+                let x = value(a);
+                let x = if a & 1 == 0 { x } else { -x };
+                if x == 0.0 || x.is_infinite() || b % 7 == 0 {
+                    UnitLane::constant(if b & 1 == 0 { 1.0 } else { -1.0 })
+                } else {
+                    UnitLane::eval(x, if b % 5 == 0 { 0.0 } else { value(b) })
+                }
+            });
+            let got = unit_up4(&lanes);
+            for (l, g) in lanes.iter().zip(got) {
+                let want = if l.konst.is_nan() {
+                    unit_up(l.x, l.s)
+                } else {
+                    l.konst
+                };
+                assert_eq!(g.to_bits(), want.to_bits(), "{:e} {:e}", l.x, l.s);
+                // The portable lane (the vector code's twin) on its range.
+                if (FAST_MIN..=FAST_MAX).contains(&l.x.abs()) && l.s <= FAST_MAX * FAST_MAX {
+                    let lane = unit_up_lane(l.x, l.s);
+                    assert_eq!(lane.to_bits(), unit_up(l.x, l.s).to_bits());
+                }
+            }
+            let b: [Interval; 3] = std::array::from_fn(|_| {
+                let (a, b) = (next(), next());
+                let (x, y) = (value(a), value(b));
+                let (x, y) = (
+                    if a & 1 == 0 { x } else { -x },
+                    if b & 2 == 0 { y } else { -y },
+                );
+                Interval::new(x.min(y), x.max(y)).unwrap_or(Interval::ZERO)
+            });
+            let v3 = IVec::<3>::new(b[0], b[1], b[2]);
+            let v2 = IVec::<2>::new(b[0], b[1]);
+            let u3 = normalize(&v3);
+            let u2 = normalize(&v2);
+            let sq = v3.map(|x| x.sqr());
+            for k in 0..3 {
+                let others = (0..3).filter(|&j| j != k).map(|j| sq[j]);
+                let ss = others.reduce(|a, q| a + q).unwrap_or(Interval::ZERO);
+                assert_eq!(u3[k], unit_component_range(v3[k], ss), "{v3:?}");
+            }
+            assert_eq!(u2[0], unit_component_range(v2[0], sq[1]), "{v2:?}");
+            assert_eq!(u2[1], unit_component_range(v2[1], sq[0]), "{v2:?}");
         }
     }
 
