@@ -191,8 +191,19 @@ fn check_dims(dims: Dims) -> Result<(), InvalidArgument> {
     Ok(())
 }
 
+/// Whether `bad` holds for any of `values`: a branch-free pass (the compiler
+/// vectorises it), so the common all-good case costs ~1 instruction per
+/// value; the slow `position` search runs only to name the culprit.
+#[inline]
+fn any_bad(values: &[f64], bad: impl Fn(f64) -> bool) -> bool {
+    values.iter().fold(false, |acc, &x| acc | bad(x))
+}
+
 /// First element of `values` that is not finite, as a multi-index into `shape`.
 fn first_non_finite(name: &str, values: &[f64], shape: &[usize]) -> Result<(), InvalidArgument> {
+    if !any_bad(values, |x| !x.is_finite()) {
+        return Ok(());
+    }
     match values.iter().position(|x| !x.is_finite()) {
         None => Ok(()),
         Some(flat) => Err(InvalidArgument::new(
@@ -220,14 +231,19 @@ fn check_agent_params(
     max_speed: &[f64],
     shape: &[usize],
 ) -> Result<(), InvalidArgument> {
-    if let Some(i) = radius.iter().position(|r| !(r.is_finite() && *r > 0.0)) {
+    let bad_radius = |r: f64| !(r.is_finite() && r > 0.0);
+    let bad_speed = |s: f64| !(s.is_finite() && s >= 0.0);
+    if !any_bad(radius, bad_radius) && !any_bad(max_speed, bad_speed) {
+        return Ok(());
+    }
+    if let Some(i) = radius.iter().position(|&r| bad_radius(r)) {
         return Err(InvalidArgument::new(
             "radius",
             format!("must be finite and > 0, got {}", radius[i]),
         )
         .at(unravel(i, shape)));
     }
-    if let Some(i) = max_speed.iter().position(|s| !(s.is_finite() && *s >= 0.0)) {
+    if let Some(i) = max_speed.iter().position(|&s| bad_speed(s)) {
         return Err(InvalidArgument::new(
             "max_speed",
             format!("must be finite and >= 0, got {}", max_speed[i]),
