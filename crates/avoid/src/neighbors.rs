@@ -160,6 +160,10 @@ pub struct Grid<const D: usize> {
     /// Lower corner of the bounding box.
     lo: [f64; 2],
     cell: f64,
+    /// `1 / cell`: cell coordinates by a product, not a division (a query
+    /// takes about ten; the assignment and the queries use the same formula,
+    /// so it stays monotone, and the margin covers its rounding).
+    inv_cell: f64,
     nx: usize,
     ny: usize,
     /// Safety margin added to every cell box: covers rounding in the cell
@@ -225,6 +229,7 @@ impl<const D: usize> Grid<D> {
         let mut grid = Grid {
             lo: [lo[0], lo[1]],
             cell,
+            inv_cell: 1.0 / cell,
             nx,
             ny,
             margin: 1e-12 * (scale + cell),
@@ -257,8 +262,8 @@ impl<const D: usize> Grid<D> {
     /// Cell coordinates of `p` (clamped into the grid).
     #[inline]
     fn cell_xy(&self, p: &Vector<D>) -> (usize, usize) {
-        let x = ((p[0] - self.lo[0]) / self.cell) as usize;
-        let y = ((p[1] - self.lo[1]) / self.cell) as usize;
+        let x = ((p[0] - self.lo[0]) * self.inv_cell) as usize;
+        let y = ((p[1] - self.lo[1]) * self.inv_cell) as usize;
         (x.min(self.nx - 1), y.min(self.ny - 1))
     }
 
@@ -279,7 +284,7 @@ impl<const D: usize> Grid<D> {
     /// truncates, saturating below 0, so no `floor` call is needed).
     #[inline]
     fn clamp_cell(&self, v: f64, lo: f64, n: usize) -> isize {
-        (((v - lo) / self.cell) as usize).min(n - 1) as isize
+        (((v - lo) * self.inv_cell) as usize).min(n - 1) as isize
     }
 
     /// Offer the points of cells `x0..=x1` of row `y` (contiguous in cell order).
