@@ -328,8 +328,13 @@ impl<const D: usize> Grid<D> {
         // Phase 1: the 3 × 3 cells around the query, usually enough for the k nearest.
         let (bx0, bx1) = ((cx - 1).max(0), (cx + 1).min(nx - 1));
         let (by0, by1) = ((cy - 1).max(0), (cy + 1).min(ny - 1));
-        for y in by0..=by1 {
-            self.scan_run(&mut best, &q, me, y, bx0, bx1);
+        // The query's own row first: its candidates are nearer on average,
+        // so later ones mostly append instead of shifting entries.
+        self.scan_run(&mut best, &q, me, cy, bx0, bx1);
+        for y in [cy - 1, cy + 1] {
+            if (by0..=by1).contains(&y) {
+                self.scan_run(&mut best, &q, me, y, bx0, bx1);
+            }
         }
         // Phase 2: every other cell within the bound, row by row outwards,
         // each row clipped to the bound's circle (widened by the margin, which
