@@ -36,9 +36,11 @@ def avoid_world(
     obstacles: Optional[Sequence[ArrayLike]] = None,
     params: Optional[dict[str, _Param]] = None,
     with_info: bool = True,
+    out: Optional[np.ndarray] = None,
 ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """Decide from the true world state (neighbour search in Rust); ``info`` is empty
-    without ``with_info``."""
+    without ``with_info``; with ``out`` (float64, C-contiguous, writeable, the shape of
+    ``positions``, sharing no memory with an input) the result is written there."""
 
 def avoid(
     method: str,
@@ -54,8 +56,9 @@ def avoid(
     position: Optional[ArrayLike] = None,
     obstacles: Optional[Sequence[ArrayLike]] = None,
     params: Optional[dict[str, _Param]] = None,
+    out: Optional[np.ndarray] = None,
 ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """Decide from per-agent observations."""
+    """Decide from per-agent observations; ``out`` as for ``avoid_world``."""
 
 def ia_explain(
     velocity: ArrayLike,

@@ -53,6 +53,7 @@ def orca(
     time_horizon_obst: Optional[float] = None,
     dt: float,
     obstacles: Optional[Sequence[ArrayLike]] = None,
+    out: Optional[np.ndarray] = None,
 ) -> np.ndarray:
     """ORCA (RVO2 semantics): new velocities for every agent, same shape as ``positions``.
 
@@ -65,16 +66,30 @@ def orca(
         dt: the time step (used when agents already overlap).
         obstacles: 2D only; a sequence (list, tuple) of ``(M, 2)`` polygons, counter-clockwise
             like RVO2's ``addObstacle``, shared by all worlds.
+        out: where to write the result (no new array per call): a writeable,
+            C-contiguous float64 array of the shape of ``positions`` that shares no
+            memory with any input. It is returned.
+
+    Inputs are copied once into Rust-owned buffers (pooled across calls; a
+    second copy only where numpy must first convert a dtype or layout); the
+    GIL is then released. The result is moved into a new array without a copy,
+    or copied into ``out``.
 
     Raises:
         iavoid.InvalidArgumentError: a ValueError naming the bad argument.
 
     >>> import numpy as np
     >>> p = np.array([[-5.0, 0.0], [5.0, 0.0]]); v = np.array([[1.0, 0.0], [-1.0, 0.0]])
-    >>> out = orca(p, v, v, radius=0.5, max_speed=2.0, neighbor_dist=15.0,
+    >>> new = orca(p, v, v, radius=0.5, max_speed=2.0, neighbor_dist=15.0,
     ...            max_neighbors=10, time_horizon=10.0, dt=0.25)
-    >>> out.shape
+    >>> new.shape
     (2, 2)
+    >>> buf = np.empty((2, 2))
+    >>> orca(p, v, v, radius=0.5, max_speed=2.0, neighbor_dist=15.0, max_neighbors=10,
+    ...      time_horizon=10.0, dt=0.25, out=buf) is buf
+    True
+    >>> bool(np.array_equal(buf, new))
+    True
     """
     v, _ = _native.avoid_world(
         "orca",
@@ -90,6 +105,7 @@ def orca(
         time_horizon_obst,
         obstacles,
         with_info=False,
+        out=out,
     )
     return v
 
@@ -107,6 +123,7 @@ def _vo_family(method: str, doc: str) -> Any:
         time_horizon: Optional[float] = None,
         time_horizon_obst: Optional[float] = None,
         dt: float,
+        out: Optional[np.ndarray] = None,
         **params: Param,
     ) -> np.ndarray:
         v, _ = _native.avoid_world(
@@ -124,6 +141,7 @@ def _vo_family(method: str, doc: str) -> Any:
             None,
             params,
             with_info=False,
+            out=out,
         )
         return v
 
@@ -134,15 +152,20 @@ def _vo_family(method: str, doc: str) -> Any:
 
 _VO_DOC = """{title}: new velocities for every agent, same shape as ``positions``.
 
-Same arguments as :func:`orca` but no obstacles; {dims}. The time horizons
-and ``dt`` are passed on when the method has such parameters and ignored
-otherwise; further keyword arguments are the method's own parameters.
+Same arguments as :func:`orca` (``out`` included) but no obstacles; {dims}.
+The time horizons and ``dt`` are passed on when the method has such
+parameters and ignored otherwise; further keyword arguments are the method's
+own parameters.
 
 >>> import numpy as np
 >>> p = np.array([[-5.0, 0.0], [5.0, 0.0]]); v = np.array([[1.0, 0.0], [-1.0, 0.0]])
 >>> {name}(p, v, v, radius=0.5, max_speed=2.0, neighbor_dist=15.0, max_neighbors=10,
 ...     dt=0.25).shape
 (2, 2)
+>>> buf = np.empty((2, 2))
+>>> {name}(p, v, v, radius=0.5, max_speed=2.0, neighbor_dist=15.0, max_neighbors=10,
+...     dt=0.25, out=buf) is buf
+True
 """
 
 vo = _vo_family("vo", _VO_DOC.format(title="Velocity Obstacle", dims="2D or 3D", name="vo"))
@@ -163,6 +186,7 @@ def avoid(
     max_speed: ArrayLike,
     dt: float,
     obstacles: Optional[Sequence[ArrayLike]] = None,
+    out: Optional[np.ndarray] = None,
     **params: Param,
 ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """Run ``method`` from per-agent observations.
@@ -174,7 +198,9 @@ def avoid(
 
     Returns ``(v_new, info)``: ``v_new`` is ``(B, N, D)`` (or ``(N, D)``);
     ``info`` maps ``threats``, ``threats_skipped`` (int64) and
-    ``region_empty`` (bool) to ``(B, N)`` arrays.
+    ``region_empty`` (bool) to ``(B, N)`` arrays. With ``out`` (a writeable,
+    C-contiguous float64 array of ``v_new``'s shape sharing no memory with an
+    input), ``v_new`` is written there and ``out`` itself returned.
 
     >>> import numpy as np
     >>> obs = Observations.exact(
@@ -185,6 +211,10 @@ def avoid(
     >>> v, info = avoid("orca", obs, radius=0.5, max_speed=2.0, dt=0.25, time_horizon=10.0)
     >>> v.shape, sorted(info)
     ((2, 2), ['region_empty', 'threats', 'threats_skipped'])
+    >>> buf = np.empty((2, 2))
+    >>> avoid("orca", obs, radius=0.5, max_speed=2.0, dt=0.25, time_horizon=10.0,
+    ...       out=buf)[0] is buf
+    True
     """
     return _native.avoid(
         method,
@@ -200,6 +230,7 @@ def avoid(
         obs.position,
         obstacles,
         dict(params),
+        out=out,
     )
 
 

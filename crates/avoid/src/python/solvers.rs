@@ -15,7 +15,7 @@ use crate::ia::Explanation;
 use crate::method::{Method, Solver};
 use crate::orca::Obstacles;
 use crate::params::ParamValue;
-use numpy::{PyArray, PyArrayMethods};
+use numpy::{PyArray, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PySequence, PyString};
 
@@ -55,6 +55,77 @@ fn array<'py, T: numpy::Element>(
     Ok(PyArray::from_vec(py, data)
         .reshape(shape.to_vec())?
         .into_any())
+}
+
+/// The optional `out=` argument, validated before any work: a writeable,
+/// C-contiguous float64 numpy array of exactly `shape` that shares no memory
+/// with any of `inputs` (the result is written there after the compute, and
+/// rejecting overlap keeps the inputs' meaning independent of that write).
+fn out_array<'py>(
+    py: Python<'py>,
+    out: Option<&Bound<'py, PyAny>>,
+    shape: &[usize],
+    inputs: &[(&str, &Bound<'py, PyAny>)],
+) -> PyResult<Option<Bound<'py, PyArrayDyn<f64>>>> {
+    let Some(out) = out.filter(|o| !o.is_none()) else {
+        return Ok(None);
+    };
+    let bad = |reason: String| err(py, InvalidArgument::new("out", reason));
+    let Ok(arr) = out.cast::<PyUntypedArray>() else {
+        return Err(bad(format!(
+            "must be a numpy array, got {}",
+            out.get_type().name()?
+        )));
+    };
+    let Ok(arr) = arr.cast::<PyArrayDyn<f64>>() else {
+        return Err(bad(format!(
+            "must have dtype float64, got {}",
+            arr.dtype().str()?
+        )));
+    };
+    if arr.shape() != shape {
+        return Err(bad(format!(
+            "must have shape {shape:?}, got {:?}",
+            arr.shape()
+        )));
+    }
+    if !arr.is_c_contiguous() {
+        return Err(bad("must be C-contiguous".to_string()));
+    }
+    if !arr.getattr("flags")?.getattr("writeable")?.is_truthy()? {
+        return Err(bad("must be writeable, got a read-only array".to_string()));
+    }
+    let np = py.import("numpy")?;
+    for (name, input) in inputs {
+        if input.is_instance_of::<PyUntypedArray>()
+            && np
+                .call_method1("may_share_memory", (arr, input))?
+                .is_truthy()?
+        {
+            return Err(bad(format!("must not share memory with `{name}`")));
+        }
+    }
+    Ok(Some(arr.clone()))
+}
+
+/// The result `values` as the caller asked: written into `out` (returned
+/// itself), or moved, not copied, into a new array of `shape`.
+fn result<'py>(
+    py: Python<'py>,
+    values: Vec<f64>,
+    shape: &[usize],
+    out: Option<Bound<'py, PyArrayDyn<f64>>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    match out {
+        Some(out) => {
+            // With the GIL held, like any numpy write; validated above.
+            out.try_readwrite()?
+                .as_slice_mut()?
+                .copy_from_slice(&values);
+            Ok(out.into_any())
+        }
+        None => array(py, values, shape),
+    }
 }
 
 /// Named solver parameters from a dict; `common` (like `dt`) are forwarded
@@ -205,12 +276,13 @@ pub fn neighbors<'py>(
 
 /// `_native.avoid_world(method, positions, velocities, pref_velocities, radius,
 /// max_speed, neighbor_dist, max_neighbors, dt, time_horizon, time_horizon_obst,
-/// obstacles, params, with_info=True)` → `(v_new, info)`; `info` is empty
-/// without `with_info` (callers that drop it skip building three arrays).
+/// obstacles, params, with_info=True, out=None)` → `(v_new, info)`; `info` is
+/// empty without `with_info` (callers that drop it skip building three
+/// arrays); with `out`, `v_new` is written there and `out` itself returned.
 #[pyfunction]
 #[pyo3(signature = (method, positions, velocities, pref_velocities, radius, max_speed,
     neighbor_dist, max_neighbors, dt, time_horizon=None, time_horizon_obst=None,
-    obstacles=None, params=None, with_info=true))]
+    obstacles=None, params=None, with_info=true, out=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn avoid_world<'py>(
     py: Python<'py>,
@@ -228,6 +300,7 @@ pub fn avoid_world<'py>(
     obstacles: Option<&Bound<'py, PyAny>>,
     params: Option<&Bound<'py, PyDict>>,
     with_info: bool,
+    out: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
     let p = float_array(positions, "positions")?;
     let (b, n, d, batched) = world_dims(py, "positions", &p)?;
@@ -248,6 +321,13 @@ pub fn avoid_world<'py>(
             ));
         }
     }
+    let inputs = [
+        ("positions", positions),
+        ("velocities", velocities),
+        ("pref_velocities", pref_velocities),
+        ("radius", radius),
+        ("max_speed", max_speed),
+    ];
     let radius = per_agent(radius, "radius", b, n, batched)?;
     let max_speed = per_agent(max_speed, "max_speed", b, n, batched)?;
     let nd = scalar(neighbor_dist, "neighbor_dist")?;
@@ -267,6 +347,7 @@ pub fn avoid_world<'py>(
     ];
     let solver = solver(py, method, d, &common, params)?;
     let obstacles = self::obstacles(py, obstacles)?;
+    let out_array = out_array(py, out, &p.shape, &inputs)?;
     let world = WorldBatch {
         dims: Dims {
             worlds: b,
@@ -282,7 +363,7 @@ pub fn avoid_world<'py>(
         neighbor_dist: nd,
         max_neighbors: k,
     };
-    let out = compute(py, method, || {
+    let decided = compute(py, method, || {
         batch::avoid_world(&solver, &world, &obstacles)
     })?
     .map_err(|e| {
@@ -294,11 +375,15 @@ pub fn avoid_world<'py>(
         )
     })?;
     let lead: Vec<usize> = if batched { vec![b, n] } else { vec![n] };
-    let mut out = out;
-    // Moved, not copied, into numpy.
-    let velocity = array(py, std::mem::take(&mut out.velocity), &p.shape)?;
+    let mut decided = decided;
+    let velocity = result(
+        py,
+        std::mem::take(&mut decided.velocity),
+        &p.shape,
+        out_array,
+    )?;
     let info = if with_info {
-        info(py, out, &lead)?
+        info(py, decided, &lead)?
     } else {
         PyDict::new(py)
     };
@@ -458,10 +543,12 @@ impl Observed {
 }
 
 /// `_native.avoid(method, velocity, pref_velocity, rel_position, rel_velocity,
-/// neighbor_radius, mask, radius, max_speed, dt, position, obstacles, params)`.
+/// neighbor_radius, mask, radius, max_speed, dt, position, obstacles, params,
+/// out=None)`; with `out`, `v_new` is written there and `out` itself returned.
 #[pyfunction]
 #[pyo3(signature = (method, velocity, pref_velocity, rel_position, rel_velocity,
-    neighbor_radius, mask, radius, max_speed, dt, position=None, obstacles=None, params=None))]
+    neighbor_radius, mask, radius, max_speed, dt, position=None, obstacles=None, params=None,
+    out=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn avoid<'py>(
     py: Python<'py>,
@@ -478,6 +565,7 @@ pub fn avoid<'py>(
     position: Option<&Bound<'py, PyAny>>,
     obstacles: Option<&Bound<'py, PyAny>>,
     params: Option<&Bound<'py, PyDict>>,
+    out: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
     let o = Observed::read(
         py,
@@ -494,13 +582,26 @@ pub fn avoid<'py>(
     let dt = scalar(dt, "dt")?;
     let solver = solver(py, method, o.dims().dim, &[("dt", Some(dt))], params)?;
     let obstacles = self::obstacles(py, obstacles)?;
+    let shape = o.shape(&[o.dims().dim]);
+    let mut inputs = vec![
+        ("velocity", velocity),
+        ("pref_velocity", pref_velocity),
+        ("rel_position", rel_position),
+        ("rel_velocity", rel_velocity),
+        ("neighbor_radius", neighbor_radius),
+        ("mask", mask),
+        ("radius", radius),
+        ("max_speed", max_speed),
+    ];
+    inputs.extend(position.map(|p| ("position", p)));
+    let out_array = out_array(py, out, &shape, &inputs)?;
     let obs = o.buffers.batch();
-    let out = compute(py, method, || {
+    let mut decided = compute(py, method, || {
         batch::avoid_observations(&solver, &obs, &obstacles)
     })?
     .map_err(|e| core_err(py, e, o.batched, o.per_agent()))?;
-    let velocity = array(py, out.velocity.clone(), &o.shape(&[o.dims().dim]))?;
-    Ok((velocity, info(py, out, &o.shape(&[]))?))
+    let velocity = result(py, std::mem::take(&mut decided.velocity), &shape, out_array)?;
+    Ok((velocity, info(py, decided, &o.shape(&[]))?))
 }
 
 /// Flatten IA's per-agent explanations into `(…, K, …)` arrays (NaN where a
