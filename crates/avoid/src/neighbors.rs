@@ -168,6 +168,10 @@ pub struct Grid<const D: usize> {
     ny: usize,
     /// Safety margin added to every cell box: covers rounding in the cell
     /// assignment, so pruning by a cell's box never drops a true neighbour.
+    /// Relative to the coordinates, plus an absolute 1e-150: a row's reach
+    /// `sqrt(bound − ey²)` is a difference of squares, and where squared
+    /// distances are subnormal (coordinate differences below ~1e-154) their
+    /// absolute rounding (≤ 1e-323) moves it by up to sqrt(1e-323) ≈ 3e-162.
     margin: f64,
     /// Cell `c` holds `order[start[c]..start[c + 1]]`.
     start: Vec<u32>,
@@ -232,7 +236,7 @@ impl<const D: usize> Grid<D> {
             inv_cell: 1.0 / cell,
             nx,
             ny,
-            margin: 1e-12 * (scale + cell),
+            margin: 1e-12 * (scale + cell) + 1e-150,
             start: vec![0; nx * ny + 1],
             order: vec![0; n],
             sorted: Vec::with_capacity(n),
