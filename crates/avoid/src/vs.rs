@@ -244,6 +244,11 @@ fn correction_direction<const D: usize>(
     // Ambiguous side. The base direction of approach: v̂; for v = 0 step
     // straight away from j; for coincident, co-moving agents, the reverse of
     // the own heading (so "right" is the agent's right).
+    if let (Side::Altitude, true) = (params.side, D == 3 && p[2] != 0.0) {
+        let mut e = Vector::<D>::zeros();
+        e[2] = -p[2].signum();
+        return e;
+    }
     let approach = match unit(v) {
         Some(a) => a,
         None => match unit(p) {
@@ -257,7 +262,7 @@ fn correction_direction<const D: usize>(
         e
     });
     let right = match params.side.resolve(params.selection) {
-        Side::Right | Side::Selection => true,
+        Side::Right | Side::Selection | Side::Altitude => true,
         Side::Left => false,
         Side::Estimate => (-miss).dot(&lateral) >= 0.0,
     };

@@ -34,7 +34,8 @@
 //!   `j`, so the rule is reciprocal: both turn right. [`Side::Selection`]
 //!   (default) follows the selection strategy: `pass_right` → right,
 //!   `pass_left` → left, `mid` → the side of `mid([r_m])` (an exact tie turns
-//!   right, the thesis's right-hand pass, Fig. 6.18). A `[v]` that may vanish
+//!   right, the thesis's right-hand pass, Fig. 6.18); [`Side::Altitude`] (3D)
+//!   separates vertically by the sign of `[p_z]` instead. A `[v]` that may vanish
 //!   steps straight away from `[p]`.
 //! - `[r_vsi] = share·max([r_res], 0)·[d̂]` (eq. 6.16, [`Share`]), and with
 //!   `[τ_c] = [τ]` clipped to `[max(dt, tau_min), tau_max]`,
@@ -53,7 +54,8 @@
 //!   a point is selected ([`Selection`]). When that intersection is empty the
 //!   point is selected from the threat region and clamped into the limits
 //!   (`region_empty` is set). With [`IaParams::keep_speed`] the selected
-//!   heading is flown at `‖v_pref‖`. Finally `‖v‖ ≤ v_max` radially. No
+//!   heading is flown at `‖v_pref‖`; with [`IaParams::cap_speed`] a faster
+//!   selection is scaled down to it. Finally `‖v‖ ≤ v_max` radially. No
 //!   threat: the preferred velocity under the same limits.
 //!
 //! The command is always finite (a non-finite result, possible only from
@@ -287,6 +289,8 @@ fn solve<const D: usize>(
         agent.pref_velocity
     };
     let picked = if params.keep_speed && threats > 0 {
+        geom::unit(&picked).map_or(picked, |u| u * speed)
+    } else if params.cap_speed && threats > 0 && picked.norm() > speed {
         geom::unit(&picked).map_or(picked, |u| u * speed)
     } else {
         picked

@@ -43,6 +43,54 @@
 //! `keep_speed, share = "span", selection = "pass_right"` it lowers the
 //! ideal four-agent figure from 1.80 to 0.53. Under representative sensing
 //! it changes nothing in either configuration (the boxes overlap).
+//!
+//! # The robust configuration (Python preset `"robust"`, `iavoid.IA_ROBUST`)
+//!
+//! `share = "span", selection = "pass_right", side = "altitude", disjoint =
+//! "add", tau_max = 4, hold = false, cap_speed = true, safety_factor = 2`,
+//! flown with the simulation's `guidance = "fit_turn"` (the preferred speed
+//! capped so the waypoint lies outside the turning circle,
+//! `iavoid.agents.fit_turn_speed`). Through `tests/ia_ablation.py`, 1000 runs
+//! per cell, turn limit 0.25 rad/s: 0 collisions in all five scenarios under
+//! both representative and ideal sensing, every waypoint reached, worst
+//! minimum separation 1.84 m (representative) and 1.31 m (ideal). The
+//! causes `ia_explain` showed in the runs the earlier configurations lost:
+//! - two agents whose waypoints lie closer than ~20 m (overlap3d: 11.5 m)
+//!   repel each other for ever: with ±1.5 m/s relative-velocity boxes and a
+//!   10 s horizon every neighbour within ~20 m may close to a miss below
+//!   `r_safe`; `tau_max = 4` shrinks that bubble, and `hold = false` stops
+//!   the hold rule from keeping both on parallel courses away from their
+//!   waypoints (1.53 / 1.92 of 2 waypoints without each);
+//! - in 3D both agents of a converging pair turning "right" of a noisy
+//!   relative velocity can swing the same way round and collide
+//!   ([`Side::Altitude`]: 0.016 / 0.004 collisions per run in overlap3d /
+//!   three_agent3d without it);
+//! - `keep_speed` cannot slow down, which is what clears the four-way
+//!   crossing under exact sensing (0.114 collisions per run), while flying
+//!   the selected velocity lets the noisy own-velocity feedback run agents
+//!   up to `v_max` ([`IaParams::cap_speed`]: neither);
+//! - under exact sensing a pass at exactly `r_i + r_j` grazes the collision
+//!   distance (0.45–1.6 per run at `safety_factor = 1`), and disjoint point
+//!   regions drop all but the nearest threat (0.90 in four_agent without
+//!   `disjoint = "add"`).
+//!
+//! Leave-one-out (1000 runs each; collisions per run, in brackets where not
+//! all waypoints were reached; all other cells 0 with every waypoint):
+//!
+//! | change from robust | representative | ideal |
+//! |---|---|---|
+//! | none | 0 everywhere | 0 everywhere |
+//! | guidance `direct` | overlap3d 0.108 (1.74 of 2 waypoints); the others 99.85–99.9 % of waypoints | unchanged |
+//! | side `selection` (right) | overlap3d 0.016, three_agent3d 0.004 | unchanged |
+//! | selection `mid` | four_agent 0.006, overlap3d 0.004 (1.978) | unchanged |
+//! | share `thesis` | overlap3d 0.002 | unchanged |
+//! | disjoint `skip` | unchanged | four_agent 0.901 |
+//! | tau_max 10 | overlap3d 0.006 (1.531) | unchanged |
+//! | hold `true` | overlap3d 0.016 (1.922) | unchanged |
+//! | cap_speed off | overlap3d 0.002 (1.993), three_agent3d 0.004 | unchanged |
+//! | keep_speed instead of cap_speed | overlap3d (1.998) | four_agent 0.114 |
+//! | safety_factor 1 | overlap3d (1.995) | 0.45–1.6 everywhere |
+//! | thesis defaults | 0.020 / 0.485 / 0.038 / 0.008 / 0.042 | 0 / 2.12 / 0.010 / 0 / 0.008 |
 
 use crate::error::InvalidArgument;
 use crate::params::{ParamValue, Params};
@@ -144,6 +192,18 @@ pub enum Side {
     Right,
     /// Always deviate to the left.
     Left,
+    /// 3D: separate vertically. The agent below its neighbour descends, the
+    /// one above climbs (`[d̂] = −sign([p_z])·ẑ`, `[p]` the neighbour's
+    /// relative position). Under range-and-bearing sensing `[p]` is far
+    /// tighter than the relative velocity `[v]` that defines "right of the
+    /// line of approach" (`σ_r = 0.1 m` against `σ_v = 0.5 m/s` per agent),
+    /// so the two agents of a pair agree on the side, and for any number of
+    /// agents the rule is consistent (altitude is a total order). With
+    /// [`Side::Right`] both agents of a converging pair whose `[v]` box is
+    /// wide can swing the same way round and circle each other (the 3D
+    /// overlapping-paths collisions). When `[p_z]` contains 0, and in 2D, as
+    /// [`Side::Right`].
+    Altitude,
 }
 
 impl Side {
@@ -237,6 +297,15 @@ pub struct IaParams {
     /// heading). The thesis's reference code flies the heading at the
     /// desired speed (Fig. 6.15b); off by default (§6.5.8 selects a velocity).
     pub keep_speed: bool,
+    /// Never command more than the desired speed `‖v_pref‖` while avoiding:
+    /// a faster selected velocity is scaled down radially to it, a slower one
+    /// is flown as selected (ignored with [`IaParams::keep_speed`]). Slowing
+    /// down is what lets four turn-limited agents clear an intersection
+    /// under exact sensing (`keep_speed` forbids it), while under noisy
+    /// sensing the own-velocity feedback that random-walks the speed can no
+    /// longer push agents to `v_max` (three 3D agents at 3.9 m/s with
+    /// neither option). Off by default (§6.5.8 selects a velocity).
+    pub cap_speed: bool,
     /// What to do with a threat whose region is disjoint from the running
     /// intersection ([`Disjoint`]; default [`Disjoint::Skip`], the thesis's).
     pub disjoint: Disjoint,
@@ -266,6 +335,7 @@ impl Default for IaParams {
             closing_bound: true,
             tau_min: None,
             keep_speed: false,
+            cap_speed: false,
             disjoint: Disjoint::Skip,
         }
     }
@@ -286,6 +356,7 @@ pub(crate) const IA_NAMES: &[&str] = &[
     "closing_bound",
     "tau_min",
     "keep_speed",
+    "cap_speed",
     "disjoint",
 ];
 
@@ -325,10 +396,11 @@ fn parse_side(name: &str, value: &ParamValue) -> Result<Side, InvalidArgument> {
         "estimate" => Ok(Side::Estimate),
         "right" => Ok(Side::Right),
         "left" => Ok(Side::Left),
+        "altitude" => Ok(Side::Altitude),
         s => Err(bad_choice(
             name,
             s,
-            "\"selection\", \"estimate\", \"right\", \"left\"",
+            "\"selection\", \"estimate\", \"right\", \"left\", \"altitude\"",
         )),
     }
 }
@@ -394,6 +466,7 @@ impl Params for IaParams {
             "closing_bound" => self.closing_bound = bool_value(name, value)?,
             "tau_min" => self.tau_min = parse_optional_positive(name, value)?,
             "keep_speed" => self.keep_speed = bool_value(name, value)?,
+            "cap_speed" => self.cap_speed = bool_value(name, value)?,
             "disjoint" => self.disjoint = parse_disjoint(name, value)?,
             _ => {
                 return Err(InvalidArgument::new(

@@ -196,7 +196,8 @@ fn norm_bounds<const D: usize>(b: &IVec<D>) -> (f64, f64) {
 /// head-on pair turn right; `Estimate` takes the side of `mid([r_m])`, in 2D
 /// the sign of `mid([s])`); when `[v]` may vanish, straight away from `j`
 /// (`normalize(−[p])`); when `[p]` may vanish too, the side rule applied to
-/// the agent's own heading.
+/// the agent's own heading. [`Side::Altitude`] in 3D takes `∓ẑ` by the sign
+/// of `[p_z]` first (the side rule then only when `[p_z]` contains 0).
 fn direction<const D: usize>(
     agent: &BoxAgent<D>,
     p: &IVec<D>,
@@ -225,6 +226,15 @@ fn direction<const D: usize>(
             false
         }
     };
+    if let (Side::Altitude, true) = (side, D == 3) {
+        // The vertical by the sign of [p_z]: the agent below descends.
+        let up = p[2].inf() > 0.0;
+        if up || p[2].sup() < 0.0 {
+            let mut e = Vector::<D>::zeros();
+            e[2] = if up { -1.0 } else { 1.0 };
+            return from_point(&e);
+        }
+    }
     let lateral = if !geo.v_may_vanish {
         if D == 2 {
             // In 2D up × v̂ is already a box of unit vectors.
@@ -242,7 +252,7 @@ fn direction<const D: usize>(
         from_point(&(l / l.norm()))
     };
     let right = match side {
-        Side::Right | Side::Selection => true,
+        Side::Right | Side::Selection | Side::Altitude => true,
         Side::Left => false,
         Side::Estimate => match geo.signed_miss {
             Some(_) if !geo.v_may_vanish => estimate_right,

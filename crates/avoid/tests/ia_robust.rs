@@ -1,0 +1,223 @@
+//! The options of the robust IA configuration that the thesis does not have:
+//! `side = "altitude"` (vertical separation by the sign of `[p_z]`) and
+//! `cap_speed` (never faster than the desired speed while avoiding).
+
+use iavoid::agent::{BoxAgent, BoxNeighbor, PointAgent, PointNeighbor, Vector};
+use iavoid::ia::{ia, ia_explain, IaParams, IaScratch, Selection, Share, Side};
+use iavoid::params::{ParamValue, Params};
+use iavoid::vs::{vs, VsParams, VsScratch};
+use iavoid_interval::{from_point, IVec, Interval};
+use proptest::prelude::*;
+
+fn iv(lo: f64, hi: f64) -> Interval {
+    Interval::new(lo, hi).unwrap()
+}
+
+/// A box of half-width `w` around `c`.
+fn around<const D: usize>(c: Vector<D>, w: f64) -> IVec<D> {
+    IVec::<D>::from_fn(|k, _| iv(c[k] - w, c[k] + w))
+}
+
+fn agent3(v: Vector<3>, w: f64) -> BoxAgent<3> {
+    BoxAgent {
+        velocity: around(v, w),
+        pref_velocity: v,
+        radius: 0.5,
+        max_speed: 4.0,
+    }
+}
+
+fn nb3(p: Vector<3>, v: Vector<3>, wp: f64, wv: f64) -> BoxNeighbor<3> {
+    BoxNeighbor {
+        rel_position: around(p, wp),
+        rel_velocity: around(v, wv),
+        radius: iv(0.5, 0.5),
+    }
+}
+
+fn altitude() -> IaParams {
+    let mut p = IaParams::default();
+    p.set("side", &ParamValue::Str("altitude".into())).unwrap();
+    p
+}
+
+/// A 3D head-on pair at the same height up to 0.6 m, with a relative
+/// velocity box too wide to tell the side of passing ([r_m] contains 0):
+/// the lower agent descends, the upper one climbs (each sees the other's
+/// relative position negated), and the horizontal command is the one of
+/// `side = "right"` only when `[p_z]` contains 0.
+#[test]
+fn altitude_separates_vertically_and_reciprocally() {
+    let (wp, wv) = (0.3, 1.5);
+    let lower = agent3(Vector::<3>::new(2.0, 0.0, 0.0), 0.5);
+    let upper = agent3(Vector::<3>::new(-2.0, 0.0, 0.0), 0.5);
+    let seen_by_lower = nb3(
+        Vector::<3>::new(12.0, 0.1, 0.6),
+        Vector::<3>::new(-4.0, 0.0, 0.0),
+        wp,
+        wv,
+    );
+    let seen_by_upper = nb3(
+        Vector::<3>::new(-12.0, -0.1, -0.6),
+        Vector::<3>::new(4.0, 0.0, 0.0),
+        wp,
+        wv,
+    );
+    let p = altitude();
+    let mut s = IaScratch::default();
+    let (dl, el) = ia_explain(&lower, &[seen_by_lower], &p, &mut s);
+    let (du, eu) = ia_explain(&upper, &[seen_by_upper], &p, &mut s);
+    assert!(el.neighbors[0].threat && eu.neighbors[0].threat);
+    // The correction is vertical: down for the lower agent, up for the upper.
+    let cl = el.neighbors[0].correction;
+    let cu = eu.neighbors[0].correction;
+    assert!(cl[2].inf() < 0.0 && cl[2].sup() <= 0.0, "{cl:?}");
+    assert!(cl[0] == Interval::ZERO && cl[1] == Interval::ZERO, "{cl:?}");
+    assert!(cu[2].sup() > 0.0 && cu[2].inf() >= 0.0, "{cu:?}");
+    assert!(
+        dl.velocity[2] < 0.0 && du.velocity[2] > 0.0,
+        "{dl:?} {du:?}"
+    );
+
+    // [p_z] straddling 0: exactly the "right" rule.
+    let level = nb3(
+        Vector::<3>::new(12.0, 0.1, 0.1),
+        Vector::<3>::new(-4.0, 0.0, 0.0),
+        wp,
+        wv,
+    );
+    let right = IaParams {
+        side: Side::Right,
+        ..IaParams::default()
+    };
+    assert_eq!(
+        ia(&lower, &[level], &p, &mut s),
+        ia(&lower, &[level], &right, &mut s)
+    );
+}
+
+/// In 2D there is no vertical: `altitude` is `right`.
+#[test]
+fn altitude_is_right_in_2d() {
+    let a = BoxAgent::<2> {
+        velocity: around(Vector::<2>::new(2.0, 0.0), 0.5),
+        pref_velocity: Vector::<2>::new(2.0, 0.0),
+        radius: 0.5,
+        max_speed: 4.0,
+    };
+    let n = BoxNeighbor::<2> {
+        rel_position: around(Vector::<2>::new(12.0, 0.1), 0.3),
+        rel_velocity: around(Vector::<2>::new(-4.0, 0.0), 1.5),
+        radius: iv(0.5, 0.5),
+    };
+    let right = IaParams {
+        side: Side::Right,
+        ..IaParams::default()
+    };
+    let mut s = IaScratch::default();
+    let d = ia(&a, &[n], &altitude(), &mut s);
+    assert_eq!(d.threats, 1);
+    assert_eq!(d, ia(&a, &[n], &right, &mut s));
+}
+
+/// `cap_speed`: with a threat the command is never faster than `‖v_pref‖`
+/// and a slower selection is flown as is; without a threat nothing changes.
+#[test]
+fn cap_speed_only_slows() {
+    let mut s = IaScratch::default();
+    let capped = {
+        let mut p = IaParams::default();
+        p.set("cap_speed", &ParamValue::Bool(true)).unwrap();
+        p
+    };
+    assert!(capped.cap_speed && !IaParams::default().cap_speed);
+    assert!(IaParams::default()
+        .set("cap_speed", &ParamValue::Float(1.0))
+        .is_err());
+    let mut geometries = Vec::new();
+    for k in 0..40 {
+        // Converging from every bearing (corrections mostly across track).
+        let t = k as f64 / 40.0 * std::f64::consts::TAU;
+        geometries.push((
+            Vector::<3>::new(8.0 * t.cos(), 8.0 * t.sin(), 0.2),
+            Vector::<3>::new(-3.0 * t.cos() - 1.0, -3.0 * t.sin(), 0.0),
+        ));
+    }
+    for k in 1..5 {
+        // Crossing just ahead from the right: the correction points back.
+        let d = 0.2 * k as f64;
+        geometries.push((
+            Vector::<3>::new(d, -4.0, 0.1),
+            Vector::<3>::new(0.0, 2.0, 0.0),
+        ));
+    }
+    let mut slower = 0;
+    for (pos, vel) in geometries {
+        let a = agent3(Vector::<3>::new(2.0, 0.0, 0.0), 0.4);
+        let n = nb3(pos, vel, 0.2, 0.5);
+        let free = ia(&a, &[n], &IaParams::default(), &mut s);
+        let d = ia(&a, &[n], &capped, &mut s);
+        assert_eq!(d.threats, free.threats);
+        if free.threats == 0 {
+            assert_eq!(d, free);
+        } else if free.velocity.norm() > 2.0 {
+            assert!((d.velocity.norm() - 2.0).abs() < 1e-12, "{d:?}");
+            let cos = d.velocity.dot(&free.velocity) / (2.0 * free.velocity.norm());
+            assert!(cos > 1.0 - 1e-12, "same heading: {free:?} {d:?}");
+        } else {
+            slower += 1;
+            assert_eq!(d.velocity, free.velocity);
+        }
+    }
+    assert!(slower > 0, "some geometry must select a slower velocity");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// Exact head-on approaches (`v = −p/2`, integer `p`: `[r_m]` is exactly
+    /// 0, the side is ambiguous) on zero-width boxes: IA is Vector Sharing
+    /// with the altitude rule too, and the agent below descends.
+    #[test]
+    fn altitude_head_on_ia_equals_vs(
+        share in prop::sample::select(vec![Share::Thesis, Share::Half, Share::Full]),
+        selection in prop::sample::select(vec![Selection::Mid, Selection::PassRight]),
+        p in prop::array::uniform3(-12i32..12),
+        vi in prop::array::uniform2(-2.0..2.0f64),
+    ) {
+        let p = Vector::<3>::new(p[0] as f64, p[1] as f64, p[2] as f64);
+        prop_assume!(p.norm() > 2.0);
+        let params = IaParams { share, selection, side: Side::Altitude, ..IaParams::default() };
+        let v_i = Vector::<3>::new(vi[0], vi[1], 0.0);
+        let pa = PointAgent::<3> {
+            position: Vector::<3>::zeros(),
+            velocity: v_i,
+            pref_velocity: v_i,
+            radius: 0.5,
+            max_speed: 4.0,
+        };
+        let pn = [PointNeighbor::<3> { rel_position: p, rel_velocity: -p / 2.0, radius: 0.5 }];
+        let ba = BoxAgent::<3> {
+            velocity: from_point(&v_i),
+            pref_velocity: v_i,
+            radius: 0.5,
+            max_speed: 4.0,
+        };
+        let bn = [BoxNeighbor::<3> {
+            rel_position: from_point(&p),
+            rel_velocity: from_point(&(-p / 2.0)),
+            radius: Interval::point(0.5),
+        }];
+        let di = ia(&ba, &bn, &params, &mut IaScratch::default());
+        let dv = vs(&pa, &pn, &VsParams::from_ia(&params), &mut VsScratch::default());
+        prop_assert_eq!(di.threats, 1);
+        prop_assert_eq!(di.threats, dv.threats);
+        prop_assert!(
+            (di.velocity - dv.velocity).norm() <= 1e-9 * (1.0 + dv.velocity.norm()),
+            "ia {:?} vs vs {:?}", di, dv
+        );
+        if p[2] != 0.0 {
+            prop_assert!(di.velocity[2] * p[2] < 0.0, "{:?} for p {:?}", di, p);
+        }
+    }
+}
