@@ -12,12 +12,14 @@ True
 from iavoid import _cpu, scenarios  # noqa: F401
 from iavoid._native import InternalError, InvalidArgumentError, __version__
 from iavoid.observations import Observations
+from iavoid.presets import IA_ROBUST
 from iavoid.scenarios import Scenario, ScenarioError
 from iavoid.sensors import SensorModel
 from iavoid.simulate import Result, run
 from iavoid.solvers import METHODS, avoid, hrvo, ia_explain, neighbors, orca, rvo, vo
 
 __all__ = [
+    "IA_ROBUST",
     "METHODS",
     "InternalError",
     "InvalidArgumentError",

@@ -38,6 +38,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from iavoid import agents as _agents
+from iavoid import presets as _presets
 from iavoid import sensors as _sensors
 from iavoid.metrics import METRICS, MetricsAccumulator
 from iavoid.scenarios import Scenario, get
@@ -297,7 +298,7 @@ def run(
     perturb: bool = True,
     ignore_idle: bool = True,
     turn_rate: Optional[float] = None,
-    params: Optional[Mapping[str, Any]] = None,
+    params: Union[None, str, Mapping[str, Any]] = None,
     guidance: Optional[str] = None,
     deadlock_time: float = 20.0,
     stop_when_stuck: bool = False,
@@ -320,7 +321,9 @@ def run(
             conditions (the thesis's runs all do); False gives the table's exact start.
         ignore_idle: agents that are done are invisible to the others (see above).
         turn_rate: override the scenario's heading-rate limit (rad/s; ``inf``: none).
-        params: keyword parameters for the solver, over the scenario's defaults.
+        params: keyword parameters for the solver, over the scenario's defaults; or the
+            name of a preset (``iavoid.presets.PRESETS``, e.g. ``"robust"``, IA only),
+            whose guidance is then flown unless ``guidance`` says otherwise.
         guidance: override the scenario's waypoint guidance (``iavoid.agents.GUIDANCE``):
             ``"direct"`` (the thesis's, eq. 6.4, the default of every built-in scenario)
             or ``"fit_turn"``, which caps the preferred speed so that the waypoint lies
@@ -335,6 +338,12 @@ def run(
     Returns:
         A :class:`Result`.
     """
+    if isinstance(params, str):
+        chosen = _presets.preset(params)
+        if method != "ia" and getattr(method, "__name__", None) != "ia":
+            raise ValueError(f"params: preset {params!r} is for method 'ia', got {method!r}")
+        params = chosen.params
+        guidance = chosen.guidance if guidance is None else guidance
     sc = get(scenario)
     if turn_rate is not None:
         sc = sc.with_params(turn_rate=turn_rate)

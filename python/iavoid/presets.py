@@ -1,0 +1,89 @@
+"""Named IA configurations: ``iavoid.run(scenario, "ia", params="robust")``.
+
+The thesis's defaults (``params=None`` / ``{}``) reproduce its method; a preset is a
+tested alternative picked by name.  A preset is a set of IA keyword parameters (also
+usable directly: ``iavoid.avoid("ia", obs, ..., **iavoid.IA_ROBUST)``) plus the
+waypoint guidance the simulation should fly with it.
+
+``"robust"`` (:data:`IA_ROBUST`, guidance ``"fit_turn"``): 0 collisions in 1000
+Monte-Carlo runs of each of the thesis's 2D direct, four-agent and three 3D scenarios,
+under both representative and ideal sensing, every waypoint reached (turn limit
+0.25 rad/s; ``tests/ia_ablation.py``, the table in the docs of
+``crates/avoid/src/ia/options.rs``).  Each entry fixes a cause found with
+``iavoid.ia_explain``:
+
+========================  ===========================================================
+``share="span"``          regions are segments, so several threats' regions intersect
+``selection="pass_right"`` one passing side for everyone (the 2D roundabout)
+``side="altitude"``       3D: separate vertically by the sign of ``[p_z]`` (relative
+                          position is measured far better than relative velocity); with
+                          ``right`` two converging agents can circle each other
+``disjoint="add"``        a disjoint threat's correction is added, not dropped
+``tau_max=4``             a 10 s horizon times the velocity boxes (+-1.5 m/s) makes every
+                          neighbour within ~20 m a threat: two agents whose waypoints lie
+                          11.5 m apart (overlap3d) repel each other for ever
+``hold=False``            with wide boxes the hold rule keeps two agents on parallel
+                          courses away from their waypoints for as long as they see
+                          each other
+``cap_speed=True``        may slow down (what clears a turn-limited four-way crossing)
+                          but never speed up on the noisy own-velocity reading
+``safety_factor=2``       ``r_safe = r_i + 2 r_j``: under exact sensing a pass at exactly
+                          ``r_i + r_j`` grazes the collision distance
+guidance ``"fit_turn"``   a waypoint inside the turning circle after the encounter is
+                          reached instead of orbited (``iavoid.agents.fit_turn_speed``)
+========================  ===========================================================
+
+>>> sorted(PRESETS)
+['robust']
+>>> IA_ROBUST["side"], PRESETS["robust"].guidance
+('altitude', 'fit_turn')
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Any, Mapping
+
+__all__ = ["IA_ROBUST", "PRESETS", "Preset", "preset"]
+
+#: The robust IA parameters (read-only; ``dict(IA_ROBUST)`` for a copy to edit).
+IA_ROBUST: Mapping[str, Any] = MappingProxyType(
+    {
+        "share": "span",
+        "selection": "pass_right",
+        "side": "altitude",
+        "disjoint": "add",
+        "tau_max": 4.0,
+        "hold": False,
+        "cap_speed": True,
+        "safety_factor": 2.0,
+    }
+)
+
+
+@dataclass(frozen=True)
+class Preset:
+    """A named configuration: IA keyword parameters and the waypoint guidance."""
+
+    params: Mapping[str, Any]
+    guidance: str
+
+
+#: Presets by name, for ``iavoid.run(..., params=<name>)``.
+PRESETS: Mapping[str, Preset] = MappingProxyType(
+    {"robust": Preset(params=IA_ROBUST, guidance="fit_turn")}
+)
+
+
+def preset(name: str) -> Preset:
+    """The preset called ``name``; a ``ValueError`` naming the known ones otherwise.
+
+    >>> preset("robust").params["tau_max"]
+    4.0
+    """
+    try:
+        return PRESETS[name]
+    except (KeyError, TypeError):
+        known = ", ".join(sorted(PRESETS))
+        raise ValueError(f"params: unknown preset {name!r} (known: {known})") from None

@@ -1,0 +1,72 @@
+"""The ``robust`` IA preset: picked by name, the thesis defaults untouched."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import iavoid
+from iavoid.presets import IA_ROBUST, PRESETS, preset
+from iavoid.scenarios import get
+
+
+def test_preset_by_name_is_its_params_and_guidance() -> None:
+    seeds = [3, 4]
+    named = iavoid.run("overlap3d", "ia", seed=seeds, steps=200, params="robust")
+    spelled = iavoid.run(
+        "overlap3d", "ia", seed=seeds, steps=200, params=dict(IA_ROBUST), guidance="fit_turn"
+    )
+    assert named.trajectories is not None and spelled.trajectories is not None
+    assert np.array_equal(named.trajectories, spelled.trajectories)
+    assert named.params == dict(IA_ROBUST)
+    # An explicit guidance wins over the preset's.
+    direct = iavoid.run(
+        "overlap3d", "ia", seed=seeds, steps=200, params="robust", guidance="direct"
+    )
+    plain = iavoid.run("overlap3d", "ia", seed=seeds, steps=200, params=dict(IA_ROBUST))
+    assert direct.trajectories is not None and plain.trajectories is not None
+    assert np.array_equal(direct.trajectories, plain.trajectories)
+
+
+def test_thesis_defaults_are_not_the_preset() -> None:
+    # The defaults stay the thesis's: no preset parameter is a default value.
+    obs = iavoid.Observations.exact(
+        velocity=[[2.0, 0.0, 0.0]],
+        pref_velocity=[[2.0, 0.0, 0.0]],
+        rel_position=[[[9.0, 0.2, 0.4]]],
+        rel_velocity=[[[-4.0, 0.0, 0.0]]],
+        neighbor_radius=[[0.5]],
+        mask=[[True]],
+    )
+    kw = {"radius": 0.5, "max_speed": 4.0, "dt": 0.2}
+    default, _ = iavoid.avoid("ia", obs, **kw)
+    robust, _ = iavoid.avoid("ia", obs, **kw, **IA_ROBUST)
+    assert not np.allclose(default, robust)
+    assert get("overlap3d").guidance == "direct"
+    base = iavoid.run("direct2d", "ia", seed=[0], steps=120)
+    empty = iavoid.run("direct2d", "ia", seed=[0], steps=120, params={})
+    assert base.trajectories is not None and empty.trajectories is not None
+    assert np.array_equal(base.trajectories, empty.trajectories)
+
+
+def test_preset_is_read_only_and_validated() -> None:
+    with pytest.raises(TypeError):
+        IA_ROBUST["tau_max"] = 10.0  # type: ignore[index]
+    assert preset("robust") is PRESETS["robust"]
+    with pytest.raises(ValueError, match="unknown preset 'fast'.*robust"):
+        iavoid.run("direct2d", "ia", params="fast")
+    with pytest.raises(ValueError, match="preset 'robust' is for method 'ia'"):
+        iavoid.run("direct2d", "orca", params="robust")
+
+
+@pytest.mark.parametrize("name", ["four_agent", "overlap3d"])
+@pytest.mark.parametrize("sensing", ["representative", "ideal"])
+def test_robust_runs_are_collision_free_and_complete(name: str, sensing: str) -> None:
+    # A smoke check of the 1000-run result on the first 30 seeds.
+    res = iavoid.run(
+        name, "ia", sensing=sensing, seed=list(range(30)), record=False, params="robust"
+    )
+    m = res.metrics
+    assert m["collisions"].sum() == 0
+    assert np.all(m["waypoints"] == res.scenario.n_agents)
+    assert m["min_separation"].min() > 1.0
