@@ -266,9 +266,9 @@ impl<const D: usize> Grid<D> {
     /// Cell coordinates of `p` (clamped into the grid).
     #[inline]
     fn cell_xy(&self, p: &Vector<D>) -> (usize, usize) {
-        let x = ((p[0] - self.lo[0]) * self.inv_cell) as usize;
-        let y = ((p[1] - self.lo[1]) * self.inv_cell) as usize;
-        (x.min(self.nx - 1), y.min(self.ny - 1))
+        let x = self.clamp_cell(p[0], self.lo[0], self.nx);
+        let y = self.clamp_cell(p[1], self.lo[1], self.ny);
+        (x as usize, y as usize)
     }
 
     #[inline]
@@ -284,11 +284,13 @@ impl<const D: usize> Grid<D> {
     }
 
     /// The cell coordinate of `v` along one axis, clamped into `0..n`
-    /// (monotone in `v`, like the assignment in [`Grid::cell_xy`]; the cast
-    /// truncates, saturating below 0, so no `floor` call is needed).
+    /// (monotone in `v`; the assignment in [`Grid::cell_xy`] uses it too).
+    /// The cast truncates, so no `floor` call is needed; it goes through
+    /// `i64` (one `cvttsd2si`, saturating, NaN to 0) and clamps with integer
+    /// min/max: casting to `usize` costs a data-dependent branch.
     #[inline]
     fn clamp_cell(&self, v: f64, lo: f64, n: usize) -> isize {
-        (((v - lo) * self.inv_cell) as usize).min(n - 1) as isize
+        (((v - lo) * self.inv_cell) as i64).clamp(0, n as i64 - 1) as isize
     }
 
     /// Offer the points of cells `x0..=x1` of row `y` (contiguous in cell order).
