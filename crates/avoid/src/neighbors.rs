@@ -349,7 +349,16 @@ impl<const D: usize> Grid<D> {
         let reach = best.bound.sqrt() + m;
         let ylo = self.clamp_cell(q[1] - reach, self.lo[1], self.ny);
         let yhi = self.clamp_cell(q[1] + reach, self.lo[1], self.ny);
+        // The block's rows matter only if the bound's circle spills out of
+        // the block's columns (every point within reach horizontally lies
+        // in the cells from clamp(q − reach) to clamp(q + reach)).
+        let sides = self.clamp_cell(q[0] - reach, self.lo[0], self.nx) < bx0
+            || self.clamp_cell(q[0] + reach, self.lo[0], self.nx) > bx1;
         let row = |best: &mut KBest<'_>, y: isize| {
+            let in_block = (by0..=by1).contains(&y);
+            if in_block && !sides {
+                return;
+            }
             let band_lo = self.lo[1] + y as f64 * self.cell - m;
             let band_hi = self.lo[1] + (y + 1) as f64 * self.cell + m;
             let ey = (band_lo - q[1]).max(q[1] - band_hi).max(0.0);
@@ -360,7 +369,7 @@ impl<const D: usize> Grid<D> {
             let half = rest.sqrt() + m;
             let x0 = self.clamp_cell(q[0] - half, self.lo[0], self.nx);
             let x1 = self.clamp_cell(q[0] + half, self.lo[0], self.nx);
-            if (by0..=by1).contains(&y) {
+            if in_block {
                 self.scan_run(best, &q, me, y, x0, x1.min(bx0 - 1));
                 self.scan_run(best, &q, me, y, x0.max(bx1 + 1), x1);
             } else {
