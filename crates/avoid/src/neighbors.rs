@@ -140,6 +140,13 @@ const CELLS_PER_RANGE: f64 = 3.0;
 /// The grid is used only when its bounding box needs at most this many
 /// cells per point (else the k-d tree: far-flung points would make it huge).
 const MAX_CELLS_PER_POINT: usize = 4;
+/// ... and only when its occupied cells hold at most this many points on
+/// average: denser cells (a capped grid over a crowded line, e.g. the
+/// 100 000-agent Circle's ring, 63 per cell) make every query scan hundreds
+/// of candidates, where the k-d tree's leaves follow the density. Callgrind,
+/// Circle ring: 100 000 agents grid 3.15 G / tree 1.90 G instructions
+/// (63 per cell); 10 000 grid 1.09 G / tree 1.21 G (20 per cell).
+const MAX_POINTS_PER_CELL: usize = 32;
 
 /// A uniform grid over the first two coordinates, built in O(N) by a
 /// counting sort; 2D only. A query scans the 3 × 3 cells around the query's
@@ -166,6 +173,8 @@ pub struct Grid<const D: usize> {
     inv_cell: f64,
     nx: usize,
     ny: usize,
+    /// Number of non-empty cells.
+    occupied: usize,
     /// Safety margin added to every cell box: covers rounding in the cell
     /// assignment, so pruning by a cell's box never drops a true neighbour.
     /// Relative to the coordinates, plus an absolute 1e-150: a row's reach
@@ -188,6 +197,7 @@ impl<const D: usize> Grid<D> {
     pub fn build(points: &[Vector<D>], range: f64) -> Option<Self> {
         let limit = (MAX_CELLS_PER_POINT * points.len()).max(64);
         Self::build_limited(points, range, limit as f64)
+            .filter(|g| points.len() <= MAX_POINTS_PER_CELL * g.occupied)
     }
 
     /// [`Grid::build`] with an explicit cap on the number of cells.
@@ -236,6 +246,7 @@ impl<const D: usize> Grid<D> {
             inv_cell: 1.0 / cell,
             nx,
             ny,
+            occupied: 0,
             margin: 1e-12 * (scale + cell) + 1e-150,
             start: vec![0; nx * ny + 1],
             order: vec![0; n],
@@ -250,6 +261,7 @@ impl<const D: usize> Grid<D> {
         }
         let mut sum = 0;
         for s in &mut grid.start[..nx * ny] {
+            grid.occupied += usize::from(*s > 0);
             sum += *s;
             *s = sum;
         }
@@ -655,6 +667,22 @@ mod tests {
         let mut out = Vec::new();
         NeighborIndex::build(&pts, 15.0).nearest(&pts, 210, 225.0, 10, &mut out);
         assert_eq!(out, brute(&pts, 210, 225.0, 10));
+    }
+
+    /// A crowded line (as the 100 000-agent Circle's ring): the capped grid
+    /// would put hundreds of points in a cell, the k-d tree answers.
+    #[test]
+    fn crowded_cells_fall_back_to_the_tree() {
+        let line: Vec<Vector2<f64>> = (0..4000)
+            .map(|i| Vector2::new(i as f64 * 0.01, 0.0))
+            .collect();
+        let index = NeighborIndex::build(&line, 15.0);
+        assert!(matches!(index, NeighborIndex::Tree(_)));
+        let mut out = Vec::new();
+        for i in [0, 1234, 3999] {
+            index.nearest(&line, i, 225.0, 10, &mut out);
+            assert_eq!(out, brute(&line, i, 225.0, 10));
+        }
     }
 
     #[test]
