@@ -5,7 +5,8 @@ Not a test: a script.  Each cell is the mean over ``runs`` Monte-Carlo runs (see
 run, minimum separation (mean, and the worst run's in brackets) and waypoints reached.
 A config is a JSON object of IA parameters; ``_turn`` overrides the turn-rate limit,
 ``_sensing`` the sensing condition (``"ideal"``) and ``_guidance`` the waypoint guidance
-(``"fit_turn"``, see ``iavoid.agents.fit_turn_speed``).  ``IA_SCENARIOS`` (comma
+(``"fit_turn"``, see ``iavoid.agents.fit_turn_speed``); ``{"_preset": "robust"}`` runs a
+preset (``iavoid.presets``) with its guidance.  ``IA_SCENARIOS`` (comma
 separated) restricts the scenarios.
 
     .venv/bin/python tests/ia_ablation.py 1000 '{}' '{"keep_speed": true}'
@@ -36,9 +37,12 @@ def main(argv: list[str]) -> None:
         sensing = cfg.pop("_sensing", "representative")
         turn = cfg.pop("_turn", None)
         guidance = cfg.pop("_guidance", None)
+        name_of_preset = cfg.pop("_preset", None)
         label = json.dumps(cfg) + ("" if turn is None else f" turn {turn}")
         if guidance is not None:
             label += f" guidance {guidance}"
+        if name_of_preset is not None:
+            label = f"preset {name_of_preset} " + label
         if sensing != "representative":
             label += f" {sensing}"
         cells = []
@@ -50,7 +54,7 @@ def main(argv: list[str]) -> None:
                 sensing=sensing,
                 seed=list(range(runs)),
                 record=False,
-                params=cfg,
+                params=cfg if name_of_preset is None else name_of_preset,
                 turn_rate=turn,
                 guidance=guidance,
             )

@@ -9,7 +9,10 @@ waypoint guidance the simulation should fly with it.
 Monte-Carlo runs of each of the thesis's 2D direct, four-agent and three 3D scenarios,
 under both representative and ideal sensing, every waypoint reached (turn limit
 0.25 rad/s; ``tests/ia_ablation.py``, the table in the docs of
-``crates/avoid/src/ia/options.rs``).  Each entry fixes a cause found with
+``crates/avoid/src/ia/options.rs``).  Over 10 000 runs: 0 / 0.0002 / 0.0010 / 0 / 0
+collisions per run under representative sensing (five of the six events: an agent
+flying into one parked, and hidden by ``ignore_idle``, at its last waypoint), 0 under
+ideal sensing, at least 99.7 % of waypoints.  Each entry fixes a cause found with
 ``iavoid.ia_explain``:
 
 ========================  ===========================================================

@@ -91,6 +91,18 @@
 //! | keep_speed instead of cap_speed | overlap3d (1.998) | four_agent 0.114 |
 //! | safety_factor 1 | overlap3d (1.995) | 0.45–1.6 everywhere |
 //! | thesis defaults | 0.020 / 0.485 / 0.038 / 0.008 / 0.042 | 0 / 2.12 / 0.010 / 0 / 0.008 |
+//!
+//! Over 10 000 runs (seeds 0–9999) the robust configuration gives, under
+//! representative sensing, 0 / 0.0002 / 0.0010 / 0 / 0 collisions per run
+//! and 100 / 100 / 99.75 / 100 / 100 % of waypoints; under ideal sensing 0
+//! everywhere (worst minimum separation 1.22 m). Five of the six residual
+//! events (all five in overlap3d) are an agent flying into one that has
+//! already parked at its last waypoint and that the simulation hides from
+//! the others (`iavoid.run(ignore_idle=True)`, the default; showing it
+//! instead blocks the other's waypoint 11.5 m away: 1.79 of 2); the sixth
+//! is a four-agent run whose roundabout carried two agents 30 m off course.
+//! `safety_factor = 2.5` trades them for waypoints: 0 / 0 / 0.0004 / 0 / 0
+//! collisions, 99.6 % of the overlap3d waypoints (10 000 runs).
 
 use crate::error::InvalidArgument;
 use crate::params::{ParamValue, Params};
