@@ -526,31 +526,31 @@ fn parallel(agents: usize) -> bool {
 /// Like [`for_each_agent`], but visiting agents in `order` (a permutation of
 /// `0..B·N`): the k-d tree order keeps neighbouring queries on warm cache
 /// lines (1.8× faster for 100k randomly numbered agents). Decisions are
-/// collected per chunk and scattered to their own slots, so the result is the
-/// same as in index order.
+/// collected in visiting order, written in place by the threads (one vector,
+/// no per-chunk ones), and brought back to index order by a parallel gather
+/// through the inverse permutation (a scatter could not be split between
+/// threads), so the result is the same as in index order.
 fn for_each_agent_in<const D: usize>(
     order: &[usize],
     out: &mut DecisionBatch,
     decide: impl Fn(usize, &mut Scratch<D>) -> Decision<D> + Sync,
 ) {
-    let run = |chunk: &[usize]| -> Vec<Decision<D>> {
-        let mut scratch = Scratch::<D>::default();
-        chunk.iter().map(|&i| decide(i, &mut scratch)).collect()
-    };
-    let decided: Vec<Vec<Decision<D>>> = if parallel(order.len()) {
-        order.par_chunks(CHUNK).map(run).collect()
+    let mut decided = Vec::with_capacity(order.len());
+    if parallel(order.len()) {
+        order
+            .par_iter()
+            .with_min_len(CHUNK)
+            .map_init(Scratch::<D>::default, |s, &i| decide(i, s))
+            .collect_into_vec(&mut decided);
     } else {
-        vec![run(order)]
-    };
-    let mut view = DecisionView {
-        velocity: &mut out.velocity,
-        threats: &mut out.threats,
-        threats_skipped: &mut out.threats_skipped,
-        region_empty: &mut out.region_empty,
-    };
-    for (&i, d) in order.iter().zip(decided.iter().flatten()) {
-        store(&mut view, i, d);
+        let mut scratch = Scratch::<D>::default();
+        decided.extend(order.iter().map(|&i| decide(i, &mut scratch)));
     }
+    let mut rank = vec![0; order.len()];
+    for (k, &i) in order.iter().enumerate() {
+        rank[i] = k;
+    }
+    for_each_agent::<D>(out, |i, _| decided[rank[i]]);
 }
 
 /// Decide for every agent from its observations.
@@ -719,10 +719,10 @@ pub fn neighbors(
     Ok(out)
 }
 
-fn world_points<const D: usize>(positions: &[f64], agents: usize, w: usize) -> Vec<Vector<D>> {
-    (0..agents)
-        .map(|j| vector::<D>(positions, w * agents + j))
-        .collect()
+/// World `w`'s positions as vectors: a view of the flat array, not a copy
+/// (a `Vector<D>` is `D` contiguous `f64`; `bytemuck` checks size and alignment).
+fn world_points<const D: usize>(positions: &[f64], agents: usize, w: usize) -> &[Vector<D>] {
+    bytemuck::cast_slice(&positions[w * agents * D..(w + 1) * agents * D])
 }
 
 fn neighbor_table<const D: usize>(
@@ -740,10 +740,10 @@ fn neighbor_table<const D: usize>(
         .enumerate()
         .for_each(|(w, table)| {
             let points = world_points::<D>(positions, n, w);
-            let tree = NeighborIndex::build(&points, neighbor_dist);
+            let tree = NeighborIndex::build(points, neighbor_dist);
             let mut found = Vec::with_capacity(k);
             for (i, row) in table.chunks_mut(k).enumerate() {
-                tree.nearest(&points, i, range_sq, k, &mut found);
+                tree.nearest(points, i, range_sq, k, &mut found);
                 for (cell, &(_, j)) in row.iter_mut().zip(&found) {
                     *cell = j as i64;
                 }
@@ -808,10 +808,10 @@ fn world_step<const D: usize>(
     let worlds = world.dims.worlds;
     let index_of = |w: usize| {
         let pts = world_points::<D>(world.positions, n, w);
-        let index = NeighborIndex::build(&pts, world.neighbor_dist);
+        let index = NeighborIndex::build(pts, world.neighbor_dist);
         (pts, index)
     };
-    let indexes: Vec<(Vec<Vector<D>>, NeighborIndex<D>)> = if worlds > 1 && parallel(worlds * n) {
+    let indexes: Vec<(&[Vector<D>], NeighborIndex<D>)> = if worlds > 1 && parallel(worlds * n) {
         (0..worlds).into_par_iter().map(index_of).collect()
     } else {
         (0..worlds).map(index_of).collect()
