@@ -5,7 +5,9 @@
 //! `worlds · agents · 2`. Prints the median seconds of `reps` calls, wall
 //! clock and this thread's CPU time (`CLOCK_THREAD_CPUTIME_ID`; with one
 //! thread the whole step runs on the calling thread, and CPU time is what a
-//! loaded machine distorts least).
+//! loaded machine distorts least), the whole process's CPU time (all threads:
+//! with two, `median_cpu` is then the calling thread's serial share) and the
+//! calling thread's minor page faults.
 
 use iavoid::batch::{avoid_world, Dims, WorldBatch};
 use iavoid::method::{Method, Solver};
@@ -58,20 +60,23 @@ fn main() {
         neighbor_dist: NEIGHBOR_DIST,
         max_neighbors: MAX_NEIGHBORS,
     };
-    let (mut wall, mut cpu, mut faults) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut wall, mut cpu, mut all_cpu, mut faults) = (vec![], vec![], vec![], vec![]);
     let mut check = 0.0;
     for _ in 0..reps {
-        let (t, c, f) = (Instant::now(), thread_cpu(), minor_faults());
+        let (t, c, a, f) = (Instant::now(), thread_cpu(), process_cpu(), minor_faults());
         let out = avoid_world(&solver, &world, &Obstacles::empty()).expect("valid input");
         wall.push(t.elapsed().as_secs_f64());
         cpu.push(thread_cpu() - c);
+        all_cpu.push(process_cpu() - a);
         faults.push((minor_faults() - f) as f64);
         check += out.velocity[0];
     }
     println!(
-        "{{\"median\": {}, \"median_cpu\": {}, \"median_minor_faults\": {}, \"check\": {}}}",
+        "{{\"median\": {}, \"median_cpu\": {}, \"median_process_cpu\": {}, \
+         \"median_minor_faults\": {}, \"check\": {}}}",
         median(wall),
         median(cpu),
+        median(all_cpu),
         median(faults),
         check
     );
@@ -91,6 +96,18 @@ fn thread_cpu() -> f64 {
     // SAFETY: `t` is a valid, writable timespec for the duration of the call.
     let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
     assert_eq!(rc, 0, "CLOCK_THREAD_CPUTIME_ID unavailable");
+    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+}
+
+/// CPU time of the whole process (every thread) in seconds.
+fn process_cpu() -> f64 {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `t` is a valid, writable timespec for the duration of the call.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut t) };
+    assert_eq!(rc, 0, "CLOCK_PROCESS_CPUTIME_ID unavailable");
     t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
 }
 
