@@ -43,6 +43,7 @@
 //! the configured flags).
 
 mod arithmetic;
+pub mod directed;
 mod elementary;
 mod interval;
 #[cfg(all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma"))]

@@ -4,6 +4,7 @@
 use super::geom::{heading, left_of};
 use super::options::{Disjoint, IaParams, Region, Share, Side};
 use crate::agent::{BoxAgent, BoxNeighbor, Vector};
+use iavoid_interval::directed::{div_up, mul_up, sub_down};
 use iavoid_interval::{contains, dot, from_point, norm, normalize, IVec, Interval};
 
 /// What the construction yields for one neighbour.
@@ -362,16 +363,18 @@ fn test<const D: usize>(
     // Over the velocities whose closest approach lies in [0, horizon],
     // ‖r_m‖ = ‖p + vτ‖ ≥ ‖p‖ − ‖v‖·horizon, which bounds the miss of a box
     // whose [v] contains 0 (pitfall 1).
-    let mut reach = (p_norm - v_norm * horizon).inf();
+    // One bound each: directed scalar operations (the same bounds as the
+    // interval expressions, half the work).
+    let mut reach = sub_down(p_norm.inf(), mul_up(v_norm.sup(), horizon));
     // The closing-speed bound: for t ∈ [0, horizon],
     // ‖p + vt‖ ≥ ⟨p̂, p + vt⟩ = ‖p‖ + t⟨p, v⟩/‖p‖ ≥ ‖p‖ − horizon·c with
     // c = max(0, −inf[p·v]) / inf‖[p]‖ ≥ the closing speed. Unlike the
     // bound above it ignores the velocity across the line of sight, so it
     // rules out a receding neighbour whose [v] contains 0.
     if closing && p_norm.inf() > 0.0 && pv.inf() > f64::NEG_INFINITY {
-        let d = Interval::point(p_norm.inf());
-        let c = (Interval::point((-pv.inf()).max(0.0)) / d).sup();
-        reach = reach.max((d - Interval::point(c) * horizon).inf());
+        let d = p_norm.inf();
+        let c = div_up((-pv.inf()).max(0.0), d);
+        reach = reach.max(sub_down(d, mul_up(c, horizon)));
     }
     if !full && reach >= r_safe.sup() {
         return no_threat(tau);
