@@ -255,6 +255,7 @@ impl UnitLane {
         konst: 0.0,
     };
 
+    #[cfg(test)]
     fn eval(x: f64, s: f64) -> UnitLane {
         UnitLane {
             x,
@@ -263,6 +264,7 @@ impl UnitLane {
         }
     }
 
+    #[cfg(test)]
     fn constant(c: f64) -> UnitLane {
         UnitLane {
             x: 1.0,
@@ -274,29 +276,33 @@ impl UnitLane {
 
 /// The two bounds of [`unit_component_range`] as lanes: `(hi, lo)` with
 /// `sup = u↑(hi)` and `inf = −u↑(lo)` (before the clamp to `[−1, 1]`).
+/// Selects, no branches (the signs of the bounds are data), so the
+/// case analysis of [`unit_component_range`] reads:
+/// - `sup`: `u↑(x₂, s₁)` if `x₂ > 0`, else `u↑(x₂, s₂)` if `s₂ > 0` (`0` when
+///   `x₂ = 0`, as [`unit_up`] gives), else `−1` if `x₁ < 0`, else `1`;
+/// - `inf`: mirrored, `−u↑(−x₁, s₁)` if `x₁ < 0`, else `−u↑(−x₁, s₂)` if
+///   `s₂ > 0` (`0` when `x₁ = 0`), else `1` if `x₂ > 0`, else `−1`.
+#[inline(always)]
 fn unit_args(xs: Interval, ss: Interval) -> (UnitLane, UnitLane) {
     let (x1, x2) = (xs.inf(), xs.sup());
     let (s1, s2) = (ss.inf(), ss.sup());
-    let hi = if x2 > 0.0 {
-        UnitLane::eval(x2, s1)
-    } else if s2 > 0.0 {
-        UnitLane::eval(x2, s2)
-    } else if x1 < 0.0 {
-        UnitLane::constant(-1.0) // others are all zero: u = -1 wherever x < 0
-    } else {
-        UnitLane::constant(1.0) // the zero box: undefined direction
+    let lane = |x: f64, neg_side: bool, far_side: bool| {
+        // neg_side: the bound's x is on the side where s₁ is the extreme;
+        // far_side: the other bound's x decides the zero-others constant.
+        let evaluate = neg_side | (s2 > 0.0);
+        let konst = sel(
+            evaluate,
+            sel(x == 0.0, 0.0, f64::NAN),
+            sel(far_side, -1.0, 1.0),
+        );
+        let live = konst.is_nan();
+        UnitLane {
+            x: sel(live, x, 1.0),
+            s: sel(live, sel(neg_side, s1, s2), 1.0),
+            konst,
+        }
     };
-    // inf u = unit_down(x₁, ·) = −u↑(−x₁, ·); the constants are negated too.
-    let lo = if x1 < 0.0 {
-        UnitLane::eval(-x1, s1)
-    } else if s2 > 0.0 {
-        UnitLane::eval(-x1, s2)
-    } else if x2 > 0.0 {
-        UnitLane::constant(-1.0)
-    } else {
-        UnitLane::constant(1.0)
-    };
-    (hi, lo)
+    (lane(x2, x2 > 0.0, x1 < 0.0), lane(-x1, x1 < 0.0, x2 > 0.0))
 }
 
 /// [`unit_up`] of four lanes (constants passed through). When every lane
@@ -309,8 +315,11 @@ fn unit_args(xs: Interval, ss: Interval) -> (UnitLane, UnitLane) {
 /// lane, so the same bound bit for bit (tested). Otherwise lane by lane.
 #[inline(always)]
 fn unit_up4(lanes: &[UnitLane; 4]) -> [f64; 4] {
-    let fast = lanes.iter().all(|l| {
-        (FAST_MIN..=FAST_MAX).contains(&l.x.abs()) & (l.s <= FAST_MAX * FAST_MAX) & (l.s >= 0.0)
+    // `&`, not `&&`: one test of all four lanes, no branch per lane.
+    let fast = lanes.iter().fold(true, |ok, l| {
+        ok & (FAST_MIN..=FAST_MAX).contains(&l.x.abs())
+            & (l.s <= FAST_MAX * FAST_MAX)
+            & (l.s >= 0.0)
     });
     let out: [f64; 4] = if fast {
         unit_up4_fast(&lanes.map(|l| l.x), &lanes.map(|l| l.s))
