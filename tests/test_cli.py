@@ -5,9 +5,11 @@ from __future__ import annotations
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any, Dict, List
 
 import pytest
 
+import iavoid
 from iavoid.cli import main
 
 
@@ -99,6 +101,35 @@ def test_run_param_and_errors(capsys: pytest.CaptureFixture[str]) -> None:
     assert "unknown scenario" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main(["run", "direct2d", "--param", "novalue"])
+
+
+def test_run_preset_and_guidance(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    seen: List[Dict[str, Any]] = []
+    real_run = iavoid.run
+
+    def spy(*args: Any, **kwargs: Any) -> Any:
+        seen.append(kwargs)
+        return real_run(*args, **kwargs)
+
+    monkeypatch.setattr(iavoid, "run", spy)
+    argv = ["run", "four_agent", "--steps", "5", "--preset", "robust"]
+    assert main(argv + ["--param", "safety_factor=3"]) == 0
+    expected = dict(iavoid.IA_ROBUST, safety_factor=3.0)
+    assert seen[-1]["params"] == expected and seen[-1]["guidance"] == "fit_turn"
+    assert main(argv + ["--guidance", "direct"]) == 0
+    assert seen[-1]["params"] == dict(iavoid.IA_ROBUST) and seen[-1]["guidance"] == "direct"
+    assert main(["run", "direct2d", "--steps", "5", "--guidance", "fit_turn"]) == 0
+    assert seen[-1]["params"] == {} and seen[-1]["guidance"] == "fit_turn"
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as info:
+        main(["run", "direct2d", "--method", "orca", "--preset", "robust"])
+    assert info.value.code == 2
+    assert "--preset robust is for --method ia" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as info:
+        main(["run", "direct2d", "--preset", "nonesuch"])
+    assert info.value.code == 2
 
 
 def test_demo_prints_every_method_side_by_side(capsys: pytest.CaptureFixture[str]) -> None:

@@ -1,7 +1,8 @@
 """The `iavoid` command line.
 
 ``iavoid run SCENARIO --method ia --sensing representative --seed 3 --plot out.png``
-simulates and prints the metrics; ``iavoid scenarios`` lists the scenarios;
+simulates and prints the metrics (``--preset robust`` flies IA's robust preset,
+``iavoid.presets``); ``iavoid scenarios`` lists the scenarios;
 ``iavoid demo`` runs the 2D direct collision with every method under representative
 sensing and prints them side by side.
 """
@@ -17,8 +18,10 @@ import numpy as np
 
 import iavoid
 from iavoid import montecarlo as _montecarlo
+from iavoid import presets as _presets
 from iavoid import reproduce as _reproduce
 from iavoid import scenarios as _scenarios
+from iavoid.agents import GUIDANCE
 from iavoid.metrics import METRICS
 from iavoid.sensors import VELOCITY_MODELS
 from iavoid.simulate import METHODS, Result
@@ -143,6 +146,15 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if args.csv is not None:
         _montecarlo.require("pandas", "sim")
     scenario = _scenarios.get(args.scenario)
+    params: Dict[str, Any] = {}
+    guidance = args.guidance
+    if args.preset is not None:
+        if args.method != "ia":
+            raise ValueError(f"--preset {args.preset} is for --method ia, got {args.method}")
+        chosen = _presets.preset(args.preset)
+        params.update(chosen.params)
+        guidance = chosen.guidance if guidance is None else guidance
+    params.update(dict(args.param))  # --param entries override the preset's
     result = iavoid.run(
         scenario,
         args.method,
@@ -154,7 +166,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
         perturb=not args.no_perturb,
         ignore_idle=not args.keep_idle,
         turn_rate=args.turn_rate,
-        params=dict(args.param),
+        params=params,
+        guidance=guidance,
     )
     print(
         f"{scenario.name}: {scenario.n_agents} agents, method {result.method}, "
@@ -227,6 +240,18 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--no-perturb", action="store_true", help="exact table initial conditions")
     run.add_argument("--keep-idle", action="store_true", help="agents at their goal stay visible")
     run.add_argument("--velocity-model", choices=VELOCITY_MODELS, default=None)
+    run.add_argument(
+        "--preset",
+        choices=sorted(_presets.PRESETS),
+        default=None,
+        help="named IA configuration (iavoid.presets; --param entries override it)",
+    )
+    run.add_argument(
+        "--guidance",
+        choices=GUIDANCE,
+        default=None,
+        help="waypoint guidance (scenario default, or the preset's)",
+    )
     for flag in ("angle", "range", "velocity", "position"):
         run.add_argument(f"--sigma-{flag}", type=float, default=None, help=f"override sigma_{flag}")
     run.add_argument("--confidence", type=float, default=None, help="box half-width in sigmas")
