@@ -808,10 +808,12 @@ fn world_step<const D: usize>(
     let worlds = world.dims.worlds;
     let index_of = |w: usize| {
         let pts = world_points::<D>(world.positions, n, w);
+        let vels = world_points::<D>(world.velocities, n, w);
         let index = NeighborIndex::build(pts, world.neighbor_dist);
-        (pts, index)
+        (pts, vels, index)
     };
-    let indexes: Vec<(&[Vector<D>], NeighborIndex<D>)> = if worlds > 1 && parallel(worlds * n) {
+    type WorldIndex<'a, const D: usize> = (&'a [Vector<D>], &'a [Vector<D>], NeighborIndex<D>);
+    let indexes: Vec<WorldIndex<'_, D>> = if worlds > 1 && parallel(worlds * n) {
         (0..worlds).into_par_iter().map(index_of).collect()
     } else {
         (0..worlds).map(index_of).collect()
@@ -820,27 +822,29 @@ fn world_step<const D: usize>(
     let order: Vec<usize> = indexes
         .iter()
         .enumerate()
-        .flat_map(|(w, (_, t))| t.order().iter().map(move |&j| w * n + j as usize))
+        .flat_map(|(w, (_, _, t))| t.order().iter().map(move |&j| w * n + j as usize))
         .collect();
     for_each_agent_in::<D>(&order, out, |i, s| {
-        let (w, a) = (i / n, i % n);
-        let (pts, index) = &indexes[w];
+        // (No division for the common single world.)
+        let (w, a) = if worlds == 1 { (0, i) } else { (i / n, i % n) };
+        let (pts, vels, index) = &indexes[w];
+        let radius = &world.radius[w * n..(w + 1) * n];
         index.nearest(pts, a, range_sq, world.max_neighbors, &mut s.found);
-        let velocity = vector::<D>(world.velocities, i);
+        let (position, velocity) = (pts[a], vels[a]);
         s.points.clear();
-        for &(_, j) in &s.found {
-            let j = w * n + j as usize;
-            s.points.push(PointNeighbor {
-                rel_position: pts[j - w * n] - pts[a],
-                rel_velocity: vector::<D>(world.velocities, j) - velocity,
-                radius: world.radius[j],
-            });
-        }
+        s.points.extend(s.found.iter().map(|&(_, j)| {
+            let j = j as usize;
+            PointNeighbor {
+                rel_position: pts[j] - position,
+                rel_velocity: vels[j] - velocity,
+                radius: radius[j],
+            }
+        }));
         let agent = PointAgent {
-            position: pts[a],
+            position,
             velocity,
             pref_velocity: vector::<D>(world.pref_velocities, i),
-            radius: world.radius[i],
+            radius: radius[a],
             max_speed: world.max_speed[i],
         };
         <Dim as Dispatch<D>>::point(solver, &agent, obstacles, s)
