@@ -85,7 +85,8 @@ def rust_time(
     cmd = [str(binary), str(data), str(b), str(n), str(reps)]
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
     row = json.loads(out.strip().splitlines()[-1])
-    return float(row["median_cpu" if cpu else "median"]), float(row["median_minor_faults"])
+    faults = float(row.get("median_minor_faults", np.nan))  # older step_time: absent
+    return float(row["median_cpu" if cpu else "median"]), faults
 
 
 def build() -> Path:
@@ -100,8 +101,9 @@ def main() -> None:
     ap.add_argument("--configs", default="1:1000,4:1000,1:10000,1:100000")
     ap.add_argument("--reps", type=int, default=30)
     ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--binary", type=Path, help="a prebuilt step_time (default: cargo build)")
     args = ap.parse_args()
-    binary = build()
+    binary = args.binary or build()
     threads = os.environ.get("RAYON_NUM_THREADS", "default")
     cpu = threads == "1"
     print(f"RAYON_NUM_THREADS={threads}, clock: {'thread CPU time' if cpu else 'wall'}")

@@ -238,13 +238,8 @@ type Obs = ObservationBuffers;
 
 /// Valid observations of `dims` from the fuzzer's bytes.
 fn read_obs(r: &mut Bytes<'_>, dims: Dims, limit: f64, with_position: bool) -> Obs {
-    let Dims {
-        worlds: b,
-        agents: n,
-        slots: k,
-        dim: d,
-    } = dims;
-    let (bn, bnk) = (b * n, b * n * k);
+    let (bn, d) = (dims.worlds * dims.agents, dims.dim);
+    let bnk = bn * dims.slots;
     Obs {
         dims,
         velocity: pairs(r, bn * d, limit, false),
@@ -261,19 +256,14 @@ fn read_obs(r: &mut Bytes<'_>, dims: Dims, limit: f64, with_position: bool) -> O
 
 /// The same agents in reverse order (over the flat B·N axis).
 fn reversed(o: &Obs) -> Obs {
-    let Dims {
-        worlds: b,
-        agents: n,
-        slots: k,
-        dim: d,
-    } = o.dims;
+    let (bn, k, d) = (o.dims.worlds * o.dims.agents, o.dims.slots, o.dims.dim);
     let rev = |v: &[f64], per: usize| -> Vec<f64> {
-        (0..b * n)
+        (0..bn)
             .rev()
             .flat_map(|i| v[i * per..(i + 1) * per].iter().copied())
             .collect()
     };
-    let mask: Vec<bool> = (0..b * n)
+    let mask: Vec<bool> = (0..bn)
         .rev()
         .flat_map(|i| o.mask[i * k..(i + 1) * k].iter().copied())
         .collect();
