@@ -60,13 +60,20 @@ impl<const D: usize> KdTree<D> {
             nodes: Vec::with_capacity(2 * points.len() / LEAF_SIZE + 1),
         };
         if !points.is_empty() {
-            tree.build_node(points, 0, points.len());
+            tree.build_node(points, 0, points.len(), &mut Vec::new());
         }
         tree.sorted = tree.order.iter().map(|&i| points[i as usize]).collect();
         tree
     }
 
-    fn build_node(&mut self, points: &[Vector<D>], begin: usize, end: usize) -> u32 {
+    /// `keys` is a reusable buffer.
+    fn build_node(
+        &mut self,
+        points: &[Vector<D>],
+        begin: usize,
+        end: usize,
+        keys: &mut Vec<(f64, u32)>,
+    ) -> u32 {
         let mut lo = points[self.order[begin] as usize];
         let mut hi = lo;
         for &i in &self.order[begin + 1..end] {
@@ -88,13 +95,22 @@ impl<const D: usize> KdTree<D> {
             let extent = hi - lo;
             let axis = extent.imax();
             let mid = begin + (end - begin) / 2;
-            self.order[begin..end].select_nth_unstable_by(mid - begin, |&a, &b| {
-                points[a as usize][axis]
-                    .total_cmp(&points[b as usize][axis])
-                    .then(a.cmp(&b))
+            // On (coordinate, index) pairs: the comparisons read adjacent
+            // memory instead of two scattered points each.
+            keys.clear();
+            keys.extend(
+                self.order[begin..end]
+                    .iter()
+                    .map(|&i| (points[i as usize][axis], i)),
+            );
+            keys.select_nth_unstable_by(mid - begin, |a, b| {
+                a.0.total_cmp(&b.0).then(a.1.cmp(&b.1))
             });
-            let left = self.build_node(points, begin, mid);
-            let right = self.build_node(points, mid, end);
+            for (o, &(_, i)) in self.order[begin..end].iter_mut().zip(keys.iter()) {
+                *o = i;
+            }
+            let left = self.build_node(points, begin, mid, keys);
+            let right = self.build_node(points, mid, end, keys);
             let node = &mut self.nodes[id as usize];
             node.left = left;
             node.right = right;
