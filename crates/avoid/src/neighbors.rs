@@ -322,7 +322,7 @@ impl<const D: usize> Grid<D> {
     }
 
     /// Offer the points of cells `x0..=x1` of row `y` (contiguous in cell order).
-    #[inline]
+    #[inline(always)]
     fn scan_run(
         &self,
         best: &mut KBest<'_>,
@@ -526,7 +526,7 @@ impl<'a> KBest<'a> {
     }
 
     /// Offer every point of a contiguous run (skipping the query itself).
-    #[inline]
+    #[inline(always)]
     fn scan<const D: usize>(&mut self, query: &Vector<D>, me: u32, pts: &[Vector<D>], ids: &[u32]) {
         for (p, &j) in pts.iter().zip(ids) {
             let d = (p - query).norm_squared();
