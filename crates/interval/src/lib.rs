@@ -57,8 +57,8 @@ mod vector;
 pub use elementary::{atan2, LIBM_ULPS};
 pub use interval::Interval;
 pub use vector::{
-    contains, cross, det, dot, from_point, hull, intersection, is_empty, mid, norm, norm_sqr,
-    normalize,
+    contains, cross, det, dot, from_point, hull, intersection, is_empty, mid, norm, norm_pair,
+    norm_sqr, normalize,
 };
 
 /// An interval box of dimension `D`.

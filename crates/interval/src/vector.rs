@@ -132,6 +132,35 @@ pub fn norm_sqr<const D: usize>(v: &IVec<D>) -> Interval {
     terms.fold(first, |acc, t| acc + t)
 }
 
+/// `[‖a‖², ‖a‖, ‖b‖², ‖b‖]`: [`norm_sqr`] and [`norm`] of two boxes at
+/// once, the same intervals bit for bit; in 2D on AVX + FMA targets as one
+/// four-lane computation (squares, sums and roots of both boxes together).
+///
+/// ```
+/// use iavoid_interval::{norm, norm_pair, norm_sqr, IVec, Interval};
+/// let a = IVec::<2>::new(Interval::new(-3.0, 3.0).unwrap(), Interval::point(4.0));
+/// let b = IVec::<2>::new(Interval::new(1.0, 2.0).unwrap(), Interval::new(-1.0, 0.5).unwrap());
+/// let [aa, na, bb, nb] = norm_pair(&a, &b);
+/// assert_eq!(na, Interval::new(4.0, 5.0).unwrap());
+/// assert_eq!((aa, bb, nb), (norm_sqr(&a), norm_sqr(&b), norm(&b)));
+/// ```
+pub fn norm_pair<const D: usize>(a: &IVec<D>, b: &IVec<D>) -> [Interval; 4] {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma"))]
+    if D == 2 {
+        let flat = |v: &IVec<D>| [v[0].inf(), v[0].sup(), v[1].inf(), v[1].sup()];
+        if let Some(r) = crate::unit_avx::norms2_avx(flat(a), flat(b)) {
+            return [
+                Interval::raw(r[0], r[1]),
+                Interval::raw(r[4], r[5]),
+                Interval::raw(r[2], r[3]),
+                Interval::raw(r[6], r[7]),
+            ];
+        }
+    }
+    let (aa, bb) = (norm_sqr(a), norm_sqr(b));
+    [aa, aa.sqrt(), bb, bb.sqrt()]
+}
+
 /// The Euclidean norm `√(Σ vₖ²)`: the range of `‖v‖` over the box, rounded
 /// outward.
 ///
@@ -662,6 +691,53 @@ mod tests {
             assert_eq!(u2[0], unit_component_range(v2[0], sq[1]), "{v2:?}");
             assert_eq!(u2[1], unit_component_range(v2[1], sq[0]), "{v2:?}");
         }
+    }
+
+    /// `norm_pair` is `norm_sqr` and `norm`, bit for bit, on random 2D and
+    /// 3D boxes with zero, straddling, tiny, huge and infinite bounds.
+    #[test]
+    fn norm_pair_is_norm_sqr_and_norm() {
+        let mut state = 0x0BAD_C0FF_EE15_600Du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let value = |r: u64| -> f64 {
+            let x = match r % 16 {
+                0 => 0.0,
+                1 => f64::INFINITY,
+                2 => 1e-160 * (r % 1000) as f64,
+                3 => 1e150 * (r % 1000) as f64,
+                _ => {
+                    let e = (r >> 20) % 1100;
+                    f64::from_bits(((1023 - 550 + e) << 52) | (r >> 12 & ((1 << 52) - 1)))
+                }
+            };
+            if r & (1 << 63) == 0 {
+                x
+            } else {
+                -x
+            }
+        };
+        let mut boxed = || -> [Interval; 3] {
+            std::array::from_fn(|_| {
+                let (x, y) = (value(next()), value(next()));
+                Interval::new(x.min(y), x.max(y)).unwrap_or(Interval::ZERO)
+            })
+        };
+        for _ in 0..20_000 {
+            let (a, b) = (boxed(), boxed());
+            let (a2, b2) = (IVec::<2>::new(a[0], a[1]), IVec::<2>::new(b[0], b[1]));
+            let want = [norm_sqr(&a2), norm(&a2), norm_sqr(&b2), norm(&b2)];
+            assert_eq!(norm_pair(&a2, &b2), want, "{a2:?} {b2:?}");
+            let (a3, b3) = (IVec::<3>::from(a), IVec::<3>::from(b));
+            let want = [norm_sqr(&a3), norm(&a3), norm_sqr(&b3), norm(&b3)];
+            assert_eq!(norm_pair(&a3, &b3), want);
+        }
+        let e = IVec::<2>::new(Interval::EMPTY, Interval::ZERO);
+        assert!(norm_pair(&e, &e).iter().all(|x| x.is_empty()));
     }
 
     #[test]
