@@ -5,7 +5,7 @@ use super::geom::{heading, left_of};
 use super::options::{Disjoint, IaParams, Region, Share, Side};
 use crate::agent::{BoxAgent, BoxNeighbor, Vector};
 use iavoid_interval::directed::{div_up, mul_up, sub_down};
-use iavoid_interval::{contains, dot, from_point, norm, normalize, IVec, Interval};
+use iavoid_interval::{contains, dot, from_point, norm, norm_pair, normalize, IVec, Interval};
 
 /// What the construction yields for one neighbour.
 #[derive(Clone, Copy, Debug)]
@@ -335,7 +335,11 @@ fn test<const D: usize>(
     closing: bool,
     full: bool,
 ) -> Test {
-    let vv = norm_sqr_(v);
+    // 2D: both boxes' squared norms and norms in one four-lane computation
+    // (norm_pair; the same intervals); otherwise ‖[p]‖ only past the window
+    // test.
+    let pair = (D == 2).then(|| norm_pair(p, v));
+    let vv = pair.map_or_else(|| norm_sqr_(v), |n| n[2]);
     let v_is_zero = vv.sup() == 0.0;
     // eq. 6.11. With v ≡ 0 the separation is constant: every time is a
     // closest approach.
@@ -358,8 +362,7 @@ fn test<const D: usize>(
     if !in_window && !full {
         return no_threat(tau);
     }
-    let p_norm = norm_sqr_(p).sqrt();
-    let v_norm = vv.sqrt();
+    let (p_norm, v_norm) = pair.map_or_else(|| (norm_sqr_(p).sqrt(), vv.sqrt()), |n| (n[1], n[3]));
     // Over the velocities whose closest approach lies in [0, horizon],
     // ‖r_m‖ = ‖p + vτ‖ ≥ ‖p‖ − ‖v‖·horizon, which bounds the miss of a box
     // whose [v] contains 0 (pitfall 1).
