@@ -17,6 +17,7 @@ use numpy::{
     PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
 };
 use pyo3::prelude::*;
+use pyo3::types::{PyFloat, PyInt};
 
 /// A float64 array copied out of Python.
 pub struct FloatArray {
@@ -102,8 +103,19 @@ pub fn bool_array(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Pooled<bool>,
     ))
 }
 
+/// A plain Python `float` or `int` (not `bool`, not a numpy scalar) as `f64`,
+/// without numpy's round trip (a few µs per argument per call); `None` for
+/// anything else, and for an int too large for a float (numpy then reports it).
+fn plain_number(obj: &Bound<'_, PyAny>) -> Option<f64> {
+    let plain = obj.is_exact_instance_of::<PyFloat>() || obj.is_exact_instance_of::<PyInt>();
+    plain.then(|| obj.extract::<f64>().ok()).flatten()
+}
+
 /// A real scalar (0-d) argument.
 pub fn scalar(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
+    if let Some(x) = plain_number(obj) {
+        return Ok(x);
+    }
     let a = float_array(obj, name)?;
     if !a.shape.is_empty() {
         return Err(bad(
@@ -154,8 +166,14 @@ pub fn per_agent(
     agents: usize,
     batched: bool,
 ) -> PyResult<PerAgent> {
-    let a = float_array(obj, name)?;
     let total = worlds * agents;
+    if let Some(x) = plain_number(obj) {
+        return Ok(PerAgent {
+            values: FLOATS.filled(x, total),
+            ndim: 0,
+        });
+    }
+    let a = float_array(obj, name)?;
     let ndim = a.shape.len();
     let values = match a.shape.as_slice() {
         [] => FLOATS.filled(a.data[0], total),
