@@ -73,17 +73,19 @@ pub(crate) fn unit_up4_avx(x: &[f64; 4], s: &[f64; 4]) -> [f64; 4] {
     out
 }
 
-/// `[‖a‖², ‖a‖, ‖b‖², ‖b‖]` of two 2D boxes as four-lane AVX code, or
+/// `[‖a‖², ‖a‖, ‖b‖², ‖b‖]` of two 2D (`a[4..]`, `b[4..]` unused) or 3D
+/// boxes (bounds `[lo₀, hi₀, lo₁, hi₁, lo₂, hi₂]`) as four-lane AVX code, or
 /// `None` off the fast range (a bound's magnitude at or above 2^490, or a
-/// nonzero one below 2^-480, or an empty box): the same intervals as
-/// `norm_sqr` and `norm` bit for bit. Lanes hold the four components
-/// `a₀ a₁ b₀ b₁`; each component's square is `[RD(mig²), RU(mag²)]` (the
-/// tight `sqr`), the two of a box are added (`RD` / `RU`), and the roots are
-/// rounded the same way. On the fast range every square and sum is either an
-/// exact zero or at least `TINY` and below 2^995, so the FMA residuals are
-/// exact and the float-only one-ulp steps (`pred_if` / `succ_if`) are correct.
+/// nonzero one below 2^-480, or an empty component): the same intervals as
+/// `norm_sqr` and `norm` bit for bit. Each component's square is
+/// `[RD(mig²), RU(mag²)]` (the tight `sqr`), the squares of a box are summed
+/// in index order (`RD` / `RU` at each `+`, as `norm_sqr` folds), and the
+/// roots are rounded the same way; the two boxes' bounds share the lanes.
+/// On the fast range every square and sum is either an exact zero or at
+/// least `TINY` and below 2^995, so the FMA residuals and Knuth's TwoSum are
+/// exact and the float-only one-ulp steps (`pred_if` / `succ_if`) correct.
 #[inline(always)]
-pub(crate) fn norms2_avx(a: [f64; 4], b: [f64; 4]) -> Option<[f64; 8]> {
+pub(crate) fn norms_avx<const D: usize>(a: [f64; 6], b: [f64; 6]) -> Option<[f64; 8]> {
     use std::arch::x86_64::{
         _mm256_max_pd, _mm256_movemask_pd, _mm256_or_pd, _mm256_setr_pd, _mm256_unpackhi_pd,
         _mm256_unpacklo_pd, _CMP_EQ_OQ, _CMP_GE_OQ,
@@ -92,59 +94,59 @@ pub(crate) fn norms2_avx(a: [f64; 4], b: [f64; 4]) -> Option<[f64; 8]> {
     const SMALL: f64 = f64::from_bits(((1023 - 480) as u64) << 52);
     let mut out = [0.0; 8];
     // SAFETY: as in `unit_up4_avx` (AVX and FMA are enabled for this module;
-    // the store is an unaligned one into an eight-f64 array).
+    // the stores are unaligned ones into an eight-f64 array).
     unsafe {
-        // a = [a₀.lo, a₀.hi, a₁.lo, a₁.hi], b likewise: lows and highs of
-        // the lanes a₀ a₁ b₀ b₁.
-        let lo = _mm256_setr_pd(a[0], a[2], b[0], b[2]);
-        let hi = _mm256_setr_pd(a[1], a[3], b[1], b[3]);
         let zero = _mm256_setzero_pd();
         let sign = _mm256_set1_pd(-0.0);
-        let mag = _mm256_max_pd(_mm256_andnot_pd(sign, lo), _mm256_andnot_pd(sign, hi));
-        // mig = max(lo, −hi, 0) for lo ≤ hi.
-        let mig = _mm256_max_pd(_mm256_max_pd(lo, _mm256_sub_pd(zero, hi)), zero);
         let small = _mm256_set1_pd(SMALL);
-        let ok = _mm256_and_pd(
-            _mm256_and_pd(
-                _mm256_cmp_pd::<_CMP_LT_OQ>(mag, _mm256_set1_pd(BIG)),
-                _mm256_cmp_pd::<_CMP_GE_OQ>(hi, lo),
-            ),
-            _mm256_and_pd(
-                _mm256_or_pd(
-                    _mm256_cmp_pd::<_CMP_GE_OQ>(mig, small),
-                    _mm256_cmp_pd::<_CMP_EQ_OQ>(mig, zero),
-                ),
-                _mm256_or_pd(
-                    _mm256_cmp_pd::<_CMP_GE_OQ>(mag, small),
-                    _mm256_cmp_pd::<_CMP_EQ_OQ>(mag, zero),
-                ),
-            ),
-        );
-        if _mm256_movemask_pd(ok) != 0b1111 {
-            return None;
-        }
         let phi = _mm256_set1_pd(PHI);
-        // Squares: mig² down, mag² up (all ≥ 0, so |r| = r).
-        let q_lo = _mm256_mul_pd(mig, mig);
-        let e_lo = _mm256_fmsub_pd(mig, mig, q_lo);
-        let q_lo = _mm256_sub_pd(
-            q_lo,
-            _mm256_and_pd(
-                _mm256_cmp_pd::<_CMP_LT_OQ>(e_lo, zero),
-                _mm256_mul_pd(q_lo, phi),
-            ),
+        // The lanes' [RD(mig²)], [RU(mag²)] and whether they are on the
+        // fast range.
+        let squares = |lo, hi| {
+            let mag = _mm256_max_pd(_mm256_andnot_pd(sign, lo), _mm256_andnot_pd(sign, hi));
+            // mig = max(lo, −hi, 0) for lo ≤ hi.
+            let mig = _mm256_max_pd(_mm256_max_pd(lo, _mm256_sub_pd(zero, hi)), zero);
+            let fine = |m| {
+                _mm256_or_pd(
+                    _mm256_cmp_pd::<_CMP_GE_OQ>(m, small),
+                    _mm256_cmp_pd::<_CMP_EQ_OQ>(m, zero),
+                )
+            };
+            let ok = _mm256_and_pd(
+                _mm256_and_pd(
+                    _mm256_cmp_pd::<_CMP_LT_OQ>(mag, _mm256_set1_pd(BIG)),
+                    _mm256_cmp_pd::<_CMP_GE_OQ>(hi, lo),
+                ),
+                _mm256_and_pd(fine(mig), fine(mag)),
+            );
+            // All ≥ 0, so |r| = r in the steps.
+            let q_lo = _mm256_mul_pd(mig, mig);
+            let e_lo = _mm256_fmsub_pd(mig, mig, q_lo);
+            let q_lo = _mm256_sub_pd(
+                q_lo,
+                _mm256_and_pd(
+                    _mm256_cmp_pd::<_CMP_LT_OQ>(e_lo, zero),
+                    _mm256_mul_pd(q_lo, phi),
+                ),
+            );
+            let q_hi = _mm256_mul_pd(mag, mag);
+            let e_hi = _mm256_fmsub_pd(mag, mag, q_hi);
+            let q_hi = _mm256_add_pd(
+                q_hi,
+                _mm256_and_pd(
+                    _mm256_cmp_pd::<_CMP_GT_OQ>(e_hi, zero),
+                    _mm256_mul_pd(q_hi, phi),
+                ),
+            );
+            (q_lo, q_hi, ok)
+        };
+        // Components 0 and 1 of both boxes: lanes a₀ a₁ b₀ b₁.
+        let (q_lo, q_hi, ok) = squares(
+            _mm256_setr_pd(a[0], a[2], b[0], b[2]),
+            _mm256_setr_pd(a[1], a[3], b[1], b[3]),
         );
-        let q_hi = _mm256_mul_pd(mag, mag);
-        let e_hi = _mm256_fmsub_pd(mag, mag, q_hi);
-        let q_hi = _mm256_add_pd(
-            q_hi,
-            _mm256_and_pd(
-                _mm256_cmp_pd::<_CMP_GT_OQ>(e_hi, zero),
-                _mm256_mul_pd(q_hi, phi),
-            ),
-        );
-        // [lo₀, hi₀, lo_b₀, hi_b₀] + [lo₁, hi₁, lo_b₁, hi_b₁] (unpack works
-        // within each 128-bit half): lanes 0, 2 round down, 1, 3 up.
+        // [lo, hi] of a₀, b₀ and of a₁, b₁ (unpack works within each
+        // 128-bit half): lanes 0, 2 round down, 1, 3 up.
         let x = _mm256_unpacklo_pd(q_lo, q_hi);
         let y = _mm256_unpackhi_pd(q_lo, q_hi);
         let dir = _mm256_setr_pd(-1.0, 1.0, -1.0, 1.0);
@@ -157,10 +159,27 @@ pub(crate) fn norms2_avx(a: [f64; 4], b: [f64; 4]) -> Option<[f64; 8]> {
                 _mm256_and_pd(step, _mm256_mul_pd(dir, _mm256_mul_pd(r, phi))),
             )
         };
-        let s = _mm256_add_pd(x, y);
-        let bb = _mm256_sub_pd(s, x);
-        let es = _mm256_add_pd(_mm256_sub_pd(x, _mm256_sub_pd(s, bb)), _mm256_sub_pd(y, bb));
-        let s = toward(s, es);
+        // Knuth's TwoSum error of s = x + y.
+        let sum = |x, y| {
+            let s = _mm256_add_pd(x, y);
+            let bb = _mm256_sub_pd(s, x);
+            let e = _mm256_add_pd(_mm256_sub_pd(x, _mm256_sub_pd(s, bb)), _mm256_sub_pd(y, bb));
+            toward(s, e)
+        };
+        let mut s = sum(x, y);
+        let mut ok = ok;
+        if D == 3 {
+            // Component 2: lanes a₂ · b₂ · (the idle lanes square 0).
+            let (q_lo, q_hi, ok2) = squares(
+                _mm256_setr_pd(a[4], 0.0, b[4], 0.0),
+                _mm256_setr_pd(a[5], 0.0, b[5], 0.0),
+            );
+            ok = _mm256_and_pd(ok, ok2);
+            s = sum(s, _mm256_unpacklo_pd(q_lo, q_hi));
+        }
+        if _mm256_movemask_pd(ok) != 0b1111 {
+            return None;
+        }
         let r = _mm256_sqrt_pd(s);
         let r = toward(r, _mm256_fnmadd_pd(r, r, s)); // s − r², sign of √s − r
         _mm256_storeu_pd(out.as_mut_ptr(), s);

@@ -133,8 +133,9 @@ pub fn norm_sqr<const D: usize>(v: &IVec<D>) -> Interval {
 }
 
 /// `[‖a‖², ‖a‖, ‖b‖², ‖b‖]`: [`norm_sqr`] and [`norm`] of two boxes at
-/// once, the same intervals bit for bit; in 2D on AVX + FMA targets as one
-/// four-lane computation (squares, sums and roots of both boxes together).
+/// once, the same intervals bit for bit; in 2D and 3D on AVX + FMA targets
+/// as four-lane vector code (squares, sums and roots of both boxes
+/// together).
 ///
 /// ```
 /// use iavoid_interval::{norm, norm_pair, norm_sqr, IVec, Interval};
@@ -146,9 +147,23 @@ pub fn norm_sqr<const D: usize>(v: &IVec<D>) -> Interval {
 /// ```
 pub fn norm_pair<const D: usize>(a: &IVec<D>, b: &IVec<D>) -> [Interval; 4] {
     #[cfg(all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma"))]
-    if D == 2 {
-        let flat = |v: &IVec<D>| [v[0].inf(), v[0].sup(), v[1].inf(), v[1].sup()];
-        if let Some(r) = crate::unit_avx::norms2_avx(flat(a), flat(b)) {
+    if D == 2 || D == 3 {
+        let flat = |v: &IVec<D>| -> [f64; 6] {
+            std::array::from_fn(|i| {
+                let x = v.get(i / 2).copied().unwrap_or(Interval::ZERO);
+                if i % 2 == 0 {
+                    x.inf()
+                } else {
+                    x.sup()
+                }
+            })
+        };
+        let r = if D == 2 {
+            crate::unit_avx::norms_avx::<2>(flat(a), flat(b))
+        } else {
+            crate::unit_avx::norms_avx::<3>(flat(a), flat(b))
+        };
+        if let Some(r) = r {
             return [
                 Interval::raw(r[0], r[1]),
                 Interval::raw(r[4], r[5]),
