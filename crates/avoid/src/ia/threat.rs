@@ -335,10 +335,10 @@ fn test<const D: usize>(
     closing: bool,
     full: bool,
 ) -> Test {
-    // 2D: both boxes' squared norms and norms in one four-lane computation
-    // (norm_pair; the same intervals); otherwise ‖[p]‖ only past the window
-    // test.
-    let pair = (D == 2).then(|| norm_pair(p, v));
+    // 2D and 3D: both boxes' squared norms and norms in one four-lane
+    // computation (norm_pair; the same intervals); otherwise ‖[p]‖ only
+    // past the window test.
+    let pair = (D == 2 || D == 3).then(|| norm_pair(p, v));
     let vv = pair.map_or_else(|| norm_sqr_(v), |n| n[2]);
     let v_is_zero = vv.sup() == 0.0;
     // eq. 6.11. With v ≡ 0 the separation is constant: every time is a
