@@ -725,6 +725,28 @@ fn world_points<const D: usize>(positions: &[f64], agents: usize, w: usize) -> &
     bytemuck::cast_slice(&positions[w * agents * D..(w + 1) * agents * D])
 }
 
+/// Squared distances overflow beyond ~1.3e154 and every pair would look
+/// out of range: when the coordinates or the range exceed 2^500 (~3e150),
+/// the points and the range scaled by a power of two that brings them to
+/// 2^500 (exact, so the order of the distances and the range test are
+/// those of exact arithmetic; only differences that become subnormal,
+/// below ~1e-150 of the largest coordinate, lose bits). `None`: no scaling.
+fn squares_safe<const D: usize>(points: &[Vector<D>], range: f64) -> Option<(Vec<Vector<D>>, f64)> {
+    const LIMIT: f64 = 3.273390607896142e150; // 2^500
+    let big = points
+        .iter()
+        .fold(if range.is_finite() { range } else { 0.0 }, |m, p| {
+            m.max(p.amax())
+        });
+    if big <= LIMIT {
+        return None;
+    }
+    // 2^500 / (big's power of two), itself a power of two: exact products.
+    let unit = f64::from_bits(big.to_bits() & 0x7FF0_0000_0000_0000);
+    let scale = LIMIT / unit;
+    Some((points.iter().map(|p| p * scale).collect(), range * scale))
+}
+
 fn neighbor_table<const D: usize>(
     positions: &[f64],
     dims: Dims,
@@ -735,11 +757,16 @@ fn neighbor_table<const D: usize>(
     if n == 0 || k == 0 {
         return;
     }
-    let range_sq = neighbor_dist * neighbor_dist;
     out.par_chunks_mut(n * k)
         .enumerate()
         .for_each(|(w, table)| {
             let points = world_points::<D>(positions, n, w);
+            let scaled = squares_safe(points, neighbor_dist);
+            let (points, neighbor_dist) = match &scaled {
+                Some((p, nd)) => (p.as_slice(), *nd),
+                None => (points, neighbor_dist),
+            };
+            let range_sq = neighbor_dist * neighbor_dist;
             let tree = NeighborIndex::build(points, neighbor_dist);
             let mut found = Vec::with_capacity(k);
             for (i, row) in table.chunks_mut(k).enumerate() {
@@ -855,6 +882,27 @@ fn world_step<const D: usize>(
 mod tests {
     use super::*;
     use crate::method::Method;
+
+    /// Coordinates near 1e200 (squares overflow): the same neighbours as
+    /// the same layout at 1e0 (scaled by a power of two, so exactly similar).
+    #[test]
+    fn neighbors_at_huge_coordinates() {
+        let small: Vec<f64> = (0..40)
+            .flat_map(|i| {
+                [
+                    (i % 7) as f64 * 1.5 + 0.25,
+                    (i / 7) as f64 * 2.0 - (i % 3) as f64,
+                ]
+            })
+            .collect();
+        let s = 2f64.powi(660); // ~4.8e198
+        let huge: Vec<f64> = small.iter().map(|x| x * s).collect();
+        for (nd, k) in [(3.0, 4), (10.0, 10), (f64::INFINITY, 5)] {
+            let want = neighbors(&small, 1, 40, 2, nd, k).unwrap();
+            assert!(want.iter().any(|&j| j >= 0));
+            assert_eq!(neighbors(&huge, 1, 40, 2, nd * s, k).unwrap(), want);
+        }
+    }
 
     #[test]
     fn unravel_is_row_major() {
