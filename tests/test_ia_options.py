@@ -61,6 +61,8 @@ def test_closing_bound_releases_a_receding_box() -> None:
         ("closing_bound", "yes"),
         ("tau_min", -1.0),
         ("tau_min", 0.0),
+        ("tau_possible", 0.0),
+        ("tau_possible", "soon"),
         ("disjoint", "sum"),
         ("disjoint", True),
     ],

@@ -70,3 +70,26 @@ def test_robust_runs_are_collision_free_and_complete(name: str, sensing: str) ->
     assert m["collisions"].sum() == 0
     assert np.all(m["waypoints"] == res.scenario.n_agents)
     assert m["min_separation"].min() > 1.0
+
+
+def test_tau_possible_is_inert_under_exact_sensing() -> None:
+    # Exact boxes make every threat certain: the short horizon never applies.
+    single = {k: v for k, v in IA_ROBUST.items() if k != "tau_possible"}
+    assert IA_ROBUST["tau_possible"] < IA_ROBUST["tau_max"]
+    kw = {"sensing": "ideal", "seed": [0, 1, 2], "steps": 160, "guidance": "fit_turn"}
+    for name in ("four_agent", "ten_agent"):
+        with_it = iavoid.run(name, "ia", params=dict(IA_ROBUST), **kw)
+        without = iavoid.run(name, "ia", params=single, **kw)
+        assert with_it.trajectories is not None and without.trajectories is not None
+        assert np.array_equal(with_it.trajectories, without.trajectories)
+
+
+def test_tau_possible_thins_the_ten_agent_collisions() -> None:
+    # Representative sensing, the first 20 seeds (the 200-run figures in the
+    # module docs: 1.04 against 3.53 collisions per run).
+    single = {k: v for k, v in IA_ROBUST.items() if k != "tau_possible"}
+    kw = {"seed": list(range(20)), "record": False, "guidance": "fit_turn"}
+    robust = iavoid.run("ten_agent", "ia", params=dict(IA_ROBUST), **kw).metrics
+    before = iavoid.run("ten_agent", "ia", params=single, **kw).metrics
+    assert robust["collisions"].sum() < 0.5 * before["collisions"].sum()
+    assert np.all(robust["waypoints"] == 10)

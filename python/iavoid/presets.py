@@ -9,10 +9,10 @@ waypoint guidance the simulation should fly with it.
 Monte-Carlo runs of each of the thesis's 2D direct, four-agent and three 3D scenarios,
 under both representative and ideal sensing, every waypoint reached (turn limit
 0.25 rad/s; ``tests/ia_ablation.py``, the table in the docs of
-``crates/avoid/src/ia/options.rs``).  Over 10 000 runs: 0 / 0.0002 / 0.0010 / 0 / 0
-collisions per run under representative sensing (five of the six events: an agent
-flying into one parked, and hidden by ``ignore_idle``, at its last waypoint), 0 under
-ideal sensing, at least 99.7 % of waypoints.  Each entry fixes a cause found with
+``crates/avoid/src/ia/options.rs``); over 10 000 runs too, every waypoint reached.  The
+thesis's ten-agent crossing (Table 6.7, where its IA collided 3.94 times per run): 1.09
+collisions per run under representative sensing and 0.63 under ideal sensing (1000
+runs; the thesis defaults: 8.35 and 9.97).  Each entry fixes a cause found with
 ``iavoid.ia_explain``:
 
 ========================  ===========================================================
@@ -25,6 +25,11 @@ ideal sensing, at least 99.7 % of waypoints.  Each entry fixes a cause found wit
 ``tau_max=4``             a 10 s horizon times the velocity boxes (+-1.5 m/s) makes every
                           neighbour within ~20 m a threat: two agents whose waypoints lie
                           11.5 m apart (overlap3d) repel each other for ever
+``tau_possible=1.5``      a *possible* threat (its box also holds safe misses: every
+                          threat under noisy sensing) counts only within 1.5 s; acting
+                          on all of them 4 s ahead drives the ten-agent crossing apart
+                          into minutes-long loops under the turn limit, and the agents
+                          collide on the way back (exact sensing: no effect)
 ``hold=False``            with wide boxes the hold rule keeps two agents on parallel
                           courses away from their waypoints for as long as they see
                           each other
@@ -58,6 +63,7 @@ IA_ROBUST: Mapping[str, Any] = MappingProxyType(
         "side": "altitude",
         "disjoint": "add",
         "tau_max": 4.0,
+        "tau_possible": 1.5,
         "hold": False,
         "cap_speed": True,
         "safety_factor": 2.0,

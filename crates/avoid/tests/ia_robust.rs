@@ -221,3 +221,137 @@ proptest! {
         }
     }
 }
+
+fn agent2(v: Vector<2>, w: f64) -> BoxAgent<2> {
+    BoxAgent {
+        velocity: around(v, w),
+        pref_velocity: v,
+        radius: 0.5,
+        max_speed: 4.0,
+    }
+}
+
+fn nb2(p: Vector<2>, v: Vector<2>, wp: f64, wv: f64) -> BoxNeighbor<2> {
+    BoxNeighbor {
+        rel_position: around(p, wp),
+        rel_velocity: around(v, wv),
+        radius: iv(0.5, 0.5),
+    }
+}
+
+fn possible(h: f64) -> IaParams {
+    let mut p = IaParams::default();
+    p.set("tau_possible", &ParamValue::Float(h)).unwrap();
+    p
+}
+
+/// `tau_possible`: a possible threat (its `[r_res]` also holds safe misses)
+/// whose closest approach cannot come before the short horizon is no threat;
+/// a certain one at the same range is still avoided; inside the short
+/// horizon the possible threat is avoided again.
+#[test]
+fn tau_possible_defers_only_possible_threats() {
+    let mut s = IaScratch::default();
+    let a = agent2(Vector::<2>::new(2.0, 0.0), 0.5);
+    // 12 m ahead closing at 3.5-4.5 m/s ([τ] from about 2 s: beyond 1.5 s).
+    let wide = nb2(
+        Vector::<2>::new(12.0, 0.4),
+        Vector::<2>::new(-4.0, 0.0),
+        0.3,
+        0.5,
+    );
+    let narrow = nb2(
+        Vector::<2>::new(12.0, 0.4),
+        Vector::<2>::new(-4.0, 0.0),
+        0.01,
+        0.01,
+    );
+    let long = IaParams::default();
+    let short = possible(1.5);
+    let (_, e) = ia_explain(&a, &[wide], &long, &mut s);
+    let n = &e.neighbors[0];
+    assert!(
+        n.threat && n.resolution.inf() <= 0.0 && n.tau.inf() > 1.5,
+        "{n:?}"
+    );
+    let (d, e) = ia_explain(&a, &[wide], &short, &mut s);
+    assert!(!e.neighbors[0].threat, "{:?}", e.neighbors[0]);
+    assert_eq!(d.threats, 0);
+    assert_eq!(d.velocity, a.pref_velocity);
+    // The certain threat keeps the long horizon: the same decision.
+    let (_, e) = ia_explain(&a, &[narrow], &long, &mut s);
+    assert!(e.neighbors[0].threat && e.neighbors[0].resolution.inf() > 0.0);
+    assert_eq!(
+        ia(&a, &[narrow], &short, &mut s),
+        ia(&a, &[narrow], &long, &mut s)
+    );
+    // Closer in, the possible threat is one again, with [τ] clipped to 1.5 s.
+    let near = nb2(
+        Vector::<2>::new(4.0, 0.4),
+        Vector::<2>::new(-4.0, 0.0),
+        0.3,
+        0.5,
+    );
+    let (d, e) = ia_explain(&a, &[near], &short, &mut s);
+    assert!(
+        e.neighbors[0].threat && d.threats == 1,
+        "{:?}",
+        e.neighbors[0]
+    );
+    // A horizon longer than tau_max changes nothing.
+    assert_eq!(
+        ia(&a, &[wide], &possible(20.0), &mut s),
+        ia(&a, &[wide], &long, &mut s)
+    );
+    // Parsing: "none" or a positive number.
+    let mut p = IaParams::default();
+    assert!(p.set("tau_possible", &ParamValue::Float(0.0)).is_err());
+    assert!(p.set("tau_possible", &ParamValue::Bool(true)).is_err());
+    p.set("tau_possible", &ParamValue::Str("none".into()))
+        .unwrap();
+    assert_eq!(p, IaParams::default());
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// On zero-width boxes (exact sensing) every threat whose resolution is
+    /// positive is certain, so `tau_possible` changes nothing.
+    #[test]
+    fn tau_possible_is_inert_on_exact_boxes(
+        h in 0.3..3.9f64,
+        p in prop::collection::vec(prop::array::uniform2(-15.0..15.0f64), 1..5),
+        v in prop::collection::vec(prop::array::uniform2(-4.0..4.0f64), 1..5),
+        vi in prop::array::uniform2(-2.0..2.0f64),
+    ) {
+        let robust = |tau_possible| IaParams {
+            share: Share::Span,
+            selection: Selection::PassRight,
+            tau_max: 4.0,
+            tau_possible,
+            ..IaParams::default()
+        };
+        let v_i = Vector::<2>::new(vi[0], vi[1]);
+        let a = BoxAgent::<2> {
+            velocity: from_point(&v_i),
+            pref_velocity: v_i,
+            radius: 0.5,
+            max_speed: 4.0,
+        };
+        let nbs: Vec<BoxNeighbor<2>> = p
+            .iter()
+            .zip(&v)
+            .map(|(p, v)| BoxNeighbor::<2> {
+                rel_position: from_point(&Vector::<2>::new(p[0], p[1])),
+                rel_velocity: from_point(&Vector::<2>::new(v[0], v[1])),
+                radius: Interval::point(0.5),
+            })
+            .collect();
+        let mut s = IaScratch::default();
+        let (long, e) = ia_explain(&a, &nbs, &robust(None), &mut s);
+        // Rounding can leave a grazing threat's [r_res] straddling 0.
+        prop_assume!(e.neighbors.iter().all(|n| !n.threat || n.held || n.resolution.inf() > 0.0));
+        let short = ia(&a, &nbs, &robust(Some(h)), &mut s);
+        prop_assert_eq!(short, long);
+    }
+}

@@ -22,7 +22,8 @@
 //!   `‖[p]‖ − tau_max·max(0, −inf[p·v])/inf‖[p]‖` (the same bound with the
 //!   closing speed only, which releases a receding neighbour).
 //! - `j` is a **threat** when `sup[τ] ≥ 0`, `inf[τ] ≤ tau_max` and
-//!   `sup[r_res] > 0`.
+//!   `sup[r_res] > 0`; with [`IaParams::tau_possible`], a *possible* threat
+//!   (`inf[r_res] ≤ 0`) is re-tested, and its `[τ]` clipped, at that horizon.
 //! - The correction points **away from j's closest-approach point**:
 //!   `[d̂] = normalize(−[r_m])`, in 2D `sign([s])·rot_ccw([v̂])` (eq. 6.16's
 //!   `[r̂_m]` taken with the sign that enlarges the miss; read literally,

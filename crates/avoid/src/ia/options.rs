@@ -47,13 +47,14 @@
 //! # The robust configuration (Python preset `"robust"`, `iavoid.IA_ROBUST`)
 //!
 //! `share = "span", selection = "pass_right", side = "altitude", disjoint =
-//! "add", tau_max = 4, hold = false, cap_speed = true, safety_factor = 2`,
+//! "add", tau_max = 4, tau_possible = 1.5, hold = false, cap_speed = true,
+//! safety_factor = 2`,
 //! flown with the simulation's `guidance = "fit_turn"` (the preferred speed
 //! capped so the waypoint lies outside the turning circle,
 //! `iavoid.agents.fit_turn_speed`). Through `tests/ia_ablation.py`, 1000 runs
 //! per cell, turn limit 0.25 rad/s: 0 collisions in all five scenarios under
 //! both representative and ideal sensing, every waypoint reached, worst
-//! minimum separation 1.84 m (representative) and 1.31 m (ideal). The
+//! minimum separation 1.25 m (representative) and 1.31 m (ideal). The
 //! causes `ia_explain` showed in the runs the earlier configurations lost:
 //! - two agents whose waypoints lie closer than ~20 m (overlap3d: 11.5 m)
 //!   repel each other for ever: with ±1.5 m/s relative-velocity boxes and a
@@ -72,7 +73,19 @@
 //! - under exact sensing a pass at exactly `r_i + r_j` grazes the collision
 //!   distance (0.45–1.6 per run at `safety_factor = 1`), and disjoint point
 //!   regions drop all but the nearest threat (0.90 in four_agent without
-//!   `disjoint = "add"`).
+//!   `disjoint = "add"`);
+//! - in the ten-agent crossing (Table 6.7) under representative sensing the
+//!   agents did not collide while crossing but afterwards: every neighbour
+//!   within `‖[v]‖·tau_max` was a *possible* threat (`[r_res]` straddling 0)
+//!   and got the full correction 4 s ahead, so all ten swung right together,
+//!   most far enough to need a full loop under the turn limit (a mean 152 s
+//!   to their waypoints instead of 15), and on the way back pairs of agents
+//!   both turning right at the limit met (no collision in the first 80 steps
+//!   of 50 runs, 122 later). [`IaParams::tau_possible`] `= 1.5` acts on a
+//!   possible threat only within 1.5 s and leaves certain ones (all of them
+//!   under exact sensing) at `tau_max`: ten_agent 3.69 → 1.09 collisions
+//!   per run (1000 runs). Under exact sensing the ten-agent collisions are
+//!   in the crossing itself (0.63 per run, unchanged).
 //!
 //! Leave-one-out (1000 runs each; collisions per run, in brackets where not
 //! all waypoints were reached; all other cells 0 with every waypoint):
@@ -86,23 +99,31 @@
 //! | share `thesis` | overlap3d 0.002 | unchanged |
 //! | disjoint `skip` | unchanged | four_agent 0.901 |
 //! | tau_max 10 | overlap3d 0.006 (1.531) | unchanged |
+//! | tau_possible none (robust before 2026-12-14) | 0 everywhere (worst separation 1.84 m); ten_agent 3.69 (9.66 of 10) | unchanged |
+//! | tau_possible 1 | 0.008 / 0.008 / 0 / 0 / 0.010 | unchanged |
+//! | tau_possible 2 | 0 everywhere; ten_agent 1.51 (200 runs) | unchanged |
 //! | hold `true` | overlap3d 0.016 (1.922) | unchanged |
 //! | cap_speed off | overlap3d 0.002 (1.993), three_agent3d 0.004 | unchanged |
 //! | keep_speed instead of cap_speed | overlap3d (1.998) | four_agent 0.114 |
 //! | safety_factor 1 | overlap3d (1.995) | 0.45–1.6 everywhere |
 //! | thesis defaults | 0.020 / 0.485 / 0.038 / 0.008 / 0.042 | 0 / 2.12 / 0.010 / 0 / 0.008 |
 //!
-//! Over 10 000 runs (seeds 0–9999) the robust configuration gives, under
-//! representative sensing, 0 / 0.0002 / 0.0010 / 0 / 0 collisions per run
-//! and 100 / 100 / 99.75 / 100 / 100 % of waypoints; under ideal sensing 0
-//! everywhere (worst minimum separation 1.22 m). Five of the six residual
-//! events (all five in overlap3d) are an agent flying into one that has
-//! already parked at its last waypoint and that the simulation hides from
-//! the others (`iavoid.run(ignore_idle=True)`, the default; showing it
-//! instead blocks the other's waypoint 11.5 m away: 1.79 of 2); the sixth
-//! is a four-agent run whose roundabout carried two agents 30 m off course.
-//! `safety_factor = 2.5` trades them for waypoints: 0 / 0 / 0.0004 / 0 / 0
-//! collisions, 99.6 % of the overlap3d waypoints (10 000 runs).
+//! Over 10 000 runs (seeds 0–9999) the robust configuration gives 0
+//! collisions in all five scenarios under representative sensing, every
+//! waypoint reached, worst minimum separation 2.00 / 1.80 / 1.48 / 2.12 /
+//! 1.25 m; under ideal sensing 0 everywhere (worst 1.22 m). Without
+//! `tau_possible` it gave 0 / 0.0002 / 0.0010 / 0 / 0 and 99.75 % of the
+//! overlap3d waypoints: five of the six events (all in overlap3d) an agent
+//! flying into one parked, and hidden by `iavoid.run(ignore_idle=True)`,
+//! at its last waypoint, the sixth a four-agent run (seed 2560) whose
+//! roundabout carried two agents 30 m off course; with `tau_possible = 2`
+//! one overlap3d run (seed 3405) still collides.
+//!
+//! Ten agents (Table 6.7; the thesis's IA collided 3.94 times per run,
+//! Table 6.8), 1000 runs: 1.09 collisions per run, 99.98 % of waypoints
+//! under representative sensing (3.69 and 96.6 % without `tau_possible`;
+//! thesis defaults 8.35, 200 runs), 0.63 under ideal sensing (defaults
+//! 9.97) — fewer than the thesis's, not yet none.
 
 use crate::error::InvalidArgument;
 use crate::params::{ParamValue, Params};
@@ -321,6 +342,19 @@ pub struct IaParams {
     /// What to do with a threat whose region is disjoint from the running
     /// intersection ([`Disjoint`]; default [`Disjoint::Skip`], the thesis's).
     pub disjoint: Disjoint,
+    /// Horizon (s, > 0) for a *possible* threat: one whose resolution box
+    /// also contains safe misses (`inf[r_res] ≤ 0` at the horizon
+    /// `tau_max`). Such a neighbour is re-tested with the horizon
+    /// `min(tau_possible, tau_max)` and its `[τ]` clipped to it; a *certain*
+    /// threat (`inf[r_res] > 0`: every miss in the box is unsafe) keeps
+    /// `tau_max`. Under exact sensing every threat is certain, so nothing
+    /// changes; under noisy sensing the ±3σ velocity boxes make every
+    /// neighbour within `‖[v]‖·tau_max` a possible threat (the bubble), and
+    /// acting on all of them early drives a dense crossing apart into long
+    /// loops under the turn-rate limit (ten_agent: the agents spend minutes
+    /// returning, and collide on the way back). `None` (default): one
+    /// horizon, `tau_max`.
+    pub tau_possible: Option<f64>,
 }
 
 impl IaParams {
@@ -349,6 +383,7 @@ impl Default for IaParams {
             keep_speed: false,
             cap_speed: false,
             disjoint: Disjoint::Skip,
+            tau_possible: None,
         }
     }
 }
@@ -370,6 +405,7 @@ pub(crate) const IA_NAMES: &[&str] = &[
     "keep_speed",
     "cap_speed",
     "disjoint",
+    "tau_possible",
 ];
 
 fn bool_value(name: &str, value: &ParamValue) -> Result<bool, InvalidArgument> {
@@ -454,7 +490,7 @@ fn parse_disjoint(name: &str, value: &ParamValue) -> Result<Disjoint, InvalidArg
     }
 }
 
-/// Parse `max_accel` / `tau_min`: a positive number or `"none"`.
+/// Parse `max_accel` / `tau_min` / `tau_possible`: a positive number or `"none"`.
 fn parse_optional_positive(name: &str, value: &ParamValue) -> Result<Option<f64>, InvalidArgument> {
     match value {
         ParamValue::Str(s) if s == "none" => Ok(None),
@@ -480,6 +516,7 @@ impl Params for IaParams {
             "keep_speed" => self.keep_speed = bool_value(name, value)?,
             "cap_speed" => self.cap_speed = bool_value(name, value)?,
             "disjoint" => self.disjoint = parse_disjoint(name, value)?,
+            "tau_possible" => self.tau_possible = parse_optional_positive(name, value)?,
             _ => {
                 return Err(InvalidArgument::new(
                     name,

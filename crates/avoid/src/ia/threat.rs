@@ -520,7 +520,16 @@ pub(crate) fn neighbor_work<const D: usize>(
     let horizon = params.tau_max;
     let r_safe = agent.radius + params.safety_factor * nb.radius;
     let closing = params.closing_bound;
-    let t = test(p, v, r_safe, horizon, closing, record);
+    let mut t = test(p, v, r_safe, horizon, closing, record);
+    // A possible threat (its box also holds safe misses) only counts within
+    // the shorter horizon `tau_possible`.
+    let horizon = match params.tau_possible {
+        Some(h) if h < horizon && t.threat && t.resolution.inf() <= 0.0 => {
+            t = test(p, v, r_safe, h, closing, record);
+            h
+        }
+        _ => horizon,
+    };
     // Hold course when turning back to the preferred velocity would bring the
     // conflict back, assuming the neighbour (running the same rule) turns back
     // by as much: relative velocity [v] + 2([v_i] − v_pref).
@@ -571,6 +580,7 @@ pub(crate) fn neighbor_work<const D: usize>(
     };
     let tau = t.tau;
     let (floor, top) = params.tau_clip();
+    let top = top.min(horizon).max(floor);
     let tau_c = between(tau.inf().clamp(floor, top), tau.sup().clamp(floor, top));
     let vi = &agent.velocity;
     // eq. 6.17: [U_j] = [v_i][τ] + [r_vsi].
