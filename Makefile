@@ -27,6 +27,8 @@ lint: $(PY)
 # run `cargo test` / `pytest` directly to explore fresh random cases.
 rust-test:
 	PROPTEST_RNG_SEED=1788 cargo test --workspace
+	# The Python boundary's own Rust unit tests (buffer pool) need the feature.
+	cargo test -q -p iavoid --features python --lib python::
 	# The portable (no-FMA, Dekker) interval build, in its own target dir so
 	# the default build's artefacts stay valid.
 	RUSTFLAGS="-C target-feature=-fma" CARGO_TARGET_DIR=target/portable \
