@@ -14,9 +14,13 @@
 
 use crate::agent::Vector;
 
-/// Leaves hold at most this many points: with K = 10, 24 beat 6, 12 and 48 by
-/// callgrind instruction counts on the Circle (250 crowded, 10 000 on the ring).
-const LEAF_SIZE: usize = 24;
+/// Leaves hold at most this many points. With the grid taking compact 2D
+/// worlds, the tree serves crowded ones (the 100 000-agent Circle's ring):
+/// 3 steps cost 1.774, 1.761, 1.759, 1.851 and 1.992 G instructions with
+/// leaves of 8, 12, 16, 24 and 48 (callgrind), and thread CPU time is
+/// lowest with 12 (-4.8 % against 24, which had been chosen on the
+/// 250-agent Circle; 16: -1.2 %).
+const LEAF_SIZE: usize = 12;
 
 #[derive(Clone, Debug)]
 struct Node<const D: usize> {
