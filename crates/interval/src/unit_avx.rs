@@ -119,25 +119,19 @@ pub(crate) fn norms_avx<const D: usize>(a: [f64; 6], b: [f64; 6]) -> Option<[f64
                 ),
                 _mm256_and_pd(fine(mig), fine(mag)),
             );
-            // All ≥ 0, so |r| = r in the steps.
-            let q_lo = _mm256_mul_pd(mig, mig);
-            let e_lo = _mm256_fmsub_pd(mig, mig, q_lo);
-            let q_lo = _mm256_sub_pd(
-                q_lo,
-                _mm256_and_pd(
-                    _mm256_cmp_pd::<_CMP_LT_OQ>(e_lo, zero),
-                    _mm256_mul_pd(q_lo, phi),
-                ),
-            );
-            let q_hi = _mm256_mul_pd(mag, mag);
-            let e_hi = _mm256_fmsub_pd(mag, mag, q_hi);
-            let q_hi = _mm256_add_pd(
-                q_hi,
-                _mm256_and_pd(
-                    _mm256_cmp_pd::<_CMP_GT_OQ>(e_hi, zero),
-                    _mm256_mul_pd(q_hi, phi),
-                ),
-            );
+            // m² one ulp toward dir (−1 down, +1 up) where the exact square
+            // lies beyond it (all ≥ 0, so |r| = r in the step).
+            let square = |m, dir| {
+                let q = _mm256_mul_pd(m, m);
+                let e = _mm256_fmsub_pd(m, m, q);
+                let step = _mm256_cmp_pd::<_CMP_GT_OQ>(_mm256_mul_pd(e, dir), zero);
+                _mm256_add_pd(
+                    q,
+                    _mm256_and_pd(step, _mm256_mul_pd(dir, _mm256_mul_pd(q, phi))),
+                )
+            };
+            let q_lo = square(mig, _mm256_set1_pd(-1.0));
+            let q_hi = square(mag, _mm256_set1_pd(1.0));
             (q_lo, q_hi, ok)
         };
         // Components 0 and 1 of both boxes: lanes a₀ a₁ b₀ b₁.

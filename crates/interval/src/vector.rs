@@ -605,18 +605,41 @@ mod tests {
         assert_eq!(a.component_mul(&b)[1], i(-4.0, 4.0));
     }
 
+    /// A xorshift64 stream: deterministic test inputs.
+    struct Xorshift(u64);
+
+    impl Xorshift {
+        fn next(&mut self) -> u64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            self.0
+        }
+    }
+
+    /// A non-negative test value from one random word: 0, +inf, a multiple
+    /// of `tiny` or of `huge`, or a random mantissa at an exponent within
+    /// 2^±`half`.
+    fn edge_value(r: u64, tiny: f64, huge: f64, half: u64) -> f64 {
+        match r % 16 {
+            0 => 0.0,
+            1 => f64::INFINITY,
+            2 => tiny * (r % 1000) as f64,
+            3 => huge * (r % 1000) as f64,
+            _ => {
+                let e = (r >> 20) % (2 * half);
+                f64::from_bits(((1023 - half + e) << 52) | (r >> 12 & ((1 << 52) - 1)))
+            }
+        }
+    }
+
     /// The branch-free fast path gives the same bound, bit for bit, as the
     /// one-operation-at-a-time path (both are the same chain of correctly
     /// rounded directed operations).
     #[test]
     fn unit_fast_path_matches_the_scaled_path() {
-        let mut state = 0x0DDB_1A5E_5BAD_5EEDu64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut rng = Xorshift(0x0DDB_1A5E_5BAD_5EEDu64);
+        let mut next = || rng.next();
         for _ in 0..20_000 {
             let (r1, r2) = (next(), next());
             // |x| over 2^±400, s over [0, 2^800] with zeros, random mantissas.
@@ -639,26 +662,9 @@ mod tests {
     /// on random boxes with zero, straddling, huge, tiny and infinite bounds.
     #[test]
     fn unit_lanes_match_one_bound_at_a_time() {
-        let mut state = 0x05EE_D0F1_A9E5_u64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
-        let value = |r: u64| -> f64 {
-            match r % 16 {
-                0 => 0.0,
-                1 => f64::INFINITY,
-                2 => 1e-300 * (r % 1000) as f64,
-                3 => 1e250 * (r % 1000) as f64,
-                _ => {
-                    // Exponents over 2^±450, random mantissas.
-                    let e = (r >> 20) % 900;
-                    f64::from_bits(((1023 - 450 + e) << 52) | (r >> 12 & ((1 << 52) - 1)))
-                }
-            }
-        };
+        let mut rng = Xorshift(0x05EE_D0F1_A9E5_u64);
+        let mut next = || rng.next();
+        let value = |r: u64| edge_value(r, 1e-300, 1e250, 450);
         for _ in 0..20_000 {
             let lanes: [UnitLane; 4] = std::array::from_fn(|_| {
                 let (a, b) = (next(), next());
@@ -712,24 +718,10 @@ mod tests {
     /// 3D boxes with zero, straddling, tiny, huge and infinite bounds.
     #[test]
     fn norm_pair_is_norm_sqr_and_norm() {
-        let mut state = 0x0BAD_C0FF_EE15_600Du64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
-        let value = |r: u64| -> f64 {
-            let x = match r % 16 {
-                0 => 0.0,
-                1 => f64::INFINITY,
-                2 => 1e-160 * (r % 1000) as f64,
-                3 => 1e150 * (r % 1000) as f64,
-                _ => {
-                    let e = (r >> 20) % 1100;
-                    f64::from_bits(((1023 - 550 + e) << 52) | (r >> 12 & ((1 << 52) - 1)))
-                }
-            };
+        let mut rng = Xorshift(0x0BAD_C0FF_EE15_600Du64);
+        let mut next = || rng.next();
+        let value = |r: u64| {
+            let x = edge_value(r, 1e-160, 1e150, 550);
             if r & (1 << 63) == 0 {
                 x
             } else {

@@ -365,9 +365,9 @@ fn test<const D: usize>(
     let (p_norm, v_norm) = pair.map_or_else(|| (norm_sqr_(p).sqrt(), vv.sqrt()), |n| (n[1], n[3]));
     // Over the velocities whose closest approach lies in [0, horizon],
     // ‖r_m‖ = ‖p + vτ‖ ≥ ‖p‖ − ‖v‖·horizon, which bounds the miss of a box
-    // whose [v] contains 0 (pitfall 1).
-    // One bound each: directed scalar operations (the same bounds as the
-    // interval expressions, half the work).
+    // whose [v] contains 0 (pitfall 1). Only lower bounds are needed, so
+    // both reach bounds are directed scalar operations (the same bounds as
+    // the interval expressions, without the unused upper ones).
     let mut reach = sub_down(p_norm.inf(), mul_up(v_norm.sup(), horizon));
     // The closing-speed bound: for t ∈ [0, horizon],
     // ‖p + vt‖ ≥ ⟨p̂, p + vt⟩ = ‖p‖ + t⟨p, v⟩/‖p‖ ≥ ‖p‖ − horizon·c with
