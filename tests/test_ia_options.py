@@ -63,6 +63,7 @@ def test_closing_bound_releases_a_receding_box() -> None:
         ("tau_min", 0.0),
         ("tau_possible", 0.0),
         ("tau_possible", "soon"),
+        ("hold_possible", 1.0),
         ("disjoint", "sum"),
         ("disjoint", True),
     ],

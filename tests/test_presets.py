@@ -75,6 +75,7 @@ def test_robust_runs_are_collision_free_and_complete(name: str, sensing: str) ->
 def test_tau_possible_is_inert_under_exact_sensing() -> None:
     # Exact boxes make every threat certain: the short horizon never applies.
     single = {k: v for k, v in IA_ROBUST.items() if k != "tau_possible"}
+    assert IA_ROBUST["hold"] and not IA_ROBUST["hold_possible"]
     assert IA_ROBUST["tau_possible"] < IA_ROBUST["tau_max"]
     kw = {"sensing": "ideal", "seed": [0, 1, 2], "steps": 160, "guidance": "fit_turn"}
     for name in ("four_agent", "ten_agent"):
@@ -93,3 +94,19 @@ def test_tau_possible_thins_the_ten_agent_collisions() -> None:
     before = iavoid.run("ten_agent", "ia", params=single, **kw).metrics
     assert robust["collisions"].sum() < 0.5 * before["collisions"].sum()
     assert np.all(robust["waypoints"] == 10)
+
+
+def test_certain_hold_is_the_full_rule_exactly_and_none_under_noise() -> None:
+    # hold_possible=False: exact sensing holds as hold=True does, representative
+    # sensing (wide boxes: no certain threat) flies as hold=False does.
+    def params(**kw: object) -> dict[str, object]:
+        p = {k: v for k, v in IA_ROBUST.items() if k != "hold_possible"}
+        p.update(kw)
+        return p
+
+    kw = {"seed": [0, 1, 2], "steps": 160, "guidance": "fit_turn"}
+    for sensing, same_as in (("ideal", {"hold": True}), ("representative", {"hold": False})):
+        robust = iavoid.run("ten_agent", "ia", sensing=sensing, params=dict(IA_ROBUST), **kw)
+        other = iavoid.run("ten_agent", "ia", sensing=sensing, params=params(**same_as), **kw)
+        assert robust.trajectories is not None and other.trajectories is not None
+        assert np.array_equal(robust.trajectories, other.trajectories), sensing

@@ -11,7 +11,7 @@ under both representative and ideal sensing, every waypoint reached (turn limit
 0.25 rad/s; ``tests/ia_ablation.py``, the table in the docs of
 ``crates/avoid/src/ia/options.rs``); over 10 000 runs too, every waypoint reached.  The
 thesis's ten-agent crossing (Table 6.7, where its IA collided 3.94 times per run): 1.09
-collisions per run under representative sensing and 0.63 under ideal sensing (1000
+collisions per run under representative sensing and 0.059 under ideal sensing (1000
 runs; the thesis defaults: 8.35 and 9.97).  Each entry fixes a cause found with
 ``iavoid.ia_explain``:
 
@@ -30,9 +30,11 @@ runs; the thesis defaults: 8.35 and 9.97).  Each entry fixes a cause found with
                           on all of them 4 s ahead drives the ten-agent crossing apart
                           into minutes-long loops under the turn limit, and the agents
                           collide on the way back (exact sensing: no effect)
-``hold=False``            with wide boxes the hold rule keeps two agents on parallel
-                          courses away from their waypoints for as long as they see
-                          each other
+``hold_possible=False``   the hold rule (``hold=True``) keeps only *certain* threats:
+                          with wide boxes it would keep two agents on parallel courses
+                          away from their waypoints for as long as they see each other;
+                          under exact sensing it stops two agents slowed close together
+                          in the ten-agent crossing from turning back into each other
 ``cap_speed=True``        may slow down (what clears a turn-limited four-way crossing)
                           but never speed up on the noisy own-velocity reading
 ``safety_factor=2``       ``r_safe = r_i + 2 r_j``: under exact sensing a pass at exactly
@@ -64,7 +66,8 @@ IA_ROBUST: Mapping[str, Any] = MappingProxyType(
         "disjoint": "add",
         "tau_max": 4.0,
         "tau_possible": 1.5,
-        "hold": False,
+        "hold": True,
+        "hold_possible": False,
         "cap_speed": True,
         "safety_factor": 2.0,
     }

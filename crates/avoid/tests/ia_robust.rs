@@ -355,3 +355,85 @@ proptest! {
         prop_assert_eq!(short, long);
     }
 }
+
+/// `hold_possible = false`: the hold rule keeps a certain threat (exact
+/// boxes) as before, and no longer a possible one (wide boxes). The agent
+/// flies right of its preferred velocity; the neighbour 10 m ahead, 3.5 m to
+/// the left, is safe on this course but, with both turning back, would
+/// pass 0.48 m off (exact) or anywhere within the boxes (wide).
+#[test]
+fn hold_possible_off_holds_only_certain_threats() {
+    let mut s = IaScratch::default();
+    let certain_only = {
+        let mut p = IaParams::default();
+        p.set("hold_possible", &ParamValue::Bool(false)).unwrap();
+        p
+    };
+    assert!(IaParams::default().hold && IaParams::default().hold_possible);
+    assert!(IaParams::default()
+        .set("hold_possible", &ParamValue::Float(0.0))
+        .is_err());
+    let deviated = |w: f64| BoxAgent::<2> {
+        velocity: around(Vector::<2>::new(2.0, -0.6), w),
+        pref_velocity: Vector::<2>::new(2.0, 0.0),
+        radius: 0.5,
+        max_speed: 4.0,
+    };
+    let ahead = |wp: f64, wv: f64| {
+        nb2(
+            Vector::<2>::new(10.0, 3.5),
+            Vector::<2>::new(-4.0, 0.0),
+            wp,
+            wv,
+        )
+    };
+    // Exact: held either way, the same decision (the current course).
+    let (a, n) = (deviated(0.0), ahead(0.0, 0.0));
+    let (d, e) = ia_explain(&a, &[n], &IaParams::default(), &mut s);
+    assert!(
+        e.neighbors[0].held && d.threats == 1,
+        "{:?}",
+        e.neighbors[0]
+    );
+    assert_eq!(ia(&a, &[n], &certain_only, &mut s), d);
+    // Wide boxes: held only while possible threats may be held.
+    let (a, n) = (deviated(0.5), ahead(0.3, 0.5));
+    let (_, e) = ia_explain(&a, &[n], &IaParams::default(), &mut s);
+    assert!(e.neighbors[0].held, "{:?}", e.neighbors[0]);
+    let (d, e) = ia_explain(&a, &[n], &certain_only, &mut s);
+    assert!(!e.neighbors[0].threat && !e.neighbors[0].held && d.threats == 0);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// On zero-width boxes every held threat is certain, so
+    /// `hold_possible = false` changes nothing.
+    #[test]
+    fn hold_possible_is_inert_on_exact_boxes(
+        p in prop::collection::vec(prop::array::uniform2(-15.0..15.0f64), 1..5),
+        v in prop::collection::vec(prop::array::uniform2(-4.0..4.0f64), 1..5),
+        vi in prop::array::uniform2(-2.0..2.0f64),
+        pref in prop::array::uniform2(-2.0..2.0f64),
+    ) {
+        let a = BoxAgent::<2> {
+            velocity: from_point(&Vector::<2>::new(vi[0], vi[1])),
+            pref_velocity: Vector::<2>::new(pref[0], pref[1]),
+            radius: 0.5,
+            max_speed: 4.0,
+        };
+        let nbs: Vec<BoxNeighbor<2>> = p
+            .iter()
+            .zip(&v)
+            .map(|(p, v)| BoxNeighbor::<2> {
+                rel_position: from_point(&Vector::<2>::new(p[0], p[1])),
+                rel_velocity: from_point(&Vector::<2>::new(v[0], v[1])),
+                radius: Interval::point(0.5),
+            })
+            .collect();
+        let mut s = IaScratch::default();
+        let full = ia(&a, &nbs, &IaParams::default(), &mut s);
+        let certain = IaParams { hold_possible: false, ..IaParams::default() };
+        prop_assert_eq!(ia(&a, &nbs, &certain, &mut s), full);
+    }
+}

@@ -44,7 +44,8 @@
 //!   intersected per [`Region`].
 //! - Hold course ([`IaParams::hold`]): a neighbour that is safe on the
 //!   current course but a threat at the preferred velocity is a *held* threat
-//!   with a zero correction (its region is the current course).
+//!   with a zero correction (its region is the current course); with
+//!   [`IaParams::hold_possible`] off, only when that threat is certain.
 //! - Threats are ordered by `inf‖[p]‖` (nearest first; ties by input index;
 //!   held threats after all others) and intersected successively; a threat
 //!   whose intersection would be empty is skipped and counted (the nearest

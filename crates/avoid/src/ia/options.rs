@@ -47,21 +47,22 @@
 //! # The robust configuration (Python preset `"robust"`, `iavoid.IA_ROBUST`)
 //!
 //! `share = "span", selection = "pass_right", side = "altitude", disjoint =
-//! "add", tau_max = 4, tau_possible = 1.5, hold = false, cap_speed = true,
-//! safety_factor = 2`,
+//! "add", tau_max = 4, tau_possible = 1.5, hold = true, hold_possible =
+//! false, cap_speed = true, safety_factor = 2`,
 //! flown with the simulation's `guidance = "fit_turn"` (the preferred speed
 //! capped so the waypoint lies outside the turning circle,
 //! `iavoid.agents.fit_turn_speed`). Through `tests/ia_ablation.py`, 1000 runs
 //! per cell, turn limit 0.25 rad/s: 0 collisions in all five scenarios under
 //! both representative and ideal sensing, every waypoint reached, worst
-//! minimum separation 1.25 m (representative) and 1.31 m (ideal). The
+//! minimum separation 1.25 m (representative) and 1.41 m (ideal). The
 //! causes `ia_explain` showed in the runs the earlier configurations lost:
 //! - two agents whose waypoints lie closer than ~20 m (overlap3d: 11.5 m)
 //!   repel each other for ever: with ±1.5 m/s relative-velocity boxes and a
 //!   10 s horizon every neighbour within ~20 m may close to a miss below
-//!   `r_safe`; `tau_max = 4` shrinks that bubble, and `hold = false` stops
-//!   the hold rule from keeping both on parallel courses away from their
-//!   waypoints (1.53 / 1.92 of 2 waypoints without each);
+//!   `r_safe`; `tau_max = 4` shrinks that bubble, and `hold_possible =
+//!   false` (before it, `hold = false`) stops the hold rule from keeping
+//!   both on parallel courses away from their waypoints (1.53 / 1.92 of 2
+//!   waypoints without each);
 //! - in 3D both agents of a converging pair turning "right" of a noisy
 //!   relative velocity can swing the same way round and collide
 //!   ([`Side::Altitude`]: 0.016 / 0.004 collisions per run in overlap3d /
@@ -84,8 +85,15 @@
 //!   of 50 runs, 122 later). [`IaParams::tau_possible`] `= 1.5` acts on a
 //!   possible threat only within 1.5 s and leaves certain ones (all of them
 //!   under exact sensing) at `tau_max`: ten_agent 3.69 → 1.09 collisions
-//!   per run (1000 runs). Under exact sensing the ten-agent collisions are
-//!   in the crossing itself (0.63 per run, unchanged).
+//!   per run (1000 runs);
+//! - under exact sensing the ten-agent collisions were in the crossing
+//!   itself: agents slowed close together see a miss flicker around
+//!   `r_safe`, and the step it is reached both turn back toward their
+//!   waypoints at full speed and meet (the dance the hold rule exists for).
+//!   [`IaParams::hold_possible`] `= false` with `hold = true` holds only
+//!   certain threats: the full rule under exact sensing, none under noisy
+//!   sensing (the representative runs are step for step those of
+//!   `hold = false`): ten_agent 0.63 → 0.059 collisions per run (1000 runs).
 //!
 //! Leave-one-out (1000 runs each; collisions per run, in brackets where not
 //! all waypoints were reached; all other cells 0 with every waypoint):
@@ -102,7 +110,8 @@
 //! | tau_possible none (robust before 2026-12-14) | 0 everywhere (worst separation 1.84 m); ten_agent 3.69 (9.66 of 10) | unchanged |
 //! | tau_possible 1 | 0.008 / 0.008 / 0 / 0 / 0.010 | unchanged |
 //! | tau_possible 2 | 0 everywhere; ten_agent 1.51 (200 runs) | unchanged |
-//! | hold `true` | overlap3d 0.016 (1.922) | unchanged |
+//! | hold `true`, hold_possible `true` | overlap3d 0.016 (1.922); ten_agent 5.52 (0.06 of 10, 200 runs) | unchanged; ten_agent 0.135 (200 runs) |
+//! | hold `false` (robust before 2026-12-14) | unchanged | 0 everywhere (worst separation 1.31 m); ten_agent 0.63 |
 //! | cap_speed off | overlap3d 0.002 (1.993), three_agent3d 0.004 | unchanged |
 //! | keep_speed instead of cap_speed | overlap3d (1.998) | four_agent 0.114 |
 //! | safety_factor 1 | overlap3d (1.995) | 0.45–1.6 everywhere |
@@ -111,7 +120,8 @@
 //! Over 10 000 runs (seeds 0–9999) the robust configuration gives 0
 //! collisions in all five scenarios under representative sensing, every
 //! waypoint reached, worst minimum separation 2.00 / 1.80 / 1.48 / 2.12 /
-//! 1.25 m; under ideal sensing 0 everywhere (worst 1.22 m). Without
+//! 1.25 m; under ideal sensing 0 everywhere (worst 1.50 / 1.41 / 1.44 /
+//! 1.50 / 1.50 m; 1.22 m with `hold = false`). Without
 //! `tau_possible` it gave 0 / 0.0002 / 0.0010 / 0 / 0 and 99.75 % of the
 //! overlap3d waypoints: five of the six events (all in overlap3d) an agent
 //! flying into one parked, and hidden by `iavoid.run(ignore_idle=True)`,
@@ -122,8 +132,14 @@
 //! Ten agents (Table 6.7; the thesis's IA collided 3.94 times per run,
 //! Table 6.8), 1000 runs: 1.09 collisions per run, 99.98 % of waypoints
 //! under representative sensing (3.69 and 96.6 % without `tau_possible`;
-//! thesis defaults 8.35, 200 runs), 0.63 under ideal sensing (defaults
-//! 9.97) — fewer than the thesis's, not yet none.
+//! thesis defaults 8.35, 200 runs), 0.059 under ideal sensing (0.63 with
+//! `hold = false`; defaults 9.97, 200 runs) — far fewer than the thesis's,
+//! not yet none. The representative residue: agents still scattered by the
+//! crossing meet on the way back to their waypoints (and some fly into an
+//! agent parked, and hidden, at its waypoint). With `hold = false`,
+//! `max_accel = 1` lowered the ideal figure 0.71 → 0.025 but the
+//! representative one rose 1.04 → 1.93 (200 runs; the acceleration box is
+//! anchored on the noisy own-velocity box).
 
 use crate::error::InvalidArgument;
 use crate::params::{ParamValue, Params};
@@ -355,6 +371,18 @@ pub struct IaParams {
     /// returning, and collide on the way back). `None` (default): one
     /// horizon, `tau_max`.
     pub tau_possible: Option<f64>,
+    /// Let the hold rule ([`IaParams::hold`]) keep a *possible* threat too
+    /// (default). With `false` it keeps only a *certain* one, whose
+    /// resolution at the turned-back relative velocity is positive over the
+    /// whole box (`inf[r_res] > 0`, the distinction of
+    /// [`IaParams::tau_possible`]): under exact sensing that is the full
+    /// rule, which stops the dance of two agents slowed close together in
+    /// the ten-agent crossing (each turns back the step its miss reaches
+    /// `r_safe`, and the pair meets), while under noisy sensing the wide
+    /// boxes would hold nearly every neighbour and keep the agents on
+    /// parallel courses away from their waypoints (what `hold = false`
+    /// avoids).
+    pub hold_possible: bool,
 }
 
 impl IaParams {
@@ -384,6 +412,7 @@ impl Default for IaParams {
             cap_speed: false,
             disjoint: Disjoint::Skip,
             tau_possible: None,
+            hold_possible: true,
         }
     }
 }
@@ -406,6 +435,7 @@ pub(crate) const IA_NAMES: &[&str] = &[
     "cap_speed",
     "disjoint",
     "tau_possible",
+    "hold_possible",
 ];
 
 fn bool_value(name: &str, value: &ParamValue) -> Result<bool, InvalidArgument> {
@@ -517,6 +547,7 @@ impl Params for IaParams {
             "cap_speed" => self.cap_speed = bool_value(name, value)?,
             "disjoint" => self.disjoint = parse_disjoint(name, value)?,
             "tau_possible" => self.tau_possible = parse_optional_positive(name, value)?,
+            "hold_possible" => self.hold_possible = bool_value(name, value)?,
             _ => {
                 return Err(InvalidArgument::new(
                     name,

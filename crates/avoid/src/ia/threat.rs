@@ -536,7 +536,8 @@ pub(crate) fn neighbor_work<const D: usize>(
     let held = !t.threat && params.hold && t.tau.sup() >= 0.0 && t.tau.inf() <= horizon && {
         let vp =
             IVec::<D>::from_fn(|k, _| v[k] + (agent.velocity[k] - agent.pref_velocity[k]) * 2.0);
-        test(p, &vp, r_safe, horizon, closing, false).threat
+        let back = test(p, &vp, r_safe, horizon, closing, false);
+        back.threat && (params.hold_possible || back.resolution.inf() > 0.0)
     };
     let threat = t.threat || held;
     let mut work = Work {
