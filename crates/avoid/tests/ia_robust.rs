@@ -239,6 +239,31 @@ fn nb2(p: Vector<2>, v: Vector<2>, wp: f64, wv: f64) -> BoxNeighbor<2> {
     }
 }
 
+/// A 2D agent and its neighbours on zero-width boxes (exact sensing).
+fn exact_2d(
+    vi: [f64; 2],
+    pref: [f64; 2],
+    p: &[[f64; 2]],
+    v: &[[f64; 2]],
+) -> (BoxAgent<2>, Vec<BoxNeighbor<2>>) {
+    let a = BoxAgent::<2> {
+        velocity: from_point(&Vector::<2>::new(vi[0], vi[1])),
+        pref_velocity: Vector::<2>::new(pref[0], pref[1]),
+        radius: 0.5,
+        max_speed: 4.0,
+    };
+    let nbs = p
+        .iter()
+        .zip(v)
+        .map(|(p, v)| BoxNeighbor::<2> {
+            rel_position: from_point(&Vector::<2>::new(p[0], p[1])),
+            rel_velocity: from_point(&Vector::<2>::new(v[0], v[1])),
+            radius: Interval::point(0.5),
+        })
+        .collect();
+    (a, nbs)
+}
+
 fn possible(h: f64) -> IaParams {
     let mut p = IaParams::default();
     p.set("tau_possible", &ParamValue::Float(h)).unwrap();
@@ -331,22 +356,7 @@ proptest! {
             tau_possible,
             ..IaParams::default()
         };
-        let v_i = Vector::<2>::new(vi[0], vi[1]);
-        let a = BoxAgent::<2> {
-            velocity: from_point(&v_i),
-            pref_velocity: v_i,
-            radius: 0.5,
-            max_speed: 4.0,
-        };
-        let nbs: Vec<BoxNeighbor<2>> = p
-            .iter()
-            .zip(&v)
-            .map(|(p, v)| BoxNeighbor::<2> {
-                rel_position: from_point(&Vector::<2>::new(p[0], p[1])),
-                rel_velocity: from_point(&Vector::<2>::new(v[0], v[1])),
-                radius: Interval::point(0.5),
-            })
-            .collect();
+        let (a, nbs) = exact_2d(vi, vi, &p, &v);
         let mut s = IaScratch::default();
         let (long, e) = ia_explain(&a, &nbs, &robust(None), &mut s);
         // Rounding can leave a grazing threat's [r_res] straddling 0.
@@ -416,21 +426,7 @@ proptest! {
         vi in prop::array::uniform2(-2.0..2.0f64),
         pref in prop::array::uniform2(-2.0..2.0f64),
     ) {
-        let a = BoxAgent::<2> {
-            velocity: from_point(&Vector::<2>::new(vi[0], vi[1])),
-            pref_velocity: Vector::<2>::new(pref[0], pref[1]),
-            radius: 0.5,
-            max_speed: 4.0,
-        };
-        let nbs: Vec<BoxNeighbor<2>> = p
-            .iter()
-            .zip(&v)
-            .map(|(p, v)| BoxNeighbor::<2> {
-                rel_position: from_point(&Vector::<2>::new(p[0], p[1])),
-                rel_velocity: from_point(&Vector::<2>::new(v[0], v[1])),
-                radius: Interval::point(0.5),
-            })
-            .collect();
+        let (a, nbs) = exact_2d(vi, pref, &p, &v);
         let mut s = IaScratch::default();
         let full = ia(&a, &nbs, &IaParams::default(), &mut s);
         let certain = IaParams { hold_possible: false, ..IaParams::default() };

@@ -109,6 +109,7 @@
 //! | tau_max 10 | overlap3d 0.006 (1.531) | unchanged |
 //! | tau_possible none (robust before 2026-12-14) | 0 everywhere (worst separation 1.84 m); ten_agent 3.69 (9.66 of 10) | unchanged |
 //! | tau_possible 1 | 0.008 / 0.008 / 0 / 0 / 0.010 | unchanged |
+//! | tau_possible 1.25 | 0 everywhere over 10 000 runs, but worst separation 1.00 m (three_agent3d); ten_agent 0.595 (200 runs) | unchanged |
 //! | tau_possible 2 | 0 everywhere; ten_agent 1.51 (200 runs) | unchanged |
 //! | hold `true`, hold_possible `true` | overlap3d 0.016 (1.922); ten_agent 5.52 (0.06 of 10, 200 runs) | unchanged; ten_agent 0.135 (200 runs) |
 //! | hold `false` (robust before 2026-12-14) | unchanged | 0 everywhere (worst separation 1.31 m); ten_agent 0.63 |
