@@ -211,8 +211,12 @@ fn cone_cone(a: &Cone<3>, b: &Cone<3>, pref: &Vector<3>, max_speed: f64, out: &m
 /// surface of `c`, where g(φ) is the generator at angle φ around the axis
 /// (φ = 0 in `pref`'s meridian) and `hit(g)` gives t where the curve crosses
 /// that generator. A sweep of [`SWEEP`] angles brackets the minimum, golden
-/// sections refine it. Every point returned is exactly on the generator (so
-/// on c's surface) and at `hit`'s crossing.
+/// sections refine it. When only part of the circle of generators reaches
+/// the curve (an apex outside the ball sees the sphere under a narrow
+/// angle), that arc is swept again with [`SWEEP`] angles: a coarse sweep
+/// holding a few points of it can bracket the wrong one of the curve's
+/// local minima. Every point returned is exactly on the generator (so on
+/// c's surface) and at `hit`'s crossing.
 fn nearest_on_curve(
     c: &Cone<3>,
     pref: &Vector<3>,
@@ -225,14 +229,33 @@ fn nearest_on_curve(
         hit(&g).map(|t| c.apex + g * t)
     };
     let cost = |phi: f64| point(phi).map_or(f64::INFINITY, |x| (x - pref).norm_squared());
-    let step = TAU / SWEEP as f64;
-    let (k, best) = (0..SWEEP)
-        .map(|k| (k, cost(step * k as f64)))
+    let mut step = TAU / SWEEP as f64;
+    let mut costs = [0.0; SWEEP];
+    for (k, f) in costs.iter_mut().enumerate() {
+        *f = cost(step * k as f64);
+    }
+    let mut start = 0.0;
+    if let Some((first, len)) = valid_arc(&costs) {
+        // Resweep [first − 1, first + len] coarse steps (the arc's ends lie
+        // within one step outside its first and last valid samples).
+        let from = step * (first as f64 - 1.0);
+        let width = step * (len as f64 + 1.0);
+        step = width / (SWEEP - 1) as f64;
+        start = from;
+        for (k, f) in costs.iter_mut().enumerate() {
+            *f = cost(from + step * k as f64);
+        }
+    }
+    let (k, best) = costs
+        .iter()
+        .copied()
+        .enumerate()
         .min_by(|x, y| x.1.total_cmp(&y.1))?;
     if !best.is_finite() {
         return None;
     }
-    let (mut lo, mut hi) = (step * (k as f64 - 1.0), step * (k as f64 + 1.0));
+    let at = |k: f64| start + step * k;
+    let (mut lo, mut hi) = (at(k as f64 - 1.0), at(k as f64 + 1.0));
     let ratio = (5f64.sqrt() - 1.0) / 2.0;
     let (mut x1, mut x2) = (hi - ratio * (hi - lo), lo + ratio * (hi - lo));
     let (mut f1, mut f2) = (cost(x1), cost(x2));
@@ -253,7 +276,23 @@ fn nearest_on_curve(
     if cost(refined) <= best {
         point(refined)
     } else {
-        point(step * k as f64)
+        point(at(k as f64))
+    }
+}
+
+/// The one cyclic run of finite samples `(first index, length)` when some
+/// but not all samples are finite and they form a single run; `None`
+/// otherwise (all finite, none, or several runs: keep the coarse sweep).
+fn valid_arc(costs: &[f64; SWEEP]) -> Option<(usize, usize)> {
+    let ok = |k: usize| costs[k % SWEEP].is_finite();
+    let len = (0..SWEEP).filter(|&k| ok(k)).count();
+    if len == 0 || len == SWEEP {
+        return None;
+    }
+    let mut starts = (0..SWEEP).filter(|&k| ok(k) && !ok(k + SWEEP - 1));
+    match (starts.next(), starts.next()) {
+        (Some(first), None) => Some((first, len)),
+        _ => None,
     }
 }
 
