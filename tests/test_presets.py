@@ -76,6 +76,7 @@ def test_tau_possible_is_inert_under_exact_sensing() -> None:
     # Exact boxes make every threat certain: the short horizon never applies.
     single = {k: v for k, v in IA_ROBUST.items() if k != "tau_possible"}
     assert IA_ROBUST["hold"] and not IA_ROBUST["hold_possible"]
+    assert IA_ROBUST["closing_bound"] is False
     assert IA_ROBUST["tau_possible"] < IA_ROBUST["tau_max"]
     kw = {"sensing": "ideal", "seed": [0, 1, 2], "steps": 160, "guidance": "fit_turn"}
     for name in ("four_agent", "ten_agent"):
@@ -110,3 +111,15 @@ def test_certain_hold_is_the_full_rule_exactly_and_none_under_noise() -> None:
         other = iavoid.run("ten_agent", "ia", sensing=sensing, params=params(**same_as), **kw)
         assert robust.trajectories is not None and other.trajectories is not None
         assert np.array_equal(robust.trajectories, other.trajectories), sensing
+
+
+def test_closing_bound_off_only_matters_for_boxes() -> None:
+    # The closing-speed bound is rigorous: on exact boxes the miss is exact
+    # already, so dropping it changes no ideal-sensing run.
+    bound = {**IA_ROBUST, "closing_bound": True}
+    kw = {"sensing": "ideal", "seed": [0, 1], "steps": 160, "guidance": "fit_turn"}
+    for name in ("ten_agent", "three_agent3d"):
+        off = iavoid.run(name, "ia", params=dict(IA_ROBUST), **kw)
+        on = iavoid.run(name, "ia", params=bound, **kw)
+        assert off.trajectories is not None and on.trajectories is not None
+        assert np.array_equal(off.trajectories, on.trajectories)

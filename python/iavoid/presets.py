@@ -10,7 +10,7 @@ Monte-Carlo runs of each of the thesis's 2D direct, four-agent and three 3D scen
 under both representative and ideal sensing, every waypoint reached (turn limit
 0.25 rad/s; ``tests/ia_ablation.py``, the table in the docs of
 ``crates/avoid/src/ia/options.rs``); over 10 000 runs too, every waypoint reached.  The
-thesis's ten-agent crossing (Table 6.7, where its IA collided 3.94 times per run): 1.09
+thesis's ten-agent crossing (Table 6.7, where its IA collided 3.94 times per run): 0.55
 collisions per run under representative sensing and 0.059 under ideal sensing (1000
 runs; the thesis defaults: 8.35 and 9.97).  Each entry fixes a cause found with
 ``iavoid.ia_explain``:
@@ -35,6 +35,10 @@ runs; the thesis defaults: 8.35 and 9.97).  Each entry fixes a cause found with
                           away from their waypoints for as long as they see each other;
                           under exact sensing it stops two agents slowed close together
                           in the ten-agent crossing from turning back into each other
+``closing_bound=False``   with ``tau_possible`` the 1.5 s reach bound already ends the
+                          bubble; keeping a receding noisy neighbour a possible threat
+                          a little longer keeps the ten-agent pairs that met near their
+                          waypoints apart (1.09 -> 0.55 collisions per run)
 ``cap_speed=True``        may slow down (what clears a turn-limited four-way crossing)
                           but never speed up on the noisy own-velocity reading
 ``safety_factor=2``       ``r_safe = r_i + 2 r_j``: under exact sensing a pass at exactly
@@ -68,6 +72,7 @@ IA_ROBUST: Mapping[str, Any] = MappingProxyType(
         "tau_possible": 1.5,
         "hold": True,
         "hold_possible": False,
+        "closing_bound": False,
         "cap_speed": True,
         "safety_factor": 2.0,
     }

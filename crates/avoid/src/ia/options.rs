@@ -48,13 +48,13 @@
 //!
 //! `share = "span", selection = "pass_right", side = "altitude", disjoint =
 //! "add", tau_max = 4, tau_possible = 1.5, hold = true, hold_possible =
-//! false, cap_speed = true, safety_factor = 2`,
+//! false, closing_bound = false, cap_speed = true, safety_factor = 2`,
 //! flown with the simulation's `guidance = "fit_turn"` (the preferred speed
 //! capped so the waypoint lies outside the turning circle,
 //! `iavoid.agents.fit_turn_speed`). Through `tests/ia_ablation.py`, 1000 runs
 //! per cell, turn limit 0.25 rad/s: 0 collisions in all five scenarios under
 //! both representative and ideal sensing, every waypoint reached, worst
-//! minimum separation 1.25 m (representative) and 1.41 m (ideal). The
+//! minimum separation 1.26 m (representative) and 1.41 m (ideal). The
 //! causes `ia_explain` showed in the runs the earlier configurations lost:
 //! - two agents whose waypoints lie closer than ~20 m (overlap3d: 11.5 m)
 //!   repel each other for ever: with ±1.5 m/s relative-velocity boxes and a
@@ -93,7 +93,13 @@
 //!   [`IaParams::hold_possible`] `= false` with `hold = true` holds only
 //!   certain threats: the full rule under exact sensing, none under noisy
 //!   sensing (the representative runs are step for step those of
-//!   `hold = false`): ten_agent 0.63 → 0.059 collisions per run (1000 runs).
+//!   `hold = false`): ten_agent 0.63 → 0.059 collisions per run (1000 runs);
+//! - with `tau_possible` the reach bound `‖[p]‖ − ‖[v]‖·1.5` already
+//!   releases a receding noisy neighbour within metres, and the closing-speed
+//!   bound ([`IaParams::closing_bound`], needed at a 10 s horizon) releasing
+//!   it sooner let the ten-agent pairs that met near their waypoints turn
+//!   back into each other: `closing_bound = false` gives 1.09 → 0.55
+//!   collisions per run (1000 runs) and no change under exact sensing.
 //!
 //! Leave-one-out (1000 runs each; collisions per run, in brackets where not
 //! all waypoints were reached; all other cells 0 with every waypoint):
@@ -109,6 +115,7 @@
 //! | tau_max 10 | overlap3d 0.006 (1.531) | unchanged |
 //! | tau_possible none (robust before 2026-12-14) | 0 everywhere (worst separation 1.84 m); ten_agent 3.69 (9.66 of 10) | unchanged |
 //! | tau_possible 1 | 0.008 / 0.008 / 0 / 0 / 0.010 | unchanged |
+//! | closing_bound `true` (robust before 2026-12-14) | 0 everywhere (worst 1.25 m); ten_agent 1.09 | unchanged |
 //! | tau_possible 1.25 | 0 everywhere over 10 000 runs, but worst separation 1.00 m (three_agent3d); ten_agent 0.595 (200 runs) | unchanged |
 //! | tau_possible 2 | 0 everywhere; ten_agent 1.51 (200 runs) | unchanged |
 //! | hold `true`, hold_possible `true` | overlap3d 0.016 (1.922); ten_agent 5.52 (0.06 of 10, 200 runs) | unchanged; ten_agent 0.135 (200 runs) |
@@ -121,7 +128,8 @@
 //! Over 10 000 runs (seeds 0–9999) the robust configuration gives 0
 //! collisions in all five scenarios under representative sensing, every
 //! waypoint reached, worst minimum separation 2.00 / 1.80 / 1.48 / 2.12 /
-//! 1.25 m; under ideal sensing 0 everywhere (worst 1.50 / 1.41 / 1.44 /
+//! 1.06 m (1.25 m in three_agent3d with `closing_bound`, mean 4.00 against
+//! 3.90 m); under ideal sensing 0 everywhere (worst 1.50 / 1.41 / 1.44 /
 //! 1.50 / 1.50 m; 1.22 m with `hold = false`). Without
 //! `tau_possible` it gave 0 / 0.0002 / 0.0010 / 0 / 0 and 99.75 % of the
 //! overlap3d waypoints: five of the six events (all in overlap3d) an agent
@@ -131,8 +139,9 @@
 //! one overlap3d run (seed 3405) still collides.
 //!
 //! Ten agents (Table 6.7; the thesis's IA collided 3.94 times per run,
-//! Table 6.8), 1000 runs: 1.09 collisions per run, 99.98 % of waypoints
-//! under representative sensing (3.69 and 96.6 % without `tau_possible`;
+//! Table 6.8), 1000 runs: 0.55 collisions per run, 99.96 % of waypoints
+//! under representative sensing (1.09 with `closing_bound`; 3.69 and 96.6 %
+//! without `tau_possible` either;
 //! thesis defaults 8.35, 200 runs), 0.059 under ideal sensing (0.63 with
 //! `hold = false`; defaults 9.97, 200 runs) — far fewer than the thesis's,
 //! not yet none. The representative residue: agents still scattered by the
