@@ -11,7 +11,7 @@ under both representative and ideal sensing, every waypoint reached (turn limit
 0.25 rad/s; ``tests/ia_ablation.py``, the table in the docs of
 ``crates/avoid/src/ia/options.rs``); over 10 000 runs too, every waypoint reached.  The
 thesis's ten-agent crossing (Table 6.7, where its IA collided 3.94 times per run): 0.55
-collisions per run under representative sensing and 0.059 under ideal sensing (1000
+collisions per run under representative sensing and 0.008 under ideal sensing (1000
 runs; the thesis defaults: 8.35 and 9.97).  Each entry fixes a cause found with
 ``iavoid.ia_explain``:
 
@@ -22,9 +22,11 @@ runs; the thesis defaults: 8.35 and 9.97).  Each entry fixes a cause found with
                           position is measured far better than relative velocity); with
                           ``right`` two converging agents can circle each other
 ``disjoint="add"``        a disjoint threat's correction is added, not dropped
-``tau_max=4``             a 10 s horizon times the velocity boxes (+-1.5 m/s) makes every
-                          neighbour within ~20 m a threat: two agents whose waypoints lie
-                          11.5 m apart (overlap3d) repel each other for ever
+``tau_max=6``             the horizon of a *certain* threat (exact sensing: ten-agent
+                          crossing 0.059 -> 0.008 collisions per run against 4 s); noisy
+                          boxes make every neighbour within ~20 m a possible threat at a
+                          10 s horizon (two agents whose waypoints lie 11.5 m apart in
+                          overlap3d repel each other for ever): ``tau_possible``
 ``tau_possible=1.5``      a *possible* threat (its box also holds safe misses: every
                           threat under noisy sensing) counts only within 1.5 s; acting
                           on all of them 4 s ahead drives the ten-agent crossing apart
@@ -68,7 +70,7 @@ IA_ROBUST: Mapping[str, Any] = MappingProxyType(
         "selection": "pass_right",
         "side": "altitude",
         "disjoint": "add",
-        "tau_max": 4.0,
+        "tau_max": 6.0,
         "tau_possible": 1.5,
         "hold": True,
         "hold_possible": False,
@@ -97,7 +99,7 @@ def preset(name: str) -> Preset:
     """The preset called ``name``; a ``ValueError`` naming the known ones otherwise.
 
     >>> preset("robust").params["tau_max"]
-    4.0
+    6.0
     """
     try:
         return PRESETS[name]

@@ -47,19 +47,20 @@
 //! # The robust configuration (Python preset `"robust"`, `iavoid.IA_ROBUST`)
 //!
 //! `share = "span", selection = "pass_right", side = "altitude", disjoint =
-//! "add", tau_max = 4, tau_possible = 1.5, hold = true, hold_possible =
+//! "add", tau_max = 6, tau_possible = 1.5, hold = true, hold_possible =
 //! false, closing_bound = false, cap_speed = true, safety_factor = 2`,
 //! flown with the simulation's `guidance = "fit_turn"` (the preferred speed
 //! capped so the waypoint lies outside the turning circle,
 //! `iavoid.agents.fit_turn_speed`). Through `tests/ia_ablation.py`, 1000 runs
 //! per cell, turn limit 0.25 rad/s: 0 collisions in all five scenarios under
 //! both representative and ideal sensing, every waypoint reached, worst
-//! minimum separation 1.26 m (representative) and 1.41 m (ideal). The
+//! minimum separation 1.26 m (representative) and 1.44 m (ideal). The
 //! causes `ia_explain` showed in the runs the earlier configurations lost:
 //! - two agents whose waypoints lie closer than ~20 m (overlap3d: 11.5 m)
 //!   repel each other for ever: with ±1.5 m/s relative-velocity boxes and a
 //!   10 s horizon every neighbour within ~20 m may close to a miss below
-//!   `r_safe`; `tau_max = 4` shrinks that bubble, and `hold_possible =
+//!   `r_safe`; `tau_max = 4` shrank that bubble (now `tau_possible` does,
+//!   and `tau_max = 6` applies to certain threats only), and `hold_possible =
 //!   false` (before it, `hold = false`) stops the hold rule from keeping
 //!   both on parallel courses away from their waypoints (1.53 / 1.92 of 2
 //!   waypoints without each);
@@ -112,7 +113,8 @@
 //! | selection `mid` | four_agent 0.006, overlap3d 0.004 (1.978) | unchanged |
 //! | share `thesis` | overlap3d 0.002 | unchanged |
 //! | disjoint `skip` | unchanged | four_agent 0.901 |
-//! | tau_max 10 | overlap3d 0.006 (1.531) | unchanged |
+//! | tau_max 10 (before tau_possible) | overlap3d 0.006 (1.531) | unchanged |
+//! | tau_max 4 (robust before 2026-12-14) | unchanged | 0 everywhere (worst 1.41 m); ten_agent 0.059 |
 //! | tau_possible none (robust before 2026-12-14) | 0 everywhere (worst separation 1.84 m); ten_agent 3.69 (9.66 of 10) | unchanged |
 //! | tau_possible 1 | 0.008 / 0.008 / 0 / 0 / 0.010 | unchanged |
 //! | closing_bound `true` (robust before 2026-12-14) | 0 everywhere (worst 1.25 m); ten_agent 1.09 | unchanged |
@@ -129,8 +131,9 @@
 //! collisions in all five scenarios under representative sensing, every
 //! waypoint reached, worst minimum separation 2.00 / 1.80 / 1.48 / 2.12 /
 //! 1.06 m (1.25 m in three_agent3d with `closing_bound`, mean 4.00 against
-//! 3.90 m); under ideal sensing 0 everywhere (worst 1.50 / 1.41 / 1.44 /
-//! 1.50 / 1.50 m; 1.22 m with `hold = false`). Without
+//! 3.90 m); under ideal sensing 0 everywhere (worst 1.50 / 1.43 / 1.44 /
+//! 1.50 / 1.50 m; 1.41 m at `tau_max = 4`, 1.22 m with `hold = false`).
+//! Without
 //! `tau_possible` it gave 0 / 0.0002 / 0.0010 / 0 / 0 and 99.75 % of the
 //! overlap3d waypoints: five of the six events (all in overlap3d) an agent
 //! flying into one parked, and hidden by `iavoid.run(ignore_idle=True)`,
@@ -141,9 +144,9 @@
 //! Ten agents (Table 6.7; the thesis's IA collided 3.94 times per run,
 //! Table 6.8), 1000 runs: 0.55 collisions per run, 99.96 % of waypoints
 //! under representative sensing (1.09 with `closing_bound`; 3.69 and 96.6 %
-//! without `tau_possible` either;
-//! thesis defaults 8.35, 200 runs), 0.059 under ideal sensing (0.63 with
-//! `hold = false`; defaults 9.97, 200 runs) — far fewer than the thesis's,
+//! without `tau_possible` either; thesis defaults 8.35, 200 runs), 0.008
+//! under ideal sensing (0.059 at `tau_max = 4`, 0.63 with `hold = false`;
+//! defaults 9.97, 200 runs) — far fewer than the thesis's,
 //! not yet none. The representative residue: agents still scattered by the
 //! crossing meet on the way back to their waypoints (and some fly into an
 //! agent parked, and hidden, at its waypoint). With `hold = false`,
