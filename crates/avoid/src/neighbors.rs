@@ -662,6 +662,73 @@ mod tests {
         }
     }
 
+    proptest! {
+        /// Extreme scales: at 1e-160 squared distances are subnormal (they
+        /// lose bits and tie), at 1e150 the cell arithmetic rounds; the
+        /// chosen index and an explicitly built grid must still give the
+        /// definition's answer.
+        #[test]
+        fn index_matches_brute_force_at_extreme_scales(
+            pts in prop::collection::vec((-30i32..30, -30i32..30), 1..80),
+            range in 1u32..20,
+            k in 0usize..12,
+            scale in prop_oneof![
+                Just(1e-100f64), Just(1e-150), Just(3e-154), Just(1e-158), Just(1e-160),
+                Just(1.0), Just(1e100), Just(1e150),
+            ],
+            jitter in 0.0f64..1.0,
+        ) {
+            let points: Vec<Vector2<f64>> = pts
+                .iter()
+                .map(|&(x, y)| Vector2::new((x as f64 + jitter) * scale, y as f64 * scale))
+                .collect();
+            let range = f64::from(range) * scale;
+            let range_sq = range * range;
+            let mut out = Vec::new();
+            let index = NeighborIndex::build(&points, range);
+            for i in 0..points.len() {
+                index.nearest(&points, i, range_sq, k, &mut out);
+                prop_assert_eq!(&out, &brute(&points, i, range_sq, k));
+            }
+            if let Some(grid) = Grid::build_limited(&points, range, 1e6) {
+                for i in 0..points.len() {
+                    grid.nearest(&points, i, range_sq, k, &mut out);
+                    prop_assert_eq!(&out, &brute(&points, i, range_sq, k));
+                }
+            }
+        }
+    }
+
+    /// The case that proptest found before the margin had its absolute
+    /// term: at 1e-158 a row's reach `sqrt(bound − ey²)` from subnormal
+    /// squares fell short and a neighbour tied with the k-th was dropped.
+    #[test]
+    fn subnormal_squares_keep_tied_neighbours() {
+        let mut pts = vec![(0, -28), (18, -4), (7, -7), (6, -10)];
+        pts.extend([(0, 0); 11]);
+        pts.extend([
+            (14, -11),
+            (0, 0),
+            (-30, 0),
+            (0, 0),
+            (0, 0),
+            (0, 0),
+            (9, -5),
+            (0, 0),
+        ]);
+        let points: Vec<Vector2<f64>> = pts
+            .iter()
+            .map(|&(x, y)| Vector2::new(x as f64 * 1e-158, y as f64 * 1e-158))
+            .collect();
+        let range = 18.0 * 1e-158;
+        let grid = Grid::build_limited(&points, range, 1e6).expect("within the cap");
+        let mut out = Vec::new();
+        for i in 0..points.len() {
+            grid.nearest(&points, i, range * range, 2, &mut out);
+            assert_eq!(out, brute(&points, i, range * range, 2), "query {i}");
+        }
+    }
+
     #[test]
     fn grid_declines_sparse_or_degenerate_inputs() {
         let far = vec![Vector2::new(0.0, 0.0), Vector2::new(1e9, 1e9)];
