@@ -47,6 +47,7 @@ bench: build
 	$(PY) benches/compare_pyrvo.py
 	RAYON_NUM_THREADS=1 $(PY) benches/python_overhead.py
 	$(PY) benches/python_overhead.py
+	$(PY) benches/memory.py
 
 # The thesis's Monte-Carlo tables beside ours: report/README.md (RUNS=50 for a quick look).
 RUNS ?= 1000
