@@ -30,6 +30,9 @@ pref = rng.uniform(-1, 1, (3, 700, 2))
 kw = dict(radius=0.5, max_speed=2.0, neighbor_dist=6.0, max_neighbors=8, time_horizon=5.0, dt=0.25)
 out = [getattr(iavoid, m)(pos, vel, pref, **kw) for m in ("orca", "vo", "rvo", "hrvo")]
 out.append(iavoid.neighbors(pos, 6.0, 8).astype(float))
+# One world large enough for the parallel gather back to index order.
+big = rng.uniform(0, 1000, (40000, 2)); bvel = rng.uniform(-1, 1, (40000, 2))
+out.append(iavoid.orca(big, bvel, -bvel, **kw))
 sys.stdout.buffer.write(np.concatenate([o.ravel() for o in out]).tobytes())
 """
 
@@ -42,8 +45,10 @@ def _run_with_threads(n: int) -> bytes:
 
 
 def test_bitwise_identical_for_one_and_two_threads() -> None:
-    one, two = _run_with_threads(1), _run_with_threads(2)
-    assert len(one) > 0 and one == two
+    one = _run_with_threads(1)
+    assert len(one) > 0
+    for n in (2, 3):
+        assert _run_with_threads(n) == one, f"{n} threads"
 
 
 @settings(max_examples=30, deadline=None)

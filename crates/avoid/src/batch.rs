@@ -20,6 +20,9 @@ use crate::vo::{self, VoScratch};
 use crate::vs::{self, VsScratch};
 use iavoid_interval::{IVec, Interval};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
 
 /// Agents per parallel task: large enough to amortise scratch set-up,
 /// small enough to balance two cores on small worlds.
@@ -526,31 +529,147 @@ fn parallel(agents: usize) -> bool {
 /// Like [`for_each_agent`], but visiting agents in `order` (a permutation of
 /// `0..B·N`): the k-d tree order keeps neighbouring queries on warm cache
 /// lines (1.8× faster for 100k randomly numbered agents). Decisions are
-/// collected in visiting order, written in place by the threads (one vector,
-/// no per-chunk ones), and brought back to index order by a parallel gather
-/// through the inverse permutation (a scatter could not be split between
-/// threads), so the result is the same as in index order.
+/// collected in visiting order (below [`SHORT_STEP`] agents by
+/// [`decide_in_order`]) and brought back to index order, serially for small
+/// steps, else by a parallel gather through the inverse permutation (a
+/// scatter could not be split between threads), so the result is the same
+/// as in index order.
 fn for_each_agent_in<const D: usize>(
     order: &[usize],
     out: &mut DecisionBatch,
     decide: impl Fn(usize, &mut Scratch<D>) -> Decision<D> + Sync,
 ) {
-    let mut decided = Vec::with_capacity(order.len());
-    if parallel(order.len()) {
+    let large = order.len() >= SHORT_STEP;
+    let decided: Vec<Decision<D>> = if !parallel(order.len()) {
+        let mut scratch = Scratch::<D>::default();
+        order.iter().map(|&i| decide(i, &mut scratch)).collect()
+    } else if large {
+        // Wake-up latency is noise here; rayon's adaptive split balances
+        // better and writes the result in place (no serial concatenation).
+        let mut decided = Vec::with_capacity(order.len());
         order
             .par_iter()
             .with_min_len(CHUNK)
             .map_init(Scratch::<D>::default, |s, &i| decide(i, s))
             .collect_into_vec(&mut decided);
+        decided
     } else {
-        let mut scratch = Scratch::<D>::default();
-        decided.extend(order.iter().map(|&i| decide(i, &mut scratch)));
+        decide_in_order(order, &decide)
+    };
+    if !large {
+        let mut view = DecisionView {
+            velocity: &mut out.velocity,
+            threats: &mut out.threats,
+            threats_skipped: &mut out.threats_skipped,
+            region_empty: &mut out.region_empty,
+        };
+        for (d, &i) in decided.iter().zip(order) {
+            store(&mut view, i, d);
+        }
+        return;
     }
     let mut rank = vec![0; order.len()];
     for (k, &i) in order.iter().enumerate() {
         rank[i] = k;
     }
     for_each_agent::<D>(out, |i, _| decided[rank[i]]);
+}
+
+/// Steps of fewer agents are short enough (≲ 2 ms on one thread) that thread
+/// wake-ups matter: they run [`decide_in_order`], a serial scatter back to
+/// index order and [`keep_warm`]; longer ones a plain parallel iterator and
+/// a parallel gather (measured: Circle 250 agents on 2 threads 108 → 39 µs
+/// per step, 100 000 unchanged; the 10 000-agent step is at the crossover).
+const SHORT_STEP: usize = 1 << 13;
+
+/// Bumped when a batch call starts: it ends the pool threads' warm spin
+/// ([`keep_warm`]), so no call waits for a spinning thread.
+static STEP: AtomicU64 = AtomicU64::new(0);
+
+/// How long pool threads stay awake after a parallel world step, waiting for
+/// the next one (as OpenMP runtimes spin before they sleep).
+const KEEP_WARM: Duration = Duration::from_micros(1000);
+
+/// A batch call starts: release the threads [`keep_warm`] left spinning.
+/// Returns the call's step number.
+fn pool_call_begins() -> u64 {
+    STEP.fetch_add(1, Ordering::SeqCst) + 1
+}
+
+/// After a parallel world step: each pool thread but one spins until the
+/// next call starts or [`KEEP_WARM`] passes, instead of going to sleep (see
+/// [`decide_in_order`]).
+fn keep_warm(step: u64) {
+    for _ in 1..rayon::current_num_threads() {
+        rayon::spawn(move || {
+            let end = Instant::now() + KEEP_WARM;
+            while STEP.load(Ordering::Relaxed) == step && Instant::now() < end {
+                std::hint::spin_loop();
+            }
+        });
+    }
+}
+
+/// `decide` for every agent of `order`, in that order, on the pool threads
+/// *and the calling thread*, which claim chunks of [`CHUNK`] agents from a
+/// shared counter; each chunk's decisions land in its own slot, so the
+/// result does not depend on which thread decided what.
+///
+/// Why not a parallel iterator: waking an idle thread takes ~0.2 ms on the
+/// VMs we measure on (a pool thread started that long after the caller),
+/// which is a third of a 2000-agent step. So the caller never sleeps: it
+/// starts at once, then spins until the others' chunks are done; and after
+/// the step the pool threads spin for up to [`KEEP_WARM`] (or until the next
+/// call starts; [`keep_warm`]) instead of sleeping, so a simulation loop's
+/// next step finds them awake.
+fn decide_in_order<const D: usize>(
+    order: &[usize],
+    decide: &(impl Fn(usize, &mut Scratch<D>) -> Decision<D> + Sync),
+) -> Vec<Decision<D>> {
+    let helpers = rayon::current_num_threads().saturating_sub(1);
+    let chunks = order.len().div_ceil(CHUNK);
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let exited = AtomicUsize::new(0);
+    let slots: Vec<Mutex<Vec<Decision<D>>>> = (0..chunks).map(|_| Mutex::default()).collect();
+    let work = || {
+        let mut scratch = Scratch::<D>::default();
+        loop {
+            let c = next.fetch_add(1, Ordering::Relaxed);
+            if c >= chunks {
+                break;
+            }
+            let part = &order[c * CHUNK..((c + 1) * CHUNK).min(order.len())];
+            let decided: Vec<Decision<D>> = part.iter().map(|&i| decide(i, &mut scratch)).collect();
+            // A slot's lock is taken once, by its only writer.
+            *slots[c].lock().unwrap_or_else(|p| p.into_inner()) = decided;
+            done.fetch_add(1, Ordering::Release);
+        }
+    };
+    /// Counts a helper as gone even when `decide` panics in it (unwinding
+    /// runs the drop), so the caller's spin below always ends.
+    struct Exit<'a>(&'a AtomicUsize);
+    impl Drop for Exit<'_> {
+        fn drop(&mut self) {
+            self.0.fetch_add(1, Ordering::Release);
+        }
+    }
+    rayon::in_place_scope(|s| {
+        for _ in 0..helpers {
+            s.spawn(|_| {
+                let _exit = Exit(&exited);
+                work();
+            });
+        }
+        work();
+        while done.load(Ordering::Acquire) < chunks && exited.load(Ordering::Acquire) < helpers {
+            std::hint::spin_loop();
+        }
+    });
+    slots
+        .into_iter()
+        .flat_map(|m| m.into_inner().unwrap_or_else(|p| p.into_inner()))
+        .collect()
 }
 
 /// Decide for every agent from its observations.
@@ -576,6 +695,7 @@ pub fn avoid_observations(
     obs: &ObservationBatch<'_>,
     obstacles: &Obstacles,
 ) -> Result<DecisionBatch, InvalidArgument> {
+    pool_call_begins();
     obs.validate()?;
     if !obstacles.is_empty() && (obs.position.is_none() || obs.dims.dim != 2) {
         return Err(InvalidArgument::new(
@@ -661,6 +781,7 @@ pub fn explain_observations<const D: usize>(
     params: &ia::IaParams,
     obs: &ObservationBatch<'_>,
 ) -> Result<Vec<(Decision<D>, Explanation<D>, Vec<usize>)>, InvalidArgument> {
+    pool_call_begins();
     obs.validate()?;
     if obs.dims.dim != D {
         return Err(InvalidArgument::new(
@@ -696,6 +817,7 @@ pub fn neighbors(
     neighbor_dist: f64,
     max_neighbors: usize,
 ) -> Result<Vec<i64>, InvalidArgument> {
+    pool_call_begins();
     let dims = Dims {
         worlds,
         agents,
@@ -802,6 +924,7 @@ pub fn avoid_world(
     world: &WorldBatch<'_>,
     obstacles: &Obstacles,
 ) -> Result<DecisionBatch, InvalidArgument> {
+    let step = pool_call_begins();
     world.validate()?;
     if !obstacles.is_empty() && world.dims.dim != 2 {
         return Err(InvalidArgument::new(
@@ -819,6 +942,13 @@ pub fn avoid_world(
     match dim {
         2 => world_step::<2>(solver, world, obstacles, &mut out),
         _ => world_step::<3>(solver, world, obstacles, &mut out),
+    }
+    // Only after short steps, where a wake-up is a large share (not when
+    // called from a pool thread: the caller's own parallel work keeps the
+    // pool busy, and a spin would only delay it).
+    let total = worlds * agents;
+    if parallel(total) && total < SHORT_STEP && rayon::current_thread_index().is_none() {
+        keep_warm(step);
     }
     Ok(out)
 }
