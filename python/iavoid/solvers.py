@@ -5,6 +5,10 @@ take the true world state, search neighbours in Rust and feed exact
 observations to the same solver core that ``avoid`` runs on per-agent
 observations. All calls release the GIL and run in parallel over every agent of
 every world; results never depend on agent order or thread count.
+``RAYON_NUM_THREADS`` sets the thread count. After a short world step (under
+8192 agents) the pool threads spin for up to 1 ms waiting for the next call,
+instead of sleeping: waking a sleeping thread costs more than the whole step
+would gain in a simulation loop.
 """
 
 from __future__ import annotations
