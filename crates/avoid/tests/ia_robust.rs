@@ -35,10 +35,15 @@ fn nb3(p: Vector<3>, v: Vector<3>, wp: f64, wv: f64) -> BoxNeighbor<3> {
     }
 }
 
-fn altitude() -> IaParams {
+/// The defaults with one parameter set (as a user's keyword would).
+fn with(name: &str, value: ParamValue) -> IaParams {
     let mut p = IaParams::default();
-    p.set("side", &ParamValue::Str("altitude".into())).unwrap();
+    p.set(name, &value).unwrap();
     p
+}
+
+fn altitude() -> IaParams {
+    with("side", ParamValue::Str("altitude".into()))
 }
 
 /// A 3D head-on pair at the same height up to 0.6 m, with a relative
@@ -125,11 +130,7 @@ fn altitude_is_right_in_2d() {
 #[test]
 fn cap_speed_only_slows() {
     let mut s = IaScratch::default();
-    let capped = {
-        let mut p = IaParams::default();
-        p.set("cap_speed", &ParamValue::Bool(true)).unwrap();
-        p
-    };
+    let capped = with("cap_speed", ParamValue::Bool(true));
     assert!(capped.cap_speed && !IaParams::default().cap_speed);
     assert!(IaParams::default()
         .set("cap_speed", &ParamValue::Float(1.0))
@@ -265,9 +266,7 @@ fn exact_2d(
 }
 
 fn possible(h: f64) -> IaParams {
-    let mut p = IaParams::default();
-    p.set("tau_possible", &ParamValue::Float(h)).unwrap();
-    p
+    with("tau_possible", ParamValue::Float(h))
 }
 
 /// `tau_possible`: a possible threat (its `[r_res]` also holds safe misses)
@@ -374,11 +373,7 @@ proptest! {
 #[test]
 fn hold_possible_off_holds_only_certain_threats() {
     let mut s = IaScratch::default();
-    let certain_only = {
-        let mut p = IaParams::default();
-        p.set("hold_possible", &ParamValue::Bool(false)).unwrap();
-        p
-    };
+    let certain_only = with("hold_possible", ParamValue::Bool(false));
     assert!(IaParams::default().hold && IaParams::default().hold_possible);
     assert!(IaParams::default()
         .set("hold_possible", &ParamValue::Float(0.0))
