@@ -12,6 +12,8 @@ from typing import Any, Callable, Optional
 
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 import iavoid
 
@@ -200,3 +202,31 @@ def test_bad_other_argument_leaves_out_untouched() -> None:
         iavoid.orca(pos, vel, pref, **KW, out=out)
     assert info.value.argument == "velocities"
     assert np.all(out == SENTINEL)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    out_at=st.integers(0, 30),
+    start=st.integers(0, 40),
+    step=st.integers(-4, 4).filter(lambda s: s != 0),
+)
+def test_out_overlap_matches_numpy_may_share_memory(out_at: int, start: int, step: int) -> None:
+    """Rejected exactly when numpy's bounds check says out and an input may share memory.
+
+    ``out`` and a strided (possibly reversed) ``radius`` view are cut from one buffer,
+    so every relative placement is tried: disjoint, touching, interleaved, nested.
+    """
+    n = 4
+    base = np.full(48, 0.5)
+    out = base[out_at : out_at + 2 * n].reshape(n, 2)
+    stop = start + step * n
+    radius = base[start : (stop if stop >= 0 else None) : step]
+    assume(radius.shape == (n,))
+    pos, vel, pref = world(13, n=n)
+    if np.may_share_memory(out, radius):
+        with pytest.raises(iavoid.InvalidArgumentError) as info:
+            iavoid.orca(pos, vel, pref, **{**KW, "radius": radius}, out=out)
+        assert info.value.argument == "out" and "radius" in str(info.value)
+    else:
+        got = iavoid.orca(pos, vel, pref, **{**KW, "radius": radius}, out=out)
+        assert got is out

@@ -8,7 +8,10 @@
 //! without reading memory another Python thread may write). The buffers come
 //! from [`super::pool`], so the copy lands in memory already faulted in.
 //! A contiguous float64 (or bool) input is copied exactly once; other dtypes
-//! or layouts are first converted by numpy (a second copy).
+//! or layouts are first converted by numpy (a second copy). A C-contiguous,
+//! aligned float64 ndarray, the common case, is read without calling numpy
+//! at all: the `asarray`/`ascontiguousarray` round trip cost about 1 µs per
+//! argument, a fifth of a small world's whole call.
 
 use super::errors::to_py;
 use super::pool::{Pooled, BOOLS, FLOATS};
@@ -17,7 +20,8 @@ use numpy::{
     PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
 };
 use pyo3::prelude::*;
-use pyo3::types::{PyFloat, PyInt};
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyFloat, PyInt, PyModule};
 
 /// A float64 array copied out of Python.
 pub struct FloatArray {
@@ -31,9 +35,18 @@ fn bad(py: Python<'_>, name: &str, reason: String) -> PyErr {
     to_py(py, &InvalidArgument::new(name, reason))
 }
 
+/// The `numpy` module, imported once (an import per call goes through
+/// Python's import machinery every time).
+pub fn numpy_module(py: Python<'_>) -> PyResult<&Bound<'_, PyModule>> {
+    static NUMPY: PyOnceLock<Py<PyModule>> = PyOnceLock::new();
+    Ok(NUMPY
+        .get_or_try_init(py, || py.import("numpy").map(Bound::unbind))?
+        .bind(py))
+}
+
 fn as_ndarray<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, PyUntypedArray>> {
     let py = obj.py();
-    let np = py.import("numpy")?;
+    let np = numpy_module(py)?;
     let arr = np
         .call_method1("asarray", (obj,))
         .map_err(|e| bad(py, name, format!("cannot be read as an array: {e}")))?;
@@ -44,6 +57,19 @@ fn as_ndarray<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, P
 /// `obj` as float64 with its shape. Integers convert; other dtypes are errors.
 pub fn float_array(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<FloatArray> {
     let py = obj.py();
+    if let Ok(f) = obj.cast::<PyArrayDyn<f64>>() {
+        // Already float64: copy straight out when contiguous and aligned
+        // (`as_slice` checks both), else let numpy convert below.
+        if f.is_c_contiguous() {
+            let ro = f.readonly();
+            if let Ok(values) = ro.as_slice() {
+                return Ok(FloatArray {
+                    data: FLOATS.copy_of(values),
+                    shape: f.shape().to_vec(),
+                });
+            }
+        }
+    }
     let arr = as_ndarray(obj, name)?;
     let dtype = arr.dtype();
     let kind = dtype.kind();
@@ -57,7 +83,7 @@ pub fn float_array(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<FloatArray> {
             ),
         ));
     }
-    let np = py.import("numpy")?;
+    let np = numpy_module(py)?;
     let f = np.call_method1("ascontiguousarray", (&arr, "float64"))?;
     let f = f
         .cast::<PyArrayDyn<f64>>()
@@ -76,7 +102,7 @@ pub fn bool_array(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Pooled<bool>,
     let dtype = arr.dtype();
     let kind = dtype.kind();
     if kind == b'b' {
-        let np = py.import("numpy")?;
+        let np = numpy_module(py)?;
         let b = np.call_method1("ascontiguousarray", (&arr, "bool"))?;
         let b = b
             .cast::<PyArrayDyn<bool>>()

@@ -15,7 +15,9 @@ use crate::ia::Explanation;
 use crate::method::{Method, Solver};
 use crate::orca::Obstacles;
 use crate::params::ParamValue;
-use numpy::{PyArray, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
+use numpy::{
+    PyArray, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PySequence, PyString};
 
@@ -46,15 +48,17 @@ fn core_err(
 /// No per-agent parameter (for [`core_err`] in calls without any).
 const NONE: (&str, usize) = ("", 0);
 
-/// A new numpy array of `shape` owning `data` (no copy).
+/// A new numpy array of `shape` owning `data` (no copy; one array object,
+/// not a flat one and a reshaped view of it).
 fn array<'py, T: numpy::Element>(
     py: Python<'py>,
     data: Vec<T>,
     shape: &[usize],
 ) -> PyResult<Bound<'py, PyAny>> {
-    Ok(PyArray::from_vec(py, data)
-        .reshape(shape.to_vec())?
-        .into_any())
+    let shaped = numpy::ndarray::ArrayD::from_shape_vec(shape, data).map_err(|e| {
+        pyo3::exceptions::PyRuntimeError::new_err(format!("result of shape {shape:?}: {e}"))
+    })?;
+    Ok(PyArray::from_owned_array(py, shaped).into_any())
 }
 
 /// The optional `out=` argument, validated before any work: a writeable,
@@ -92,20 +96,41 @@ fn out_array<'py>(
     if !arr.is_c_contiguous() {
         return Err(bad("must be C-contiguous".to_string()));
     }
-    if !arr.getattr("flags")?.getattr("writeable")?.is_truthy()? {
+    if arr.try_readwrite().is_err() {
         return Err(bad("must be writeable, got a read-only array".to_string()));
     }
-    let np = py.import("numpy")?;
+    let (lo, hi) = byte_bounds(arr.as_untyped());
     for (name, input) in inputs {
-        if input.is_instance_of::<PyUntypedArray>()
-            && np
-                .call_method1("may_share_memory", (arr, input))?
-                .is_truthy()?
-        {
-            return Err(bad(format!("must not share memory with `{name}`")));
+        if let Ok(input) = input.cast::<PyUntypedArray>() {
+            let (in_lo, in_hi) = byte_bounds(input);
+            if lo < in_hi && in_lo < hi {
+                return Err(bad(format!("must not share memory with `{name}`")));
+            }
         }
     }
     Ok(Some(arr.clone()))
+}
+
+/// The byte range `[lo, hi)` an ndarray's elements span, empty for an empty
+/// array: overlapping ranges are what `numpy.may_share_memory` reports
+/// (its default is this bounds check), without the Python call.
+fn byte_bounds(a: &Bound<'_, PyUntypedArray>) -> (usize, usize) {
+    if a.is_empty() {
+        return (0, 0);
+    }
+    // SAFETY: `a` is a live ndarray, so its object header is readable; the
+    // data pointer is only used as a number.
+    let data = unsafe { (*a.as_array_ptr()).fields.data } as isize;
+    let (mut lo, mut hi) = (data, data);
+    for (&n, &stride) in a.shape().iter().zip(a.strides()) {
+        let span = (n as isize - 1) * stride;
+        if span < 0 {
+            lo += span;
+        } else {
+            hi += span;
+        }
+    }
+    (lo as usize, hi as usize + a.dtype().itemsize())
 }
 
 /// The result `values` as the caller asked: written into `out` (returned
