@@ -461,6 +461,22 @@ fn geometry<const D: usize>(p: &IVec<D>, v: &IVec<D>, t: &Test, need_miss: bool)
             signed_miss: None,
         };
     }
+    if D == 2 && !need_miss && v_may_vanish && t.signed_miss.is_some() && !has_zero(p) {
+        // [v] ∋ 0, not ≡ 0: each component of [r_m] = [s]·rot_cw([v̂])
+        // contains 0 (where [v_k] ≢ 0 the other component of [v̂] contains
+        // 0, the exact range's value at a nonzero point with v_other = 0;
+        // where [v_k] ≡ 0, det(p, v) ∋ 0 and so [s] ∋ 0), so the side is
+        // ambiguous and `direction` steps straight away from [p] (∌ 0):
+        // it reads neither [v̂] nor [r_m]. The zero box stands in for
+        // `away` (it contains 0 as −[r_m] does).
+        return Geometry {
+            v_hat: IVec::<D>::repeat(Interval::ZERO),
+            v_may_vanish,
+            miss: empty_box(),
+            away: IVec::<D>::repeat(Interval::ZERO),
+            signed_miss: t.signed_miss,
+        };
+    }
     let v_hat = normalize(v);
     let miss = match (t.signed_miss, D) {
         // 2D, side known from [s]: the decision never reads [r_m].
@@ -663,6 +679,76 @@ mod tests {
         let (lo, hi) = norm_bounds(&mixed);
         assert!(lo <= 2e-162 && hi >= 1.0, "[{lo}, {hi}]");
         assert!(lo >= 1e-162, "{lo}");
+    }
+
+    /// Seeded xorshift boxes for the 2D geometry tests: bounds from a mix
+    /// of zeros, small and large magnitudes, so components are often
+    /// `[0, 0]`, straddle 0 or touch it.
+    fn boxes_2d(state: &mut u64) -> IVec<2> {
+        let mut next = || {
+            *state ^= *state << 13;
+            *state ^= *state >> 7;
+            *state ^= *state << 17;
+            *state
+        };
+        let mut bound = || {
+            let r = next();
+            let m = match r % 8 {
+                0 => 0.0,
+                1 => 1e-200,
+                2 => 1e200,
+                _ => (r >> 11) as f64 / (1u64 << 53) as f64 * 4.0,
+            };
+            if r & (1 << 60) == 0 {
+                m
+            } else {
+                -m
+            }
+        };
+        IVec::<2>::from_fn(|_, _| {
+            let (a, b) = (bound(), bound());
+            i(a.min(b), a.max(b))
+        })
+    }
+
+    /// The 2D shortcut of `geometry` (`[v] ∋ 0`, `[p] ∌ 0`, no `[r_m]`
+    /// asked) gives the same direction as the full construction, whose
+    /// `−[r_m]` always contains 0 there (the lemma the shortcut rests on).
+    #[test]
+    fn geometry_shortcut_when_v_may_vanish_is_the_full_direction_2d() {
+        let agent = BoxAgent::<2> {
+            velocity: IVec::<2>::new(i(1.0, 2.0), i(-0.5, 0.5)),
+            pref_velocity: Vector::<2>::new(1.5, 0.0),
+            radius: 0.5,
+            max_speed: 4.0,
+        };
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        let mut seen = 0;
+        for _ in 0..100_000 {
+            let (p, mut v) = (boxes_2d(&mut state), boxes_2d(&mut state));
+            // Mostly boxes around the zero vector.
+            for k in 0..2 {
+                if !v[k].contains(0.0) && !state.is_multiple_of(4) {
+                    v[k] = v[k].hull(-v[k]);
+                }
+            }
+            let t = test(&p, &v, i(0.5, 1.5), 10.0, true, true);
+            let short = t.signed_miss.is_some() && has_zero(&v) && !has_zero(&p);
+            if !short {
+                continue;
+            }
+            seen += 1;
+            let full = geometry(&p, &v, &t, true);
+            let fast = geometry(&p, &v, &t, false);
+            assert!(has_zero(&full.away), "{p:?} {v:?}: {:?}", full.away);
+            for side in [Side::Estimate, Side::Right, Side::Left] {
+                let a = direction(&agent, &p, &v, &full, side);
+                let b = direction(&agent, &p, &v, &fast, side);
+                let bits = |d: &IVec<2>| d.map(|x| (x.inf().to_bits(), x.sup().to_bits()));
+                assert_eq!(bits(&a), bits(&b), "{p:?} {v:?} {side:?}");
+            }
+        }
+        assert!(seen > 5_000, "{seen}");
     }
 
     /// Quotients in the subnormal range have no relative error bound.
