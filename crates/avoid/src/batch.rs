@@ -404,12 +404,27 @@ struct Scratch<const D: usize> {
 
 /// The one dispatch from a configured solver to its core, per dimension.
 trait Dispatch<const D: usize> {
+    /// On the neighbours in `scratch.points`.
     fn point(
         solver: &Solver,
         agent: &PointAgent<D>,
         obstacles: &Obstacles,
         scratch: &mut Scratch<D>,
     ) -> Decision<D>;
+
+    /// On neighbours produced one by one (a world step's search results):
+    /// 2D ORCA consumes them directly, the others from `scratch.points`.
+    fn point_from(
+        solver: &Solver,
+        agent: &PointAgent<D>,
+        obstacles: &Obstacles,
+        neighbors: impl Iterator<Item = PointNeighbor<D>>,
+        s: &mut Scratch<D>,
+    ) -> Decision<D> {
+        s.points.clear();
+        s.points.extend(neighbors);
+        Self::point(solver, agent, obstacles, s)
+    }
 }
 
 struct Dim;
@@ -427,6 +442,21 @@ impl Dispatch<2> for Dim {
             Solver::Vs(p) => vs::vs(agent, &s.points, p, &mut s.vs),
             Solver::Ia(p) => ia_on_points(agent, p, s),
         }
+    }
+
+    fn point_from(
+        solver: &Solver,
+        agent: &PointAgent<2>,
+        obstacles: &Obstacles,
+        neighbors: impl Iterator<Item = PointNeighbor<2>>,
+        s: &mut Scratch<2>,
+    ) -> Decision<2> {
+        if let Solver::Orca(p) = solver {
+            return orca::orca2_from(agent, neighbors, obstacles, p, &mut s.orca);
+        }
+        s.points.clear();
+        s.points.extend(neighbors);
+        Self::point(solver, agent, obstacles, s)
     }
 }
 
@@ -986,17 +1016,17 @@ fn world_step<const D: usize>(
         let (w, a) = if worlds == 1 { (0, i) } else { (i / n, i % n) };
         let (pts, vels, index) = &indexes[w];
         let radius = &world.radius[w * n..(w + 1) * n];
-        index.nearest(pts, a, range_sq, world.max_neighbors, &mut s.found);
+        let mut found = std::mem::take(&mut s.found);
+        index.nearest(pts, a, range_sq, world.max_neighbors, &mut found);
         let (position, velocity) = (pts[a], vels[a]);
-        s.points.clear();
-        s.points.extend(s.found.iter().map(|&(_, j)| {
+        let neighbors = found.iter().map(|&(_, j)| {
             let j = j as usize;
             PointNeighbor {
                 rel_position: pts[j] - position,
                 rel_velocity: vels[j] - velocity,
                 radius: radius[j],
             }
-        }));
+        });
         let agent = PointAgent {
             position,
             velocity,
@@ -1004,7 +1034,9 @@ fn world_step<const D: usize>(
             radius: radius[a],
             max_speed: world.max_speed[i],
         };
-        <Dim as Dispatch<D>>::point(solver, &agent, obstacles, s)
+        let decision = <Dim as Dispatch<D>>::point_from(solver, &agent, obstacles, neighbors, s);
+        s.found = found;
+        decision
     });
 }
 

@@ -118,7 +118,7 @@ fn away_from<const D: usize>(
 
 /// The ORCA half-plane agent i gets from neighbour `nb` (RVO2's agent
 /// branch). Allowed velocities lie left of the line's direction.
-#[inline]
+#[inline(always)]
 fn agent_line(agent: &PointAgent<2>, nb: &PointNeighbor<2>, inv_tau: f64, inv_dt: f64) -> Line {
     let rel_pos = nb.rel_position;
     let rel_vel = -nb.rel_velocity;
@@ -318,6 +318,20 @@ pub fn orca2(
     params: &OrcaParams,
     scratch: &mut OrcaScratch,
 ) -> Decision<2> {
+    orca2_from(agent, neighbors.iter().copied(), obstacles, params, scratch)
+}
+
+/// [`orca2`] on neighbours produced one by one (nearest first): a world
+/// step builds each neighbour's relative state straight into its half-plane
+/// instead of storing it first.
+#[inline]
+pub(crate) fn orca2_from(
+    agent: &PointAgent<2>,
+    neighbors: impl Iterator<Item = PointNeighbor<2>>,
+    obstacles: &Obstacles,
+    params: &OrcaParams,
+    scratch: &mut OrcaScratch,
+) -> Decision<2> {
     let max_speed = speed_limit(agent.max_speed);
     let lines = &mut scratch.lines;
     lines.clear();
@@ -334,11 +348,7 @@ pub fn orca2(
     let n_hard = lines.len();
     let inv_tau = 1.0 / params.time_horizon;
     let inv_dt = 1.0 / params.dt;
-    lines.extend(
-        neighbors
-            .iter()
-            .map(|nb| agent_line(agent, nb, inv_tau, inv_dt)),
-    );
+    lines.extend(neighbors.map(|nb| agent_line(agent, &nb, inv_tau, inv_dt)));
 
     let mut v = V2::zeros();
     let fail = lp2::solve(lines, max_speed, agent.pref_velocity, false, &mut v);
