@@ -367,12 +367,11 @@ impl<const D: usize> Grid<D> {
         let (bx0, bx1) = ((cx - 1).max(0), (cx + 1).min(nx - 1));
         let (by0, by1) = ((cy - 1).max(0), (cy + 1).min(ny - 1));
         // The query's own row first: its candidates are nearer on average,
-        // so later ones mostly append instead of shifting entries.
-        self.scan_run(&mut best, &q, me, cy, bx0, bx1);
-        for y in [cy - 1, cy + 1] {
-            if (by0..=by1).contains(&y) {
-                self.scan_run(&mut best, &q, me, y, bx0, bx1);
-            }
+        // so later ones mostly append instead of shifting entries. (One loop,
+        // not three calls: each inlined scan costs its own register spills.)
+        let rows = [cy, if cy > by0 { cy - 1 } else { cy + 1 }, cy + 1];
+        for &y in &rows[..(by1 - by0 + 1) as usize] {
+            self.scan_run(&mut best, &q, me, y, bx0, bx1);
         }
         // Phase 2: every other cell within the bound, row by row outwards,
         // each row clipped to the bound's circle (widened by the margin, which
@@ -386,38 +385,39 @@ impl<const D: usize> Grid<D> {
         // in the cells from clamp(q − reach) to clamp(q + reach)).
         let sides = self.clamp_cell(q[0] - reach, self.lo[0], self.nx) < bx0
             || self.clamp_cell(q[0] + reach, self.lo[0], self.nx) > bx1;
-        let row = |best: &mut KBest<'_>, y: isize| {
-            let in_block = (by0..=by1).contains(&y);
-            if in_block && !sides {
-                return;
+        // Rows in the order cy, cy − 1, cy + 1, cy − 2, cy + 2, …: the t-th
+        // is cy − (t + 1) / 2 for odd t, cy + t / 2 for even t. Without the
+        // sides the block's rows (t < 3) have nothing left.
+        let first = if sides { 0 } else { 3 };
+        let last = 2 * (cy - ylo).max(yhi - cy);
+        for t in first..=last {
+            let y = if t % 2 == 1 {
+                cy - (t + 1) / 2
+            } else {
+                cy + t / 2
+            };
+            if y < ylo || y > yhi {
+                continue;
             }
             let band_lo = self.lo[1] + y as f64 * self.cell - m;
             let band_hi = self.lo[1] + (y + 1) as f64 * self.cell + m;
             let ey = (band_lo - q[1]).max(q[1] - band_hi).max(0.0);
             let rest = best.bound - ey * ey;
             if rest < 0.0 {
-                return;
+                continue;
             }
             let half = rest.sqrt() + m;
             let x0 = self.clamp_cell(q[0] - half, self.lo[0], self.nx);
             let x1 = self.clamp_cell(q[0] + half, self.lo[0], self.nx);
-            if in_block {
-                self.scan_run(best, &q, me, y, x0, x1.min(bx0 - 1));
-                self.scan_run(best, &q, me, y, x0.max(bx1 + 1), x1);
+            // A block row: only its parts left and right of the block.
+            let runs = [(x0, x1.min(bx0 - 1)), (x0.max(bx1 + 1), x1)];
+            let runs = if (by0..=by1).contains(&y) {
+                &runs[..]
             } else {
-                self.scan_run(best, &q, me, y, x0, x1);
-            }
-        };
-        for d in 0.. {
-            let (up, down) = (cy - d, cy + d);
-            if up < ylo && down > yhi {
-                break;
-            }
-            if up >= ylo && up <= yhi {
-                row(&mut best, up);
-            }
-            if d > 0 && down >= ylo && down <= yhi {
-                row(&mut best, down);
+                &[(x0, x1)][..]
+            };
+            for &(x0, x1) in runs {
+                self.scan_run(&mut best, &q, me, y, x0, x1);
             }
         }
     }
@@ -646,7 +646,7 @@ mod tests {
         fn grid_matches_brute_force(
             pts in prop::collection::vec((-30i32..30, -30i32..30), 1..150),
             range in prop_oneof![0.3f64..40.0, (1u32..20).prop_map(f64::from)],
-            k in 0usize..15,
+            k in 0usize..60,
             offset in prop_oneof![Just(0.0f64), -1e6f64..1e6],
         ) {
             let points: Vec<Vector2<f64>> = pts
@@ -671,7 +671,7 @@ mod tests {
         fn index_matches_brute_force_at_extreme_scales(
             pts in prop::collection::vec((-30i32..30, -30i32..30), 1..80),
             range in 1u32..20,
-            k in 0usize..12,
+            k in 0usize..60,
             scale in prop_oneof![
                 Just(1e-100f64), Just(1e-150), Just(3e-154), Just(1e-158), Just(1e-160),
                 Just(1.0), Just(1e100), Just(1e150),
