@@ -94,9 +94,9 @@ use crate::agent::{BoxAgent, BoxNeighbor, Decision, Vector};
 use geom::actuate;
 use iavoid_interval::{from_point, intersection, is_empty, normalize, IVec, Interval};
 pub use options::{Disjoint, IaParams, Region, Selection, Share, Side};
-use threat::{empty_box, neighbor_work};
+use threat::{empty_box, neighbor_work, norms, Norms};
 
-/// Reusable buffers for one thread's IA calls: once warm (as many threats as
+/// Reusable buffers for one thread's IA calls: once warm (as many neighbours as
 /// the largest call so far), [`ia`] allocates nothing.
 #[derive(Clone, Debug, Default)]
 pub struct IaScratch {
@@ -106,6 +106,8 @@ pub struct IaScratch {
     regions: Vec<Interval>,
     /// The threats' shifts (for [`Disjoint::Add`]), laid out as `regions`.
     shifts: Vec<Interval>,
+    /// Per neighbour, the norms the threat test starts from.
+    norms: Vec<Norms>,
 }
 
 /// What IA computed for one neighbour (the numbers the decision used).
@@ -217,8 +219,17 @@ fn solve<const D: usize>(
     scratch.order.clear();
     scratch.regions.clear();
     scratch.shifts.clear();
-    for (k, nb) in neighbors.iter().enumerate() {
-        let w = neighbor_work(agent, nb, params, side, &ctx, record);
+    // Every neighbour's norms first, in a pass of independent computations:
+    // they start each neighbour's dependency chain (square roots), so done
+    // here their latencies overlap instead of adding up.
+    scratch.norms.clear();
+    scratch.norms.extend(
+        neighbors
+            .iter()
+            .map(|nb| norms(&nb.rel_position, &nb.rel_velocity)),
+    );
+    for (k, (nb, &pair)) in neighbors.iter().zip(&scratch.norms).enumerate() {
+        let w = neighbor_work(agent, nb, pair, params, side, &ctx, record);
         if w.threat {
             let key = w.proximity;
             let slot = scratch.order.len() as u32;

@@ -330,15 +330,12 @@ fn norm_sqr_<const D: usize>(v: &IVec<D>) -> Interval {
 fn test<const D: usize>(
     p: &IVec<D>,
     v: &IVec<D>,
+    pair: Norms,
     r_safe: Interval,
     horizon: f64,
     closing: bool,
     full: bool,
 ) -> Test {
-    // 2D and 3D: both boxes' squared norms and norms in one four-lane
-    // computation (norm_pair; the same intervals); otherwise ‖[p]‖ only
-    // past the window test.
-    let pair = (D == 2 || D == 3).then(|| norm_pair(p, v));
     let vv = pair.map_or_else(|| norm_sqr_(v), |n| n[2]);
     let v_is_zero = vv.sup() == 0.0;
     // eq. 6.11. With v ≡ 0 the separation is constant: every time is a
@@ -503,6 +500,16 @@ fn geometry<const D: usize>(p: &IVec<D>, v: &IVec<D>, t: &Test, need_miss: bool)
     }
 }
 
+/// `[‖p‖², ‖p‖, ‖v‖², ‖v‖]` for [`test`]: in 2D and 3D [`norm_pair`] (one
+/// four-lane computation), `None` otherwise (`test` then forms `‖[v]‖²`
+/// itself and `‖[p]‖` only past the window test).
+pub(crate) type Norms = Option<[Interval; 4]>;
+
+/// [`Norms`] of `[p]`, `[v]`.
+pub(crate) fn norms<const D: usize>(p: &IVec<D>, v: &IVec<D>) -> Norms {
+    (D == 2 || D == 3).then(|| norm_pair(p, v))
+}
+
 /// Per-call quantities shared by every neighbour.
 pub(crate) struct Context {
     /// `‖[v_i]‖`.
@@ -522,10 +529,12 @@ impl Context {
 
 /// The interval construction for neighbour `nb` of `agent`. `side` is the
 /// resolved side rule; `record` computes `[r_m]` for non-threats too (for
-/// the explanation; the decision never reads it).
+/// the explanation; the decision never reads it). `pair` is
+/// [`norms`]`(rel_position, rel_velocity)`.
 pub(crate) fn neighbor_work<const D: usize>(
     agent: &BoxAgent<D>,
     nb: &BoxNeighbor<D>,
+    pair: Norms,
     params: &IaParams,
     side: Side,
     ctx: &Context,
@@ -536,12 +545,12 @@ pub(crate) fn neighbor_work<const D: usize>(
     let horizon = params.tau_max;
     let r_safe = agent.radius + params.safety_factor * nb.radius;
     let closing = params.closing_bound;
-    let mut t = test(p, v, r_safe, horizon, closing, record);
+    let mut t = test(p, v, pair, r_safe, horizon, closing, record);
     // A possible threat (its box also holds safe misses) only counts within
     // the shorter horizon `tau_possible`.
     let horizon = match params.tau_possible {
         Some(h) if h < horizon && t.threat && t.resolution.inf() <= 0.0 => {
-            t = test(p, v, r_safe, h, closing, record);
+            t = test(p, v, pair, r_safe, h, closing, record);
             h
         }
         _ => horizon,
@@ -552,7 +561,7 @@ pub(crate) fn neighbor_work<const D: usize>(
     let held = !t.threat && params.hold && t.tau.sup() >= 0.0 && t.tau.inf() <= horizon && {
         let vp =
             IVec::<D>::from_fn(|k, _| v[k] + (agent.velocity[k] - agent.pref_velocity[k]) * 2.0);
-        let back = test(p, &vp, r_safe, horizon, closing, false);
+        let back = test(p, &vp, norms(p, &vp), r_safe, horizon, closing, false);
         back.threat && (params.hold_possible || back.resolution.inf() > 0.0)
     };
     let threat = t.threat || held;
@@ -581,7 +590,10 @@ pub(crate) fn neighbor_work<const D: usize>(
         None
     } else {
         let geo = geometry(p, v, &t, record);
-        work.miss = geo.miss;
+        // Only the explanation reads [r_m].
+        if record {
+            work.miss = geo.miss;
+        }
         let dir = direction(agent, p, v, &geo, side);
         let res = if params.clip_resolution {
             between(t.resolution.inf().max(0.0), t.resolution.sup())
@@ -732,7 +744,7 @@ mod tests {
                     v[k] = v[k].hull(-v[k]);
                 }
             }
-            let t = test(&p, &v, i(0.5, 1.5), 10.0, true, true);
+            let t = test(&p, &v, norms(&p, &v), i(0.5, 1.5), 10.0, true, true);
             let short = t.signed_miss.is_some() && has_zero(&v) && !has_zero(&p);
             if !short {
                 continue;
