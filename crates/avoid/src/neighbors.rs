@@ -50,8 +50,9 @@ struct Node<const D: usize> {
 pub struct KdTree<const D: usize> {
     /// Point indices in tree order (each node owns a contiguous range).
     order: Vec<u32>,
-    /// The points themselves in tree order, so leaves scan contiguous memory.
-    sorted: Vec<Vector<D>>,
+    /// The points themselves in tree order, each with its index, so leaves
+    /// scan one contiguous slice.
+    sorted: Vec<(Vector<D>, u32)>,
     nodes: Vec<Node<D>>,
 }
 
@@ -66,7 +67,11 @@ impl<const D: usize> KdTree<D> {
         if !points.is_empty() {
             tree.build_node(points, 0, points.len(), &mut Vec::new());
         }
-        tree.sorted = tree.order.iter().map(|&i| points[i as usize]).collect();
+        tree.sorted = tree
+            .order
+            .iter()
+            .map(|&i| (points[i as usize], i))
+            .collect();
         tree
     }
 
@@ -206,8 +211,9 @@ pub struct Grid<const D: usize> {
     start: Vec<u32>,
     /// Point indices in cell order (ascending index within a cell).
     order: Vec<u32>,
-    /// The points in cell order.
-    sorted: Vec<Vector<D>>,
+    /// The points in cell order, each with its index: a scan walks one
+    /// slice, not two zipped ones.
+    sorted: Vec<(Vector<D>, u32)>,
 }
 
 impl<const D: usize> Grid<D> {
@@ -291,7 +297,11 @@ impl<const D: usize> Grid<D> {
             *s -= 1;
             grid.order[*s as usize] = i as u32;
         }
-        grid.sorted = grid.order.iter().map(|&i| points[i as usize]).collect();
+        grid.sorted = grid
+            .order
+            .iter()
+            .map(|&i| (points[i as usize], i))
+            .collect();
         Some(grid)
     }
 
@@ -341,7 +351,7 @@ impl<const D: usize> Grid<D> {
         }
         let row = y as usize * self.nx;
         let r = self.start[row + x0 as usize] as usize..self.start[row + x1 as usize + 1] as usize;
-        best.scan(q, me, &self.sorted[r.clone()], &self.order[r]);
+        best.scan_entries(q, me, &self.sorted[r]);
     }
 
     /// Same contract as [`KdTree::nearest`].
@@ -390,7 +400,7 @@ impl<const D: usize> Grid<D> {
         // sides the block's rows (t < 3) have nothing left.
         let first = if sides { 0 } else { 3 };
         let last = 2 * (cy - ylo).max(yhi - cy);
-        for t in first..=last {
+        for t in first..last + 1 {
             let y = if t % 2 == 1 {
                 cy - (t + 1) / 2
             } else {
@@ -529,13 +539,19 @@ impl<'a> KBest<'a> {
         }
     }
 
-    /// Offer every point of a contiguous run (skipping the query itself).
+    /// Offer every point of a contiguous run of `(point, index)` pairs
+    /// (skipping the query itself).
     #[inline(always)]
-    fn scan<const D: usize>(&mut self, query: &Vector<D>, me: u32, pts: &[Vector<D>], ids: &[u32]) {
-        for (p, &j) in pts.iter().zip(ids) {
+    fn scan_entries<const D: usize>(
+        &mut self,
+        query: &Vector<D>,
+        me: u32,
+        run: &[(Vector<D>, u32)],
+    ) {
+        for (p, j) in run {
             let d = (p - query).norm_squared();
-            if d <= self.bound && j != me {
-                self.offer(d, j);
+            if d <= self.bound && *j != me {
+                self.offer(d, *j);
             }
         }
     }
@@ -578,12 +594,8 @@ impl<const D: usize> Search<'_, '_, D> {
             let node = &self.tree.nodes[id as usize];
             if node.left == u32::MAX {
                 let range = node.begin as usize..node.end as usize;
-                self.best.scan(
-                    &self.query,
-                    self.self_index,
-                    &self.tree.sorted[range.clone()],
-                    &self.tree.order[range],
-                );
+                self.best
+                    .scan_entries(&self.query, self.self_index, &self.tree.sorted[range]);
                 continue;
             }
             let (l, r) = (node.left, node.right);
