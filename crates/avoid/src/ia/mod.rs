@@ -100,8 +100,9 @@ use threat::{empty_box, neighbor_work, norms, Norms};
 /// the largest call so far), [`ia`] allocates nothing.
 #[derive(Clone, Debug, Default)]
 pub struct IaScratch {
-    /// (held, key = inf‖[p]‖, input index, slot in `regions`) per threat.
-    order: Vec<(bool, f64, u32, u32)>,
+    /// (sort key, slot in `regions`) per threat: the key packs (held,
+    /// inf‖[p]‖, input index) as [`order_key`].
+    order: Vec<(u128, u32)>,
     /// The threats' regions, `D` intervals each, in discovery order.
     regions: Vec<Interval>,
     /// The threats' shifts (for [`Disjoint::Add`]), laid out as `regions`.
@@ -204,6 +205,17 @@ pub fn ia_explain<const D: usize>(
     (d, e)
 }
 
+/// The processing order's key as one integer: `held`, then `proximity` in
+/// [`f64::total_cmp`]'s order, then `index` (most to least significant), so
+/// comparing keys compares `(held, proximity, index)` lexicographically.
+fn order_key(held: bool, proximity: f64, index: u32) -> u128 {
+    // total_cmp's order as signed integers (negative values' magnitude bits
+    // flipped), then the sign bit flipped for an unsigned order.
+    let b = proximity.to_bits() as i64;
+    let t = (b ^ ((((b >> 63) as u64) >> 1) as i64)) as u64 ^ (1 << 63);
+    ((held as u128) << 96) | ((t as u128) << 32) | index as u128
+}
+
 /// Algorithm 2. Returns the decision, `[U*]` and the feasible box.
 fn solve<const D: usize>(
     agent: &BoxAgent<D>,
@@ -231,9 +243,10 @@ fn solve<const D: usize>(
     for (k, (nb, &pair)) in neighbors.iter().zip(&scratch.norms).enumerate() {
         let w = neighbor_work(agent, nb, pair, params, side, &ctx, record);
         if w.threat {
-            let key = w.proximity;
             let slot = scratch.order.len() as u32;
-            scratch.order.push((w.held, key, k as u32, slot));
+            scratch
+                .order
+                .push((order_key(w.held, w.proximity, k as u32), slot));
             scratch.regions.extend(w.region.iter().copied());
             if params.disjoint == Disjoint::Add {
                 scratch.shifts.extend(w.shift.iter().copied());
@@ -254,15 +267,14 @@ fn solve<const D: usize>(
         }
     }
     // Real threats before held ones, nearest first, ties by input index (a
-    // total, deterministic order).
-    scratch
-        .order
-        .sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
+    // total, deterministic order; the keys are distinct).
+    scratch.order.sort_unstable_by_key(|&(key, _)| key);
 
     let threats = scratch.order.len() as u32;
     let mut skipped = 0u32;
     let mut star: Option<IVec<D>> = None;
-    for (rank, &(_, _, index, slot)) in scratch.order.iter().enumerate() {
+    for (rank, &(key, slot)) in scratch.order.iter().enumerate() {
+        let index = key as u32;
         let at = slot as usize * D;
         let region = IVec::<D>::from_fn(|k, _| scratch.regions[at + k]);
         let next = match &star {
@@ -318,4 +330,47 @@ fn solve<const D: usize>(
     };
     let feasible = if fallback { empty_box() } else { feasible };
     (decision, final_region, feasible)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::order_key;
+
+    /// Keys order as the `(held, proximity, index)` tuples with
+    /// `f64::total_cmp`, over edge values and seeded bit patterns.
+    #[test]
+    fn order_key_is_the_lexicographic_order() {
+        let mut values = vec![
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            5e-324,
+            -5e-324,
+            1.0,
+            -1.0,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+        ];
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        for _ in 0..200 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            values.push(f64::from_bits(state));
+        }
+        let tuples: Vec<(bool, f64, u32)> = values
+            .iter()
+            .flat_map(|&x| [(false, x, 3), (true, x, 1), (false, x, 7)])
+            .collect();
+        for a in &tuples {
+            for b in &tuples {
+                let want = a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2));
+                let got = order_key(a.0, a.1, a.2).cmp(&order_key(b.0, b.1, b.2));
+                assert_eq!(got, want, "{a:?} {b:?}");
+            }
+        }
+    }
 }
