@@ -384,8 +384,9 @@ impl<const D: usize> Grid<D> {
             self.scan_run(&mut best, &q, me, y, bx0, bx1);
         }
         // Phase 2: every other cell within the bound, row by row outwards,
-        // each row clipped to the bound's circle (widened by the margin, which
-        // covers rounding in the cell assignment).
+        // the rows and columns clipped to the bound's box after phase 1
+        // (widened by the margin, which covers rounding in the cell
+        // assignment), rows dropped once the bound no longer reaches them.
         let m = self.margin;
         let reach = best.bound.sqrt() + m;
         let ylo = self.clamp_cell(q[1] - reach, self.lo[1], self.ny);
@@ -393,8 +394,9 @@ impl<const D: usize> Grid<D> {
         // The block's rows matter only if the bound's circle spills out of
         // the block's columns (every point within reach horizontally lies
         // in the cells from clamp(q − reach) to clamp(q + reach)).
-        let sides = self.clamp_cell(q[0] - reach, self.lo[0], self.nx) < bx0
-            || self.clamp_cell(q[0] + reach, self.lo[0], self.nx) > bx1;
+        let xlo = self.clamp_cell(q[0] - reach, self.lo[0], self.nx);
+        let xhi = self.clamp_cell(q[0] + reach, self.lo[0], self.nx);
+        let sides = xlo < bx0 || xhi > bx1;
         // Rows in the order cy, cy − 1, cy + 1, cy − 2, cy + 2, …: the t-th
         // is cy − (t + 1) / 2 for odd t, cy + t / 2 for even t. Without the
         // sides the block's rows (t < 3) have nothing left.
@@ -416,9 +418,9 @@ impl<const D: usize> Grid<D> {
             if rest < 0.0 {
                 continue;
             }
-            let half = rest.sqrt() + m;
-            let x0 = self.clamp_cell(q[0] - half, self.lo[0], self.nx);
-            let x1 = self.clamp_cell(q[0] + half, self.lo[0], self.nx);
+            // The columns within the reach (the bound's circle's box, not its
+            // chord: no square root and cell arithmetic per row).
+            let (x0, x1) = (xlo, xhi);
             // A block row: only its parts left and right of the block.
             let runs = [(x0, x1.min(bx0 - 1)), (x0.max(bx1 + 1), x1)];
             let runs = if (by0..=by1).contains(&y) {
