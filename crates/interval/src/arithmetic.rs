@@ -226,7 +226,11 @@ fn add_bounds(a0: f64, a1: f64, b0: f64, b1: f64) -> Interval {
     let ok0 = (s0.abs() >= TINY) | (e0 == 0.0);
     let ok1 = (s1.abs() >= TINY) | (e1 == 0.0);
     if (big < SUM_LIMIT) & ok0 & ok1 {
-        Interval::raw(pred_if(s0, e0 < 0.0), succ_if(s1, e1 > 0.0))
+        // No −0 bound: s0 = −0 only for a0 = b0 = −0 (round to nearest),
+        // and no operand bound is −0 (a negated +0 is, but then the other
+        // is not); a stepped bound is ≥ TINY in magnitude; succ_if's `+ 0`
+        // folds s1 = −0.
+        Interval::raw_signed(pred_if(s0, e0 < 0.0), succ_if(s1, e1 > 0.0))
     } else {
         add_general(a0, a1, b0, b1)
     }
@@ -592,6 +596,50 @@ mod tests {
         let z = Interval::ZERO;
         for r in [z / e, e / z, z * e, e * z, z + e, z - e, e / 1.0] {
             assert!(r.is_empty());
+        }
+    }
+
+    /// `+` and `−` never give a `−0` bound (their fast path skips the fold
+    /// of `Interval::raw`, which is then the identity: the same bits), over
+    /// signed zeros, tiny, huge, infinite and seeded bounds.
+    #[test]
+    fn sums_have_no_negative_zero_bound() {
+        let mut values = vec![
+            0.0,
+            -0.0,
+            5e-324,
+            f64::MIN_POSITIVE,
+            1e-300,
+            0.1,
+            1.0,
+            3.0,
+            1e300,
+            f64::MAX,
+            INF,
+        ];
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        for _ in 0..40 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let m = f64::from_bits(state >> 2); // finite, non-negative
+            values.extend([m, (state % 97) as f64 * 0.125]);
+        }
+        let signed: Vec<f64> = values.iter().flat_map(|&x| [x, -x]).collect();
+        let boxes: Vec<Interval> = signed
+            .iter()
+            .flat_map(|&a| signed.iter().filter_map(move |&b| Interval::new(a, b)))
+            .collect();
+        let neg_zero = (-0.0f64).to_bits();
+        for &x in boxes.iter().step_by(31) {
+            for &y in &boxes {
+                for r in [x + y, x - y] {
+                    assert!(
+                        r.inf().to_bits() != neg_zero && r.sup().to_bits() != neg_zero,
+                        "{x:?} {y:?}: {r:?}"
+                    );
+                }
+            }
         }
     }
 

@@ -117,6 +117,23 @@ impl Interval {
         }
     }
 
+    /// [`Interval::raw`] for bounds known not to be `−0.0`, so without its
+    /// fold (no `Interval` holds a `−0.0` bound, so a fast path whose result
+    /// could be `−0.0` only from a `−0.0` operand bound qualifies).
+    #[inline(always)]
+    pub(crate) fn raw_signed(lo: f64, hi: f64) -> Interval {
+        debug_assert!(
+            lo.to_bits() != (-0.0f64).to_bits() && hi.to_bits() != (-0.0f64).to_bits(),
+            "-0 bound [{lo}, {hi}]"
+        );
+        debug_assert!(
+            (lo <= hi && lo != f64::INFINITY && hi != f64::NEG_INFINITY)
+                || (lo == f64::INFINITY && hi == f64::NEG_INFINITY),
+            "invalid bounds [{lo}, {hi}]"
+        );
+        Interval { lo, hi }
+    }
+
     /// `[lo, hi]` from bounds computed by outward-rounded operations: empty if
     /// `lo > hi` or either bound is NaN.
     #[inline(always)]
