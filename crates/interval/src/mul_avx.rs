@@ -69,8 +69,12 @@ pub(crate) fn mul_fast_avx(a0: f64, a1: f64, b0: f64, b1: f64) -> Option<Interva
             _mm256_permute2f128_pd::<0x31>(neg_lo, hi),
         );
         let m = _mm256_max_pd(m, _mm256_permute_pd::<0b0101>(m));
-        Some(Interval::raw(
-            -_mm_cvtsd_f64(_mm256_castpd256_pd128(m)),
+        // No lane is −0 (an unstepped ±0 product gives `+0 − ±0` and
+        // `±0 + +0`, both +0; a stepped one is nonzero), so neither is the
+        // max; `0 − max` is −max with a zero as +0: the bounds of
+        // `Interval::raw(−max, max)` without its fold.
+        Some(Interval::raw_signed(
+            0.0 - _mm_cvtsd_f64(_mm256_castpd256_pd128(m)),
             _mm_cvtsd_f64(_mm256_extractf128_pd::<1>(m)),
         ))
     }
