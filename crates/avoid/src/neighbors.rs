@@ -720,6 +720,46 @@ mod tests {
         }
     }
 
+    proptest! {
+        /// Crowds: a few clusters of points on a coarse lattice around
+        /// their centres, so many points coincide, cells hold dozens (the
+        /// grid's dense path and its phase 2) and distances tie; both
+        /// indexes must still give the definition's answer.
+        #[test]
+        fn clustered_duplicates_match_brute_force(
+            centres in prop::collection::vec((-40i32..40, -40i32..40), 1..4),
+            offsets in prop::collection::vec((0usize..4, -3i32..4, -3i32..4), 1..160),
+            spacing in prop_oneof![Just(0.5f64), Just(1.0), Just(2.5)],
+            range in prop_oneof![1.0f64..30.0, (1u32..12).prop_map(f64::from)],
+            k in 0usize..40,
+        ) {
+            let points: Vec<Vector2<f64>> = offsets
+                .iter()
+                .map(|&(c, dx, dy)| {
+                    let (cx, cy) = centres[c % centres.len()];
+                    Vector2::new(
+                        f64::from(cx) + f64::from(dx) * spacing,
+                        f64::from(cy) + f64::from(dy) * spacing,
+                    )
+                })
+                .collect();
+            let range_sq = range * range;
+            let mut out = Vec::new();
+            let index = NeighborIndex::build(&points, range);
+            let grid = Grid::build_limited(&points, range, 1e6).expect("within the cap");
+            let tree = KdTree::build(&points);
+            for i in 0..points.len() {
+                let expected = brute(&points, i, range_sq, k);
+                index.nearest(&points, i, range_sq, k, &mut out);
+                prop_assert_eq!(&out, &expected);
+                grid.nearest(&points, i, range_sq, k, &mut out);
+                prop_assert_eq!(&out, &expected);
+                tree.nearest(&points, i, range_sq, k, &mut out);
+                prop_assert_eq!(&out, &expected);
+            }
+        }
+    }
+
     /// The case that proptest found before the margin had its absolute
     /// term: at 1e-158 a row's reach `sqrt(bound − ey²)` from subnormal
     /// squares fell short and a neighbour tied with the k-th was dropped.
