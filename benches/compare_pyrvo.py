@@ -15,9 +15,11 @@ Each configuration runs in its own process so ``RAYON_NUM_THREADS`` (and
 ``ratio_vs_pyrvo_1thread X`` (250 agents, one thread). With one thread both
 step on the calling thread, so the table also gives the ratio of that
 thread's CPU time (``cpu ratio``), which machine load distorts far less than
-the wall-clock ratio.
+the wall-clock ratio. Each configuration runs ``--rounds`` times, the two
+engines alternating, and each engine's fastest round counts (timeit's rule:
+other work on the machine can only slow a run down, never speed it up).
 
-Usage: python benches/compare_pyrvo.py [--quick] [--configs 250:1,2000:2,10000:2]
+Usage: python benches/compare_pyrvo.py [--quick] [--rounds 3] [--configs 250:1,2000:2,10000:2]
 """
 
 from __future__ import annotations
@@ -134,11 +136,14 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--configs", default="250:1,2000:1,2000:2,10000:2")
     ap.add_argument("--quick", action="store_true", help="fewer steps, no run to completion")
+    ap.add_argument("--rounds", type=int, default=3, help="alternating runs per engine (best kept)")
     ap.add_argument("--worker", choices=["iavoid", "pyrvo"], help=argparse.SUPPRESS)
     ap.add_argument("--agents", type=int, help=argparse.SUPPRESS)
     ap.add_argument("--steps", type=int, help=argparse.SUPPRESS)
     ap.add_argument("--complete", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.rounds < 1:
+        ap.error(f"--rounds must be >= 1, got {args.rounds}")
     if args.worker:
         worker(args)
         return
@@ -156,8 +161,11 @@ def main() -> None:
         n, threads = (int(x) for x in cfg.split(":"))
         complete = not args.quick and n <= 2000
         steps = 200 if args.quick else (6000 if complete else 300)
-        r = measure("pyrvo", n, threads, steps, complete)
-        s = measure("iavoid", n, threads, steps, complete)
+        runs: dict[str, list[dict[str, Any]]] = {"pyrvo": [], "iavoid": []}
+        for _ in range(args.rounds):
+            for engine, done in runs.items():
+                done.append(measure(engine, n, threads, steps, complete))
+        r, s = (min(done, key=lambda m: m["seconds"] / m["steps"]) for done in runs.values())
         rate_r = n * r["steps"] / r["seconds"]
         rate_s = n * s["steps"] / s["seconds"]
         rows.append((n, threads, rate_s / rate_r))
