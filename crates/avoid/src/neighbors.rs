@@ -214,9 +214,6 @@ pub struct Grid<const D: usize> {
     /// The points in cell order, each with its index: a scan walks one
     /// slice, not two zipped ones.
     sorted: Vec<(Vector<D>, u32)>,
-    /// Each point's cell coordinates (by index): a query starts from a
-    /// load, not from the cell arithmetic (8 bytes per point).
-    home: Vec<(u32, u32)>,
 }
 
 impl<const D: usize> Grid<D> {
@@ -280,18 +277,8 @@ impl<const D: usize> Grid<D> {
             start: vec![0; nx * ny + 1],
             order: vec![0; n],
             sorted: Vec::with_capacity(n),
-            home: Vec::new(),
         };
-        grid.home = points
-            .iter()
-            .map(|p| {
-                let (x, y) = grid.cell_xy(p);
-                (x as u32, y as u32)
-            })
-            .collect();
-        let cells: Vec<u32> = (grid.home.iter())
-            .map(|&(x, y)| (y as usize * nx + x as usize) as u32)
-            .collect();
+        let cells: Vec<u32> = points.iter().map(|p| grid.cell_of(p) as u32).collect();
         // Counting sort: counts, inclusive prefix sums (= ends), then place
         // backwards so each cell ends up in ascending index order and
         // `start[c]` becomes the cell's beginning.
@@ -324,6 +311,12 @@ impl<const D: usize> Grid<D> {
         let x = self.clamp_cell(p[0], self.lo[0], self.nx);
         let y = self.clamp_cell(p[1], self.lo[1], self.ny);
         (x as usize, y as usize)
+    }
+
+    #[inline]
+    fn cell_of(&self, p: &Vector<D>) -> usize {
+        let (x, y) = self.cell_xy(p);
+        y * self.nx + x
     }
 
     /// Point indices in cell order: spatially close points are close in
@@ -377,7 +370,7 @@ impl<const D: usize> Grid<D> {
         let q = points[i];
         let me = i as u32;
         let mut best = KBest::new(k, range_sq, out);
-        let (cx, cy) = self.home[i];
+        let (cx, cy) = self.cell_xy(&q);
         let (cx, cy) = (cx as isize, cy as isize);
         let (nx, ny) = (self.nx as isize, self.ny as isize);
         // Phase 1: the 3 × 3 cells around the query, usually enough for the k nearest.
