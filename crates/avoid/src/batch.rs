@@ -421,10 +421,18 @@ trait Dispatch<const D: usize> {
         neighbors: impl Iterator<Item = PointNeighbor<D>>,
         s: &mut Scratch<D>,
     ) -> Decision<D> {
-        s.points.clear();
-        s.points.extend(neighbors);
-        Self::point(solver, agent, obstacles, s)
+        Self::point(solver, agent, obstacles, listed(neighbors, s))
     }
+}
+
+/// `scratch` with `neighbors` stored in its `points`.
+fn listed<const D: usize>(
+    neighbors: impl Iterator<Item = PointNeighbor<D>>,
+    scratch: &mut Scratch<D>,
+) -> &mut Scratch<D> {
+    scratch.points.clear();
+    scratch.points.extend(neighbors);
+    scratch
 }
 
 struct Dim;
@@ -451,12 +459,10 @@ impl Dispatch<2> for Dim {
         neighbors: impl Iterator<Item = PointNeighbor<2>>,
         s: &mut Scratch<2>,
     ) -> Decision<2> {
-        if let Solver::Orca(p) = solver {
-            return orca::orca2_from(agent, neighbors, obstacles, p, &mut s.orca);
+        match solver {
+            Solver::Orca(p) => orca::orca2_from(agent, neighbors, obstacles, p, &mut s.orca),
+            _ => Self::point(solver, agent, obstacles, listed(neighbors, s)),
         }
-        s.points.clear();
-        s.points.extend(neighbors);
-        Self::point(solver, agent, obstacles, s)
     }
 }
 
