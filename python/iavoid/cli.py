@@ -151,9 +151,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if args.preset is not None:
         if args.method != "ia":
             raise ValueError(f"--preset {args.preset} is for --method ia, got {args.method}")
-        chosen = _presets.preset(args.preset)
-        params.update(chosen.params)
-        guidance = chosen.guidance if guidance is None else guidance
+        params, guidance = _presets.preset(args.preset).resolve(guidance)
     params.update(dict(args.param))  # --param entries override the preset's
     result = iavoid.run(
         scenario,

@@ -59,7 +59,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Any, Mapping
+from typing import Any, Dict, Mapping, Optional, Tuple
 
 __all__ = ["IA_ROBUST", "PRESETS", "Preset", "preset"]
 
@@ -87,6 +87,18 @@ class Preset:
 
     params: Mapping[str, Any]
     guidance: str
+
+    def resolve(self, guidance: Optional[str]) -> Tuple[Dict[str, Any], str]:
+        """The parameters to run (a new dict, free to extend) and the guidance to fly:
+        the caller's ``guidance`` when given, else the preset's.
+
+        >>> params, guidance = PRESETS["robust"].resolve(None)
+        >>> params["tau_max"], guidance
+        (6.0, 'fit_turn')
+        >>> PRESETS["robust"].resolve("direct")[1]
+        'direct'
+        """
+        return dict(self.params), self.guidance if guidance is None else guidance
 
 
 #: Presets by name, for ``iavoid.run(..., params=<name>)``.

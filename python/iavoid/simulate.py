@@ -342,8 +342,7 @@ def run(
         chosen = _presets.preset(params)
         if method != "ia" and getattr(method, "__name__", None) != "ia":
             raise ValueError(f"params: preset {params!r} is for method 'ia', got {method!r}")
-        params = chosen.params
-        guidance = chosen.guidance if guidance is None else guidance
+        params, guidance = chosen.resolve(guidance)
     sc = get(scenario)
     if turn_rate is not None:
         sc = sc.with_params(turn_rate=turn_rate)
