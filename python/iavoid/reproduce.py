@@ -31,6 +31,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
+from iavoid import causes, verdicts
 from iavoid import montecarlo as mc
 from iavoid.montecarlo import Cell
 
@@ -47,6 +48,16 @@ OUR_COLUMNS = (
 
 #: The collision boundary r_i + r_j of every thesis scenario (r = 0.5 m), for the figures.
 COLLISION_DISTANCE = 1.0
+
+#: The IA parameters of the thesis's IA rows (tables and sweeps): None runs iavoid's IA
+#: defaults; a preset name of ``iavoid.presets`` (e.g. ``"thesis"``) runs that preset.
+IA_PARAMS: Optional[str] = None
+
+
+def cell_options(method: str) -> Dict[str, Any]:
+    """The ``iavoid.run`` options every reproduction run of ``method`` uses (IA:
+    :data:`IA_PARAMS`)."""
+    return {"params": IA_PARAMS} if method == "ia" and IA_PARAMS is not None else {}
 
 
 @dataclass(frozen=True)
@@ -328,6 +339,8 @@ def reproduce(
     steps: Optional[int] = None,
     chunk_size: int = mc.DEFAULT_CHUNK_SIZE,
     figures: bool = True,
+    experiments: bool = True,
+    experiment_runs: Optional[int] = None,
     runner: Optional[mc.Runner] = None,
     scheduler: Optional[str] = None,
     dask: Optional[str] = None,
@@ -350,6 +363,9 @@ def reproduce(
         chunk_size, runner, scheduler, dask, client, workers, quiet: as
             :func:`iavoid.montecarlo.run_cells`.
         figures: draw the figures (needs matplotlib).
+        experiments: rerun the rows that differ from the thesis with the reference
+            code's settings (:data:`iavoid.causes.EXPERIMENTS`) for ``rows.csv``'s verdicts.
+        experiment_runs: runs per experiment cell (default ``runs``).
 
     Returns:
         The path of ``README.md``.
@@ -386,25 +402,25 @@ def reproduce(
         if table.number not in wanted:
             continue
         t0 = time.perf_counter()
-        before = mc.plan(
-            table.cells,
-            runs,
-            out_path,
-            chunk_dir=chunk_dir,
-            seed=seed,
-            chunk_size=chunk_size,
-            steps=steps,
-        )
-        computed = list(dict.fromkeys(t.cell for t in before.pending))
         if not quiet:
             print(f"Table {table.number}: {len(table.cells)} cells x {runs} runs", flush=True)
-        p = mc.run_cells(table.cells, runs, out_path / "tables" / table.number, **common)
-        frame = mc.load(p.out)
-        results.append(
-            TableResult(
-                table, frame, p.seconds(), p.seconds(cpu=True), time.perf_counter() - t0, computed
-            )
+        frame, secs, cpu, computed = run_grouped(
+            table.cells, runs, out_path / "tables" / table.number, common
         )
+        results.append(TableResult(table, frame, secs, cpu, time.perf_counter() - t0, computed))
+
+    evidence: List[verdicts.Evidence] = []
+    done: List[causes.ExperimentResult] = []
+    if experiments and results:
+        evidence, done = causes.run_experiments(
+            results,
+            runs if experiment_runs is None else experiment_runs,
+            out_path / "experiments",
+            common=common,
+            options_of=cell_options,
+        )
+    rows = verdicts.table_rows(results, evidence)
+    verdicts.write_csv(rows, out_path / "rows.csv")
 
     sweep_frames: List[Tuple[Sweep, Any, float]] = []
     if scalability:
@@ -419,7 +435,8 @@ def reproduce(
             if not quiet:
                 print(f"Sweep {sw.name}: agents {list(sw.counts)} x {s_runs} runs", flush=True)
             slug = sw.name.replace(" ", "_").lower()
-            p = mc.run_cells(cells, s_runs, out_path / "sweeps" / slug, **common)
+            opts = cell_options(sw.method)
+            p = mc.run_cells(cells, s_runs, out_path / "sweeps" / slug, options=opts, **common)
             frame = mc.load(p.out)
             frame["agents"] = frame["scenario"].map(
                 {c.scenario: n for c, n in zip(cells, sw.counts)}
@@ -438,12 +455,46 @@ def reproduce(
         fig_dir.mkdir(parents=True, exist_ok=True)
         figs = _draw_figures(results, sweep_frames, fig_dir, seed=seed, steps=steps, runner=runner)
     text = render(
-        results, sweep_frames, figs, runs=runs, seed=seed, total=total, steps=steps, timing=timing
+        results,
+        sweep_frames,
+        figs,
+        runs=runs,
+        seed=seed,
+        total=total,
+        steps=steps,
+        timing=timing,
+        verdict_rows=rows,
+        causes_md=causes.markdown(done, verdicts.stats_by_key(rows)) if done else "",
     )
     readme = out_path / "README.md"
     data = text.encode("utf-8")
     mc.atomic_write(readme, lambda f: f.write(data))
     return readme
+
+
+def run_grouped(
+    cells: Sequence[Cell], runs: int, out: Path, common: Mapping[str, Any]
+) -> Tuple[Any, Dict[Cell, float], Dict[Cell, float], List[Cell]]:
+    """Run ``cells`` with their :func:`cell_options` (cells of one option set per
+    ``run_cells`` call; the first set writes ``out``, others ``out/<k>``): the merged
+    frame, seconds and CPU seconds per cell, and the cells that had chunks to compute."""
+    groups: Dict[str, Tuple[List[Cell], Dict[str, Any]]] = {}
+    for c in cells:
+        opts = cell_options(c.method)
+        groups.setdefault(repr(sorted(opts.items())), ([], opts))[0].append(c)
+    pd = mc.require("pandas", "mc")
+    frames, secs, cpu, computed = [], {}, {}, []
+    for k, (group, opts) in enumerate(groups.values()):
+        where = out if k == 0 else out / f"options{k}"
+        keys = ("seed", "chunk_size", "steps", "chunk_dir")
+        before = mc.plan(group, runs, where, options=opts, **{x: common[x] for x in keys})
+        computed += list(dict.fromkeys(t.cell for t in before.pending))
+        p = mc.run_cells(group, runs, where, options=opts, **common)
+        frames.append(mc.load(p.out))
+        secs.update(p.seconds())
+        cpu.update(p.seconds(cpu=True))
+    frame = frames[0] if len(frames) == 1 else pd.concat(frames, ignore_index=True)
+    return frame, secs, cpu, computed
 
 
 # --- figures ---------------------------------------------------------------------------
@@ -761,8 +812,11 @@ def render(
     total: float,
     steps: Optional[int],
     timing: Optional[Mapping[str, float]] = None,
+    verdict_rows: Sequence[verdicts.Row] = (),
+    causes_md: str = "",
 ) -> str:
-    """The Markdown of the report."""
+    """The Markdown of the report (``verdict_rows``: the verdicts of ``rows.csv``; ``causes_md``:
+    the experiments' sections)."""
     version = mc._package_version()
     timing = dict(timing or {})
     limit = f"cycle limit {steps}" if steps is not None else "each scenario's cycle limit (1000)"
@@ -789,6 +843,21 @@ def render(
         _headline(results),
         "",
     ]
+    if verdict_rows:
+        n = verdicts.counts(verdict_rows)
+        lines += [
+            "## Verdicts (`rows.csv`)",
+            "",
+            f"{n['match']} match, {n['explained']} explained, {n['differs']} differ "
+            "(one line per thesis number; rules in `iavoid.verdicts`): *match* = the "
+            "thesis's value is inside our 95 % interval (widened by its printed precision); "
+            "*explained* = an experiment below with the reference code's setting matches it, "
+            "or the thesis contradicts itself, or a computation time (machine and language); "
+            "*differs* = not understood.",
+            "",
+            verdicts.markdown(verdict_rows),
+            "",
+        ]
     for res in results:
         t = res.table
         lines += [
@@ -806,6 +875,8 @@ def render(
         lines.append("")
         for caption, rel in figs.get(t.number, []):
             lines += [f"![{caption}]({rel})", "", f"*{caption}*", ""]
+    if causes_md:
+        lines += [causes_md, ""]
     if sweep_frames:
         lines += [
             "## Scalability: collisions against agent count",
@@ -918,6 +989,12 @@ def add_cli(sub: Any) -> None:
     )
     p.add_argument("--steps", type=int, default=None, help="cycle limit (quick checks only)")
     p.add_argument("--no-figures", action="store_true", help="no matplotlib figures")
+    p.add_argument(
+        "--no-experiments", action="store_true", help="skip the reference-code experiments"
+    )
+    p.add_argument(
+        "--experiment-runs", type=int, default=None, help="runs per experiment cell (--runs)"
+    )
     mc.add_execution_arguments(p)
     p.set_defaults(func=_cli_reproduce)
 
@@ -933,6 +1010,8 @@ def _cli_reproduce(args: argparse.Namespace) -> int:
         steps=args.steps,
         chunk_size=args.chunk_size,
         figures=not args.no_figures,
+        experiments=not args.no_experiments,
+        experiment_runs=args.experiment_runs,
         scheduler=args.scheduler,
         dask=args.dask,
         workers=args.workers,

@@ -298,6 +298,7 @@ def run(
     perturb: bool = True,
     ignore_idle: bool = True,
     turn_rate: Optional[float] = None,
+    scenario_params: Optional[Mapping[str, Any]] = None,
     params: Union[None, str, Mapping[str, Any]] = None,
     guidance: Optional[str] = None,
     deadlock_time: float = 20.0,
@@ -321,6 +322,9 @@ def run(
             conditions (the thesis's runs all do); False gives the table's exact start.
         ignore_idle: agents that are done are invisible to the others (see above).
         turn_rate: override the scenario's heading-rate limit (rad/s; ``inf``: none).
+        scenario_params: other scalar scenario parameters to override, as
+            :meth:`~iavoid.scenarios.Scenario.with_params` (e.g. ``{"neighbor_dist": 10.0}``,
+            the thesis's reference code's VO-family horizon).
         params: keyword parameters for the solver, over the scenario's defaults; or the
             name of a preset (``iavoid.presets.PRESETS``, e.g. ``"robust"``, IA only),
             whose guidance is then flown unless ``guidance`` says otherwise.
@@ -346,6 +350,8 @@ def run(
     sc = get(scenario)
     if turn_rate is not None:
         sc = sc.with_params(turn_rate=turn_rate)
+    if scenario_params:
+        sc = sc.with_params(**dict(scenario_params))
     if guidance is not None:
         sc = sc.with_params(guidance=guidance)
     sensing_name, model = _resolve_sensing(sc, sensing)

@@ -1,0 +1,273 @@
+"""Experiments that test why a reproduced number differs from the thesis's.
+
+Each :class:`Experiment` is one hypothesis about what the thesis's setup did
+differently from ours (most come from reading its reference code, OpenMAS, whose
+files each hypothesis names), expressed as options of :func:`iavoid.run` that are never
+defaults. :func:`run_experiments` reruns the thesis rows the hypothesis concerns with
+those options (same seeds, the shared chunk store) and returns, per row and metric,
+the rerun's mean and 95 % interval as :class:`iavoid.verdicts.Evidence`: a row whose
+rerun matches the thesis becomes ``explained`` (:func:`iavoid.verdicts.classify`).
+
+>>> [e.name for e in EXPERIMENTS][:2]
+['code-turn-rate', 'code-neighbour-horizon']
+>>> e = experiment("code-turn-rate")
+>>> e.options["turn_rate"], e.applies("6.4", "vo", "representative")
+(0.5, True)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
+
+from iavoid import montecarlo as mc
+from iavoid.montecarlo import Cell
+from iavoid.verdicts import Evidence, interval, verdict
+
+#: The VO family of the thesis's chapter 6 (OpenMAS classes agent_2D_VO and subclasses).
+VO_FAMILY = ("vo", "rvo", "hrvo", "orca")
+
+#: Metrics an experiment can explain (computation times are explained once elsewhere).
+EXPLAINABLE = ("collisions", "waypoints", "min_separation", "max_separation")
+
+
+def _rows(
+    tables: Optional[Sequence[str]] = None,
+    methods: Optional[Sequence[str]] = None,
+    sensing: Optional[Sequence[str]] = None,
+) -> Callable[[str, str, str], bool]:
+    def pick(table: str, method: str, sens: str) -> bool:
+        return (
+            (tables is None or table in tables)
+            and (methods is None or method in methods)
+            and (sensing is None or sens in sensing)
+        )
+
+    return pick
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """One hypothesis, tested by rerunning some thesis rows with named options.
+
+    Attributes:
+        name: a slug (the report's section anchor is ``cause-<name>``).
+        title: a short label used in ``rows.csv``'s reason.
+        hypothesis: what the thesis's setup did differently, and where that is seen.
+        options: keyword options of :func:`iavoid.run` for the rerun.
+        applies: ``(table, method, sensing) -> bool``: the thesis rows it concerns.
+        method: run the rows with this method instead (e.g. HRVO as VO), if set.
+        sensing: run the rows under this sensing condition instead, if set.
+    """
+
+    name: str
+    title: str
+    hypothesis: str
+    options: Mapping[str, Any] = field(default_factory=dict)
+    applies: Callable[[str, str, str], bool] = field(default=_rows())
+    method: Optional[str] = None
+    sensing: Optional[str] = None
+
+    @property
+    def section(self) -> str:
+        """The report's section heading of this experiment."""
+        return f"Cause: {self.title}"
+
+    @property
+    def anchor(self) -> str:
+        """The Markdown anchor of :attr:`section` (GitHub's rule)."""
+        keep = "".join(c for c in self.section.lower() if c.isalnum() or c in " -_")
+        return "#" + keep.replace(" ", "-")
+
+    def cell(self, scenario: str, method: str, sensing: str) -> Cell:
+        """The cell that reruns one thesis row under this experiment."""
+        return Cell(scenario, self.method or method, self.sensing or sensing)
+
+
+#: The hypotheses tested, in report order.
+EXPERIMENTS: Tuple[Experiment, ...] = (
+    Experiment(
+        "code-turn-rate",
+        "turn rate 0.5 rad/s (reference code)",
+        "The thesis's Table 6.1 and 7.2 give a maximum turn rate of 0.25 rad/s, but its "
+        "reference code's agents default to w_max = 0.5 rad/s (OpenMAS objects/agent.m) and "
+        "no scenario overrides it. Rerun with turn_rate = 0.5.",
+        {"turn_rate": 0.5},
+    ),
+    Experiment(
+        "code-neighbour-horizon",
+        "neighbour horizon 10 m (reference code)",
+        "Table 6.1 gives a 15 m neighbour horizon, but the reference code's 2D VO agent "
+        "sets neighbourDist = 10 in its constructor (objects/agent_2D_VO.m), which its RVO, "
+        "HRVO and ORCA agents inherit. Rerun the VO family with neighbor_dist = 10.",
+        {"scenario_params": {"neighbor_dist": 10.0}},
+        _rows(methods=VO_FAMILY),
+    ),
+    Experiment(
+        "code-turn-and-horizon",
+        "turn rate 0.5 rad/s and 10 m horizon (reference code)",
+        "Both reference-code settings above together (VO family).",
+        {"turn_rate": 0.5, "scenario_params": {"neighbor_dist": 10.0}},
+        _rows(methods=VO_FAMILY),
+    ),
+    Experiment(
+        "code-vo-stop",
+        "VO family stops when no velocity is free (reference code)",
+        "The reference code's clear-path strategy commands zero velocity when every "
+        "candidate lies inside a cone (objects/agent_2D_VO.m, strategy_clearPath); ours "
+        "takes the least-penetrating candidate. Rerun VO, RVO and HRVO with fallback = stop.",
+        {"params": {"fallback": "stop"}},
+        _rows(methods=("vo", "rvo", "hrvo")),
+    ),
+    Experiment(
+        "code-vo-sensing",
+        "VO family with perfect sensing in condition B (reference code)",
+        "The reference code builds every VO-family agent with perfect sensor parameters "
+        "(GetDefaultSensorParameters in objects/agent_2D_VO.m), so its condition-B runs of "
+        "VO, RVO, HRVO and ORCA may have been noise-free. Rerun those rows with ideal "
+        "sensing.",
+        {},
+        _rows(methods=VO_FAMILY, sensing=("representative",)),
+        sensing="ideal",
+    ),
+    Experiment(
+        "code-hrvo-as-vo",
+        "2D HRVO ran as VO (reference code)",
+        "In the reference code's 2D HRVO agent v_j is passed where v_i belongs "
+        "(objects/agent_2D_HRVO.m: define2DHybridReciprocalVelocityObstacle(p_i, v_j, ...)), "
+        "which makes the hybrid apex the VO's. Rerun the HRVO rows as VO.",
+        {},
+        _rows(methods=("hrvo",)),
+        method="vo",
+    ),
+)
+
+
+def experiment(name: str) -> Experiment:
+    """The experiment called ``name``."""
+    for e in EXPERIMENTS:
+        if e.name == name:
+            return e
+    raise ValueError(f"no experiment {name!r} (known: {', '.join(e.name for e in EXPERIMENTS)})")
+
+
+@dataclass
+class ExperimentResult:
+    """An experiment's reruns: per thesis row (table, label, method, scenario, sensing),
+    our default cell's metrics and the rerun's, as (mean, low, high) by metric."""
+
+    experiment: Experiment
+    rows: List[Tuple[Any, Any, Dict[str, Tuple[float, float, float]]]]
+    seconds: float = 0.0
+
+
+def _frame_of(frame: Any, cell: Cell) -> Any:
+    return frame[
+        (frame["scenario"] == cell.scenario)
+        & (frame["method"] == cell.method)
+        & (frame["sensing"] == cell.sensing)
+    ]
+
+
+def run_experiments(
+    results: Sequence[Any],
+    runs: int,
+    out: Path,
+    *,
+    experiments: Sequence[Experiment] = EXPERIMENTS,
+    common: Mapping[str, Any],
+    options_of: Callable[[str], Mapping[str, Any]] = lambda method: {},
+) -> Tuple[List[Evidence], List[ExperimentResult]]:
+    """Rerun every thesis row of ``results`` (``iavoid.reproduce.TableResult``) that each
+    experiment concerns; ``common`` are :func:`iavoid.montecarlo.run_cells` keywords
+    (seed, chunk_dir, quiet, ...); ``options_of(method)`` the options every run of a
+    method carries (the experiment's options go over them). Returns the evidence for
+    :func:`iavoid.verdicts.classify` and the per-experiment results for the report."""
+    evidence: List[Evidence] = []
+    done: List[ExperimentResult] = []
+    for ex in experiments:
+        picked = [
+            (res.table, r)
+            for res in results
+            for r in res.table.rows
+            if ex.applies(res.table.number, r.method, r.sensing)
+        ]
+        if not picked:
+            continue
+        cells = list(dict.fromkeys(ex.cell(r.scenario, r.method, r.sensing) for _, r in picked))
+        if not common.get("quiet"):
+            print(f"Experiment {ex.name}: {len(cells)} cells x {runs} runs", flush=True)
+        frames, seconds = [], 0.0
+        for method in dict.fromkeys(c.method for c in cells):
+            opts = {**options_of(method), **ex.options}
+            group = [c for c in cells if c.method == method]
+            p = mc.run_cells(group, runs, out / ex.name / method, options=opts, **common)
+            frames.append(mc.load(p.out))
+            seconds += sum(p.seconds().values())
+        frame = mc.require("pandas", "mc").concat(frames, ignore_index=True)
+        rows = []
+        for t, r in picked:
+            sub = _frame_of(frame, ex.cell(r.scenario, r.method, r.sensing))
+            stats: Dict[str, Tuple[float, float, float]] = {}
+            for col in t.columns:
+                if col in EXPLAINABLE and col in sub:
+                    mean, lo, hi = interval(sub[col].to_numpy())
+                    stats[col] = (mean, lo, hi)
+                    evidence.append(
+                        Evidence(
+                            t.number,
+                            r.method,
+                            r.sensing,
+                            r.scenario,
+                            col,
+                            mean,
+                            lo,
+                            hi,
+                            f"{ex.title} (section '{ex.section}')",
+                            ex.name,
+                        )
+                    )
+            rows.append((t, r, stats))
+        done.append(ExperimentResult(ex, rows, seconds))
+    return evidence, done
+
+
+def markdown(
+    done: Sequence[ExperimentResult], default_stats: Mapping[Tuple[str, str, str, str, str], Any]
+) -> str:
+    """The report's "Causes" sections: per experiment its hypothesis and a table of the
+    rows it reran (thesis, ours by default, ours with the option, matched or not).
+
+    ``default_stats`` maps (table, method, sensing, scenario, metric) to our default
+    (mean, low, high)."""
+    lines = [
+        "## Causes: experiments with the reference code's settings",
+        "",
+        "Each experiment reruns the thesis rows it concerns with one option of "
+        "`iavoid.run` (never a default) and the same seeds. A row is *explained* when the "
+        "rerun's 95 % interval holds the thesis's value (within its printed precision). "
+        "Cells: thesis / ours by default / ours with the option (mean [95 % interval]).",
+        "",
+    ]
+    for d in done:
+        ex = d.experiment
+        lines += [f"### {ex.section}", "", ex.hypothesis, ""]
+        opts = ", ".join(f"{k}={v!r}" for k, v in ex.options.items())
+        extra = [f"method {ex.method}"] if ex.method else []
+        extra += [f"sensing {ex.sensing}"] if ex.sensing else []
+        lines += [f"Options: `{opts or '-'}`" + (f"; run as {', '.join(extra)}" if extra else "")]
+        lines += [f"({d.seconds:.1f} s of compute).", ""]
+        header = ["Table", "Row", "Metric", "Thesis", "Ours (default)", "Ours (option)", "Match"]
+        out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+        for t, r, stats in d.rows:
+            for col, (mean, lo, hi) in stats.items():
+                dm = default_stats.get((t.number, r.method, r.sensing, r.scenario, col))
+                dtext = "–" if dm is None else f"{dm[0]:.3f} [{dm[1]:.3f}, {dm[2]:.3f}]"
+                ok = verdict(r.values[col], mean, lo, hi, decimals=t.decimals) == "match"
+                out.append(
+                    f"| {t.number} | {r.label} ({r.condition}) | {col} | {r.values[col]:g} | "
+                    f"{dtext} | {mean:.3f} [{lo:.3f}, {hi:.3f}] | {'yes' if ok else 'no'} |"
+                )
+        lines += out + [""]
+    return "\n".join(lines)

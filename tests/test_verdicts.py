@@ -1,0 +1,192 @@
+"""Verdicts of the reproduction (rows.csv) and the reference-code experiments."""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+from typing import List
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import iavoid
+from iavoid import causes, reproduce, scenarios, verdicts
+from iavoid.verdicts import Evidence, Row
+
+
+def _row(table: str, verdict: str, thesis: float, ours: float = 1.0) -> Row:
+    return Row(table, "ORCA", "orca", "ten_agent", "representative", "collisions",
+               thesis, ours, ours - 0.1, ours + 0.1, verdict, "")  # fmt: skip
+
+
+def test_csv_has_the_issue_columns_in_order() -> None:
+    assert verdicts.COLUMNS == (
+        "table", "row", "method", "scenario", "sensing", "metric",
+        "thesis", "ours", "ci_low", "ci_high", "verdict", "reason",
+    )  # fmt: skip
+    text = verdicts.to_csv([_row("6.2", "differs", 6.881)])
+    rows = list(csv.reader(text.splitlines()))
+    assert tuple(rows[0]) == verdicts.COLUMNS
+    assert rows[1][:6] == ["6.2", "ORCA", "orca", "ten_agent", "representative", "collisions"]
+    assert float(rows[1][6]) == 6.881 and rows[1][10] == "differs"
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    mean=st.floats(-100, 100),
+    half=st.floats(0, 10),
+    offset=st.floats(-30, 30),
+    decimals=st.integers(0, 4),
+)
+def test_verdict_is_match_exactly_inside_the_widened_interval(
+    mean: float, half: float, offset: float, decimals: int
+) -> None:
+    thesis = mean + offset
+    slack = 0.5 * 10.0**-decimals
+    v = verdicts.verdict(thesis, mean, mean - half, mean + half, decimals=decimals)
+    if abs(offset) <= half + slack * (1 - 1e-9):
+        assert v == "match"
+    elif abs(offset) > (half + slack) * (1 + 1e-9) + 1e-12:
+        assert v == "differs"
+
+
+def test_synthetic_results_inside_and_outside_the_interval() -> None:
+    rng = np.random.default_rng(3)
+    inside = rng.normal(2.0, 1.0, 1000)  # mean ~2, 95 % half-width ~0.06
+    r = verdicts.classify("6.4", "VO", "vo", "direct2d", "representative", "collisions",
+                          float(inside.mean()) + 0.01, inside, decimals=4)  # fmt: skip
+    assert r.verdict == "match" and r.ci_low < r.thesis < r.ci_high
+    r = verdicts.classify("6.4", "VO", "vo", "direct2d", "representative", "collisions",
+                          float(inside.mean()) + 0.5, inside, decimals=4)  # fmt: skip
+    assert r.verdict == "differs"
+    # Outside the interval but within the thesis's printed precision: 2 printed as "2".
+    const = np.full(50, 2.4)
+    r = verdicts.classify("x", "r", "vo", "s", "ideal", "waypoints", 2.0, const, decimals=0)
+    assert r.verdict == "match"
+    r = verdicts.classify("x", "r", "vo", "s", "ideal", "waypoints", 2.0, const, decimals=1)
+    assert r.verdict == "differs"
+    # No runs: differs, never a silent match.
+    r = verdicts.classify("x", "r", "vo", "s", "ideal", "collisions", 0.0, [], decimals=3)
+    assert r.verdict == "differs" and math.isnan(r.ours)
+
+
+def test_times_are_explained_once_by_machine_and_language() -> None:
+    for metric in verdicts.TIME_METRICS:
+        r = verdicts.classify("7.6", "x", "ia", "s", "representative", metric, 0.95,
+                              [0.01, 0.02], decimals=3)  # fmt: skip
+        assert (r.verdict, r.reason) == ("explained", verdicts.TIME_REASON)
+
+
+def test_evidence_explains_only_when_the_rerun_matches() -> None:
+    values = np.r_[np.zeros(500), np.full(500, 2.0)]  # ours 1.0 +- 0.06
+    key = ("6.4", "vo", "representative", "direct2d", "collisions")
+    near = Evidence(*key, 0.85, 0.80, 0.90, "turn rate (section 'Cause: x')", "turn")
+    far = Evidence(*key, 1.2, 1.1, 1.3, "horizon (section 'Cause: y')", "horizon")
+    other = Evidence("6.6", *key[1:], 0.85, 0.80, 0.90, "other table", "other")
+
+    def run(ev: List[Evidence]) -> Row:
+        return verdicts.classify("6.4", "VO", "vo", "direct2d", "representative",
+                                 "collisions", 0.856, values, decimals=4, evidence=ev)  # fmt: skip
+
+    assert run([]).verdict == "differs"
+    assert run([other]).verdict == "differs"  # evidence for another table does not count
+    r = run([far])
+    assert r.verdict == "differs" and "horizon 1.2000" in r.reason
+    r = run([far, near])
+    assert r.verdict == "explained" and r.reason.startswith("turn rate (section 'Cause: x')")
+
+
+def test_a_self_contradiction_explains_only_the_unmatched_twin() -> None:
+    a, b = _row("6.2", "differs", 6.881, 2.0), _row("6.8", "match", 1.98, 2.0)
+    out = verdicts.self_contradictions([a, b])
+    assert out[0].verdict == "explained" and "Table 6.8" in out[0].reason
+    assert out[1] == b
+    # Neither matched: both stay differs.
+    c = _row("6.8", "differs", 1.98, 4.0)
+    assert [r.verdict for r in verdicts.self_contradictions([a, c])] == ["differs"] * 2
+    # The same thesis value is no contradiction.
+    d = _row("6.8", "match", 6.881, 6.9)
+    assert verdicts.self_contradictions([a, d])[0].verdict == "differs"
+
+
+def test_counts_and_markdown() -> None:
+    rows = [_row("6.2", "match", 1.0), _row("6.8", "differs", 3.0)]
+    assert verdicts.counts(rows) == {"match": 1, "explained": 0, "differs": 1}
+    md = verdicts.markdown(rows).splitlines()
+    assert len(md) == 4 and "**differs**" in md[3]
+
+
+# --- experiments ------------------------------------------------------------------------
+
+
+def test_experiment_options_are_never_the_defaults() -> None:
+    """Every experiment changes something from what ``iavoid.run`` does by default, and
+    the defaults are the thesis's text: turn rate 0.25, horizon 15 m, idle agents hidden,
+    VO fallback least penetration."""
+    import inspect
+
+    sig = inspect.signature(iavoid.run).parameters
+    assert sig["turn_rate"].default is None and sig["scenario_params"].default is None
+    assert sig["ignore_idle"].default is True
+    for name in ("direct2d", "four_agent", "ten_agent"):
+        sc = scenarios.get(name)
+        assert (sc.turn_rate, sc.neighbor_dist) == (0.25, 15.0)
+    for e in causes.EXPERIMENTS:
+        assert e.options or e.method or e.sensing, e.name
+        assert e.options.get("turn_rate", 0.5) != 0.25
+        assert e.options.get("ignore_idle", False) is False
+        assert e.section.startswith("Cause: ") and e.anchor.startswith("#cause-")
+    assert len({e.name for e in causes.EXPERIMENTS}) == len(causes.EXPERIMENTS)
+
+
+def test_scenario_params_option_changes_a_fixed_seed_run_and_none_changes_nothing() -> None:
+    base = iavoid.run("ten_agent", "vo", "ideal", seed=4, runs=3, steps=120, record=False)
+    same = iavoid.run("ten_agent", "vo", "ideal", seed=4, runs=3, steps=120, record=False,
+                      scenario_params={})  # fmt: skip
+    short = iavoid.run("ten_agent", "vo", "ideal", seed=4, runs=3, steps=120, record=False,
+                       scenario_params={"neighbor_dist": 3.0})  # fmt: skip
+    for k in ("collisions", "min_separation"):
+        np.testing.assert_array_equal(base.metrics[k], same.metrics[k])
+    assert not np.array_equal(base.metrics["min_separation"], short.metrics["min_separation"])
+    with pytest.raises(ValueError, match="unknown scenario parameter"):
+        iavoid.run("ten_agent", "vo", "ideal", steps=1, scenario_params={"nope": 1})
+
+
+@pytest.mark.parametrize("name", ["code-turn-rate", "code-vo-stop", "code-neighbour-horizon"])
+def test_each_experiment_option_changes_a_small_fixed_seed_run(name: str) -> None:
+    e = causes.experiment(name)
+    method = "hrvo" if "vo" in name else "vo"
+    kw = dict(seed=11, runs=4, steps=300, record=True)
+    base = iavoid.run("ten_agent", method, "ideal", **kw)
+    moved = iavoid.run("ten_agent", method, "ideal", **kw, **e.options)
+    assert base.trajectories is not None and moved.trajectories is not None
+    assert not np.array_equal(base.trajectories, moved.trajectories)
+
+
+def test_reproduce_writes_rows_csv_for_every_thesis_number(tmp_path: Path) -> None:
+    out = tmp_path / "rep"
+    reproduce.reproduce(2, out, seed=1, steps=20, tables=["6.4", "7.6"], scalability=False,
+                        figures=False, quiet=True)  # fmt: skip
+    rows = verdicts.read_csv(out / "rows.csv")
+    assert tuple(rows[0]) == verdicts.COLUMNS
+    expected = sum(
+        len([c for c in t.columns if c != "agents"]) * len(t.rows)
+        for t in reproduce.thesis_tables()
+        if t.number in ("6.4", "7.6")
+    )
+    assert len(rows) == expected
+    assert {r["verdict"] for r in rows} <= set(verdicts.VERDICTS)
+    for r in rows:
+        if r["verdict"] == "explained" and r["metric"] not in verdicts.TIME_METRICS:
+            assert "section 'Cause: " in r["reason"] or "contradicts" in r["reason"]
+        if r["metric"] in verdicts.TIME_METRICS:
+            assert r["verdict"] == "explained"
+    text = (out / "README.md").read_text(encoding="utf-8")
+    assert "## Verdicts (`rows.csv`)" in text
+    for r in rows:
+        if "section 'Cause: " in r["reason"]:
+            section = r["reason"].split("section '")[1].split("'")[0]
+            assert f"### {section}" in text
