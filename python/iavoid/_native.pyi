@@ -139,3 +139,16 @@ class Interval:
 
 def interval_atan2(y: Interval, x: Interval) -> Interval:
     """atan2 over the box y × x (use iavoid.interval.atan2)."""
+
+# ---- interval arrays (crates/avoid/src/python/interval_array.rs) ----
+
+def interval_unary(op: str, a: Any, out: Optional[np.ndarray] = None) -> np.ndarray:
+    """An elementwise function of an interval array (use iavoid.interval)."""
+
+def interval_binary(op: str, a: Any, b: Any, out: Optional[np.ndarray] = None) -> np.ndarray:
+    """An elementwise operation of two broadcast interval arrays (use iavoid.interval)."""
+
+def interval_vector(
+    op: str, a: Any, b: Optional[Any] = None, out: Optional[np.ndarray] = None
+) -> np.ndarray:
+    """norm or dot over the vector axis of interval arrays (use iavoid.interval)."""

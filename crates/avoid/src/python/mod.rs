@@ -8,6 +8,7 @@ use pyo3::prelude::*;
 pub mod arrays;
 pub mod errors;
 pub mod interval;
+pub mod interval_array;
 pub mod pool;
 pub mod solvers;
 
@@ -18,6 +19,7 @@ fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
     interval::register(m)?;
+    interval_array::register(m)?;
     solvers::register(m)?;
     Ok(())
 }

@@ -65,7 +65,7 @@ fn array<'py, T: numpy::Element>(
 /// C-contiguous float64 numpy array of exactly `shape` that shares no memory
 /// with any of `inputs` (the result is written there after the compute, and
 /// rejecting overlap keeps the inputs' meaning independent of that write).
-fn out_array<'py>(
+pub(super) fn out_array<'py>(
     py: Python<'py>,
     out: Option<&Bound<'py, PyAny>>,
     shape: &[usize],
@@ -135,7 +135,7 @@ fn byte_bounds(a: &Bound<'_, PyUntypedArray>) -> (usize, usize) {
 
 /// The result `values` as the caller asked: written into `out` (returned
 /// itself), or moved, not copied, into a new array of `shape`.
-fn result<'py>(
+pub(super) fn result<'py>(
     py: Python<'py>,
     values: Vec<f64>,
     shape: &[usize],
