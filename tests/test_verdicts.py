@@ -190,3 +190,48 @@ def test_reproduce_writes_rows_csv_for_every_thesis_number(tmp_path: Path) -> No
         if "section 'Cause: " in r["reason"]:
             section = r["reason"].split("section '")[1].split("'")[0]
             assert f"### {section}" in text
+
+
+def test_position_lag_moves_with_the_previous_velocity() -> None:
+    kw = dict(seed=2, runs=2, steps=30, record=True)
+    base = iavoid.run("direct2d", "vo", "ideal", **kw)
+    lag = iavoid.run("direct2d", "vo", "ideal", **kw, code_position_lag=True)
+    assert base.trajectories is not None and lag.trajectories is not None
+    assert lag.velocities is not None
+    p, v = lag.trajectories, lag.velocities
+    # p[k] = p[k-1] + dt * v[k-1] (the velocity before the new command) ...
+    np.testing.assert_allclose(p[:, 2:], p[:, 1:-1] + 0.25 * v[:, 1:-1], atol=1e-12)
+    # ... where the default moves with the new one.
+    pb, vb = base.trajectories, base.velocities
+    assert vb is not None
+    np.testing.assert_allclose(pb[:, 1:], pb[:, :-1] + 0.25 * vb[:, 1:], atol=1e-12)
+    assert not np.allclose(p, pb)
+
+
+def test_reference_code_sensing_biases_only_the_own_velocity() -> None:
+    from iavoid import sensors
+
+    model = scenarios.get("direct2d").sensor("code")
+    assert model is sensors.REFERENCE_CODE and model.noise_model == "reference_code"
+    assert sensors.REPRESENTATIVE_2D.noise_model == "gaussian"  # the default is untouched
+    rng = np.random.default_rng(0)
+    b, n, k = 400, 3, 2
+    pos = rng.normal(0, 5, (b, n, 2))
+    vel = rng.normal(0, 1, (b, n, 2))
+    idx = np.tile(np.array([[1, 2], [0, 2], [0, -1]]), (b, 1, 1))
+    noise = rng.standard_normal((b, n, sensors.noise_size(2, k)))
+    ob = sensors.observe(model, pos, vel, 0.5, idx, noise, dt=0.25, max_speed=4.0)
+    mid = ob.velocity.mean(axis=-1)
+    h = vel / np.linalg.norm(vel, axis=-1, keepdims=True)
+    left = np.stack([-h[..., 1], h[..., 0]], axis=-1)
+    along, across = np.sum((mid - vel) * h, -1), np.sum((mid - vel) * left, -1)
+    for c in (along, across):  # sigma_v U[0, 1): in [0, 0.1), mean 0.05
+        assert c.min() >= 0.0 and c.max() < 0.1 and abs(c.mean() - 0.05) < 0.005
+    # Neighbour readings and the position estimate are exact.
+    np.testing.assert_array_equal(ob.position_estimate, pos)
+    assert np.all(ob.rel_position[..., 0] == ob.rel_position[..., 1])
+    np.testing.assert_allclose(ob.rel_position[:, 0, 0, :, 0], pos[:, 1] - pos[:, 0])
+    np.testing.assert_allclose(ob.rel_velocity[:, 0, 1, :, 0], vel[:, 2] - vel[:, 0])
+    assert not ob.mask[:, 2, 1].any() and np.all(ob.rel_position[:, 2, 1] == 0)
+    with pytest.raises(ValueError, match="noise_model"):
+        sensors.SensorModel(noise_model="uniform")

@@ -8,8 +8,8 @@ those options (same seeds, the shared chunk store) and returns, per row and metr
 the rerun's mean and 95 % interval as :class:`iavoid.verdicts.Evidence`: a row whose
 rerun matches the thesis becomes ``explained`` (:func:`iavoid.verdicts.classify`).
 
->>> [e.name for e in EXPERIMENTS][:2]
-['code-turn-rate', 'code-neighbour-horizon']
+>>> [e.name for e in EXPERIMENTS][:3]
+['code-turn-rate', 'code-position-lag', 'code-neighbour-horizon']
 >>> e = experiment("code-turn-rate")
 >>> e.options["turn_rate"], e.applies("6.4", "vo", "representative")
 (0.5, True)
@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Set, Tuple
 
 from iavoid import montecarlo as mc
 from iavoid.montecarlo import Cell
@@ -85,15 +85,28 @@ class Experiment:
         return Cell(scenario, self.method or method, self.sensing or sensing)
 
 
+_TURN = {"turn_rate": 0.5}
+_LAG = {"code_position_lag": True}
+_HORIZON = {"scenario_params": {"neighbor_dist": 10.0}}
+
 #: The hypotheses tested, in report order.
 EXPERIMENTS: Tuple[Experiment, ...] = (
     Experiment(
         "code-turn-rate",
         "turn rate 0.5 rad/s (reference code)",
-        "The thesis's Table 6.1 and 7.2 give a maximum turn rate of 0.25 rad/s, but its "
+        "The thesis's Tables 6.1 and 7.2 give a maximum turn rate of 0.25 rad/s, but its "
         "reference code's agents default to w_max = 0.5 rad/s (OpenMAS objects/agent.m) and "
         "no scenario overrides it. Rerun with turn_rate = 0.5.",
-        {"turn_rate": 0.5},
+        _TURN,
+    ),
+    Experiment(
+        "code-position-lag",
+        "position moved with the previous velocity (reference code)",
+        "The reference code's 2D state update moves an agent with the velocity it had "
+        "before the new command (objects/agent_2D.m, GlobalUpdate_2DVelocities: "
+        "p_k+1 = p_k + dt v_k, then v_k+1 from the command): a one-step actuation delay. "
+        "Rerun with code_position_lag = True.",
+        _LAG,
     ),
     Experiment(
         "code-neighbour-horizon",
@@ -101,15 +114,33 @@ EXPERIMENTS: Tuple[Experiment, ...] = (
         "Table 6.1 gives a 15 m neighbour horizon, but the reference code's 2D VO agent "
         "sets neighbourDist = 10 in its constructor (objects/agent_2D_VO.m), which its RVO, "
         "HRVO and ORCA agents inherit. Rerun the VO family with neighbor_dist = 10.",
-        {"scenario_params": {"neighbor_dist": 10.0}},
+        _HORIZON,
         _rows(methods=VO_FAMILY),
     ),
     Experiment(
-        "code-turn-and-horizon",
-        "turn rate 0.5 rad/s and 10 m horizon (reference code)",
-        "Both reference-code settings above together (VO family).",
-        {"turn_rate": 0.5, "scenario_params": {"neighbor_dist": 10.0}},
-        _rows(methods=VO_FAMILY),
+        "code-vo-noise",
+        "VO family with the reference code's sensing",
+        "At the thesis's time (OpenMAS b985084, April 2020) the reference code's VO-family "
+        "agents used its 'custom' sensor parameters (objects/agent_2D_VO.m, "
+        "GetCustomSensorParameters: sigma_v = 0.1 m/s, not Table 6.1's 0.5), and those only "
+        "reach the agent's own velocity reading, as a biased uniform sigma_v U[0, 1) per "
+        "body axis (objects/agent.m, GetAgentMeasurements: `rand`, not `randn`); the "
+        "neighbours' positions and velocities it reads are exact. Rerun the condition-B "
+        "rows under the scenarios' `code` sensing condition (iavoid.sensors.REFERENCE_CODE).",
+        {},
+        _rows(methods=VO_FAMILY, sensing=("representative",)),
+        sensing="code",
+    ),
+    Experiment(
+        "code-vo-ideal",
+        "VO family with perfect sensing in condition B (later reference code)",
+        "The reference code's current version builds every VO-family agent with perfect "
+        "sensor parameters (GetDefaultSensorParameters in objects/agent_2D_VO.m), so "
+        "condition-B runs of VO, RVO, HRVO and ORCA made with it are noise-free. Rerun "
+        "those rows with ideal sensing.",
+        {},
+        _rows(methods=VO_FAMILY, sensing=("representative",)),
+        sensing="ideal",
     ),
     Experiment(
         "code-vo-stop",
@@ -121,17 +152,6 @@ EXPERIMENTS: Tuple[Experiment, ...] = (
         _rows(methods=("vo", "rvo", "hrvo")),
     ),
     Experiment(
-        "code-vo-sensing",
-        "VO family with perfect sensing in condition B (reference code)",
-        "The reference code builds every VO-family agent with perfect sensor parameters "
-        "(GetDefaultSensorParameters in objects/agent_2D_VO.m), so its condition-B runs of "
-        "VO, RVO, HRVO and ORCA may have been noise-free. Rerun those rows with ideal "
-        "sensing.",
-        {},
-        _rows(methods=VO_FAMILY, sensing=("representative",)),
-        sensing="ideal",
-    ),
-    Experiment(
         "code-hrvo-as-vo",
         "2D HRVO ran as VO (reference code)",
         "In the reference code's 2D HRVO agent v_j is passed where v_i belongs "
@@ -140,6 +160,39 @@ EXPERIMENTS: Tuple[Experiment, ...] = (
         {},
         _rows(methods=("hrvo",)),
         method="vo",
+    ),
+    Experiment(
+        "code-dynamics",
+        "turn rate 0.5 rad/s and position lag (reference code)",
+        "The reference code's agent dynamics: both settings above together.",
+        {**_TURN, **_LAG},
+    ),
+    Experiment(
+        "code-vo-setup",
+        "turn rate, position lag and 10 m horizon (reference code)",
+        "The reference code's VO-family agents: turn rate 0.5 rad/s, position lag and the "
+        "10 m neighbour horizon together.",
+        {**_TURN, **_LAG, **_HORIZON},
+        _rows(methods=VO_FAMILY),
+    ),
+    Experiment(
+        "code-vo-setup-noise",
+        "VO-family setup and sensing (reference code)",
+        "The reference code's VO-family setup above under its sensing (condition B).",
+        {**_TURN, **_LAG, **_HORIZON},
+        _rows(methods=VO_FAMILY, sensing=("representative",)),
+        sensing="code",
+    ),
+    Experiment(
+        "code-hrvo",
+        "the reference code's HRVO: VO with its setup and sensing",
+        "The reference code's 2D HRVO ran as VO (above), with its VO-family setup and, in "
+        "condition B, its sensing. Rerun the HRVO rows as VO with turn rate 0.5 rad/s, "
+        "position lag, the 10 m horizon and (condition B) the `code` sensing.",
+        {**_TURN, **_LAG, **_HORIZON},
+        _rows(methods=("hrvo",), sensing=("representative",)),
+        method="vo",
+        sensing="code",
     ),
 )
 
@@ -178,11 +231,13 @@ def run_experiments(
     experiments: Sequence[Experiment] = EXPERIMENTS,
     common: Mapping[str, Any],
     options_of: Callable[[str], Mapping[str, Any]] = lambda method: {},
+    only: Optional[Set[Tuple[str, str, str, str]]] = None,
 ) -> Tuple[List[Evidence], List[ExperimentResult]]:
     """Rerun every thesis row of ``results`` (``iavoid.reproduce.TableResult``) that each
     experiment concerns; ``common`` are :func:`iavoid.montecarlo.run_cells` keywords
     (seed, chunk_dir, quiet, ...); ``options_of(method)`` the options every run of a
-    method carries (the experiment's options go over them). Returns the evidence for
+    method carries (the experiment's options go over them); ``only``, if given, the
+    (table, method, sensing, scenario) rows to rerun (those that differ). Returns the evidence for
     :func:`iavoid.verdicts.classify` and the per-experiment results for the report."""
     evidence: List[Evidence] = []
     done: List[ExperimentResult] = []
@@ -192,6 +247,7 @@ def run_experiments(
             for res in results
             for r in res.table.rows
             if ex.applies(res.table.number, r.method, r.sensing)
+            and (only is None or (res.table.number, r.method, r.sensing, r.scenario) in only)
         ]
         if not picked:
             continue

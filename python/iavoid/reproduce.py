@@ -412,12 +412,15 @@ def reproduce(
     evidence: List[verdicts.Evidence] = []
     done: List[causes.ExperimentResult] = []
     if experiments and results:
+        first = verdicts.table_rows(results)
+        todo = {(r.table, r.method, r.sensing, r.scenario) for r in first if r.verdict == "differs"}
         evidence, done = causes.run_experiments(
             results,
             runs if experiment_runs is None else experiment_runs,
             out_path / "experiments",
             common=common,
             options_of=cell_options,
+            only=todo,
         )
     rows = verdicts.table_rows(results, evidence)
     verdicts.write_csv(rows, out_path / "rows.csv")

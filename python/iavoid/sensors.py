@@ -61,9 +61,13 @@ BoolArray = NDArray[np.bool_]
 
 VelocityModel = Literal["measured", "differenced"]
 VELOCITY_MODELS: Tuple[str, ...] = ("measured", "differenced")
+#: Noise models of :class:`SensorModel` (``"reference_code"``: the thesis's code's).
+NOISE_MODELS: Tuple[str, ...] = ("gaussian", "reference_code")
 
 _EPS = np.finfo(np.float64).eps
 _TINY = np.finfo(np.float64).smallest_subnormal
+_erf = np.vectorize(math.erf, otypes=[np.float64])
+
 #: Outward widening of computed bounds, in units of relative machine epsilon.
 #: numpy's cos/sin/products are within 1 ulp of the exact result on the float inputs.
 WIDEN_ULPS = 4
@@ -83,6 +87,13 @@ class SensorModel:
         sigma_position: sigma_p (m) on the agent's own position reading.
         confidence: k, boxes are ``reading +- k sigma`` (the thesis uses 3).
         velocity_model: ``"measured"`` or ``"differenced"`` (see the module docstring).
+        noise_model: ``"gaussian"`` (the default, the thesis's text) or
+            ``"reference_code"``: what the thesis's reference code's VO-family agents
+            got (OpenMAS ``GetAgentMeasurements``): their own velocity reading is off by
+            ``sigma_velocity * U[0, 1)`` along each body axis (heading, then its left
+            normal; world axes in 3D), a biased uniform, and every neighbour reading is
+            exact (its camera and range noise never reach the position and velocity the
+            VO family reads); the own-position noise cancels in relative positions.
 
     >>> SensorModel().is_ideal
     True
@@ -100,6 +111,7 @@ class SensorModel:
     sigma_position: float = 0.0
     confidence: float = 3.0
     velocity_model: VelocityModel = "measured"
+    noise_model: str = "gaussian"
 
     def __post_init__(self) -> None:
         for name in ("sigma_angle", "sigma_range", "sigma_velocity", "sigma_position"):
@@ -109,6 +121,11 @@ class SensorModel:
             raise _invalid(
                 "velocity_model",
                 f"must be one of {', '.join(VELOCITY_MODELS)}, got {self.velocity_model!r}",
+            )
+        if self.noise_model not in NOISE_MODELS:
+            raise _invalid(
+                "noise_model",
+                f"must be one of {', '.join(NOISE_MODELS)}, got {self.noise_model!r}",
             )
 
     @property
@@ -154,6 +171,17 @@ REPRESENTATIVE_2D = SensorModel(
 #: Thesis condition B in 3D (Table 7.2: the range finder is better, sigma_r = 0.1 m).
 REPRESENTATIVE_3D = SensorModel(
     sigma_angle=5.208e-5, sigma_range=0.1, sigma_velocity=0.5, sigma_position=0.5
+)
+#: The sensing of the thesis's reference code's VO-family agents (OpenMAS
+#: ``GetCustomSensorParameters``: sigma_r 0.1 m, sigma_v 0.1 m/s, not Table 6.1's 0.5;
+#: noise model ``"reference_code"``): every scenario's ``"code"`` sensing condition, for
+#: the reproduction's experiments; never a default.
+REFERENCE_CODE = SensorModel(
+    sigma_angle=5.208e-5,
+    sigma_range=0.1,
+    sigma_velocity=0.1,
+    sigma_position=0.5,
+    noise_model="reference_code",
 )
 
 
@@ -434,6 +462,42 @@ def true_measurements(
     return out
 
 
+def _observe_reference_code(
+    model: SensorModel,
+    positions: FloatArray,
+    velocities: FloatArray,
+    radii: FloatArray,
+    neighbor_idx: IntArray,
+    z_v: FloatArray,
+) -> Observation:
+    """:func:`observe` under the ``"reference_code"`` noise model (see :class:`SensorModel`)."""
+    dim = positions.shape[-1]
+    u = 0.5 * (1.0 + _erf(z_v / math.sqrt(2.0)))  # U[0, 1) from the standard normal
+    offset = model.sigma_velocity * u
+    if dim == 2:
+        speed = np.sqrt(np.sum(velocities * velocities, axis=-1, keepdims=True))
+        h = np.where(speed > 0, velocities / np.where(speed > 0, speed, 1.0), [1.0, 0.0])
+        left = np.stack([-h[..., 1], h[..., 0]], axis=-1)
+        offset = offset[..., :1] * h + offset[..., 1:] * left
+    v_read = velocities + offset
+    half = model.confidence * model.sigma_velocity
+    own = np.concatenate([positions, velocities, radii[..., None]], axis=-1)
+    seen = _gather(own, neighbor_idx)
+    mask = neighbor_idx >= 0
+    rel_p = np.where(mask[..., None], seen[..., :dim] - positions[:, :, None, :], 0.0)
+    rel_v = np.where(mask[..., None], seen[..., dim : 2 * dim] - velocities[:, :, None, :], 0.0)
+    r_j = np.where(mask, seen[..., 2 * dim], 0.0)
+    return Observation(
+        velocity=np.stack([v_read - half, v_read + half], axis=-1),
+        rel_position=np.stack([rel_p, rel_p], axis=-1),
+        rel_velocity=np.stack([rel_v, rel_v], axis=-1),
+        neighbor_radius=np.stack([r_j, r_j], axis=-1),
+        mask=mask,
+        position_estimate=positions.copy(),
+        memory=None,
+    )
+
+
 def noise_layout(dim: int, max_neighbors: int) -> dict[str, slice]:
     """Where each standard normal deviate sits in a per-agent, per-step noise vector.
 
@@ -537,6 +601,10 @@ def observe(
     radii = np.broadcast_to(np.asarray(radii, dtype=np.float64), (bsz, n))
     max_speed = np.broadcast_to(np.asarray(max_speed, dtype=np.float64), (bsz, n))
     mask = neighbor_idx >= 0
+    if model.noise_model == "reference_code":
+        return _observe_reference_code(
+            model, positions, velocities, radii, neighbor_idx, noise[..., layout["own_velocity"]]
+        )
 
     # Own state.
     z_p = noise[..., layout["own_position"]]

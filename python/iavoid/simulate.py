@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import importlib
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -299,6 +299,7 @@ def run(
     ignore_idle: bool = True,
     turn_rate: Optional[float] = None,
     scenario_params: Optional[Mapping[str, Any]] = None,
+    code_position_lag: bool = False,
     params: Union[None, str, Mapping[str, Any]] = None,
     guidance: Optional[str] = None,
     deadlock_time: float = 20.0,
@@ -325,6 +326,10 @@ def run(
         scenario_params: other scalar scenario parameters to override, as
             :meth:`~iavoid.scenarios.Scenario.with_params` (e.g. ``{"neighbor_dist": 10.0}``,
             the thesis's reference code's VO-family horizon).
+        code_position_lag: move each agent with its previous step's velocity, as the
+            thesis's reference code does (its position update uses the velocity before
+            the new command): a one-step actuation delay (``Result.velocities`` keep
+            the commanded velocities). Off by default.
         params: keyword parameters for the solver, over the scenario's defaults; or the
             name of a preset (``iavoid.presets.PRESETS``, e.g. ``"robust"``, IA only),
             whose guidance is then flown unless ``guidance`` says otherwise.
@@ -503,9 +508,13 @@ def run(
                 f"(expected {(a.size, n, dim)}) or non-finite values"
             )
         acc.record_solver(elapsed / (a.size * n), a, dict(info), ~idle)
+        before = sub
         sub = _agents.step(
             sub, v_cmd, max_speed=vmax[a], turn_rate=sc.turn_rate, dt=sc.dt, frozen=idle
         )
+        if code_position_lag:
+            lagged = np.where(idle[..., None], 0.0, before.velocity)
+            sub = replace(sub, position=before.position + sc.dt * lagged)
         moved_with = np.zeros_like(state.velocity)
         moved_with[a] = sub.velocity  # recorded: the velocity of this step's move
         sub, _ = _agents.advance_waypoints(sub, wps[a], counts, reach[a], stop=sc.idle_at_goal)

@@ -56,6 +56,7 @@ from iavoid._native import InvalidArgumentError
 from iavoid.agents import GUIDANCE
 from iavoid.sensors import (
     IDEAL,
+    REFERENCE_CODE,
     REPRESENTATIVE_2D,
     REPRESENTATIVE_3D,
     VELOCITY_MODELS,
@@ -312,7 +313,11 @@ def _check_solver_params(scenario: Scenario, source: str) -> None:
 
 
 def _default_sensing(dim: int) -> Dict[str, SensorModel]:
-    return {"ideal": IDEAL, "representative": REPRESENTATIVE_2D if dim == 2 else REPRESENTATIVE_3D}
+    return {
+        "ideal": IDEAL,
+        "representative": REPRESENTATIVE_2D if dim == 2 else REPRESENTATIVE_3D,
+        "code": REFERENCE_CODE,
+    }
 
 
 # ---------------------------------------------------------------------------------------
