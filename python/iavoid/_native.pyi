@@ -152,3 +152,32 @@ def interval_vector(
     op: str, a: Any, b: Optional[Any] = None, out: Optional[np.ndarray] = None
 ) -> np.ndarray:
     """norm or dot over the vector axis of interval arrays (use iavoid.interval)."""
+
+# ---- iavoid.compat's ORCA internals (crates/avoid/src/python/compat.rs) ----
+
+def orca2_constraints(
+    position: ArrayLike,
+    velocity: ArrayLike,
+    pref_velocity: ArrayLike,
+    radius: Any,
+    max_speed: Any,
+    rel_positions: ArrayLike,
+    rel_velocities: ArrayLike,
+    neighbor_radii: ArrayLike,
+    time_horizon: Any,
+    time_horizon_obst: Any,
+    dt: Any,
+    obstacles: Optional[Sequence[ArrayLike]] = None,
+) -> tuple[np.ndarray, int, np.ndarray]:
+    """One agent's ORCA lines ``(L, 2, 2)`` as [direction, point], obstacle lines
+    first (their count), and the obstacle edges in range."""
+
+def obstacle_vertices(
+    obstacles: Optional[Sequence[ArrayLike]],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The processed outline: points ``(M, 2)``, next and previous vertex numbers."""
+
+def obstacle_visible(
+    obstacles: Optional[Sequence[ArrayLike]], q1: ArrayLike, q2: ArrayLike, radius: Any
+) -> bool:
+    """RVO2's queryVisibility."""

@@ -279,6 +279,92 @@ fn finish<const D: usize>(
     Some(v)
 }
 
+/// Fill `scratch.lines` with `agent`'s half-planes, obstacle lines first
+/// (their count is returned), then one per neighbour in the given order;
+/// `scratch.edges` keeps the obstacle edges in range.
+#[inline(always)]
+fn build_lines(
+    agent: &PointAgent<2>,
+    neighbors: impl Iterator<Item = PointNeighbor<2>>,
+    obstacles: &Obstacles,
+    params: &OrcaParams,
+    scratch: &mut OrcaScratch,
+) -> usize {
+    let lines = &mut scratch.lines;
+    lines.clear();
+    scratch.edges.clear();
+    if !obstacles.is_empty() {
+        let range = params.time_horizon_obst * speed_limit(agent.max_speed) + agent.radius;
+        obstacles.nearby_edges(
+            agent.position,
+            range * range,
+            &mut scratch.edges,
+            &mut scratch.stack,
+        );
+        obstacles.push_lines(agent, 1.0 / params.time_horizon_obst, &scratch.edges, lines);
+    }
+    let n_hard = lines.len();
+    let inv_tau = 1.0 / params.time_horizon;
+    let inv_dt = 1.0 / params.dt;
+    lines.extend(neighbors.map(|nb| agent_line(agent, &nb, inv_tau, inv_dt)));
+    n_hard
+}
+
+/// The half-planes [`orca2`] solves for `agent`, for inspection (RVO2's
+/// `getAgentORCALine` and obstacle neighbours).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Constraints2 {
+    /// Obstacle lines first, then one line per neighbour in the given order.
+    pub lines: Vec<Line>,
+    /// How many of `lines` come from obstacles.
+    pub n_obstacle_lines: usize,
+    /// The obstacle edges in range (first vertex index), nearest first.
+    pub edges: Vec<u32>,
+}
+
+/// The constraints [`orca2`] builds for `agent` from the same inputs.
+///
+/// ```
+/// use iavoid::agent::{PointAgent, PointNeighbor, Vector};
+/// use iavoid::orca::{orca2_constraints, Obstacles, OrcaParams};
+/// let agent = PointAgent::<2> {
+///     position: Vector::<2>::zeros(),
+///     velocity: Vector::<2>::new(1.0, 0.0),
+///     pref_velocity: Vector::<2>::new(1.0, 0.0),
+///     radius: 0.5,
+///     max_speed: 2.0,
+/// };
+/// let nb = PointNeighbor::<2> {
+///     rel_position: Vector::<2>::new(4.0, 0.0),
+///     rel_velocity: Vector::<2>::new(-2.0, 0.0),
+///     radius: 0.5,
+/// };
+/// let wall = vec![[2.0, -1.0], [2.0, 1.0]];
+/// let obstacles = Obstacles::new(&[wall]).unwrap();
+/// let c = orca2_constraints(&agent, &[nb], &obstacles, &OrcaParams::default());
+/// assert_eq!((c.lines.len(), c.n_obstacle_lines, c.edges.len()), (2, 1, 1));
+/// ```
+pub fn orca2_constraints(
+    agent: &PointAgent<2>,
+    neighbors: &[PointNeighbor<2>],
+    obstacles: &Obstacles,
+    params: &OrcaParams,
+) -> Constraints2 {
+    let mut scratch = OrcaScratch::new();
+    let n_obstacle_lines = build_lines(
+        agent,
+        neighbors.iter().copied(),
+        obstacles,
+        params,
+        &mut scratch,
+    );
+    Constraints2 {
+        lines: scratch.lines,
+        n_obstacle_lines,
+        edges: scratch.edges.iter().map(|&(_, e)| e).collect(),
+    }
+}
+
 /// ORCA 2D: new velocity for `agent` given its neighbours (nearest first) and
 /// the static obstacles.
 ///
@@ -333,22 +419,8 @@ pub(crate) fn orca2_from(
     scratch: &mut OrcaScratch,
 ) -> Decision<2> {
     let max_speed = speed_limit(agent.max_speed);
+    let n_hard = build_lines(agent, neighbors, obstacles, params, scratch);
     let lines = &mut scratch.lines;
-    lines.clear();
-    if !obstacles.is_empty() {
-        let range = params.time_horizon_obst * max_speed + agent.radius;
-        obstacles.nearby_edges(
-            agent.position,
-            range * range,
-            &mut scratch.edges,
-            &mut scratch.stack,
-        );
-        obstacles.push_lines(agent, 1.0 / params.time_horizon_obst, &scratch.edges, lines);
-    }
-    let n_hard = lines.len();
-    let inv_tau = 1.0 / params.time_horizon;
-    let inv_dt = 1.0 / params.dt;
-    lines.extend(neighbors.map(|nb| agent_line(agent, &nb, inv_tau, inv_dt)));
 
     let mut v = V2::zeros();
     let fail = lp2::solve(lines, max_speed, agent.pref_velocity, false, &mut v);

@@ -176,6 +176,73 @@ impl Obstacles {
         self.vertices.len()
     }
 
+    /// Vertex `i` after the build (split points are appended after the
+    /// polygons' own vertices, as RVO2 numbers them): its point and the
+    /// indices of the next and previous vertices on its outline.
+    pub fn vertex(&self, i: usize) -> Option<([f64; 2], usize, usize)> {
+        self.vertices
+            .get(i)
+            .map(|v| ([v.point.x, v.point.y], v.next as usize, v.prev as usize))
+    }
+
+    /// RVO2's `queryVisibility`: no edge comes between `q1` and `q2`, nor
+    /// within `radius` of the segment by RVO2's test (an edge line's sides
+    /// prune the tree). An explicit stack: a deep tree cannot overflow.
+    ///
+    /// ```
+    /// use iavoid::orca::Obstacles;
+    /// let wall = Obstacles::new(&[vec![[0.0, -1.0], [0.0, 1.0]]]).unwrap();
+    /// assert!(!wall.visible([-2.0, 0.0], [2.0, 0.0], 0.0));
+    /// assert!(wall.visible([-2.0, 3.0], [2.0, 3.0], 0.0));
+    /// assert!(!wall.visible([-2.0, 1.5], [2.0, 1.5], 1.0));
+    /// ```
+    pub fn visible(&self, q1: [f64; 2], q2: [f64; 2], radius: f64) -> bool {
+        let (q1, q2) = (V2::new(q1[0], q1[1]), V2::new(q2[0], q2[1]));
+        let r_sq = radius * radius;
+        let mut stack = vec![self.root];
+        while let Some(id) = stack.pop() {
+            if id == NONE {
+                continue;
+            }
+            let node = self.nodes[id as usize];
+            let v = &self.vertices[node.vertex as usize];
+            let a = v.point;
+            let b = self.vertices[v.next as usize].point;
+            let side1 = left_of(a, b, q1);
+            let side2 = left_of(a, b, q2);
+            let inv_len = 1.0 / (b - a).norm_squared();
+            let clear = |s: f64| s * s * inv_len >= r_sq;
+            if side1 >= 0.0 && side2 >= 0.0 {
+                stack.push(node.left);
+                if !(clear(side1) && clear(side2)) {
+                    stack.push(node.right);
+                }
+            } else if side1 <= 0.0 && side2 <= 0.0 {
+                stack.push(node.right);
+                if !(clear(side1) && clear(side2)) {
+                    stack.push(node.left);
+                }
+            } else if side1 >= 0.0 && side2 <= 0.0 {
+                // Seen from the left to the right, through the edge's back.
+                stack.push(node.left);
+                stack.push(node.right);
+            } else {
+                let a_side = left_of(q1, q2, a);
+                let b_side = left_of(q1, q2, b);
+                let inv_len_q = 1.0 / (q2 - q1).norm_squared();
+                let apart = a_side * b_side >= 0.0
+                    && a_side * a_side * inv_len_q > r_sq
+                    && b_side * b_side * inv_len_q > r_sq;
+                if !apart {
+                    return false;
+                }
+                stack.push(node.left);
+                stack.push(node.right);
+            }
+        }
+        true
+    }
+
     /// Build RVO2's BSP tree: at each node pick the edge whose line splits
     /// the others most evenly (minimise (max side, min side)), split edges
     /// crossing that line, recurse. Iterative (an explicit work list), so a

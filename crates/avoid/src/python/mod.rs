@@ -6,6 +6,7 @@
 use pyo3::prelude::*;
 
 pub mod arrays;
+pub mod compat;
 pub mod errors;
 pub mod interval;
 pub mod interval_array;
@@ -21,5 +22,6 @@ fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     interval::register(m)?;
     interval_array::register(m)?;
     solvers::register(m)?;
+    compat::register(m)?;
     Ok(())
 }

@@ -50,7 +50,7 @@ const NONE: (&str, usize) = ("", 0);
 
 /// A new numpy array of `shape` owning `data` (no copy; one array object,
 /// not a flat one and a reshaped view of it).
-fn array<'py, T: numpy::Element>(
+pub(crate) fn array<'py, T: numpy::Element>(
     py: Python<'py>,
     data: Vec<T>,
     shape: &[usize],
@@ -198,7 +198,7 @@ fn solver(
     Solver::new(m, &named).map_err(|e| err(py, e))
 }
 
-fn obstacles(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Obstacles> {
+pub(crate) fn obstacles(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Obstacles> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else {
         return Ok(Obstacles::empty());
     };

@@ -1,0 +1,266 @@
+"""iavoid.compat.pyrvo against real pyrvo 0.4.3: RVO2's Circle and Blocks
+examples, written once against pyrvo's API, run on both.
+
+"Step by step": every step starts both simulators from the same state (the
+shim is set to pyrvo's float32 positions and velocities through the API's
+own setters), and the new velocities must agree to 1e-3 m/s, the tolerance
+of tests/test_orca_pyrvo.py. As there, a few agents per run may differ
+where pyrvo's float32 arithmetic cannot decide (its least-violation
+fallback between nearly opposite constraints): at most 0.5 % of the
+agent-steps, and never on the first step. The introspection queries (agent
+and obstacle neighbours, ORCA lines, obstacle vertices, visibility) must
+agree too.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+import numpy as np
+import pytest
+
+import iavoid
+import iavoid.compat.pyrvo as shim
+
+pyrvo = pytest.importorskip("pyrvo", reason="pyrvo is a test extra: pip install '.[test]'")
+
+TOL = 1e-3
+
+
+def setup_circle(m: Any, n: int = 250) -> tuple[Any, np.ndarray]:
+    """RVO2's Circle example: n agents on a ring of radius 200, goals antipodal."""
+    sim = m.RVOSimulator()
+    sim.set_time_step(0.25)
+    sim.set_agent_defaults(15.0, 10, 10.0, 10.0, 1.5, 2.0)
+    goals = []
+    for i in range(n):
+        a = 2.0 * np.pi * i / n
+        sim.add_agent((200.0 * np.cos(a), 200.0 * np.sin(a)))
+        goals.append((-200.0 * np.cos(a), -200.0 * np.sin(a)))
+    return sim, np.array(goals)
+
+
+BLOCKS = [
+    [(-10.0, 40.0), (-40.0, 40.0), (-40.0, 10.0), (-10.0, 10.0)],
+    [(10.0, 40.0), (10.0, 10.0), (40.0, 10.0), (40.0, 40.0)],
+    [(10.0, -40.0), (40.0, -40.0), (40.0, -10.0), (10.0, -10.0)],
+    [(-10.0, -40.0), (-10.0, -10.0), (-40.0, -10.0), (-40.0, -40.0)],
+]
+
+
+def setup_blocks(m: Any) -> tuple[Any, np.ndarray]:
+    """RVO2's Blocks example: four 5 × 5 groups cross between four blocks."""
+    sim = m.RVOSimulator()
+    sim.set_time_step(0.25)
+    sim.set_agent_defaults(15.0, 10, 5.0, 5.0, 2.0, 2.0)
+    goals = []
+    for i in range(5):
+        for j in range(5):
+            for sx, sy in ((1, 1), (-1, 1), (1, -1), (-1, -1)):
+                sim.add_agent((sx * (55.0 + 10.0 * i), sy * (55.0 + 10.0 * j)))
+                goals.append((-sx * 75.0, -sy * 75.0))
+    for block in BLOCKS:
+        sim.add_obstacle(block)
+    sim.process_obstacles()
+    return sim, np.array(goals)
+
+
+def pref(sim: Any, goals: np.ndarray) -> np.ndarray:
+    """Towards the goal at unit speed, slower within 1 m (the examples' rule)."""
+    pos = np.array([sim.get_agent_position(i).to_tuple() for i in range(sim.get_num_agents())])
+    g = goals - pos
+    d = np.linalg.norm(g, axis=1, keepdims=True)
+    return np.where(d > 1.0, g / np.maximum(d, 1e-300), g)
+
+
+def lockstep(setup: Callable[[Any], tuple[Any, np.ndarray]], steps: int) -> tuple[float, int, int]:
+    """Run both from the same state every step; (largest agreed |Δv|, agent-steps
+    over TOL, agent-steps)."""
+    theirs, goals = setup(pyrvo)
+    ours, _ = setup(shim)
+    n = theirs.get_num_agents()
+    worst, over = 0.0, 0
+    for step in range(steps):
+        p = pref(theirs, goals)
+        for i in range(n):
+            theirs.set_agent_pref_velocity(i, tuple(p[i]))
+            ours.set_agent_pref_velocity(i, tuple(p[i]))
+            ours.set_agent_position(i, theirs.get_agent_position(i).to_tuple())
+            ours.set_agent_velocity(i, theirs.get_agent_velocity(i).to_tuple())
+        theirs.do_step()
+        ours.do_step()
+        v_theirs = np.array([theirs.get_agent_velocity(i).to_tuple() for i in range(n)])
+        err = np.linalg.norm(ours.velocities - v_theirs, axis=1)
+        bad = err > TOL
+        assert not (step == 0 and bad.any()), f"first step differs: {err.max()}"
+        over += int(bad.sum())
+        worst = max(worst, float(err[~bad].max(initial=0.0)))
+        assert ours.get_global_time() == pytest.approx(theirs.get_global_time())
+    return worst, over, n * steps
+
+
+@pytest.mark.parametrize(
+    "name, setup, steps", [("circle", setup_circle, 500), ("blocks", setup_blocks, 600)]
+)
+def test_examples_agree_step_by_step(name: str, setup: Any, steps: int) -> None:
+    worst, over, total = lockstep(setup, steps)
+    print(f"{name}: {total} agent-steps, max |Δv| {worst:.3g} m/s, over {TOL}: {over}")
+    assert worst <= TOL
+    assert over <= 0.005 * total
+
+
+def test_free_running_circle_tracks_pyrvo() -> None:
+    """Without re-synchronising, Circle's trajectories stay within float32
+    noise of pyrvo's for the first 200 steps (before the crowd meets): pyrvo
+    rounds each position to float32 every step, so the gap may grow by up to
+    two float32 ulps of a 200 m coordinate a step."""
+    theirs, goals = setup_circle(pyrvo)
+    ours, _ = setup_circle(shim)
+    n = theirs.get_num_agents()
+    for _ in range(200):
+        theirs_p = pref(theirs, goals)
+        ours.set_agent_pref_velocities(pref(ours, goals))
+        for i in range(n):
+            theirs.set_agent_pref_velocity(i, tuple(theirs_p[i]))
+        theirs.do_step()
+        ours.do_step()
+    pos = np.array([theirs.get_agent_position(i).to_tuple() for i in range(n)])
+    gap = float(np.max(np.abs(ours.positions - pos)))
+    print(f"free-running Circle, 200 steps: largest position gap {gap:.3g} m")
+    assert gap <= 200 * 2 * float(np.spacing(np.float32(200.0)))
+
+
+def test_queries_agree_with_pyrvo() -> None:
+    """Neighbours, ORCA lines, obstacle neighbours, the processed obstacle
+    outline (with RVO2's split vertices) and visibility, in the Blocks world
+    after 150 steps and on a world whose obstacles RVO2 splits."""
+    theirs, goals = setup_blocks(pyrvo)
+    ours, _ = setup_blocks(shim)
+    n = theirs.get_num_agents()
+    for _ in range(150):
+        p = pref(theirs, goals)
+        for i in range(n):
+            theirs.set_agent_pref_velocity(i, tuple(p[i]))
+            ours.set_agent_pref_velocity(i, tuple(p[i]))
+            ours.set_agent_position(i, theirs.get_agent_position(i).to_tuple())
+            ours.set_agent_velocity(i, theirs.get_agent_velocity(i).to_tuple())
+        before = ours.positions  # what the step's neighbour search saw
+        theirs.do_step()
+        ours.do_step()
+    lines_seen = obstacle_seen = 0
+    for i in range(n):
+        k = theirs.get_agent_num_agent_neighbors(i)
+        assert ours.get_agent_num_agent_neighbors(i) == k
+        mine = [ours.get_agent_agent_neighbor(i, j) for j in range(k)]
+        # The same agents, nearest first (RVO2's k-d tree orders ties its own way).
+        assert sorted(mine) == sorted(theirs.get_agent_agent_neighbor(i, j) for j in range(k))
+        d = np.linalg.norm(before[mine] - before[i], axis=1)
+        assert np.all(np.diff(d) >= 0.0)
+        k = theirs.get_agent_num_obstacle_neighbors(i)
+        obstacle_seen += k
+        assert ours.get_agent_num_obstacle_neighbors(i) == k
+        assert [ours.get_agent_obstacle_neighbor(i, j) for j in range(k)] == [
+            theirs.get_agent_obstacle_neighbor(i, j) for j in range(k)
+        ]
+        k = theirs.get_agent_num_orca_lines(i)
+        assert ours.get_agent_num_orca_lines(i) == k
+        if mine != [theirs.get_agent_agent_neighbor(i, j) for j in range(len(mine))]:
+            continue  # tied neighbours: the same lines in another order
+        for j in range(k):
+            lines_seen += 1
+            np.testing.assert_allclose(
+                np.array(ours.get_agent_orca_line(i, j)),
+                np.array(theirs.get_agent_orca_line(i, j)),
+                atol=1e-4,
+            )
+    assert lines_seen > n and obstacle_seen > 0
+    # A long segment across both squares' lines: RVO2 splits edges.
+    worlds = []
+    for m in (pyrvo, shim):
+        sim = m.RVOSimulator()
+        for poly in (
+            [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)],
+            [(3.0, 0.0), (4.0, 0.0), (4.0, 1.0), (3.0, 1.0)],
+            [(-1.0, 0.5), (5.0, 0.5)],
+            [(2.0, -3.0), (2.5, 3.0)],
+        ):
+            sim.add_obstacle(poly)
+        sim.process_obstacles()
+        worlds.append(sim)
+    a, b = worlds
+    m = a.get_num_obstacle_vertices()
+    assert b.get_num_obstacle_vertices() == m > 12
+    for v in range(m):
+        np.testing.assert_allclose(
+            b.get_obstacle_vertex(v).to_tuple(), a.get_obstacle_vertex(v).to_tuple(), atol=1e-6
+        )
+        assert b.get_next_obstacle_vertex(v) == a.get_next_obstacle_vertex(v)
+        assert b.get_prev_obstacle_vertex(v) == a.get_prev_obstacle_vertex(v)
+    rng = np.random.default_rng(5)
+    agree = 0
+    for _ in range(300):
+        p, q = tuple(rng.uniform(-2, 6, 2)), tuple(rng.uniform(-2, 6, 2))
+        r = float(np.float32(rng.choice([0.0, 0.1, 0.5])))
+        agree += a.query_visibility(p, q, r) == b.query_visibility(p, q, r)
+    assert agree >= 299
+
+
+def test_batch_extras_and_defaults() -> None:
+    sim = shim.RVOSimulator(0.1, 10.0, 5, 2.0, 2.0, 0.3, 1.5, shim.Vector2(0.5, 0.0))
+    for x in range(4):
+        sim.add_agent((float(x), 0.0))
+    sim.add_agent((9.0, 9.0), 3.0, 2, 1.0, 1.0, 0.4, 1.0)
+    assert sim.get_agent_velocity(0) == shim.Vector2(0.5, 0.0)
+    assert sim.get_agent_velocity(4).to_tuple() == (0.0, 0.0)
+    assert sim.get_agent_max_neighbors(4) == 2 and sim.get_agent_radius(4) == 0.4
+    sim.set_agent_pref_velocities(np.ones((5, 2)))
+    assert sim.get_agent_pref_velocity(3).to_tuple() == (1.0, 1.0)
+    sim.do_step()
+    assert sim.positions.shape == sim.velocities.shape == (5, 2)
+    # Per-agent parameters: each agent is decided with its own (RVO2's rule).
+    alone = shim.RVOSimulator(0.1, 3.0, 2, 1.0, 1.0, 0.4, 1.0)
+    alone.add_agent((9.0, 9.0))
+    alone.set_agent_velocity(0, (0.0, 0.0))
+    alone.set_agent_pref_velocity(0, (1.0, 1.0))
+    alone.do_step()
+    np.testing.assert_allclose(sim.velocities[4], alone.velocities[0])
+    sim.clear_agents()
+    assert sim.get_num_agents() == 0 and sim.get_global_time() == pytest.approx(0.1)
+
+
+@pytest.mark.parametrize(
+    "call, argument",
+    [
+        (lambda s: s.get_agent_position(7), "agent_no"),
+        (lambda s: s.set_agent_pref_velocity(-1, (0.0, 0.0)), "agent_no"),
+        (lambda s: s.set_agent_pref_velocity(0, (1.0,)), "pref_velocity"),
+        (lambda s: s.set_agent_position(0, (float("nan"), 0.0)), "position"),
+        (lambda s: s.add_agent((1.0, 2.0, 3.0)), "position"),
+        (lambda s: s.add_agent((0.0, 0.0), 1.0, 2, 1.0, 1.0, -1.0, 1.0), "radius"),
+        (lambda s: s.add_obstacle([(0.0, 0.0)]), "vertices"),
+        (lambda s: s.add_obstacle([]), "vertices"),
+        (lambda s: s.add_obstacle([(0.0, 0.0), (0.0, 0.0)]), "obstacles"),
+        (lambda s: s.set_agent_pref_velocities(np.zeros((3, 2))), "pref_velocities"),
+        (lambda s: s.set_agent_pref_velocities([[0.0, 0.0], [np.inf, 0.0]]), "pref_velocities"),
+        (lambda s: s.get_agent_agent_neighbor(0, 0), "neighbor_no"),
+        (lambda s: s.get_obstacle_vertex(0), "vertex_no"),
+        (lambda s: s.set_time_step(0.0), "time_step"),
+        (lambda s: s.set_agent_max_neighbors(0, 1.5), "max_neighbors"),
+    ],
+)
+def test_bad_input_raises_named_errors(call: Callable[[Any], Any], argument: str) -> None:
+    sim = shim.RVOSimulator(0.25, 15.0, 10, 10.0, 10.0, 0.5, 2.0)
+    sim.add_agent((0.0, 0.0))
+    sim.add_agent((3.0, 0.0))
+    with pytest.raises(iavoid.InvalidArgumentError) as e:
+        call(sim)
+    assert e.value.argument == argument
+
+
+def test_step_without_time_step_or_defaults() -> None:
+    sim = shim.RVOSimulator()
+    with pytest.raises(iavoid.InvalidArgumentError, match="set_agent_defaults"):
+        sim.add_agent((0.0, 0.0))
+    sim.add_agent((0.0, 0.0), 1.0, 1, 1.0, 1.0, 0.5, 1.0)
+    with pytest.raises(iavoid.InvalidArgumentError, match="set_time_step"):
+        sim.do_step()
