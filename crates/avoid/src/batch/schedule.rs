@@ -1,0 +1,112 @@
+//! Which thread decides which agent: parallel chunks in index order, or a
+//! visiting order (the neighbour index's) brought back to index order.
+
+use super::decisions::{store, DecisionBatch, DecisionView};
+use super::dispatch::Scratch;
+use super::warm_pool::decide_in_order;
+use crate::agent::Decision;
+use rayon::prelude::*;
+
+/// Agents per parallel task: large enough to amortise scratch set-up,
+/// small enough to balance two cores on small worlds.
+pub(super) const CHUNK: usize = 128;
+
+/// Run `decide(agent_index, scratch, out, j)` for every agent in parallel chunks.
+pub(super) fn for_each_agent<const D: usize>(
+    out: &mut DecisionBatch,
+    decide: impl Fn(usize, &mut Scratch<D>) -> Decision<D> + Sync,
+) {
+    let total = out.threats.len();
+    let views: Vec<DecisionView<'_>> = out
+        .velocity
+        .chunks_mut(CHUNK * D)
+        .zip(out.threats.chunks_mut(CHUNK))
+        .zip(out.threats_skipped.chunks_mut(CHUNK))
+        .zip(out.region_empty.chunks_mut(CHUNK))
+        .map(
+            |(((velocity, threats), threats_skipped), region_empty)| DecisionView {
+                velocity,
+                threats,
+                threats_skipped,
+                region_empty,
+            },
+        )
+        .collect();
+    debug_assert_eq!(views.len(), total.div_ceil(CHUNK));
+    let run = |(c, mut view): (usize, DecisionView<'_>)| {
+        let mut scratch = Scratch::<D>::default();
+        for j in 0..view.threats.len() {
+            let d = decide(c * CHUNK + j, &mut scratch);
+            store(&mut view, j, &d);
+        }
+    };
+    if parallel(total) {
+        views.into_par_iter().enumerate().for_each(run);
+    } else {
+        views.into_iter().enumerate().for_each(run);
+    }
+}
+
+/// Whether `agents` decisions are worth handing to the thread pool: not with
+/// one thread (a hand-off to the pool costs two context switches, a large
+/// share of a small step, and far more on a loaded machine), nor for fewer
+/// agents than two chunks.
+pub(super) fn parallel(agents: usize) -> bool {
+    agents > CHUNK && rayon::current_num_threads() > 1
+}
+
+/// Like [`for_each_agent`], but visiting agents in `order` (a permutation of
+/// `0..B·N`): the k-d tree order keeps neighbouring queries on warm cache
+/// lines (1.8× faster for 100k randomly numbered agents). Decisions are
+/// collected in visiting order (below [`SHORT_STEP`] agents by
+/// [`decide_in_order`]) and brought back to index order, serially for small
+/// steps, else by a parallel gather through the inverse permutation (a
+/// scatter could not be split between threads), so the result is the same
+/// as in index order.
+pub(super) fn for_each_agent_in<const D: usize>(
+    order: &[usize],
+    out: &mut DecisionBatch,
+    decide: impl Fn(usize, &mut Scratch<D>) -> Decision<D> + Sync,
+) {
+    let large = order.len() >= SHORT_STEP;
+    let decided: Vec<Decision<D>> = if !parallel(order.len()) {
+        let mut scratch = Scratch::<D>::default();
+        order.iter().map(|&i| decide(i, &mut scratch)).collect()
+    } else if large {
+        // Wake-up latency is noise here; rayon's adaptive split balances
+        // better and writes the result in place (no serial concatenation).
+        let mut decided = Vec::with_capacity(order.len());
+        order
+            .par_iter()
+            .with_min_len(CHUNK)
+            .map_init(Scratch::<D>::default, |s, &i| decide(i, s))
+            .collect_into_vec(&mut decided);
+        decided
+    } else {
+        decide_in_order(order, &decide)
+    };
+    if !large {
+        let mut view = DecisionView {
+            velocity: &mut out.velocity,
+            threats: &mut out.threats,
+            threats_skipped: &mut out.threats_skipped,
+            region_empty: &mut out.region_empty,
+        };
+        for (d, &i) in decided.iter().zip(order) {
+            store(&mut view, i, d);
+        }
+        return;
+    }
+    let mut rank = vec![0; order.len()];
+    for (k, &i) in order.iter().enumerate() {
+        rank[i] = k;
+    }
+    for_each_agent::<D>(out, |i, _| decided[rank[i]]);
+}
+
+/// Steps of fewer agents are short enough (≲ 2 ms on one thread) that thread
+/// wake-ups matter: they run [`decide_in_order`], a serial scatter back to
+/// index order and [`keep_warm`](super::warm_pool::keep_warm); longer ones a plain parallel iterator and
+/// a parallel gather (measured: Circle 250 agents on 2 threads 108 → 39 µs
+/// per step, 100 000 unchanged; the 10 000-agent step is at the crossover).
+pub(super) const SHORT_STEP: usize = 1 << 13;
