@@ -1,11 +1,13 @@
 //! Which thread decides which agent: parallel chunks in index order, or a
-//! visiting order (the neighbour index's) brought back to index order.
+//! visiting order (the neighbour index's) brought back to index order, with
+//! the calling thread working beside the pool on short steps.
 
 use super::decisions::{store, DecisionBatch, DecisionView};
 use super::dispatch::Scratch;
-use super::warm_pool::decide_in_order;
 use crate::agent::Decision;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 
 /// Agents per parallel task: large enough to amortise scratch set-up,
 /// small enough to balance two cores on small worlds.
@@ -110,3 +112,65 @@ pub(super) fn for_each_agent_in<const D: usize>(
 /// a parallel gather (measured: Circle 250 agents on 2 threads 108 → 39 µs
 /// per step, 100 000 unchanged; the 10 000-agent step is at the crossover).
 pub(super) const SHORT_STEP: usize = 1 << 13;
+
+/// `decide` for every agent of `order`, in that order, on the pool threads
+/// *and the calling thread*, which claim chunks of [`CHUNK`] agents from a
+/// shared counter; each chunk's decisions land in its own slot, so the
+/// result does not depend on which thread decided what.
+///
+/// Why not a parallel iterator: waking an idle thread takes ~0.2 ms on the
+/// VMs we measure on (a pool thread started that long after the caller),
+/// which is a third of a 2000-agent step. So the caller never sleeps: it
+/// starts at once, then spins until the others' chunks are done; and after
+/// the step the pool threads spin for up to `KEEP_WARM` (or until the next
+/// call starts; [`keep_warm`](super::warm_pool::keep_warm)) instead of sleeping, so a simulation loop's
+/// next step finds them awake.
+fn decide_in_order<const D: usize>(
+    order: &[usize],
+    decide: &(impl Fn(usize, &mut Scratch<D>) -> Decision<D> + Sync),
+) -> Vec<Decision<D>> {
+    let helpers = rayon::current_num_threads().saturating_sub(1);
+    let chunks = order.len().div_ceil(CHUNK);
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let exited = AtomicUsize::new(0);
+    let slots: Vec<Mutex<Vec<Decision<D>>>> = (0..chunks).map(|_| Mutex::default()).collect();
+    let work = || {
+        let mut scratch = Scratch::<D>::default();
+        loop {
+            let c = next.fetch_add(1, Ordering::Relaxed);
+            if c >= chunks {
+                break;
+            }
+            let part = &order[c * CHUNK..((c + 1) * CHUNK).min(order.len())];
+            let decided: Vec<Decision<D>> = part.iter().map(|&i| decide(i, &mut scratch)).collect();
+            // A slot's lock is taken once, by its only writer.
+            *slots[c].lock().unwrap_or_else(|p| p.into_inner()) = decided;
+            done.fetch_add(1, Ordering::Release);
+        }
+    };
+    /// Counts a helper as gone even when `decide` panics in it (unwinding
+    /// runs the drop), so the caller's spin below always ends.
+    struct Exit<'a>(&'a AtomicUsize);
+    impl Drop for Exit<'_> {
+        fn drop(&mut self) {
+            self.0.fetch_add(1, Ordering::Release);
+        }
+    }
+    rayon::in_place_scope(|s| {
+        for _ in 0..helpers {
+            s.spawn(|_| {
+                let _exit = Exit(&exited);
+                work();
+            });
+        }
+        work();
+        while done.load(Ordering::Acquire) < chunks && exited.load(Ordering::Acquire) < helpers {
+            std::hint::spin_loop();
+        }
+    });
+    slots
+        .into_iter()
+        .flat_map(|m| m.into_inner().unwrap_or_else(|p| p.into_inner()))
+        .collect()
+}
