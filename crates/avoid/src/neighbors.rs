@@ -14,12 +14,8 @@
 
 use crate::agent::Vector;
 
-/// Leaves hold at most this many points. With the grid taking compact 2D
-/// worlds, the tree serves crowded ones (the 100 000-agent Circle's ring):
-/// 3 steps cost 1.774, 1.761, 1.759, 1.851 and 1.992 G instructions with
-/// leaves of 8, 12, 16, 24 and 48 (callgrind), and thread CPU time is
-/// lowest with 12 (-4.8 % against 24, which had been chosen on the
-/// 250-agent Circle; 16: -1.2 %).
+/// Leaves hold at most this many points: the tree serves crowded worlds,
+/// where 12 measured best (docs/performance.md, "Tuning notes").
 const LEAF_SIZE: usize = 12;
 
 #[derive(Clone, Debug)]
@@ -158,19 +154,16 @@ impl<const D: usize> KdTree<D> {
     }
 }
 
-/// Cells of the uniform grid are (at least) `range / CELLS_PER_RANGE` wide:
-/// 3 beat 2 and 4 by callgrind instruction counts on the Circle (250
-/// agents, 1 500 steps: 1.84 G against 2.00 G and 1.86 G).
+/// Cells of the uniform grid are (at least) `range / CELLS_PER_RANGE` wide
+/// (3 measured best: docs/performance.md, "Tuning notes").
 const CELLS_PER_RANGE: f64 = 3.0;
 /// The grid is used only when its bounding box needs at most this many
 /// cells per point (else the k-d tree: far-flung points would make it huge).
 const MAX_CELLS_PER_POINT: usize = 4;
 /// ... and only when its occupied cells hold at most this many points on
-/// average: denser cells (a capped grid over a crowded line, e.g. the
-/// 100 000-agent Circle's ring, 63 per cell) make every query scan hundreds
-/// of candidates, where the k-d tree's leaves follow the density. Callgrind,
-/// Circle ring: 100 000 agents grid 3.15 G / tree 1.90 G instructions
-/// (63 per cell); 10 000 grid 1.09 G / tree 1.21 G (20 per cell).
+/// average: denser cells (a capped grid over a crowded line) make every
+/// query scan hundreds of candidates, where the k-d tree's leaves follow
+/// the density (docs/performance.md, "Tuning notes").
 const MAX_POINTS_PER_CELL: usize = 32;
 
 /// A uniform grid over the first two coordinates, built in O(N) by a

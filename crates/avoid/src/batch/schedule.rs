@@ -58,8 +58,8 @@ pub(super) fn parallel(agents: usize) -> bool {
 }
 
 /// Like [`for_each_agent`], but visiting agents in `order` (a permutation of
-/// `0..B·N`): the k-d tree order keeps neighbouring queries on warm cache
-/// lines (1.8× faster for 100k randomly numbered agents). Decisions are
+/// `0..B·N`): the neighbour index's order keeps neighbouring queries on
+/// warm cache lines (docs/performance.md, "Tuning notes"). Decisions are
 /// collected in visiting order (below [`SHORT_STEP`] agents by
 /// [`decide_in_order`]) and brought back to index order, serially for small
 /// steps, else by a parallel gather through the inverse permutation (a
@@ -106,11 +106,10 @@ pub(super) fn for_each_agent_in<const D: usize>(
     for_each_agent::<D>(out, |i, _| decided[rank[i]]);
 }
 
-/// Steps of fewer agents are short enough (≲ 2 ms on one thread) that thread
-/// wake-ups matter: they run [`decide_in_order`], a serial scatter back to
-/// index order and [`keep_warm`](super::warm_pool::keep_warm); longer ones a plain parallel iterator and
-/// a parallel gather (measured: Circle 250 agents on 2 threads 108 → 39 µs
-/// per step, 100 000 unchanged; the 10 000-agent step is at the crossover).
+/// Steps of fewer agents are short enough that thread wake-ups matter: they
+/// run [`decide_in_order`], a serial scatter back to index order and
+/// [`keep_warm`](super::warm_pool::keep_warm); longer ones a plain parallel
+/// iterator and a parallel gather (the crossover: docs/performance.md).
 pub(super) const SHORT_STEP: usize = 1 << 13;
 
 /// `decide` for every agent of `order`, in that order, on the pool threads
@@ -118,9 +117,8 @@ pub(super) const SHORT_STEP: usize = 1 << 13;
 /// shared counter; each chunk's decisions land in its own slot, so the
 /// result does not depend on which thread decided what.
 ///
-/// Why not a parallel iterator: waking an idle thread takes ~0.2 ms on the
-/// VMs we measure on (a pool thread started that long after the caller),
-/// which is a third of a 2000-agent step. So the caller never sleeps: it
+/// Why not a parallel iterator: waking an idle thread is a large share of a
+/// short step (docs/performance.md). So the caller never sleeps: it
 /// starts at once, then spins until the others' chunks are done; and after
 /// the step the pool threads spin for up to `KEEP_WARM` (or until the next
 /// call starts; [`keep_warm`](super::warm_pool::keep_warm)) instead of sleeping, so a simulation loop's

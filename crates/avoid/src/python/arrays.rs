@@ -10,8 +10,7 @@
 //! A contiguous float64 (or bool) input is copied exactly once; other dtypes
 //! or layouts are first converted by numpy (a second copy). A C-contiguous,
 //! aligned float64 ndarray, the common case, is read without calling numpy
-//! at all: the `asarray`/`ascontiguousarray` round trip cost about 1 µs per
-//! argument, a fifth of a small world's whole call.
+//! at all (numpy's round trip is a large share of a small world's call).
 
 use super::errors::to_py;
 use super::pool::{Pooled, BOOLS, FLOATS};
@@ -130,7 +129,7 @@ pub fn bool_array(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Pooled<bool>,
 }
 
 /// A plain Python `float` or `int` (not `bool`, not a numpy scalar) as `f64`,
-/// without numpy's round trip (a few µs per argument per call); `None` for
+/// without numpy's round trip; `None` for
 /// anything else, and for an int too large for a float (numpy then reports it).
 fn plain_number(obj: &Bound<'_, PyAny>) -> Option<f64> {
     let plain = obj.is_exact_instance_of::<PyFloat>() || obj.is_exact_instance_of::<PyInt>();
