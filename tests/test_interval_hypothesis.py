@@ -219,5 +219,8 @@ def test_point_results_are_a_few_ulps_wide(a: float) -> None:
         v = f(mpmath.mpf(a))
         assert mp_encloses(r, v)
         if math.isfinite(r.inf) and math.isfinite(r.sup) and r.sup != 1.0 and r.inf != -1.0:
-            # The exact value lies in r; r spans at most 2·LIBM_ULPS + 1 ulps.
-            assert ulps_between(r.inf, r.sup) <= 5, (name, a, r)
+            # The exact value lies in r; r spans at most 2·LIBM_ULPS + 1 ulps,
+            # plus the reduced argument's enclosure for trig at |a| ≥ 2^19.
+            big = name in ("sin", "cos", "tan") and abs(a) >= 2**19
+            limit = (12 if name == "tan" else 8) if big else 5
+            assert ulps_between(r.inf, r.sup) <= limit, (name, a, r)

@@ -21,9 +21,17 @@
 //!
 //! # Range reduction for sin, cos, tan
 //!
-//! The endpoint values come from libm (whose own reduction is rigorous for
-//! every double). What we must decide ourselves is which extrema (or poles)
-//! lie between the endpoints, i.e. the exact quadrant `n = ⌊x / (π/2)⌋` of each
+//! libm's own error bound is not documented for huge arguments (glibc's cos
+//! is 8 ulps off at `6381956970095103·2^797`, the double nearest a multiple
+//! of π/2). For `|x| ≥ 2^19` the endpoint values therefore come from our own
+//! reduction (`reduction.rs`: `x = (4j + k)·π/2 + r` with `k` exact and `r` in
+//! a proven enclosure `[r₁, r₂] ⊂ [−π/4·(1 + 2⁻⁵⁰), π/4·(1 + 2⁻⁵⁰)]` not
+//! containing 0), and libm is evaluated only on the small reduced argument:
+//! `sin x = ± sin r` or `± cos r` by `k`, `tan x = tan r` or `−1/tan r`, each
+//! monotone on `[r₁, r₂]`, so the widened values at `r₁` and `r₂` enclose it.
+//!
+//! What we must also decide is which extrema (or poles) lie between the
+//! endpoints, i.e. the exact quadrant `n = ⌊x / (π/2)⌋` of each
 //! endpoint. For `|x| < 2^19`, `k = round(x·2/π)` and `r = x − k·π/2` are
 //! computed with a three-part `π/2 = P1 + P2 + P3 + δ` (`P1`, `P2` of 33 bits,
 //! so `k·P1`, `k·P2` are exact for `|k| < 2^20` and `x − k·P1` is exact by
@@ -33,12 +41,12 @@
 //! is certain and `n = k` (r > 0) or `k − 1`. Both endpoints are reduced as
 //! independent branch-free lanes, with one test for the pair.
 //! Otherwise (x within ~10⁻³⁰ of a multiple of π/2, or |x| ≥ 2^19) the quadrant
-//! modulo 4 is read from the signs of libm's `sin x` and `cos x` (a faithful
-//! result has the sign of the exact value, which is never 0 for a nonzero
-//! double), and the quadrant difference of the two endpoints is the unique
+//! modulo 4 comes from the exact reduction of `reduction.rs`, and the
+//! quadrant difference of the two endpoints is the unique
 //! integer with that residue in `(w·2/π − 1, w·2/π + 1)`, `w` the width.
 
-use crate::rounding::{add_up, mul_down, mul_up, sub_down};
+use crate::reduction::{reduce_half_pi, Reduced};
+use crate::rounding::{add_up, div_down, div_up, mul_down, mul_up, sub_down};
 use crate::Interval;
 use std::f64::consts::{FRAC_2_PI, FRAC_PI_2, PI};
 
@@ -144,15 +152,80 @@ fn quadrants_fast(a: f64, b: f64) -> Option<(i64, i64)> {
     Some((na, nb))
 }
 
-/// The quadrant of `x` modulo 4, from the signs of libm's sin and cos.
-fn quadrant_mod4(x: f64) -> i64 {
-    let (s, c) = (x.sin(), x.cos());
-    match (s >= 0.0, c > 0.0) {
-        (true, true) => 0,
-        (true, false) => 1,
-        (false, false) => 2,
-        (false, true) => 3,
+/// The quadrant of `x` modulo 4 (exact; `None` only if the reduction cannot
+/// certify it, which no double needs).
+fn quadrant_mod4(x: f64) -> Option<i64> {
+    if x.abs() < 1.0 {
+        // |x| < 1 < π/2: quadrant 0 for x ≥ 0, −1 ≡ 3 below.
+        return Some(if x >= 0.0 { 0 } else { 3 });
     }
+    Some(reduce_half_pi(x)?.quadrant().rem_euclid(4))
+}
+
+/// Enclosure of `sin r` for `r ∈ [lo, hi] ⊂ [−π/4, π/4]` (slightly more), `0 ∉ [lo, hi]`.
+fn sin_small(lo: f64, hi: f64) -> (f64, f64) {
+    (down(lo.sin()), up(hi.sin()))
+}
+
+/// Enclosure of `cos r` for `r` as in [`sin_small`].
+fn cos_small(lo: f64, hi: f64) -> (f64, f64) {
+    let (near, far) = (lo.abs().min(hi.abs()), lo.abs().max(hi.abs()));
+    (down(far.cos()), up(near.cos()).min(1.0))
+}
+
+fn neg((lo, hi): (f64, f64)) -> (f64, f64) {
+    (-hi, -lo)
+}
+
+/// Enclosures of `sin x` for a finite `x`: libm's value widened for
+/// `|x| < 2^19`, else from the proven reduction (see the module docs).
+fn sin_point(x: f64) -> (f64, f64) {
+    if x.abs() < QUADRANT_FAST_LIMIT {
+        let v = x.sin();
+        return (lo_of(v, x == 0.0).max(-1.0), hi_of(v, x == 0.0).min(1.0));
+    }
+    match reduce_half_pi(x) {
+        Some(Reduced { k, lo, hi }) => match k {
+            0 => sin_small(lo, hi),
+            1 => cos_small(lo, hi),
+            2 => neg(sin_small(lo, hi)),
+            _ => neg(cos_small(lo, hi)),
+        },
+        None => (-1.0, 1.0),
+    }
+}
+
+/// Enclosure of `cos x` for a finite `x` (as [`sin_point`]).
+fn cos_point(x: f64) -> (f64, f64) {
+    if x.abs() < QUADRANT_FAST_LIMIT {
+        let v = x.cos();
+        return (down(v).max(-1.0), up(v).min(1.0));
+    }
+    match reduce_half_pi(x) {
+        Some(Reduced { k, lo, hi }) => match k {
+            0 => cos_small(lo, hi),
+            1 => neg(sin_small(lo, hi)),
+            2 => neg(cos_small(lo, hi)),
+            _ => sin_small(lo, hi),
+        },
+        None => (-1.0, 1.0),
+    }
+}
+
+/// Enclosure of `tan x` for a finite `x` that is not a pole (as
+/// [`sin_point`]); `None` when no finite enclosure is certified.
+fn tan_point(x: f64) -> Option<(f64, f64)> {
+    if x.abs() < QUADRANT_FAST_LIMIT {
+        let v = x.tan();
+        return Some((lo_of(v, x == 0.0), hi_of(v, x == 0.0)));
+    }
+    let Reduced { k, lo, hi } = reduce_half_pi(x)?;
+    let (tl, th) = (down(lo.tan()), up(hi.tan()));
+    if k % 2 == 0 {
+        return Some((tl, th));
+    }
+    // tan x = −1/tan r, increasing in r on each side of 0.
+    ((tl > 0.0) | (th < 0.0)).then(|| (div_down(-1.0, tl), div_up(-1.0, th)))
 }
 
 /// Quadrants `(n_a, n_b)` of finite `a ≤ b`, or `None` when they are at
@@ -174,8 +247,8 @@ fn quadrants_slow(a: f64, b: f64) -> Option<(i64, i64)> {
     if w_down >= 7.0 {
         return None; // more than 2π: a full period
     }
-    let qa = quadrant_mod4(a);
-    let qb = quadrant_mod4(b);
+    let qa = quadrant_mod4(a)?;
+    let qb = quadrant_mod4(b)?;
     let d = (qb - qa).rem_euclid(4);
     // n_b − n_a lies strictly inside (w·2/π − 1, w·2/π + 1). The ends below
     // are rounded outward by a few ulps only, so the open interval stays
@@ -294,14 +367,21 @@ impl Interval {
         let Some((na, nb)) = quadrants(a, b) else {
             return full;
         };
-        let (sa, sb) = (a.sin(), b.sin());
-        // Widen only the larger and the smaller value, not at an exact zero
-        // endpoint (sin 0 = 0) when that value comes from it.
-        let (max, min) = (sa.max(sb), sa.min(sb));
-        let max_exact = ((a == 0.0) & (sa >= sb)) | ((b == 0.0) & (sb >= sa));
-        let min_exact = ((a == 0.0) & (sa <= sb)) | ((b == 0.0) & (sb <= sa));
-        let hi_v = hi_of(max, max_exact).min(1.0);
-        let lo_v = lo_of(min, min_exact).max(-1.0);
+        let (lo_v, hi_v) = if (a.abs() < QUADRANT_FAST_LIMIT) & (b.abs() < QUADRANT_FAST_LIMIT) {
+            let (sa, sb) = (a.sin(), b.sin());
+            // Widen only the larger and the smaller value, not at an exact zero
+            // endpoint (sin 0 = 0) when that value comes from it.
+            let (max, min) = (sa.max(sb), sa.min(sb));
+            let max_exact = ((a == 0.0) & (sa >= sb)) | ((b == 0.0) & (sb >= sa));
+            let min_exact = ((a == 0.0) & (sa <= sb)) | ((b == 0.0) & (sb <= sa));
+            (
+                lo_of(min, min_exact).max(-1.0),
+                hi_of(max, max_exact).min(1.0),
+            )
+        } else {
+            let ((al, ah), (bl, bh)) = (sin_point(a), sin_point(b));
+            (al.min(bl), ah.max(bh))
+        };
         let hi = if crosses(na, nb, 1) { 1.0 } else { hi_v };
         let lo = if crosses(na, nb, 3) { -1.0 } else { lo_v };
         Interval::raw(lo, hi)
@@ -328,9 +408,16 @@ impl Interval {
         let Some((na, nb)) = quadrants(a, b) else {
             return full;
         };
-        let (ca, cb) = (a.cos(), b.cos());
-        let hi_v = hi_of(ca.max(cb), false).min(1.0);
-        let lo_v = lo_of(ca.min(cb), false).max(-1.0);
+        let (lo_v, hi_v) = if (a.abs() < QUADRANT_FAST_LIMIT) & (b.abs() < QUADRANT_FAST_LIMIT) {
+            let (ca, cb) = (a.cos(), b.cos());
+            (
+                lo_of(ca.min(cb), false).max(-1.0),
+                hi_of(ca.max(cb), false).min(1.0),
+            )
+        } else {
+            let ((al, ah), (bl, bh)) = (cos_point(a), cos_point(b));
+            (al.min(bl), ah.max(bh))
+        };
         let hi = if crosses(na, nb, 0) { 1.0 } else { hi_v };
         let lo = if crosses(na, nb, 2) { -1.0 } else { lo_v };
         Interval::raw(lo, hi)
@@ -359,8 +446,10 @@ impl Interval {
         if crosses(na, nb, 1) || crosses(na, nb, 3) {
             return Interval::ENTIRE;
         }
-        let (ta, tb) = (a.tan(), b.tan());
-        Interval::checked(lo_of(ta, a == 0.0), hi_of(tb, b == 0.0))
+        match (tan_point(a), tan_point(b)) {
+            (Some((lo, _)), Some((_, hi))) => Interval::checked(lo, hi),
+            _ => Interval::ENTIRE,
+        }
     }
 
     /// `{asin x : x ∈ self ∩ [-1, 1]}`.
@@ -629,7 +718,7 @@ mod tests {
         for x in [0.3, 2.0, 4.0, 5.0, 100.0, -7.0, 1e5] {
             assert_eq!(
                 quadrant_fast(x).unwrap().rem_euclid(4),
-                quadrant_mod4(x),
+                quadrant_mod4(x).unwrap(),
                 "{x}"
             );
         }
@@ -667,7 +756,7 @@ mod tests {
         }
         let big = 1e17;
         let s = Interval::point(big).sin();
-        assert!(s.contains(big.sin()) && s.wid() < 1e-15);
+        assert!(s.contains(big.sin()) && s.wid() < 1e-14);
         assert_eq!(i(1e10, 1e10 + 10.0).sin(), i(-1.0, 1.0));
     }
 

@@ -19,7 +19,8 @@
 //! (`inf sup mid rad wid mag mig`), arithmetic (`+ − × ÷ sqr sqrt recip`, with
 //! `f64` operands too), set operations (`is_empty contains subset interior
 //! disjoint hull intersection`), elementary functions (`exp ln sin cos tan asin
-//! acos atan atan2 abs min max`: libm values widened by [`LIBM_ULPS`] ulps, with
+//! acos atan atan2 abs min max`: libm values widened by [`LIBM_ULPS`] ulps (sin,
+//! cos, tan of `|x| ≥ 2^19` from a proven reduction of our own), with
 //! a certified quadrant reduction for the trigonometric ones; the error
 //! argument is in that module's source), and boxes ([`IVec`]: `dot norm
 //! norm_sqr normalize cross det hull intersection mid from_point contains
@@ -48,6 +49,7 @@ mod elementary;
 mod interval;
 #[cfg(all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma"))]
 mod mul_avx;
+mod reduction;
 mod rounding;
 mod set_ops;
 #[cfg(all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma"))]
