@@ -4,8 +4,12 @@ from __future__ import annotations
 
 import math
 import pickle
+from fractions import Fraction
 
+import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import iavoid
 from iavoid.interval import Interval, atan2, hull, intersection
@@ -135,3 +139,52 @@ def test_hash_and_pickle() -> None:
     assert len({Interval(1, 2), Interval(1, 2), Interval(0)}) == 2
     for x in [Interval(0.1, 0.7), Interval.empty(), Interval.entire()]:
         assert pickle.loads(pickle.dumps(x)) == x
+
+
+def _encloses_exactly(x: Interval, v: Fraction) -> bool:
+    lo_ok = x.inf == -INF or Fraction(x.inf) <= v
+    hi_ok = x.sup == INF or v <= Fraction(x.sup)
+    return lo_ok and hi_ok
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.one_of(
+        st.integers(-(2**1100), 2**1100),
+        st.integers(2**53 - 8, 2**53 + 8),
+        st.integers(1, 2**60).map(lambda n: n * 2**64 + 1),
+        st.fractions(max_denominator=10**30),
+    )
+)
+def test_exact_inputs_are_enclosed_not_rounded(v: int | Fraction) -> None:
+    # Ints, Fractions and numpy integers are not rounded to nearest: the
+    # interval holds their exact value, within one ulp on each side.
+    exact = Fraction(v)
+    for x in (Interval(v), Interval(v, v)):
+        assert _encloses_exactly(x, exact), (v, x)
+        if math.isfinite(x.inf) and math.isfinite(x.sup):
+            assert x.inf == x.sup or math.nextafter(x.inf, INF) == x.sup
+    y = Interval(0, 1)
+    for r in (y * v, v * y, y + v, v + y, y - v, v - y):
+        assert not math.isnan(r.inf) and not math.isnan(r.sup)
+    for t in (0, 1):
+        assert _encloses_exactly(y * v, exact * t) and _encloses_exactly(v * y, exact * t)
+        assert _encloses_exactly(y + v, exact + t) and _encloses_exactly(v - y, exact - t)
+    if Fraction(1, 10**300) < abs(exact) < 10**300:
+        assert _encloses_exactly(Interval(1) / v, 1 / exact)
+    if isinstance(v, int) and -(2**63) <= v < 2**63:
+        assert Interval(np.int64(v)) == Interval(v)
+
+
+def test_reported_integer_and_longdouble_inputs() -> None:
+    assert Interval(2**53 + 1) == Interval(2.0**53, 2.0**53 + 2)
+    assert Interval(0, 1) * (2**53 + 1) == Interval(0, 2.0**53 + 2)
+    assert Interval(np.int64(2**53 + 1)).sup == 2.0**53 + 2
+    assert 2**53 + 1 not in Interval(2.0**53) and not Interval(2.0**53).contains(2**53 + 1)
+    assert 2**53 + 1 in Interval(2.0**53, 2.0**53 + 2) and 3 in Interval(3)
+    assert Interval(10**400) == Interval(1.7976931348623157e308, INF)
+    assert Interval(1).max(2**60 + 1).sup == 2.0**60 + 256
+    ld = np.longdouble(1) + np.finfo(np.longdouble).eps
+    if ld != 1:  # a platform whose longdouble is wider than double
+        assert Interval(ld) == Interval(1.0, math.nextafter(1.0, 2.0))
+        assert (Interval(0) + ld).sup > 1

@@ -16,34 +16,95 @@ use std::hash::{Hash, Hasher};
 #[derive(Clone, Copy)]
 pub struct PyInterval(pub Interval);
 
-/// An operand of the arithmetic operators: an interval or a real number.
-#[derive(FromPyObject)]
-enum Operand {
-    I(PyInterval),
-    F(f64),
-}
-
 fn invalid(py: Python<'_>, name: &str, reason: String) -> PyErr {
     to_py(py, &InvalidArgument::new(name, reason))
 }
 
-/// A float operand as a point interval; NaN and ±inf are not real numbers.
-fn point(py: Python<'_>, name: &str, x: f64) -> PyResult<Interval> {
-    if x.is_finite() {
-        Ok(Interval::point(x))
-    } else {
-        Err(invalid(
-            py,
-            name,
-            format!("must be a finite number, got {x}"),
-        ))
+/// The two doubles next to the exact value of a real number `x` (`lo == hi`
+/// when it is one): Python's `float(x)` rounds an int, a numpy integer or
+/// longdouble, a `Fraction` or a `Decimal` to nearest, and Python compares
+/// each of those with a float exactly, which says on which side the exact
+/// value lies. `None` when `x` is not a real number.
+fn enclose(py: Python<'_>, x: &Bound<'_, PyAny>) -> PyResult<Option<(f64, f64)>> {
+    if let Ok(f) = x.cast::<pyo3::types::PyFloat>() {
+        let v = f.value(); // floats (and numpy float64) are exact
+        return Ok(Some((v, v)));
     }
+    // numpy integers compare with floats in float64: compare their int.
+    let x = if !x.is_instance_of::<pyo3::types::PyInt>() && x.hasattr("__index__")? {
+        match x.call_method0("__index__") {
+            Ok(i) => i,
+            Err(_) => x.clone(),
+        }
+    } else {
+        x.clone()
+    };
+    let f = match x.extract::<f64>() {
+        Ok(f) => f,
+        Err(e) if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(py) => {
+            // Beyond the largest double (an int or a Fraction).
+            return Ok(Some(if x.gt(0)? {
+                (f64::MAX, f64::INFINITY)
+            } else {
+                (f64::NEG_INFINITY, -f64::MAX)
+            }));
+        }
+        Err(_) => return Ok(None),
+    };
+    if f.is_nan() {
+        return Ok(Some((f, f)));
+    }
+    let fo = pyo3::types::PyFloat::new(py, f);
+    let below = x.lt(&fo).ok();
+    let above = x.gt(&fo).ok();
+    Ok(Some(match (below, above) {
+        (Some(false), Some(false)) => (f, f),
+        (Some(true), _) => (f.next_down(), f),
+        (_, Some(true)) => (f, f.next_up()),
+        // No exact comparison: float(x) is taken as faithful.
+        _ => (f.next_down(), f.next_up()),
+    }))
+}
+
+/// Whether the exact value enclosed by `(a, b)` ([`enclose`]) lies in `x`:
+/// `a` itself when exact, else (strictly between adjacent doubles) when `x`
+/// holds both `a` and `b`.
+fn member(x: Interval, (a, b): (f64, f64)) -> bool {
+    if a == b {
+        x.contains(a)
+    } else {
+        !x.is_empty() && x.inf() <= a && b <= x.sup()
+    }
+}
+
+/// An arithmetic operand as an interval: an `Interval`, or a real number
+/// enclosed exactly (`None`: not a number, so the operator returns
+/// `NotImplemented`). NaN and ±inf are not real numbers.
+fn operand(py: Python<'_>, x: &Bound<'_, PyAny>) -> PyResult<Option<Interval>> {
+    if let Ok(i) = x.extract::<PyInterval>() {
+        return Ok(Some(i.0));
+    }
+    if x.is_instance_of::<pyo3::types::PyString>() {
+        return Ok(None);
+    }
+    let Some((lo, hi)) = enclose(py, x)? else {
+        return Ok(None);
+    };
+    if lo.is_nan() || (lo == hi && !lo.is_finite()) {
+        return Err(invalid(
+            py,
+            "other",
+            format!("must be a finite number, got {lo}"),
+        ));
+    }
+    Ok(Interval::new(lo, hi))
 }
 
 /// A constructor bound: any real number (int, float, numpy scalar) but not a
 /// bool or a string — a `ValueError` naming the bound, like every other bad
-/// argument, rather than Python's conversion `TypeError`.
-fn real(py: Python<'_>, name: &str, x: &Bound<'_, PyAny>) -> PyResult<f64> {
+/// argument, rather than Python's conversion `TypeError` — as the doubles
+/// enclosing its exact value ([`enclose`]).
+fn real(py: Python<'_>, name: &str, x: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
     let not_real = || {
         let shown = x
             .repr()
@@ -54,7 +115,7 @@ fn real(py: Python<'_>, name: &str, x: &Bound<'_, PyAny>) -> PyResult<f64> {
     if x.is_instance_of::<pyo3::types::PyBool>() || x.is_instance_of::<pyo3::types::PyString>() {
         return Err(not_real());
     }
-    x.extract::<f64>().map_err(|_| not_real())
+    enclose(py, x)?.ok_or_else(not_real)
 }
 
 /// A named method's interval argument: an `Interval`, else a `ValueError`
@@ -71,19 +132,16 @@ fn interval_arg(py: Python<'_>, name: &str, x: &Bound<'_, PyAny>) -> PyResult<In
 
 /// `min`/`max`'s argument: an interval or a finite real number.
 fn operand_arg(py: Python<'_>, x: &Bound<'_, PyAny>) -> PyResult<Interval> {
-    match x.extract::<PyInterval>() {
-        Ok(i) => Ok(i.0),
-        Err(_) => point(py, "other", real(py, "other", x)?),
+    if x.is_instance_of::<pyo3::types::PyBool>() || x.is_instance_of::<pyo3::types::PyString>() {
+        real(py, "other", x)?; // the "must be a real number" error
     }
-}
-
-impl Operand {
-    fn get(self, py: Python<'_>) -> PyResult<Interval> {
-        match self {
-            Operand::I(i) => Ok(i.0),
-            Operand::F(x) => point(py, "other", x),
-        }
-    }
+    operand(py, x)?.ok_or_else(|| {
+        let shown = x
+            .repr()
+            .map(|r| r.to_string())
+            .unwrap_or_else(|_| "?".into());
+        invalid(py, "other", format!("must be a real number, got {shown}"))
+    })
 }
 
 /// `repr` of a bound that `eval` reads back (`float('inf')` for infinities).
@@ -114,10 +172,11 @@ impl PyInterval {
         hi: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         // no-panic: conversions, comparisons and a checked constructor only.
-        let lo = real(py, "lo", lo)?;
+        // Each bound's exact value is enclosed: lo rounded down, hi up.
+        let (lo, lo_up) = real(py, "lo", lo)?;
         let hi = match hi.filter(|h| !h.is_none()) {
-            Some(h) => real(py, "hi", h)?,
-            None => lo,
+            Some(h) => real(py, "hi", h)?.1,
+            None => lo_up,
         };
         if lo.is_nan() {
             return Err(invalid(py, "lo", "must not be NaN".into()));
@@ -218,7 +277,7 @@ impl PyInterval {
     /// Whether the real number `x` is a member (False for NaN and ±inf).
     fn contains(&self, py: Python<'_>, x: &Bound<'_, PyAny>) -> PyResult<bool> {
         let x = real(py, "x", x)?;
-        catch_panic("Interval.contains", || self.0.contains(x))
+        catch_panic("Interval.contains", || member(self.0, x))
     }
 
     /// `self ⊆ other`.
@@ -320,44 +379,68 @@ impl PyInterval {
         catch_panic("Interval.max", || PyInterval(self.0.max(other)))
     }
 
-    fn __add__(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
-        let other = other.get(py)?;
-        catch_panic("Interval.__add__", || PyInterval(self.0 + other))
+    fn __add__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        let Some(other) = operand(py, other)? else {
+            return Ok(py.NotImplemented());
+        };
+        let r = catch_panic("Interval.__add__", || PyInterval(self.0 + other))?;
+        Ok(Bound::new(py, r)?.into_any().unbind())
     }
 
-    fn __radd__(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
-        let other = other.get(py)?;
-        catch_panic("Interval.__radd__", || PyInterval(other + self.0))
+    fn __radd__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        let Some(other) = operand(py, other)? else {
+            return Ok(py.NotImplemented());
+        };
+        let r = catch_panic("Interval.__radd__", || PyInterval(other + self.0))?;
+        Ok(Bound::new(py, r)?.into_any().unbind())
     }
 
-    fn __sub__(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
-        let other = other.get(py)?;
-        catch_panic("Interval.__sub__", || PyInterval(self.0 - other))
+    fn __sub__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        let Some(other) = operand(py, other)? else {
+            return Ok(py.NotImplemented());
+        };
+        let r = catch_panic("Interval.__sub__", || PyInterval(self.0 - other))?;
+        Ok(Bound::new(py, r)?.into_any().unbind())
     }
 
-    fn __rsub__(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
-        let other = other.get(py)?;
-        catch_panic("Interval.__rsub__", || PyInterval(other - self.0))
+    fn __rsub__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        let Some(other) = operand(py, other)? else {
+            return Ok(py.NotImplemented());
+        };
+        let r = catch_panic("Interval.__rsub__", || PyInterval(other - self.0))?;
+        Ok(Bound::new(py, r)?.into_any().unbind())
     }
 
-    fn __mul__(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
-        let other = other.get(py)?;
-        catch_panic("Interval.__mul__", || PyInterval(self.0 * other))
+    fn __mul__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        let Some(other) = operand(py, other)? else {
+            return Ok(py.NotImplemented());
+        };
+        let r = catch_panic("Interval.__mul__", || PyInterval(self.0 * other))?;
+        Ok(Bound::new(py, r)?.into_any().unbind())
     }
 
-    fn __rmul__(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
-        let other = other.get(py)?;
-        catch_panic("Interval.__rmul__", || PyInterval(other * self.0))
+    fn __rmul__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        let Some(other) = operand(py, other)? else {
+            return Ok(py.NotImplemented());
+        };
+        let r = catch_panic("Interval.__rmul__", || PyInterval(other * self.0))?;
+        Ok(Bound::new(py, r)?.into_any().unbind())
     }
 
-    fn __truediv__(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
-        let other = other.get(py)?;
-        catch_panic("Interval.__truediv__", || PyInterval(self.0 / other))
+    fn __truediv__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        let Some(other) = operand(py, other)? else {
+            return Ok(py.NotImplemented());
+        };
+        let r = catch_panic("Interval.__truediv__", || PyInterval(self.0 / other))?;
+        Ok(Bound::new(py, r)?.into_any().unbind())
     }
 
-    fn __rtruediv__(&self, py: Python<'_>, other: Operand) -> PyResult<Self> {
-        let other = other.get(py)?;
-        catch_panic("Interval.__rtruediv__", || PyInterval(other / self.0))
+    fn __rtruediv__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        let Some(other) = operand(py, other)? else {
+            return Ok(py.NotImplemented());
+        };
+        let r = catch_panic("Interval.__rtruediv__", || PyInterval(other / self.0))?;
+        Ok(Bound::new(py, r)?.into_any().unbind())
     }
 
     fn __neg__(&self) -> PyResult<Self> {
@@ -373,8 +456,12 @@ impl PyInterval {
         catch_panic("Interval.__abs__", || PyInterval(self.0.abs()))
     }
 
-    fn __contains__(&self, x: f64) -> PyResult<bool> {
-        catch_panic("Interval.__contains__", || self.0.contains(x))
+    fn __contains__(&self, py: Python<'_>, x: &Bound<'_, PyAny>) -> PyResult<bool> {
+        // Like `contains`, but a non-number is simply not a member.
+        let Some(x) = enclose(py, x)? else {
+            return Ok(false);
+        };
+        catch_panic("Interval.__contains__", || member(self.0, x))
     }
 
     fn __richcmp__(&self, py: Python<'_>, other: &Bound<'_, PyAny>, op: CompareOp) -> Py<PyAny> {
