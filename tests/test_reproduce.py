@@ -79,7 +79,7 @@ def test_data_file_spot_checks_against_the_prose() -> None:
     # Table 7.6's caption: "a minimum of 1.775m separation"
     assert min(r.values["min_separation"] for r in _table("7.6").rows) == 1.775
     assert all(r.values["collisions"] == 0.0 for r in _table("7.6").rows)
-    # DESIGN.md section 6: direct 2D IA 0 collisions, min sep 2.63 m; IA 1.03/2.73/6.26 ms.
+    # Tables 6.4-6.8: direct 2D IA 0 collisions, min sep 2.63 m; IA 1.03/2.73/6.26 ms.
     assert _value("6.4", "ia", "collisions") == 0.0
     assert round(_value("6.4", "ia", "min_separation"), 2) == 2.63
     times = [_value(n, "ia", "solver_ms_mean") for n in ("6.4", "6.6", "6.8")]

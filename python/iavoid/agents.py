@@ -8,7 +8,7 @@ limits every Euler rate to the same value), flies at the commanded speed clipped
 ``v_max``, and integrates ``p <- p + dt v`` (a single integrator, section 6.3.2).
 
 Turn limit: the thesis text (Tables 6.1, 7.2) says 0.25 rad/s; its reference code
-clips at 0.5 rad/s (DESIGN.md section 3, pitfall 3).  The limit is a scenario / run
+clips at 0.5 rad/s (docs/reproduction.md, "Turn-rate limit").  The limit is a scenario / run
 parameter with the text's 0.25 as the default of the thesis scenarios; ``inf`` gives a
 holonomic agent (the RVO2 examples).
 

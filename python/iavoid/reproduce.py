@@ -2,7 +2,7 @@
 
 Runs every Monte-Carlo experiment of the thesis (Table 6.2 under both sensing
 conditions; Tables 6.4, 6.6, 6.8 under representative sensing; Table 7.6 in 3D) and
-the scalability sweeps (DESIGN.md section 6) through :mod:`iavoid.montecarlo`, then
+the scalability sweeps (Figs 6.8, 6.23, 7.13) through :mod:`iavoid.montecarlo`, then
 writes ``<out>/README.md``: each table with the thesis's rows beside ours, the
 deliberate deviations of our implementation, and figures (collision-count
 histograms, minimum-separation distributions, one trajectory per scenario,
@@ -166,8 +166,8 @@ def thesis_table(number: str) -> ThesisTable:
     raise ValueError(f"no thesis table {number!r} (known: 6.2, 6.4, 6.6, 6.8, 7.6)")
 
 
-#: Where our implementation deliberately differs from the thesis's (DESIGN.md sections
-#: 3 and 5), per table.
+#: Where our implementation deliberately differs from the thesis's, per table
+#: (docs/reproduction.md, "Where iavoid differs from the thesis").
 DEVIATIONS: Dict[str, List[str]] = {
     "all": [
         "Computation time: ours is the wall time of one batched Rust call divided by the "
@@ -233,7 +233,7 @@ class Sweep:
 def default_sweeps(
     vo_counts: Sequence[int] = VO_FAMILY_COUNTS, ia_counts: Sequence[int] = IA_COUNTS
 ) -> List[Sweep]:
-    """The sweeps of DESIGN.md section 6: Fig. 6.8 (VO, RVO, HRVO, ORCA under A and B),
+    """The thesis's scalability sweeps: Fig. 6.8 (VO, RVO, HRVO, ORCA under A and B),
     Fig. 6.23 (2D IA, B) and Fig. 7.13 (3D IA, B)."""
     out = [
         Sweep(f"{m.upper()} {cond}", m, s, 2, tuple(vo_counts), "6.8")

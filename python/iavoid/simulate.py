@@ -23,8 +23,8 @@ same numbers (the sensor-noise layout per step is fixed, see
 Idle agents: in the thesis's scenarios an agent at its last waypoint stops and goes
 idle (``Scenario.idle_at_goal``; RVO2's examples keep their agents avoiding at the
 goal instead).  With ``ignore_idle=True`` (default) an idle agent is no longer seen by
-the others, so it cannot become an obstacle the others orbit (DESIGN.md section 3, IA
-pitfall 2); collisions with it still count in the metrics.
+the others, so it cannot become an obstacle the others orbit (docs/reproduction.md,
+"Idle agents"); collisions with it still count in the metrics.
 """
 
 from __future__ import annotations

@@ -603,7 +603,7 @@ def load(path: Union[str, Path]) -> Scenario:
 # Generated scenarios.
 
 
-#: ORCA as the thesis ran it: the RVO2 port with a 10 s time horizon (DESIGN.md section 5).
+#: ORCA as the thesis ran it: the RVO2 port with a 10 s time horizon (docs/reproduction.md).
 _THESIS_ORCA = {"time_horizon": 10.0}
 
 

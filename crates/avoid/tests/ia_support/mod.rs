@@ -1,7 +1,7 @@
 //! A minimal stepping loop for the IA / VS scenario tests: single integrators
 //! (`p += v·dt`), every agent decides from exact (zero-width) boxes of the true
 //! state, agents at their waypoint stop and are no longer anyone's neighbour
-//! (the thesis's agents go idle: DESIGN.md §3, pitfall 2).
+//! (the thesis's agents go idle: docs/reproduction.md, "Idle agents").
 
 #![allow(dead_code)]
 
