@@ -16,6 +16,7 @@ use crate::error::InvalidArgument;
 use iavoid_interval::Interval;
 use pyo3::prelude::*;
 use pyo3::types::{PyFloat, PyInt};
+use rayon::prelude::*;
 
 /// An operand: `[lo, hi]` pairs row-major, and its shape without the pair axis.
 struct Operand {
@@ -68,29 +69,57 @@ fn operand(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Operand> {
     }
 }
 
-/// The operand's intervals, or the first bad pair (as an index into the
-/// caller's array, pair axis excluded).
-fn intervals(op: &Operand, name: &str) -> Result<Vec<Interval>, InvalidArgument> {
-    op.bounds
-        .chunks_exact(2)
-        .enumerate()
-        .map(|(i, c)| {
-            let (lo, hi) = (c[0], c[1]);
-            let at = |reason: String| bad(name, reason).at(crate::batch::unravel(i, &op.shape));
-            if lo == f64::INFINITY && hi == f64::NEG_INFINITY {
-                Ok(Interval::EMPTY)
-            } else if lo.is_nan() || hi.is_nan() {
-                Err(at(format!("NaN bound in [{lo}, {hi}]")))
-            } else {
-                Interval::new(lo, hi).ok_or_else(|| {
-                    at(format!(
-                        "[{lo}, {hi}] is not an interval (lo <= hi, lo < inf, hi > -inf; \
-                         the empty set is [inf, -inf])"
-                    ))
-                })
-            }
-        })
-        .collect()
+/// The first pair of the operand that is not an interval, as an error naming
+/// it (an index into the caller's array, pair axis excluded).
+fn check(op: &Operand, name: &str) -> Result<(), InvalidArgument> {
+    for (i, c) in op.bounds.chunks_exact(2).enumerate() {
+        let (lo, hi) = (c[0], c[1]);
+        if Interval::new(lo, hi).is_some() || (lo == f64::INFINITY && hi == f64::NEG_INFINITY) {
+            continue;
+        }
+        let reason = if lo.is_nan() || hi.is_nan() {
+            format!("NaN bound in [{lo}, {hi}]")
+        } else {
+            format!(
+                "[{lo}, {hi}] is not an interval (lo <= hi, lo < inf, hi > -inf; \
+                 the empty set is [inf, -inf])"
+            )
+        };
+        return Err(bad(name, reason).at(crate::batch::unravel(i, &op.shape)));
+    }
+    Ok(())
+}
+
+/// Element `i` of a checked operand (the only pair `new` refuses is the empty set).
+#[inline]
+fn at(bounds: &[f64], i: usize) -> Interval {
+    Interval::new(bounds[2 * i], bounds[2 * i + 1]).unwrap_or(Interval::EMPTY)
+}
+
+/// Results per thread task: large arrays are split over the rayon pool (each
+/// element is independent, so the split cannot change a bit).
+const GRAIN: usize = 8192;
+
+/// `out[k] = f(k)` for every element, in parallel for large arrays.
+fn fill<T: Copy + Send>(out: &mut [T], per: usize, f: impl Fn(usize, &mut [T]) + Sync) {
+    if out.len() > per * GRAIN {
+        out.par_chunks_mut(per * GRAIN)
+            .enumerate()
+            .for_each(|(c, chunk)| {
+                for (j, slot) in chunk.chunks_exact_mut(per).enumerate() {
+                    f(c * GRAIN + j, slot);
+                }
+            });
+    } else {
+        for (k, slot) in out.chunks_exact_mut(per).enumerate() {
+            f(k, slot);
+        }
+    }
+}
+
+fn put(slot: &mut [f64], x: Interval) {
+    slot[0] = x.inf();
+    slot[1] = x.sup();
 }
 
 /// numpy's broadcast of two shapes, with each operand's element strides
@@ -221,8 +250,7 @@ fn binary_fn(op: &str) -> Option<fn(Interval, Interval) -> Interval> {
 }
 
 fn push(out: &mut Vec<f64>, x: Interval) {
-    out.push(x.inf());
-    out.push(x.sup());
+    out.extend([x.inf(), x.sup()]);
 }
 
 /// `[‖a‖]` or `[a · b]` over the last axis of `values` (length `d > 0`).
@@ -277,16 +305,21 @@ pub fn interval_unary<'py>(
     let values = py
         .detach(|| {
             catch_panic("interval_unary", || {
-                let v = intervals(&x, "a")?;
-                Ok::<_, InvalidArgument>(match (interval_op, real_op) {
+                check(&x, "a")?;
+                let (b, n) = (&x.bounds[..], x.bounds.len() / 2);
+                let mut o = Vec::new();
+                match (interval_op, real_op) {
                     (Some(f), _) => {
-                        let mut o = Vec::with_capacity(2 * v.len());
-                        v.iter().for_each(|&e| push(&mut o, f(e)));
-                        o
+                        o.resize(2 * n, 0.0);
+                        fill(&mut o, 2, |k, slot| put(slot, f(at(b, k))));
                     }
-                    (_, Some(f)) => v.iter().map(|&e| f(e)).collect(),
-                    _ => Vec::new(),
-                })
+                    (_, Some(f)) => {
+                        o.resize(n, 0.0);
+                        fill(&mut o, 1, |k, slot| slot[0] = f(at(b, k)));
+                    }
+                    _ => {}
+                }
+                Ok::<_, InvalidArgument>(o)
             })
         })?
         .map_err(|e| to_py(py, &e))?;
@@ -314,9 +347,28 @@ pub fn interval_binary<'py>(
     let values = py
         .detach(|| {
             catch_panic("interval_binary", || {
-                let (u, v) = (intervals(&x, "a")?, intervals(&y, "b")?);
-                let mut o = Vec::with_capacity(2 * cast.len());
-                cast.for_each(|i, j| push(&mut o, f(u[i], v[j])));
+                check(&x, "a")?;
+                check(&y, "b")?;
+                let (u, v) = (&x.bounds[..], &y.bounds[..]);
+                let mut o = vec![0.0; 2 * cast.len()];
+                let (nu, nv) = (u.len() / 2, v.len() / 2);
+                if nu == cast.len() && nv == cast.len() {
+                    // Same shapes, or a scalar operand: no index arithmetic.
+                    fill(&mut o, 2, |k, slot| put(slot, f(at(u, k), at(v, k))));
+                } else if nu == 1 && nv == cast.len() {
+                    let a = at(u, 0);
+                    fill(&mut o, 2, |k, slot| put(slot, f(a, at(v, k))));
+                } else if nv == 1 && nu == cast.len() {
+                    let c = at(v, 0);
+                    fill(&mut o, 2, |k, slot| put(slot, f(at(u, k), c)));
+                } else {
+                    let mut slots = o.chunks_exact_mut(2);
+                    cast.for_each(|i, j| {
+                        if let Some(slot) = slots.next() {
+                            put(slot, f(at(u, i), at(v, j)));
+                        }
+                    });
+                }
                 Ok::<_, InvalidArgument>(o)
             })
         })?
@@ -385,19 +437,21 @@ pub fn interval_vector<'py>(
     let values = py
         .detach(|| {
             catch_panic("interval_vector", || {
-                let u = intervals(&x, "a")?;
+                check(&x, "a")?;
+                if let Some(y) = &y {
+                    check(y, "b")?;
+                }
                 // Both operands expanded to the broadcast shape, then reduced.
                 let mut ue = Vec::with_capacity(cast.len());
-                let v = y.as_ref().map(|y| intervals(y, "b")).transpose()?;
-                let mut ve = Vec::with_capacity(if v.is_some() { cast.len() } else { 0 });
+                let mut ve = Vec::with_capacity(if y.is_some() { cast.len() } else { 0 });
                 cast.for_each(|i, j| {
-                    ue.push(u[i]);
-                    if let Some(v) = &v {
-                        ve.push(v[j]);
+                    ue.push(at(&x.bounds, i));
+                    if let Some(y) = &y {
+                        ve.push(at(&y.bounds, j));
                     }
                 });
                 let mut o = Vec::with_capacity(2 * cast.len() / d);
-                reduce(&ue, v.as_ref().map(|_| ve.as_slice()), d, &mut o);
+                reduce(&ue, y.as_ref().map(|_| ve.as_slice()), d, &mut o);
                 Ok::<_, InvalidArgument>(o)
             })
         })?
