@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import math
-from fractions import Fraction
 
+import mpmath
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -17,134 +17,58 @@ from iavoid.sensors import (
     REPRESENTATIVE_3D,
     SensorMemory,
     SensorModel,
-    arc_cos_sin,
-    interval_cos,
-    interval_sin,
     noise_size,
     observe,
-    polar_box,
+    position_box,
     radius_box,
-    spherical_box,
 )
 
-finite_angle = st.floats(-20.0, 20.0, allow_nan=False)
-width = st.floats(0.0, 7.0, allow_nan=False)
+mpmath.mp.prec = 300
 
 
-@settings(max_examples=300, deadline=None)
-@given(finite_angle, width, st.floats(0.0, 1.0))
-def test_interval_cos_sin_enclose_every_point(lo: float, w: float, t: float) -> None:
-    hi = lo + w
-    x = lo + t * (hi - lo)
-    c_lo, c_hi = interval_cos(np.array([lo]), np.array([hi]))
-    s_lo, s_hi = interval_sin(np.array([lo]), np.array([hi]))
-    assert c_lo[0] <= math.cos(x) <= c_hi[0]
-    assert s_lo[0] <= math.sin(x) <= s_hi[0]
-    # Tight: no looser than the sampled range, up to the sampling gap (h^2 / 2).
-    xs = np.linspace(lo, hi, 2001)
-    gap = (w / 2000.0) ** 2 / 2.0 + 1e-14
-    assert c_lo[0] >= np.cos(xs).min() - gap and c_hi[0] <= np.cos(xs).max() + gap
-    assert s_lo[0] >= np.sin(xs).min() - gap and s_hi[0] <= np.sin(xs).max() + gap
-
-
-@settings(max_examples=500, deadline=None)
-@given(finite_angle, st.floats(0.0, 1.6), st.floats(0.0, 1.0))
-def test_arc_cos_sin_encloses_and_is_tight(lo: float, w: float, t: float) -> None:
-    x = lo + t * w
-    c_lo, c_hi, s_lo, s_hi = arc_cos_sin(np.array([lo]), w)
-    assert c_lo[0] <= math.cos(x) <= c_hi[0] and s_lo[0] <= math.sin(x) <= s_hi[0]
-    xs = np.linspace(lo, lo + w, 2001)
-    gap = (w / 2000.0) ** 2 / 2.0 + 1e-14
-    assert c_lo[0] >= np.cos(xs).min() - gap and c_hi[0] <= np.cos(xs).max() + gap
-    assert s_lo[0] >= np.sin(xs).min() - gap and s_hi[0] <= np.sin(xs).max() + gap
-
-
-@pytest.mark.parametrize(
-    "lo", [-math.pi / 2 - 1e-3, -1e-3, math.pi / 2 - 1e-3, math.pi - 1e-3, -math.pi]
-)
-def test_arc_cos_sin_extremes_at_the_quadrant_points(lo: float) -> None:
-    c_lo, c_hi, s_lo, s_hi = arc_cos_sin(np.array([lo]), 2e-3)
-    xs = np.linspace(lo, lo + 2e-3, 101)
-    assert c_lo[0] <= np.cos(xs).min() and c_hi[0] >= np.cos(xs).max()
-    assert s_lo[0] <= np.sin(xs).min() and s_hi[0] >= np.sin(xs).max()
-
-
-def test_polar_box_agrees_with_spherical_box() -> None:
-    rng = np.random.default_rng(3)
-    d = rng.uniform(0.5, 15, 1000)
-    psi = rng.uniform(-4, 4, 1000)
-    th = rng.uniform(-1.5, 1.5, 1000)
-    w = 3e-3
-    a = polar_box(d - 0.3, d + 0.3, psi, w, th)
-    b = spherical_box(d - 0.3, d + 0.3, psi, psi + w, th, th + w)
-    assert np.allclose(a, b, atol=1e-12, rtol=0)
-    for _ in range(20):
-        t = rng.uniform(size=(3, 1000))
-        pd, pp, pt = d - 0.3 + 0.6 * t[0], psi + w * t[1], th + w * t[2]
-        pt_xyz = np.stack(
-            [pd * np.cos(pp) * np.cos(pt), pd * np.sin(pp) * np.cos(pt), pd * np.sin(pt)], -1
-        )
-        assert np.all((a[..., 0] <= pt_xyz + 1e-13) & (pt_xyz - 1e-13 <= a[..., 1]))
-
-
-def test_interval_cos_extremes() -> None:
-    lo, hi = interval_cos(np.array([-0.1, 3.0, 0.5]), np.array([0.1, 3.3, 1.0]))
-    assert hi[0] == 1.0 and lo[1] == -1.0
-    assert lo[2] <= math.cos(1.0) and hi[2] >= math.cos(0.5)
-    assert hi[2] < 1.0  # no spurious maximum
-    lo, hi = interval_cos(np.array([0.0]), np.array([7.0]))
-    assert (lo[0], hi[0]) == (-1.0, 1.0)
+def _mp_in(box: np.ndarray, v: mpmath.mpf) -> bool:
+    return bool(mpmath.mpf(float(box[0])) <= v <= mpmath.mpf(float(box[1])))
 
 
 @settings(max_examples=300, deadline=None)
 @given(
     st.floats(0.0, 50.0),
     st.floats(0.0, 3.0),
-    st.floats(-4.0, 4.0),
-    st.floats(0.0, 0.5),
-    st.floats(-1.5, 1.5),
+    st.floats(-20.0, 20.0),
+    st.floats(0.0, 7.0),
+    st.floats(-1.6, 1.6),
     st.floats(0.0, 0.5),
     st.floats(0.0, 1.0),
     st.floats(0.0, 1.0),
     st.floats(0.0, 1.0),
 )
-def test_spherical_box_encloses_polar_points(
+def test_position_box_encloses_every_polar_point(
     d0: float, dw: float, p0: float, pw: float, t0: float, tw: float, a: float, b: float, c: float
 ) -> None:
-    """Every (d, psi, theta) in the boxes maps to a point inside the Cartesian box,
-    checked in exact rational arithmetic on the float results of cos/sin."""
-    d, psi, theta = d0 + a * dw, p0 + b * pw, t0 + c * tw
-    box2 = spherical_box(np.array([d0]), np.array([d0 + dw]), np.array([p0]), np.array([p0 + pw]))[
-        0
+    """Every (d, psi, theta) in the intervals maps (exactly, at 300 bits) into the box."""
+    d_iv = np.array([[d0, d0 + dw]])
+    p_iv = np.array([[p0, p0 + pw]])
+    t_iv = np.array([[t0, t0 + tw]])
+    d = mpmath.mpf(d0) + mpmath.mpf(a) * (mpmath.mpf(d0 + dw) - d0)
+    psi = mpmath.mpf(p0) + mpmath.mpf(b) * (mpmath.mpf(p0 + pw) - p0)
+    theta = mpmath.mpf(t0) + mpmath.mpf(c) * (mpmath.mpf(t0 + tw) - t0)
+    box2 = position_box(d_iv, p_iv)[0]
+    for i, v in enumerate([d * mpmath.cos(psi), d * mpmath.sin(psi)]):
+        assert _mp_in(box2[i], v)
+    box3 = position_box(d_iv, p_iv, t_iv)[0]
+    exact = [
+        d * mpmath.cos(psi) * mpmath.cos(theta),
+        d * mpmath.sin(psi) * mpmath.cos(theta),
+        d * mpmath.sin(theta),
     ]
-    exact2 = [Fraction(d) * Fraction(math.cos(psi)), Fraction(d) * Fraction(math.sin(psi))]
-    for i in range(2):
-        # math.cos is within 1 ulp; allow that ulp on the exact product.
-        slack = Fraction(d) * Fraction(2.3e-16)
-        assert Fraction(box2[i, 0]) <= exact2[i] + slack
-        assert exact2[i] - slack <= Fraction(box2[i, 1])
-    box3 = spherical_box(
-        np.array([d0]),
-        np.array([d0 + dw]),
-        np.array([p0]),
-        np.array([p0 + pw]),
-        np.array([t0]),
-        np.array([t0 + tw]),
-    )[0]
-    point = [
-        d * math.cos(psi) * math.cos(theta),
-        d * math.sin(psi) * math.cos(theta),
-        d * math.sin(theta),
-    ]
-    for i in range(3):
-        tol = 1e-14 * max(d, 1.0)
-        assert box3[i, 0] - tol <= point[i] <= box3[i, 1] + tol
+    for i, v in enumerate(exact):
+        assert _mp_in(box3[i], v)
 
 
-def test_spherical_box_widens_outward() -> None:
-    box = spherical_box(np.array([10.0]), np.array([10.0]), np.array([0.3]), np.array([0.3]))[0]
-    assert box[0, 0] < 10.0 * math.cos(0.3) < box[0, 1]
-    assert box[1, 0] < 10.0 * math.sin(0.3) < box[1, 1]
+def test_position_box_is_tight_for_a_point_reading() -> None:
+    box = position_box(np.array([[10.0, 10.0]]), np.array([[0.3, 0.3]]))[0]
+    assert box[0, 0] <= 10.0 * math.cos(0.3) <= box[0, 1]
+    assert box[1, 0] <= 10.0 * math.sin(0.3) <= box[1, 1]
     assert box[0, 1] - box[0, 0] < 1e-13
 
 
@@ -152,10 +76,12 @@ def test_radius_from_centre_range_and_width() -> None:
     # r = d sin(alpha / 2) with alpha the true angular width of a disc of radius r at d.
     d, r = 7.0, 0.5
     alpha = 2.0 * math.asin(r / d)
-    box = radius_box(np.array([d]), np.array([d]), np.array([alpha]), np.array([alpha]))[0]
+    box = radius_box(np.array([[d, d]]), np.array([[alpha, alpha]]))[0]
     assert box[0] <= r <= box[1] and box[1] - box[0] < 1e-14
-    wide = radius_box(np.array([6.0]), np.array([8.0]), np.array([alpha]), np.array([alpha]))[0]
+    wide = radius_box(np.array([[6.0, 8.0]]), np.array([[alpha, alpha]]))[0]
     assert wide[0] == pytest.approx(6.0 * r / d) and wide[1] == pytest.approx(8.0 * r / d)
+    # Widths beyond [0, pi] are clipped: never a negative radius.
+    assert radius_box(np.array([[1.0, 2.0]]), np.array([[-0.5, 0.0]]))[0].tolist() == [0.0, 0.0]
 
 
 def _scene(rng: np.random.Generator, bsz: int, n: int, dim: int):
@@ -235,27 +161,38 @@ def test_boxes_contain_the_truth_at_three_sigma(dim: int) -> None:
     assert r_inside.mean() >= _binomial_floor(P3 * P3, draws)
 
 
-def test_box_holds_truth_whenever_measurements_do() -> None:
-    """Deterministic enclosure: when every polar reading's interval holds its true
-    value, the Cartesian position box holds the true position (no exception)."""
-    rng = np.random.default_rng(7)
-    model = REPRESENTATIVE_3D.replace(sigma_angle=0.05, sigma_range=0.3)
-    bsz = 5000
-    pos = np.zeros((bsz, 2, 3))
-    pos[:, 1] = rng.uniform(-10, 10, (bsz, 3))
-    vel = np.zeros((bsz, 2, 3))
-    idx = np.tile(np.array([[[1], [0]]], dtype=np.int64), (bsz, 1, 1))
-    z = rng.standard_normal((bsz, 2, noise_size(3, 1)))
-    ob = observe(
-        model, pos, vel, np.full((bsz, 2), 0.5), idx, z, dt=0.2, max_speed=np.full((bsz, 2), 4.0)
+@pytest.mark.parametrize("dim", [2, 3])
+def test_boxes_hold_the_truth_whenever_the_noise_is_within_k_sigma(dim: int) -> None:
+    """Deterministic enclosure: when every reading's deviate is within +-k, the position,
+    radius and velocity boxes hold the true relative state (no exception)."""
+    rng = np.random.default_rng(7 + dim)
+    model = (REPRESENTATIVE_3D if dim == 3 else REPRESENTATIVE_2D).replace(
+        sigma_angle=0.05, sigma_range=0.3
     )
-    layout = sensors.noise_layout(3, 1)
+    bsz = 5000
+    pos = np.zeros((bsz, 2, dim))
+    pos[:, 1] = rng.uniform(-10, 10, (bsz, dim))
+    vel = rng.uniform(-2, 2, (bsz, 2, dim))
+    radii = rng.uniform(0.2, 0.8, (bsz, 2))
+    idx = np.tile(np.array([[[1], [0]]], dtype=np.int64), (bsz, 1, 1))
+    z = rng.standard_normal((bsz, 2, noise_size(dim, 1)))
+    ob = observe(model, pos, vel, radii, idx, z, dt=0.2, max_speed=np.full((bsz, 2), 4.0))
+    layout = sensors.noise_layout(dim, 1)
     zn = z[..., layout["neighbors"]]
-    ok = (np.abs(zn[..., 0]) <= 3) & (np.abs(zn[..., 1]) <= 3) & (np.abs(zn[..., 2]) <= 3)
+    ok = (np.abs(zn) <= model.confidence).all(axis=-1)
     true_p = pos[:, ::-1] - pos
-    inside = (ob.rel_position[:, :, 0, :, 0] <= true_p) & (true_p <= ob.rel_position[:, :, 0, :, 1])
-    assert inside.all(axis=-1)[ok].all()
-    assert ok.mean() > 0.98
+    true_v = vel[:, ::-1] - vel
+    box_p, box_v = ob.rel_position[:, :, 0], ob.rel_velocity[:, :, 0]
+    inside_p = ((box_p[..., 0] <= true_p) & (true_p <= box_p[..., 1])).all(axis=-1)
+    inside_v = ((box_v[..., 0] <= true_v) & (true_v <= box_v[..., 1])).all(axis=-1)
+    r_true = radii[:, ::-1]
+    r_box = ob.neighbor_radius[:, :, 0]
+    inside_r = (r_box[..., 0] <= r_true) & (r_true <= r_box[..., 1])
+    assert inside_p[ok].all() and inside_v[ok].all() and inside_r[ok].all()
+    own_ok = (np.abs(z[..., layout["own_velocity"]]) <= model.confidence).all(axis=-1)
+    inside_own = ((ob.velocity[..., 0] <= vel) & (vel <= ob.velocity[..., 1])).all(axis=-1)
+    assert inside_own[own_ok].all()
+    assert ok.mean() > 0.95
 
 
 def test_differenced_velocity_first_sighting_and_difference() -> None:

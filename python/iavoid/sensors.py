@@ -10,9 +10,9 @@ camera angles).  Each measurement ``m~`` becomes the interval ``[m~ - k sigma, m
 Cartesian boxes of the observation API:
 
 * position (eq. 6.7 / 7.1): ``[p] = [d] (cos[psi] cos[theta], sin[psi] cos[theta], sin[theta])``
-  evaluated in interval arithmetic with enclosures of cos/sin over the angle interval
-  and every bound widened outward by a few ulps, so the box is a rigorous enclosure of
-  every position consistent with the measurement intervals;
+  evaluated with the rigorous interval arrays of :mod:`iavoid.interval` (outward rounded,
+  certified cos/sin ranges), so the box encloses every position consistent with the
+  measurement intervals;
 * radius: ``[r] = [d] sin(1/2 [alpha])``.  The thesis's eq. 6.2/6.8 divides by
   ``1 - sin(alpha/2)`` because it reads ``d`` as the range to j's *surface*; our range
   is the centre distance of eq. 2.10, for which ``sin(alpha/2) = r/d`` exactly;
@@ -37,9 +37,9 @@ deviates ``z`` laid out as :func:`noise_layout` says, so the simulation owns one
 generator per run and a run's numbers do not depend on how runs are batched.
 
 >>> import numpy as np
->>> lo, hi = interval_cos(np.array([-0.1]), np.array([0.2]))
->>> bool(hi[0] == 1.0), bool(lo[0] <= np.cos(0.2))
-(True, True)
+>>> box = position_box(reading_box(np.array([10.0]), 0.5), reading_box(np.array([0.0]), 0.1))
+>>> bool(box[0, 0, 0] <= 9.5 * np.cos(0.1) and box[0, 1, 1] >= 10.5 * np.sin(0.1))
+True
 """
 
 from __future__ import annotations
@@ -53,6 +53,7 @@ from typing import Literal, Optional, Tuple
 import numpy as np
 from numpy.typing import NDArray
 
+from iavoid import interval as _iv
 from iavoid._native import InvalidArgumentError
 
 FloatArray = NDArray[np.float64]
@@ -64,13 +65,7 @@ VELOCITY_MODELS: Tuple[str, ...] = ("measured", "differenced")
 #: Noise models of :class:`SensorModel` (``"reference_code"``: the thesis's code's).
 NOISE_MODELS: Tuple[str, ...] = ("gaussian", "reference_code")
 
-_EPS = np.finfo(np.float64).eps
-_TINY = np.finfo(np.float64).smallest_subnormal
 _erf = np.vectorize(math.erf, otypes=[np.float64])
-
-#: Outward widening of computed bounds, in units of relative machine epsilon.
-#: numpy's cos/sin/products are within 1 ulp of the exact result on the float inputs.
-WIDEN_ULPS = 4
 
 
 @dataclass(frozen=True)
@@ -186,252 +181,61 @@ REFERENCE_CODE = SensorModel(
 
 
 # ---------------------------------------------------------------------------------------
-# Interval helpers (vectorised over any shape; bounds are separate arrays lo, hi).
+# Measurements to boxes, in the rigorous interval arithmetic of ``iavoid.interval``
+# (interval arrays: a trailing axis of 2 holds [lo, hi]).
 
 
-def widen(lo: FloatArray, hi: FloatArray, ulps: int = WIDEN_ULPS) -> Tuple[FloatArray, FloatArray]:
-    """Move ``lo`` down and ``hi`` up by ``ulps`` relative epsilons (plus one subnormal).
+def reading_box(reading: FloatArray, half_width: float) -> FloatArray:
+    """The interval ``reading +- half_width`` (rounded outward), shape ``reading.shape + (2,)``.
 
-    >>> import numpy as np
-    >>> lo, hi = widen(np.array([1.0]), np.array([1.0]))
-    >>> bool(lo[0] < 1.0 < hi[0])
-    True
+    >>> reading_box(np.array([1.0]), 0.5).tolist()
+    [[0.5, 1.5]]
     """
-    lo = np.asarray(lo, dtype=np.float64)
-    hi = np.asarray(hi, dtype=np.float64)
-    return (
-        lo - (np.abs(lo) * (ulps * _EPS) + _TINY),
-        hi + (np.abs(hi) * (ulps * _EPS) + _TINY),
-    )
+    return _iv.add(_iv.points(reading), np.array([-half_width, half_width]))
 
 
-def _contains_point(lo: FloatArray, hi: FloatArray, phase: float) -> BoolArray:
-    """Whether [lo, hi] contains ``phase + 2 pi m`` for some integer m."""
-    two_pi = 2.0 * np.pi
-    m = np.ceil((lo - phase) / two_pi)
-    return np.asarray(phase + two_pi * m <= hi)
+def position_box(d: FloatArray, psi: FloatArray, theta: Optional[FloatArray] = None) -> FloatArray:
+    """Cartesian box of eq. 6.7 (2D) or eq. 7.1 (3D) from interval arrays of range ``d``
+    (``>= 0``), bearing ``psi`` and elevation ``theta``; shape ``(..., D, 2)``.  Every point
+    ``d (cos psi cos theta, sin psi cos theta, sin theta)`` with d, psi, theta in their
+    intervals lies in the box.
 
-
-def interval_cos(lo: FloatArray, hi: FloatArray) -> Tuple[FloatArray, FloatArray]:
-    """An enclosure of ``{cos x : lo <= x <= hi}``.
-
-    Extremes inside the interval (x = 2 pi m gives 1, x = pi + 2 pi m gives -1) are found
-    by locating the nearest multiple; endpoint values are widened outward.  Intervals
-    of width >= 2 pi give [-1, 1].
-
-    >>> import numpy as np
-    >>> lo, hi = interval_cos(np.array([3.0]), np.array([3.3]))
-    >>> float(lo[0])
-    -1.0
+    >>> box = position_box(np.array([[9.0, 11.0]]), np.array([[0.0, 0.0]]))
+    >>> box[0, 1].tolist(), bool(box[0, 0, 0] <= 9.0 < box[0, 0, 0] + 1e-14)
+    ([0.0, 0.0], True)
     """
-    lo = np.asarray(lo, dtype=np.float64)
-    hi = np.asarray(hi, dtype=np.float64)
-    c_lo, c_hi = np.cos(lo), np.cos(hi)
-    out_lo, out_hi = widen(np.minimum(c_lo, c_hi), np.maximum(c_lo, c_hi))
-    # The test of containment is itself rounded: treat "almost contains" as contains
-    # (sloppy toward the wider, safe answer) by testing a slightly widened interval.
-    wlo, whi = widen(lo, hi)
-    out_hi = np.where(_contains_point(wlo, whi, 0.0), 1.0, out_hi)
-    out_lo = np.where(_contains_point(wlo, whi, np.pi), -1.0, out_lo)
-    full = (hi - lo) >= 2.0 * np.pi
-    out_lo = np.where(full, -1.0, out_lo)
-    out_hi = np.where(full, 1.0, out_hi)
-    return np.clip(out_lo, -1.0, 1.0), np.clip(out_hi, -1.0, 1.0)
-
-
-def interval_sin(lo: FloatArray, hi: FloatArray) -> Tuple[FloatArray, FloatArray]:
-    """An enclosure of ``{sin x : lo <= x <= hi}`` (same method as :func:`interval_cos`).
-
-    >>> import numpy as np
-    >>> lo, hi = interval_sin(np.array([1.5]), np.array([1.7]))
-    >>> float(hi[0])
-    1.0
-    """
-    lo = np.asarray(lo, dtype=np.float64)
-    hi = np.asarray(hi, dtype=np.float64)
-    s_lo, s_hi = np.sin(lo), np.sin(hi)
-    out_lo, out_hi = widen(np.minimum(s_lo, s_hi), np.maximum(s_lo, s_hi))
-    wlo, whi = widen(lo, hi)
-    out_hi = np.where(_contains_point(wlo, whi, 0.5 * np.pi), 1.0, out_hi)
-    out_lo = np.where(_contains_point(wlo, whi, -0.5 * np.pi), -1.0, out_lo)
-    full = (hi - lo) >= 2.0 * np.pi
-    out_lo = np.where(full, -1.0, out_lo)
-    out_hi = np.where(full, 1.0, out_hi)
-    return np.clip(out_lo, -1.0, 1.0), np.clip(out_hi, -1.0, 1.0)
-
-
-def interval_mul(
-    alo: FloatArray, ahi: FloatArray, blo: FloatArray, bhi: FloatArray
-) -> Tuple[FloatArray, FloatArray]:
-    """An enclosure of ``[a] * [b]`` (min/max of the endpoint products, widened).
-
-    >>> import numpy as np
-    >>> lo, hi = interval_mul(np.array([-1.0]), np.array([2.0]), np.array([3.0]), np.array([4.0]))
-    >>> bool(lo[0] <= -4.0 and hi[0] >= 8.0)
-    True
-    """
-    p1, p2, p3, p4 = alo * blo, alo * bhi, ahi * blo, ahi * bhi
-    lo = np.minimum(np.minimum(p1, p2), np.minimum(p3, p4))
-    hi = np.maximum(np.maximum(p1, p2), np.maximum(p3, p4))
-    return widen(lo, hi)
-
-
-def _scale_nonneg(
-    d_lo: FloatArray, d_hi: FloatArray, c_lo: FloatArray, c_hi: FloatArray
-) -> Tuple[FloatArray, FloatArray]:
-    """``[d] * [c]`` for ``0 <= d_lo <= d_hi`` (two products instead of four), widened."""
-    lo = np.where(c_lo >= 0.0, d_lo, d_hi) * c_lo
-    hi = np.where(c_hi >= 0.0, d_hi, d_lo) * c_hi
-    return widen(lo, hi)
-
-
-# ---------------------------------------------------------------------------------------
-# Measurements to boxes.
-
-
-def spherical_box(
-    d_lo: FloatArray,
-    d_hi: FloatArray,
-    psi_lo: FloatArray,
-    psi_hi: FloatArray,
-    theta_lo: Optional[FloatArray] = None,
-    theta_hi: Optional[FloatArray] = None,
-) -> FloatArray:
-    """Cartesian box of eq. 6.7 (2D, no elevation) or eq. 7.1 (3D); shape ``(..., D, 2)``.
-
-    Requires ``0 <= d_lo <= d_hi``.  Every point ``d (cos psi cos theta, sin psi cos theta,
-    sin theta)`` with d, psi, theta in their intervals lies in the returned box.
-
-    >>> import numpy as np
-    >>> box = spherical_box(np.array([9.0]), np.array([11.0]), np.array([0.0]), np.array([0.0]))
-    >>> box.shape
-    (1, 2, 2)
-    >>> bool(box[0, 0, 0] <= 9.0 and box[0, 0, 1] >= 11.0)
-    True
-    """
-    c_lo, c_hi = interval_cos(psi_lo, psi_hi)
-    s_lo, s_hi = interval_sin(psi_lo, psi_hi)
-    if theta_lo is None or theta_hi is None:
-        comps = [_scale_nonneg(d_lo, d_hi, c_lo, c_hi), _scale_nonneg(d_lo, d_hi, s_lo, s_hi)]
+    c, s = _iv.cos(psi), _iv.sin(psi)
+    if theta is None:
+        comps = [_iv.mul(d, c), _iv.mul(d, s)]
     else:
-        ct_lo, ct_hi = interval_cos(theta_lo, theta_hi)
-        st_lo, st_hi = interval_sin(theta_lo, theta_hi)
-        # cos(theta) >= 0 on the elevation range [-pi/2, pi/2]; interval_mul stays
-        # correct should a noisy elevation leave it.
-        cx = interval_mul(c_lo, c_hi, ct_lo, ct_hi)
-        cy = interval_mul(s_lo, s_hi, ct_lo, ct_hi)
+        ct = _iv.cos(theta)
         comps = [
-            _scale_nonneg(d_lo, d_hi, cx[0], cx[1]),
-            _scale_nonneg(d_lo, d_hi, cy[0], cy[1]),
-            _scale_nonneg(d_lo, d_hi, st_lo, st_hi),
+            _iv.mul(d, _iv.mul(c, ct)),
+            _iv.mul(d, _iv.mul(s, ct)),
+            _iv.mul(d, _iv.sin(theta)),
         ]
-    out = np.empty(d_lo.shape + (len(comps), 2))
-    for i, (lo, hi) in enumerate(comps):
-        out[..., i, 0] = lo
-        out[..., i, 1] = hi
-    return out
+    return np.stack(comps, axis=-2)
 
 
-#: Absolute slack (rad-free, on values in [-1, 1]) of the angle-addition bounds below.
-_ARC_SLACK = 4e-15
+#: The smallest float above pi: angular widths lie in [0, pi].
+_PI_UP = float(np.nextafter(np.pi, np.inf))
 
 
-def arc_cos_sin(
-    lo: FloatArray, width: float
-) -> Tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """Enclosures of cos and sin over the arcs ``[lo, lo + width]``, one width for all.
+def radius_box(d: FloatArray, alpha: FloatArray) -> FloatArray:
+    """``[r] = [d] sin(1/2 [alpha])`` for interval arrays of centre range ``d`` (``>= 0``)
+    and angular width ``alpha``; shape ``(..., 2)``.
 
-    The fast path of the sensor model (every bearing box has the same width 2 k sigma_c):
-    two transcendental calls per arc instead of four, the far end by the angle-addition
-    formula (error below 1e-15, covered by an absolute slack), and the interior extremes
-    found from the signs at the ends (valid for ``width <= pi / 2``; wider arcs use
-    :func:`interval_cos` / :func:`interval_sin`).  Returns ``(cos_lo, cos_hi, sin_lo, sin_hi)``.
+    ``[alpha]`` is clipped to [0, pi] (an angular width), where sin(alpha/2) >= 0.
 
-    >>> import numpy as np
-    >>> c_lo, c_hi, s_lo, s_hi = arc_cos_sin(np.array([-0.1]), 0.2)
-    >>> float(c_hi[0]), bool(s_lo[0] <= np.sin(-0.1) and s_hi[0] >= np.sin(0.1))
-    (1.0, True)
-    """
-    lo = np.asarray(lo, dtype=np.float64)
-    w = float(width)
-    if not 0.0 <= w <= 0.5 * np.pi:
-        c = interval_cos(lo, lo + w)
-        s = interval_sin(lo, lo + w)
-        return c[0], c[1], s[0], s[1]
-    c0, s0 = np.cos(lo), np.sin(lo)
-    if w == 0.0:
-        c1, s1 = c0, s0
-    else:
-        cw, sw = np.cos(w), np.sin(w)
-        c1 = c0 * cw - s0 * sw
-        s1 = s0 * cw + c0 * sw
-    d = _ARC_SLACK
-    c_lo, c_hi = widen(np.minimum(c0, c1) - d, np.maximum(c0, c1) + d)
-    s_lo, s_hi = widen(np.minimum(s0, s1) - d, np.maximum(s0, s1) + d)
-    # Interior extremes (an over-eager test only widens, never loses the enclosure).
-    cos_max = (s0 <= d) & (s1 >= -d) & ((c0 >= -d) | (c1 >= -d))
-    cos_min = (s0 >= -d) & (s1 <= d) & ((c0 <= d) | (c1 <= d))
-    sin_max = (c0 >= -d) & (c1 <= d) & ((s0 >= -d) | (s1 >= -d))
-    sin_min = (c0 <= d) & (c1 >= -d) & ((s0 <= d) | (s1 <= d))
-    c_hi = np.where(cos_max, 1.0, np.minimum(c_hi, 1.0))
-    c_lo = np.where(cos_min, -1.0, np.maximum(c_lo, -1.0))
-    s_hi = np.where(sin_max, 1.0, np.minimum(s_hi, 1.0))
-    s_lo = np.where(sin_min, -1.0, np.maximum(s_lo, -1.0))
-    return c_lo, c_hi, s_lo, s_hi
-
-
-def polar_box(
-    d_lo: FloatArray,
-    d_hi: FloatArray,
-    psi_lo: FloatArray,
-    width: float,
-    theta_lo: Optional[FloatArray] = None,
-) -> FloatArray:
-    """:func:`spherical_box` for angle boxes of one common ``width`` (the sensor's case):
-    bearing ``[psi_lo, psi_lo + width]`` and, in 3D, elevation ``[theta_lo, theta_lo + width]``.
-
-    >>> import numpy as np
-    >>> b = polar_box(np.array([10.0]), np.array([10.0]), np.array([0.0]), 0.0)
-    >>> bool(b[0, 0, 0] <= 10.0 <= b[0, 0, 1] and b[0, 1, 0] <= 0.0 <= b[0, 1, 1])
+    >>> r = radius_box(np.array([[10.0, 10.0]]), np.array([[0.1, 0.1]]))
+    >>> bool(r[0, 0] <= 10.0 * np.sin(0.05) <= r[0, 1])
     True
     """
-    c_lo, c_hi, s_lo, s_hi = arc_cos_sin(psi_lo, width)
-    if theta_lo is None:
-        comps = [_scale_nonneg(d_lo, d_hi, c_lo, c_hi), _scale_nonneg(d_lo, d_hi, s_lo, s_hi)]
-    else:
-        ct_lo, ct_hi, st_lo, st_hi = arc_cos_sin(theta_lo, width)
-        cx = interval_mul(c_lo, c_hi, ct_lo, ct_hi)
-        cy = interval_mul(s_lo, s_hi, ct_lo, ct_hi)
-        comps = [
-            _scale_nonneg(d_lo, d_hi, cx[0], cx[1]),
-            _scale_nonneg(d_lo, d_hi, cy[0], cy[1]),
-            _scale_nonneg(d_lo, d_hi, st_lo, st_hi),
-        ]
-    out = np.empty(np.shape(d_lo) + (len(comps), 2))
-    for i, (lo, hi) in enumerate(comps):
-        out[..., i, 0] = lo
-        out[..., i, 1] = hi
-    return out
-
-
-def radius_box(
-    d_lo: FloatArray, d_hi: FloatArray, a_lo: FloatArray, a_hi: FloatArray
-) -> FloatArray:
-    """``[r] = [d] sin(1/2 [alpha])`` for a centre range d; shape ``(..., 2)``.
-
-    ``[alpha]`` is clipped to [0, pi] (an angular width), where sin(alpha/2) increases.
-
-    >>> import numpy as np
-    >>> r = radius_box(np.array([10.0]), np.array([10.0]), np.array([0.1]), np.array([0.1]))
-    >>> bool(abs(r[0, 0] - 10.0 * np.sin(0.05)) < 1e-12)
-    True
-    """
-    a_lo = np.clip(a_lo, 0.0, np.pi)
-    a_hi = np.clip(a_hi, 0.0, np.pi)
-    s_lo, s_hi = widen(np.sin(0.5 * a_lo), np.sin(0.5 * a_hi))
-    s_lo = np.maximum(s_lo, 0.0)
-    lo, hi = _scale_nonneg(d_lo, d_hi, s_lo, np.minimum(s_hi, 1.0))
-    return np.stack([np.maximum(lo, 0.0), hi], axis=-1)
+    a = np.clip(alpha, 0.0, _PI_UP)
+    s = _iv.sin(_iv.mul(a, 0.5))
+    np.maximum(s, 0.0, out=s)
+    r = _iv.mul(d, s)
+    return np.maximum(r, 0.0, out=r)
 
 
 def true_measurements(
@@ -556,6 +360,11 @@ class Observation:
     memory: Optional[SensorMemory]
 
 
+def _half_width(confidence: float, sigma: float) -> float:
+    """``k sigma`` rounded up, so the reading box holds every value within k sigma."""
+    return float(_iv.mul(confidence, sigma)[1])
+
+
 def _gather(values: FloatArray, idx: IntArray) -> FloatArray:
     """values (B, N, ...) gathered at neighbour indices idx (B, N, K) -> (B, N, K, ...)."""
     b = np.arange(values.shape[0])[:, None, None]
@@ -611,8 +420,7 @@ def observe(
     z_v = noise[..., layout["own_velocity"]]
     position_estimate = positions + model.sigma_position * z_p
     v_read = velocities + model.sigma_velocity * z_v
-    half = conf * model.sigma_velocity
-    velocity = np.stack([v_read - half, v_read + half], axis=-1)
+    velocity = reading_box(v_read, _half_width(conf, model.sigma_velocity))
 
     # Neighbours: true relative geometry.
     own = np.concatenate([positions, velocities, radii[..., None]], axis=-1)
@@ -634,26 +442,24 @@ def observe(
         neighbor_radius = np.stack([r_j, r_j], axis=-1)
     else:
         m = true_measurements(rel_p, r_j)
-        d = m["range"] + model.sigma_range * z_range
-        d_half = conf * model.sigma_range
-        d_lo = np.maximum(d - d_half, 0.0)
-        d_hi = np.maximum(d + d_half, 0.0)
-        a_half = conf * model.sigma_angle
-        psi = m["bearing"] + model.sigma_angle * z_bearing
+        d = reading_box(
+            m["range"] + model.sigma_range * z_range, _half_width(conf, model.sigma_range)
+        )
+        np.maximum(d, 0.0, out=d)  # a range is >= 0
+        a_half = _half_width(conf, model.sigma_angle)
+        psi = reading_box(m["bearing"] + model.sigma_angle * z_bearing, a_half)
+        theta = None
         if dim == 3:
             assert z_elev is not None
-            theta = m["elevation"] + model.sigma_angle * z_elev
-            rel_position = polar_box(d_lo, d_hi, psi - a_half, 2.0 * a_half, theta - a_half)
-        else:
-            rel_position = polar_box(d_lo, d_hi, psi - a_half, 2.0 * a_half)
-        alpha = m["width"] + model.sigma_angle * z_width
-        neighbor_radius = radius_box(d_lo, d_hi, alpha - a_half, alpha + a_half)
+            theta = reading_box(m["elevation"] + model.sigma_angle * z_elev, a_half)
+        rel_position = position_box(d, psi, theta)
+        alpha = reading_box(m["width"] + model.sigma_angle * z_width, a_half)
+        neighbor_radius = radius_box(d, alpha)
 
     new_memory: Optional[SensorMemory] = None
     if model.velocity_model == "measured":
-        v_half = conf * model.sigma_velocity
         v_read_rel = rel_v + model.sigma_velocity * z_vel
-        rel_velocity = np.stack([v_read_rel - v_half, v_read_rel + v_half], axis=-1)
+        rel_velocity = reading_box(v_read_rel, _half_width(conf, model.sigma_velocity))
     else:
         rel_velocity = _differenced(rel_position, neighbor_idx, memory, dt, max_speed)
         new_memory = SensorMemory(ids=neighbor_idx.copy(), box=rel_position.copy())
@@ -692,8 +498,5 @@ def _differenced(
     seen = same.any(axis=-1)
     prev_slot = np.argmax(same, axis=-1)  # (B, N, K)
     prev = np.take_along_axis(memory.box, prev_slot[..., None, None], axis=2)
-    lo = (box[..., 0] - prev[..., 1]) / dt
-    hi = (box[..., 1] - prev[..., 0]) / dt
-    lo, hi = widen(lo, hi)
-    diff = np.stack([lo, hi], axis=-1)
+    diff = _iv.div(_iv.sub(box, prev), dt)
     return np.where(seen[..., None, None], diff, feasible)
