@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from iavoid.metrics import METRICS, MetricsAccumulator, evaluate, pair_distances
 
@@ -124,3 +126,79 @@ def test_solver_time_and_diagnostics() -> None:
 def test_pair_distances_diagonal_is_inf() -> None:
     d = pair_distances(np.array([[[0.0, 0.0, 0.0], [1.0, 2.0, 2.0]]]))
     assert d[0, 0, 1] == 3.0 and math.isinf(d[0, 0, 0])
+
+
+def _brute(traj: np.ndarray, radius: np.ndarray, tolerance: float) -> dict:
+    """All-pairs reference over a trajectory (B, T, N, D): collided agents, pairs, extremes."""
+    bsz, steps, n, _ = traj.shape
+    hit = np.zeros((bsz, n, n), dtype=bool)
+    lo = np.full(bsz, np.inf)
+    hi = np.full(bsz, -np.inf)
+    thr = radius[:, :, None] + radius[:, None, :] - tolerance
+    for t in range(steps):
+        d = pair_distances(traj[:, t])
+        hit |= d < thr
+        lo = np.minimum(lo, d.min(axis=(1, 2)))
+        hi = np.maximum(hi, np.where(np.isfinite(d), d, -np.inf).max(axis=(1, 2)))
+    return {
+        "collisions": hit.any(axis=2).sum(axis=1),
+        "collision_pairs": np.triu(hit, 1).sum(axis=(1, 2)),
+        "min_separation": lo,
+        "max_separation": hi,
+    }
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.integers(1, 3),
+    st.integers(1, 40),
+    st.sampled_from([2, 3]),
+    st.integers(0, 2**32 - 1),
+    st.floats(0.0, 0.9),
+)
+def test_collision_counts_equal_all_pairs_on_random_worlds(
+    bsz: int, n: int, dim: int, seed: int, coincident: float
+) -> None:
+    """The spatial-index metrics against the O(N^2) all-pairs count, bit for bit, on
+    random dense worlds with coincident agents (and some that never move: idle)."""
+    rng = np.random.default_rng(seed)
+    steps = 4
+    traj = rng.integers(-6, 6, (bsz, steps, n, dim)).astype(np.float64) * 0.5
+    if n > 1:
+        dup = rng.random((bsz, n)) < coincident  # agents sitting on agent 0
+        for b in range(bsz):
+            traj[b][:, dup[b]] = traj[b][:, :1]
+        idle = rng.random(n) < 0.3
+        traj[:, :, idle] = traj[:, :1, idle]
+    radius = rng.uniform(0.1, 0.6, (bsz, n))
+    m = evaluate(traj, radius=radius, dt=1.0, tolerance=1e-3)
+    want = _brute(traj, radius, 1e-3)
+    assert np.array_equal(m["collisions"], want["collisions"])
+    assert np.array_equal(m["collision_pairs"], want["collision_pairs"])
+    if n > 1:
+        assert np.array_equal(m["min_separation"], want["min_separation"])
+        assert np.array_equal(m["max_separation"], want["max_separation"])
+    else:
+        assert np.isinf(m["min_separation"]).all() and np.isnan(m["max_separation"]).all()
+
+
+def test_simulated_collisions_with_idle_agents_equal_all_pairs() -> None:
+    """A real run (agents go idle at their goals): the metrics equal the all-pairs count
+    over the recorded trajectory."""
+    import iavoid
+
+    res = iavoid.run("ten_agent", "vo", sensing="representative", seed=3, runs=2, steps=200)
+    assert res.trajectories is not None and res.separation is not None
+    radius = np.broadcast_to(res.scenario.radius, (2, res.scenario.n_agents))
+    want = _brute(res.trajectories, np.asarray(radius, dtype=np.float64), res.scenario.tolerance)
+    assert np.array_equal(res.metrics["collisions"], want["collisions"])
+    assert np.array_equal(res.metrics["collision_pairs"], want["collision_pairs"])
+    assert np.array_equal(res.metrics["min_separation"], want["min_separation"])
+    per_step = np.stack(
+        [
+            pair_distances(res.trajectories[:, t]).min(axis=(1, 2))
+            for t in range(res.trajectories.shape[1])
+        ],
+        axis=1,
+    )
+    assert np.array_equal(res.separation, per_step)

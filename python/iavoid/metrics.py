@@ -43,10 +43,12 @@ Per run (arrays of shape ``(B,)``):
 
 from __future__ import annotations
 
-from typing import Dict, Optional
+from typing import Dict, Optional, Tuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from iavoid import _native
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -75,6 +77,8 @@ METRICS = (
 def pair_distances(positions: FloatArray) -> FloatArray:
     """Centre-to-centre distances ``(B, N, N)`` of positions ``(B, N, D)``; inf on the diagonal.
 
+    The O(N^2) reference: the accumulator uses :func:`proximity` instead.
+
     >>> float(pair_distances(np.array([[[0.0, 0.0], [3.0, 4.0]]]))[0, 0, 1])
     5.0
     """
@@ -85,9 +89,27 @@ def pair_distances(positions: FloatArray) -> FloatArray:
     return np.asarray(dist, dtype=np.float64)
 
 
+def proximity(
+    positions: FloatArray, radius: ArrayLike, tolerance: float
+) -> Tuple[IntArray, FloatArray, FloatArray]:
+    """Colliding pairs and separations of worlds ``(B, N, D)``, from one k-d tree per world.
+
+    Returns ``(pairs, min_sep, max_sep)``: ``pairs`` (P, 3) rows ``(world, i, j)``, ``i < j``,
+    of every pair closer than ``r_i + r_j - tolerance`` (centre to centre); ``min_sep`` /
+    ``max_sep`` (B,) the smallest / largest pair distance (inf / NaN for fewer than two
+    agents).  The same numbers as :func:`pair_distances`, in O(N log N).
+
+    >>> pairs, lo, hi = proximity(np.array([[[0.0, 0.0], [0.9, 0.0], [5.0, 0.0]]]), 0.5, 1e-3)
+    >>> pairs.tolist(), lo.tolist(), hi.tolist()
+    ([[0, 0, 1]], [0.9], [5.0])
+    """
+    out = _native.proximity(positions, radius, tolerance)
+    return out["pairs"], out["min_separation"], out["max_separation"]
+
+
 def min_pair_separation(positions: FloatArray) -> FloatArray:
     """The smallest distance between two agents of each world, ``(B,)`` (inf if N < 2)."""
-    return np.asarray(pair_distances(positions).min(axis=(1, 2)))
+    return proximity(positions, 0.0, 0.0)[1]
 
 
 class MetricsAccumulator:
@@ -119,8 +141,11 @@ class MetricsAccumulator:
         self.deadlock_time = float(deadlock_time)
         self.progress = float(progress)
         self.counts = np.broadcast_to(np.asarray(counts, dtype=np.int64), (n,))
-        r = np.broadcast_to(np.asarray(radius, dtype=np.float64), (bsz, n))
-        self.threshold = r[:, :, None] + r[:, None, :] - tolerance  # (B, N, N)
+        self.radius = np.ascontiguousarray(
+            np.broadcast_to(np.asarray(radius, dtype=np.float64), (bsz, n))
+        )
+        self.tolerance = float(tolerance)
+        self.n = n
         self.time = 0.0
         self.step_count = 0
         self.last = np.array(positions, dtype=np.float64)
@@ -131,13 +156,12 @@ class MetricsAccumulator:
         seg = np.sqrt(np.sum(np.diff(legs, axis=2) ** 2, axis=-1))  # (B, N, W)
         used = np.arange(w.shape[2])[None, None, :] < self.counts[None, :, None]
         self.reference = np.sum(np.where(used, seg, 0.0), axis=-1)
-        self.pairs = np.zeros((bsz, n, n), dtype=bool)
-        dist = pair_distances(positions)
-        self.distances = dist  # the latest (B, N, N) pair distances, shared with the caller
-        self.pairs |= dist < self.threshold
-        self.min_sep = dist.min(axis=(1, 2)) if n > 1 else np.full(bsz, np.inf)
-        finite = np.where(np.isfinite(dist), dist, -np.inf)
-        self.max_sep = finite.max(axis=(1, 2)) if n > 1 else np.full(bsz, np.nan)
+        # Pairs that ever collided, as sorted unique codes (run * N + i) * N + j, i < j.
+        self.pair_codes = np.zeros(0, dtype=np.int64)
+        pairs, self.min_sep, self.max_sep = proximity(positions, self.radius, self.tolerance)
+        self._add_pairs(pairs, np.arange(bsz))
+        #: (B,) the smallest pair distance of each run's latest step.
+        self.separation = self.min_sep.copy()
         self.waypoints_reached = np.zeros((bsz, n), dtype=np.int64)
         self.done = np.zeros((bsz, n), dtype=bool)
         self.done_time = np.full((bsz, n), np.nan)
@@ -209,13 +233,12 @@ class MetricsAccumulator:
         step_len = np.sqrt(np.sum((positions - self.last[r]) ** 2, axis=-1))
         self.path[r] += step_len
         self.last[r] = positions
-        dist = pair_distances(positions)
-        self.distances[r] = dist
-        self.pairs[r] |= dist < self.threshold[r]
-        if dist.shape[1] > 1:
-            self.min_sep[r] = np.minimum(self.min_sep[r], dist.min(axis=(1, 2)))
-            finite = np.where(np.isfinite(dist), dist, -np.inf)
-            self.max_sep[r] = np.maximum(self.max_sep[r], finite.max(axis=(1, 2)))
+        pairs, lo, hi = proximity(positions, self.radius[r], self.tolerance)
+        self._add_pairs(pairs, r)
+        self.separation[r] = lo
+        if self.n > 1:
+            self.min_sep[r] = np.minimum(self.min_sep[r], lo)
+            self.max_sep[r] = np.maximum(self.max_sep[r], hi)
         # Progress toward the current waypoint (reset when a new waypoint is taken).
         new_wp = waypoint_index != self.waypoints_reached[r]
         best = np.where(new_wp, np.inf, self.best[r])
@@ -227,6 +250,14 @@ class MetricsAccumulator:
         self.done_time[r] = np.where(newly_done, self.time, self.done_time[r])
         self.done[r] = done
 
+    def _add_pairs(self, pairs: IntArray, runs: IntArray) -> None:
+        """Record colliding pairs (P, 3) ``(world in the call, i, j)`` of the runs ``runs``."""
+        if pairs.shape[0] == 0:
+            return
+        n = np.int64(self.n)
+        codes = (np.asarray(runs, dtype=np.int64)[pairs[:, 0]] * n + pairs[:, 1]) * n + pairs[:, 2]
+        self.pair_codes = np.union1d(self.pair_codes, codes)
+
     def stuck(self) -> BoolArray:
         """(B, N) agents not done whose waypoint distance has not improved for
         ``deadlock_time`` seconds up to their run's last step."""
@@ -236,7 +267,12 @@ class MetricsAccumulator:
 
     def result(self) -> Dict[str, FloatArray]:
         """The metrics so far, one ``(B,)`` array each, in the order of :data:`METRICS`."""
-        collided = self.pairs.any(axis=2)
+        bsz, n = self.done.shape
+        run_of, rest = np.divmod(self.pair_codes, n * n)
+        i, j = np.divmod(rest, n)
+        agents = np.unique(np.concatenate([run_of * n + i, run_of * n + j]))
+        collided = np.bincount(agents // n, minlength=bsz)
+        pair_count = np.bincount(run_of, minlength=bsz)
         all_done = self.done.all(axis=1)
         ratio = np.where(
             self.reference > 0,
@@ -250,8 +286,8 @@ class MetricsAccumulator:
         has_calls = self.solver_calls > 0
         with np.errstate(invalid="ignore"):
             out = {
-                "collisions": collided.sum(axis=1).astype(np.float64),
-                "collision_pairs": (np.triu(self.pairs, 1).sum(axis=(1, 2))).astype(np.float64),
+                "collisions": collided.astype(np.float64),
+                "collision_pairs": pair_count.astype(np.float64),
                 "min_separation": np.array(self.min_sep, dtype=np.float64),
                 "max_separation": np.array(self.max_sep, dtype=np.float64),
                 "waypoints": self.waypoints_reached.sum(axis=1).astype(np.float64),

@@ -425,7 +425,7 @@ def run(
     rec_p: List[FloatArray] = [state.position]
     rec_v: List[FloatArray] = [state.velocity]
     rec_d: List[BoolArray] = [state.done]
-    rec_s: List[FloatArray] = [_closest(acc.distances)]
+    rec_s: List[FloatArray] = [acc.separation.copy()]
     finished = np.zeros(bsz, dtype=bool)
 
     step = 0
@@ -450,13 +450,7 @@ def run(
         zn = noise.next(a) if not model.is_ideal else np.zeros((a.size, n, noise.shape[1]))
         idle = sub.done if sc.idle_at_goal else np.zeros_like(sub.done)
         if ignore_idle or native_neighbors is None:
-            idx = neighbors_numpy(
-                sub.position,
-                sc.neighbor_dist,
-                k,
-                idle if ignore_idle else None,
-                distances=acc.distances[a],
-            )
+            idx = neighbors_numpy(sub.position, sc.neighbor_dist, k, idle if ignore_idle else None)
         else:
             idx = np.asarray(native_neighbors(sub.position, sc.neighbor_dist, k), dtype=np.int64)
         if ignore_idle:
@@ -533,7 +527,7 @@ def run(
             rec_p.append(state.position)
             rec_v.append(moved_with)
             rec_d.append(state.done)
-            rec_s.append(_closest(acc.distances))
+            rec_s.append(acc.separation.copy())
     else:
         step = limit
 
@@ -562,10 +556,3 @@ def _put(full: NDArray[Any], rows: IntArray, values: NDArray[Any]) -> NDArray[An
     out = full.copy()
     out[rows] = values
     return out
-
-
-def _closest(distances: FloatArray) -> FloatArray:
-    """(B,) smallest pair distance from (B, N, N) distances with an inf diagonal."""
-    if distances.shape[1] < 2:
-        return np.full(distances.shape[0], np.inf)
-    return np.asarray(distances.min(axis=(1, 2)))

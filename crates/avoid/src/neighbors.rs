@@ -140,18 +140,108 @@ impl<const D: usize> KdTree<D> {
         k: usize,
         out: &mut Vec<(f64, u32)>,
     ) {
+        self.nearest_to(&points[i], i as u32, range_sq, k, out);
+    }
+
+    /// [`KdTree::nearest`] for any query point `q`, skipping the index `me`
+    /// (`u32::MAX`: skip none).
+    pub fn nearest_to(
+        &self,
+        q: &Vector<D>,
+        me: u32,
+        range_sq: f64,
+        k: usize,
+        out: &mut Vec<(f64, u32)>,
+    ) {
         out.clear();
         if k == 0 || self.nodes.is_empty() {
             return;
         }
         let mut search = Search {
             tree: self,
-            query: points[i],
-            self_index: i as u32,
+            query: *q,
+            self_index: me,
             best: KBest::new(k, range_sq, out),
         };
         search.run();
     }
+
+    /// `f(‖p_j − q‖², j)` for every point `j ≠ me` with `‖p_j − q‖² < range_sq`
+    /// (in tree order).
+    pub fn within(&self, q: &Vector<D>, me: u32, range_sq: f64, mut f: impl FnMut(f64, u32)) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        let mut stack: Vec<u32> = vec![0];
+        while let Some(id) = stack.pop() {
+            let node = &self.nodes[id as usize];
+            if box_dist_sq(q, node) >= range_sq {
+                continue;
+            }
+            if node.left == u32::MAX {
+                for (p, j) in &self.sorted[node.begin as usize..node.end as usize] {
+                    let d = (p - q).norm_squared();
+                    if d < range_sq && *j != me {
+                        f(d, *j);
+                    }
+                }
+            } else {
+                stack.push(node.right);
+                stack.push(node.left);
+            }
+        }
+    }
+
+    /// The largest `‖p_j − p_i‖²` over all pairs (0 for fewer than two
+    /// points): every point's farthest one, pruning boxes that cannot beat
+    /// the best pair so far (exact: a box's far corner bounds its points).
+    pub fn diameter_sq(&self) -> f64 {
+        let mut best = 0.0f64;
+        let mut stack: Vec<u32> = Vec::new();
+        for (q, _) in &self.sorted {
+            stack.clear();
+            stack.push(0);
+            while let Some(id) = stack.pop() {
+                let node = &self.nodes[id as usize];
+                if box_far_sq(q, node) <= best {
+                    continue;
+                }
+                if node.left == u32::MAX {
+                    for (p, _) in &self.sorted[node.begin as usize..node.end as usize] {
+                        best = best.max((p - q).norm_squared());
+                    }
+                } else {
+                    stack.push(node.right);
+                    stack.push(node.left);
+                }
+            }
+        }
+        best
+    }
+}
+
+/// Squared distance from `q` to a node's box (0 inside).
+#[inline]
+fn box_dist_sq<const D: usize>(q: &Vector<D>, node: &Node<D>) -> f64 {
+    let mut d = 0.0;
+    for a in 0..D {
+        let e = (node.lo[a] - q[a]).max(q[a] - node.hi[a]).max(0.0);
+        d += e * e;
+    }
+    d
+}
+
+/// Squared distance from `q` to the farthest corner of a node's box: each
+/// term is at least the point's (rounding is monotone), so no point of the
+/// box is farther.
+#[inline]
+fn box_far_sq<const D: usize>(q: &Vector<D>, node: &Node<D>) -> f64 {
+    let mut d = 0.0;
+    for a in 0..D {
+        let e = (q[a] - node.lo[a]).abs().max((node.hi[a] - q[a]).abs());
+        d += e * e;
+    }
+    d
 }
 
 /// Cells of the uniform grid are (at least) `range / CELLS_PER_RANGE` wide
@@ -356,12 +446,23 @@ impl<const D: usize> Grid<D> {
         k: usize,
         out: &mut Vec<(f64, u32)>,
     ) {
+        self.nearest_to(&points[i], i as u32, range_sq, k, out);
+    }
+
+    /// Same contract as [`KdTree::nearest_to`].
+    pub fn nearest_to(
+        &self,
+        q: &Vector<D>,
+        me: u32,
+        range_sq: f64,
+        k: usize,
+        out: &mut Vec<(f64, u32)>,
+    ) {
         out.clear();
         if k == 0 {
             return;
         }
-        let q = points[i];
-        let me = i as u32;
+        let q = *q;
         let mut best = KBest::new(k, range_sq, out);
         let (cx, cy) = self.cell_xy(&q);
         let (cx, cy) = (cx as isize, cy as isize);
@@ -480,6 +581,143 @@ impl<const D: usize> NeighborIndex<D> {
             NeighborIndex::Tree(t) => t.nearest(points, i, range_sq, k, out),
         }
     }
+
+    /// Same contract as [`KdTree::nearest_to`].
+    #[inline]
+    pub fn nearest_to(
+        &self,
+        q: &Vector<D>,
+        me: u32,
+        range_sq: f64,
+        k: usize,
+        out: &mut Vec<(f64, u32)>,
+    ) {
+        match self {
+            NeighborIndex::Grid(g) => g.nearest_to(q, me, range_sq, k, out),
+            NeighborIndex::Tree(t) => t.nearest_to(q, me, range_sq, k, out),
+        }
+    }
+}
+
+/// One world's neighbour table: row `i` of `out` (`k` entries, `-1` padded)
+/// lists the `k` nearest agents `j ≠ i` strictly within `range`, nearest
+/// first, ties to the smaller index, skipping agents whose `visible` entry
+/// is false (hidden agents are never listed; they still get their own row).
+/// `points` must be safe to square (no overflow).
+///
+/// ```
+/// use iavoid::neighbors::table;
+/// use nalgebra::Vector2;
+/// let pts = [Vector2::new(0.0, 0.0), Vector2::new(1.0, 0.0), Vector2::new(2.0, 0.0)];
+/// let mut out = vec![0; 3 * 2];
+/// table(&pts, Some(&[true, false, true]), 5.0, 2, &mut out);
+/// assert_eq!(out, vec![2, -1, 0, 2, 0, -1]);
+/// ```
+pub fn table<const D: usize>(
+    points: &[Vector<D>],
+    visible: Option<&[bool]>,
+    range: f64,
+    k: usize,
+    out: &mut [i64],
+) {
+    out.fill(-1);
+    if k == 0 || points.is_empty() {
+        return;
+    }
+    let range_sq = range * range;
+    let mut found = Vec::with_capacity(k);
+    let Some(visible) = visible.filter(|v| !v.iter().all(|&x| x)) else {
+        let index = NeighborIndex::build(points, range);
+        for (i, row) in out.chunks_mut(k).enumerate() {
+            index.nearest(points, i, range_sq, k, &mut found);
+            for (cell, &(_, j)) in row.iter_mut().zip(&found) {
+                *cell = j as i64;
+            }
+        }
+        return;
+    };
+    // An index over the visible agents only (in index order, so ties still
+    // go to the smaller index), queried from every agent.
+    let seen: Vec<u32> = (0..points.len() as u32)
+        .filter(|&j| visible[j as usize])
+        .collect();
+    let subset: Vec<Vector<D>> = seen.iter().map(|&j| points[j as usize]).collect();
+    let index = NeighborIndex::build(&subset, range);
+    let mut at = 0usize; // the next visible agent's place in `seen`
+    for (i, row) in out.chunks_mut(k).enumerate() {
+        let me = if seen.get(at) == Some(&(i as u32)) {
+            at += 1;
+            (at - 1) as u32
+        } else {
+            u32::MAX
+        };
+        index.nearest_to(&points[i], me, range_sq, k, &mut found);
+        for (cell, &(_, j)) in row.iter_mut().zip(&found) {
+            *cell = i64::from(seen[j as usize]);
+        }
+    }
+}
+
+/// What the metrics need of one world's positions, from one k-d tree.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Proximity {
+    /// Every pair `(i, j)`, `i < j`, closer than `r_i + r_j − tolerance`
+    /// (centre to centre, `√d² < (r_i + r_j) − tolerance`), in order.
+    pub pairs: Vec<(u32, u32)>,
+    /// The smallest distance between two agents (`inf` for fewer than two).
+    pub min_separation: f64,
+    /// The largest distance between two agents (`NaN` for fewer than two).
+    pub max_separation: f64,
+}
+
+/// [`Proximity`] of one world: O(N log N), not the O(N²) of all pairs.
+///
+/// ```
+/// use iavoid::neighbors::proximity;
+/// use nalgebra::Vector2;
+/// let pts = [Vector2::new(0.0, 0.0), Vector2::new(0.9, 0.0), Vector2::new(5.0, 0.0)];
+/// let p = proximity(&pts, &[0.5, 0.5, 0.5], 1e-3);
+/// assert_eq!(p.pairs, vec![(0, 1)]);
+/// assert_eq!((p.min_separation, p.max_separation), (0.9, 5.0));
+/// ```
+pub fn proximity<const D: usize>(
+    points: &[Vector<D>],
+    radius: &[f64],
+    tolerance: f64,
+) -> Proximity {
+    let mut out = Proximity {
+        pairs: Vec::new(),
+        min_separation: f64::INFINITY,
+        max_separation: f64::NAN,
+    };
+    if points.len() < 2 {
+        return out;
+    }
+    let tree = KdTree::build(points);
+    let r_max = radius.iter().fold(f64::NEG_INFINITY, |m, &r| m.max(r));
+    let mut nearest = Vec::with_capacity(1);
+    let mut min_sq = f64::INFINITY;
+    for (i, q) in points.iter().enumerate() {
+        tree.nearest_to(q, i as u32, f64::INFINITY, 1, &mut nearest);
+        if let Some(&(d, _)) = nearest.first() {
+            min_sq = min_sq.min(d);
+        }
+        // Every pair's threshold is at most r_i + r_max − tolerance
+        // (rounding is monotone); the exact test follows.
+        let reach = (radius[i] + r_max) - tolerance;
+        if reach > 0.0 {
+            let reach_sq = (reach * reach).next_up();
+            tree.within(q, i as u32, reach_sq, |d, j| {
+                if (j as usize) > i && d.sqrt() < (radius[i] + radius[j as usize]) - tolerance {
+                    out.pairs.push((i as u32, j));
+                }
+            });
+        }
+    }
+    out.pairs.sort_unstable();
+    out.min_separation = min_sq.sqrt();
+    out.max_separation = tree.diameter_sq().sqrt();
+    out
 }
 
 /// The `k` best candidates so far, kept sorted by (distance², index) in
@@ -564,13 +802,7 @@ impl<const D: usize> Search<'_, '_, D> {
     /// Squared distance from the query to a node's box.
     #[inline]
     fn box_dist_sq(&self, node: &Node<D>) -> f64 {
-        let mut d = 0.0;
-        for a in 0..D {
-            let q = self.query[a];
-            let e = (node.lo[a] - q).max(q - node.hi[a]).max(0.0);
-            d += e * e;
-        }
-        d
+        box_dist_sq(&self.query, node)
     }
 
     fn run(&mut self) {
@@ -667,6 +899,85 @@ mod tests {
                 prop_assert_eq!(&out, &brute(&points, i, range * range, k));
             }
         }
+    }
+
+    proptest! {
+        /// The masked table against the definition: hidden agents never
+        /// listed, every agent (hidden too) still gets its row, 2D and 3D
+        /// (grid and tree), many ties and coincident points.
+        #[test]
+        fn masked_table_matches_brute_force(
+            pts in prop::collection::vec((-12i32..12, -12i32..12, -3i32..3, any::<bool>()), 0..100),
+            range in prop_oneof![0.5f64..30.0, (1u32..10).prop_map(f64::from)],
+            k in 0usize..12,
+        ) {
+            let p2: Vec<Vector2<f64>> =
+                pts.iter().map(|&(x, y, _, _)| Vector2::new(x as f64, y as f64)).collect();
+            let visible: Vec<bool> = pts.iter().map(|&(_, _, _, v)| v).collect();
+            let mut out = vec![0i64; p2.len() * k];
+            table(&p2, Some(&visible), range, k, &mut out);
+            for i in 0..p2.len() {
+                let want: Vec<i64> = brute_masked(&p2, &visible, i, range * range, k);
+                prop_assert_eq!(&out[i * k..(i + 1) * k], &want[..]);
+            }
+            let p3: Vec<nalgebra::Vector3<f64>> = pts
+                .iter()
+                .map(|&(x, y, z, _)| nalgebra::Vector3::new(x as f64, y as f64, z as f64))
+                .collect();
+            table(&p3, Some(&visible), range, k, &mut out);
+            for i in 0..p3.len() {
+                let want: Vec<i64> = brute_masked(&p3, &visible, i, range * range, k);
+                prop_assert_eq!(&out[i * k..(i + 1) * k], &want[..]);
+            }
+        }
+
+        /// Collision pairs, smallest and largest separation against all pairs.
+        #[test]
+        fn proximity_matches_all_pairs(
+            pts in prop::collection::vec((-20i32..20, -20i32..20, 0u8..4), 0..90),
+            scale in prop_oneof![Just(0.25f64), Just(1.0), 0.1f64..3.0],
+            tolerance in prop_oneof![Just(1e-3f64), Just(0.0), -0.5f64..0.5],
+        ) {
+            let points: Vec<Vector2<f64>> = pts
+                .iter()
+                .map(|&(x, y, _)| Vector2::new(x as f64 * scale, y as f64 * scale))
+                .collect();
+            let radius: Vec<f64> = pts.iter().map(|&(_, _, r)| 0.2 + 0.3 * f64::from(r)).collect();
+            let got = proximity(&points, &radius, tolerance);
+            let mut pairs = Vec::new();
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NAN);
+            for i in 0..points.len() {
+                for j in i + 1..points.len() {
+                    let d = (points[j] - points[i]).norm_squared().sqrt();
+                    lo = lo.min(d);
+                    hi = if hi.is_nan() { d } else { hi.max(d) };
+                    if d < (radius[i] + radius[j]) - tolerance {
+                        pairs.push((i as u32, j as u32));
+                    }
+                }
+            }
+            prop_assert_eq!(&got.pairs, &pairs);
+            prop_assert_eq!(got.min_separation, lo);
+            prop_assert!(got.max_separation == hi || (hi.is_nan() && got.max_separation.is_nan()));
+        }
+    }
+
+    fn brute_masked<const D: usize>(
+        points: &[Vector<D>],
+        visible: &[bool],
+        i: usize,
+        range_sq: f64,
+        k: usize,
+    ) -> Vec<i64> {
+        let mut all: Vec<(f64, usize)> = (0..points.len())
+            .filter(|&j| j != i && visible[j])
+            .map(|j| ((points[j] - points[i]).norm_squared(), j))
+            .filter(|&(d, _)| d < range_sq)
+            .collect();
+        all.sort_by(|a, b| a.partial_cmp(b).expect("finite"));
+        let mut row: Vec<i64> = all.iter().take(k).map(|&(_, j)| j as i64).collect();
+        row.resize(k, -1);
+        row
     }
 
     proptest! {

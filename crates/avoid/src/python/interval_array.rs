@@ -339,16 +339,22 @@ pub fn interval_binary<'py>(
     out: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let f = binary_fn(op).ok_or_else(|| unknown(py, op))?;
-    let (x, y) = (operand(a, "a")?, operand(b, "b")?);
-    let cast = broadcast(py, &x, &y)?;
+    // Errors name the arguments as the Python function does.
+    let (na, nb) = if op == "atan2" {
+        ("y", "x")
+    } else {
+        ("a", "b")
+    };
+    let (x, y) = (operand(a, na)?, operand(b, nb)?);
+    let cast = broadcast(py, &x, &y, nb)?;
     let mut shape = cast.shape.clone();
     shape.push(2);
-    let out = out_array(py, out, &shape, &[("a", a), ("b", b)])?;
+    let out = out_array(py, out, &shape, &[(na, a), (nb, b)])?;
     let values = py
         .detach(|| {
             catch_panic("interval_binary", || {
-                check(&x, "a")?;
-                check(&y, "b")?;
+                check(&x, na)?;
+                check(&y, nb)?;
                 let (u, v) = (&x.bounds[..], &y.bounds[..]);
                 let mut o = vec![0.0; 2 * cast.len()];
                 let (nu, nv) = (u.len() / 2, v.len() / 2);
@@ -376,14 +382,14 @@ pub fn interval_binary<'py>(
     result(py, values, &shape, out)
 }
 
-fn broadcast(py: Python<'_>, x: &Operand, y: &Operand) -> PyResult<Broadcast> {
+fn broadcast(py: Python<'_>, x: &Operand, y: &Operand, name: &str) -> PyResult<Broadcast> {
     Broadcast::new(&x.shape, &y.shape).ok_or_else(|| {
         to_py(
             py,
             &bad(
-                "b",
+                name,
                 format!(
-                    "shape {:?} does not broadcast with a's {:?} (pair axes excluded)",
+                    "shape {:?} does not broadcast with {:?} (pair axes excluded)",
                     y.shape, x.shape
                 ),
             ),
@@ -412,7 +418,7 @@ pub fn interval_vector<'py>(
         _ => return Err(unknown(py, op)),
     };
     let cast = match &y {
-        Some(y) => broadcast(py, &x, y)?,
+        Some(y) => broadcast(py, &x, y, "b")?,
         None => Broadcast::new(&x.shape, &x.shape).ok_or_else(|| unknown(py, op))?,
     };
     let Some((&d, lead)) = cast.shape.split_last().filter(|(&d, _)| d > 0) else {

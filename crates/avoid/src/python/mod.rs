@@ -12,6 +12,7 @@ pub mod interval;
 pub mod interval_array;
 pub mod pool;
 pub mod solvers;
+pub mod world;
 
 /// The `iavoid._native` module.
 #[pymodule]
@@ -23,5 +24,6 @@ fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     interval_array::register(m)?;
     solvers::register(m)?;
     compat::register(m)?;
+    world::register(m)?;
     Ok(())
 }
