@@ -181,3 +181,8 @@ def obstacle_visible(
     obstacles: Optional[Sequence[ArrayLike]], q1: ArrayLike, q2: ArrayLike, radius: Any
 ) -> bool:
     """RVO2's queryVisibility."""
+
+# ---- world metrics (crates/avoid/src/python/world.rs) ----
+
+def proximity(positions: ArrayLike, radius: ArrayLike, tolerance: Any) -> dict[str, np.ndarray]:
+    """Colliding pairs (P, 3) (world, i, j) and min/max separations (B,) of (B, N, D) worlds."""
