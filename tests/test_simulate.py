@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from typing import Any, Dict, List
+from typing import Any, Dict, List, Optional
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import iavoid
 from iavoid import simulate
@@ -15,7 +17,7 @@ from iavoid.agents import wrap_angle
 from iavoid.metrics import METRICS
 from iavoid.scenarios import from_dict, get
 from iavoid.sensors import SensorModel
-from iavoid.simulate import neighbors_numpy, run
+from iavoid.simulate import run
 
 
 def go_to_goal(obs: Dict[str, np.ndarray], **_: Any) -> tuple:
@@ -141,16 +143,57 @@ def test_idle_agents_are_hidden_unless_asked() -> None:
     assert all(m[0, 1, 0] for m in seen)
 
 
-def test_neighbors_numpy_matches_native() -> None:
-    rng = np.random.default_rng(5)
-    p = rng.uniform(-10, 10, (4, 30, 2))
-    assert np.array_equal(neighbors_numpy(p, 6.0, 5), iavoid.neighbors(p, 6.0, 5))
-    p3 = rng.uniform(-10, 10, (2, 25, 3))
-    assert np.array_equal(neighbors_numpy(p3, 8.0, 30), iavoid.neighbors(p3, 8.0, 30))
-    hidden = np.zeros((4, 30), dtype=bool)
-    hidden[:, ::3] = True
-    idx = neighbors_numpy(p, 6.0, 5, hidden)
-    assert not np.isin(idx[:, :, :], np.arange(0, 30, 3)).any()
+def neighbors_numpy(
+    positions: np.ndarray,
+    neighbor_dist: float,
+    max_neighbors: int,
+    hidden: Optional[np.ndarray] = None,
+) -> np.ndarray:
+    """The O(N^2) definition: (B, N, K) indices strictly closer than ``neighbor_dist``,
+    nearest first (ties to the smaller index), -1 padded; ``hidden`` (B, N) never listed."""
+    bsz, n, _ = positions.shape
+    diff = positions[:, :, None, :] - positions[:, None, :, :]
+    d2 = np.sum(diff * diff, axis=-1)
+    d2[:, np.arange(n), np.arange(n)] = np.inf
+    d2 = np.where(d2 < neighbor_dist * neighbor_dist, d2, np.inf)
+    if hidden is not None:
+        d2 = np.where(hidden[:, None, :], np.inf, d2)
+    k = min(max_neighbors, max(n - 1, 0))
+    order = np.argsort(d2, axis=-1, kind="stable")[:, :, :k]
+    ok = np.isfinite(np.take_along_axis(d2, order, axis=-1))
+    idx = np.where(ok, order, -1).astype(np.int64)
+    pad = np.full((bsz, n, max_neighbors - k), -1, dtype=np.int64)
+    return np.concatenate([idx, pad], axis=-1)
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    st.integers(1, 3),
+    st.integers(0, 60),
+    st.sampled_from([2, 3]),
+    st.integers(0, 12),
+    st.floats(0.5, 8.0),
+    st.integers(0, 2**32 - 1),
+)
+def test_masked_native_neighbors_match_the_definition(
+    bsz: int, n: int, dim: int, k: int, dist: float, seed: int
+) -> None:
+    """Native search with a mask of hidden (idle) agents against the O(N^2) definition,
+    on coarse lattices (coincident agents, exact distance ties)."""
+    rng = np.random.default_rng(seed)
+    p = rng.integers(-4, 4, (bsz, n, dim)).astype(np.float64)
+    hidden = rng.random((bsz, n)) < 0.3
+    want = neighbors_numpy(p, dist, k, hidden)
+    assert np.array_equal(iavoid.neighbors(p, dist, k, mask=~hidden), want)
+    assert np.array_equal(iavoid.neighbors(p, dist, k), neighbors_numpy(p, dist, k))
+
+
+def test_neighbor_mask_is_validated() -> None:
+    p = np.zeros((2, 3, 2))
+    for bad, why in ((np.ones((2, 2), bool), "shape"), (np.full((2, 3), 0.5), "boolean")):
+        with pytest.raises(iavoid.InvalidArgumentError, match=why) as e:
+            iavoid.neighbors(p, 1.0, 2, mask=bad)
+        assert e.value.argument == "mask"
 
 
 def test_summary_dataframe_and_means() -> None:

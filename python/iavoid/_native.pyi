@@ -18,8 +18,14 @@ class InternalError(RuntimeError):
 
 _Param = Union[float, int, str, bool]
 
-def neighbors(positions: ArrayLike, neighbor_dist: Any, max_neighbors: Any) -> np.ndarray:
-    """K nearest others strictly within range, nearest first, -1 padded."""
+def neighbors(
+    positions: ArrayLike,
+    neighbor_dist: Any,
+    max_neighbors: Any,
+    mask: Optional[ArrayLike] = None,
+) -> np.ndarray:
+    """K nearest others strictly within range, nearest first, -1 padded; only the
+    agents ``mask`` marks True are listed."""
 
 def avoid_world(
     method: str,

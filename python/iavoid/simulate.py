@@ -23,8 +23,9 @@ same numbers (the sensor-noise layout per step is fixed, see
 Idle agents: in the thesis's scenarios an agent at its last waypoint stops and goes
 idle (``Scenario.idle_at_goal``; RVO2's examples keep their agents avoiding at the
 goal instead).  With ``ignore_idle=True`` (default) an idle agent is no longer seen by
-the others, so it cannot become an obstacle the others orbit (docs/reproduction.md,
-"Idle agents"); collisions with it still count in the metrics.
+the others (a mask to the native neighbour search, ``iavoid.neighbors``), so it cannot
+become an obstacle the others orbit (docs/reproduction.md, "Idle agents"); collisions
+with it still count in the metrics.
 """
 
 from __future__ import annotations
@@ -58,45 +59,6 @@ Solver = Callable[..., Tuple[Any, Mapping[str, Any]]]
 #: Sensor-noise buffer size target (floats) per refill, and the most steps per refill.
 _NOISE_BUDGET = 1 << 22
 _NOISE_MAX_CHUNK = 64
-
-
-def neighbors_numpy(
-    positions: FloatArray,
-    neighbor_dist: float,
-    max_neighbors: int,
-    hidden: Optional[BoolArray] = None,
-    distances: Optional[FloatArray] = None,
-) -> IntArray:
-    """Reference neighbour search: ``(B, N, K)`` indices strictly closer than
-    ``neighbor_dist`` (as ``iavoid.neighbors``), nearest first (ties to the smaller
-    index), -1 padded; ``hidden`` (B, N) agents are never listed.
-
-    O(N^2) per world; the simulation uses it when idle agents must be hidden.
-    ``distances`` (B, N, N), if given, are the pair distances of ``positions`` (any
-    diagonal value), to skip recomputing them.
-
-    >>> p = np.array([[[0.0, 0.0], [1.0, 0.0], [5.0, 0.0], [0.0, 2.0]]])
-    >>> neighbors_numpy(p, 3.0, 2)[0].tolist()
-    [[1, 3], [0, 3], [-1, -1], [0, 1]]
-    """
-    bsz, n, _ = positions.shape
-    if distances is None:
-        diff = positions[:, :, None, :] - positions[:, None, :, :]
-        d2 = np.sum(diff * diff, axis=-1)
-    else:
-        d2 = distances * distances
-    d2[:, np.arange(n), np.arange(n)] = np.inf
-    d2 = np.where(d2 < neighbor_dist * neighbor_dist, d2, np.inf)
-    if hidden is not None:
-        d2 = np.where(hidden[:, None, :], np.inf, d2)
-    k = min(max_neighbors, max(n - 1, 0))
-    order = np.argsort(d2, axis=-1, kind="stable")[:, :, :k]
-    ok = np.isfinite(np.take_along_axis(d2, order, axis=-1))
-    idx = np.where(ok, order, -1).astype(np.int64)
-    if k < max_neighbors:
-        pad = np.full((bsz, n, max_neighbors - k), -1, dtype=np.int64)
-        idx = np.concatenate([idx, pad], axis=-1)
-    return idx
 
 
 def _native() -> Any:
@@ -421,7 +383,7 @@ def run(
         memory = _sensors.SensorMemory(
             ids=np.full((bsz, n, k), -1, dtype=np.int64), box=np.zeros((bsz, n, k, dim, 2))
         )
-    native_neighbors = getattr(_native(), "neighbors", None)
+    native_neighbors = _native().neighbors
     rec_p: List[FloatArray] = [state.position]
     rec_v: List[FloatArray] = [state.velocity]
     rec_d: List[BoolArray] = [state.done]
@@ -449,10 +411,11 @@ def run(
         # Ideal sensing reads no noise: nothing is drawn (the numbers could not matter).
         zn = noise.next(a) if not model.is_ideal else np.zeros((a.size, n, noise.shape[1]))
         idle = sub.done if sc.idle_at_goal else np.zeros_like(sub.done)
-        if ignore_idle or native_neighbors is None:
-            idx = neighbors_numpy(sub.position, sc.neighbor_dist, k, idle if ignore_idle else None)
-        else:
-            idx = np.asarray(native_neighbors(sub.position, sc.neighbor_dist, k), dtype=np.int64)
+        # Hidden (idle) agents are left out by the native search itself.
+        idx = np.asarray(
+            native_neighbors(sub.position, sc.neighbor_dist, k, ~idle if ignore_idle else None),
+            dtype=np.int64,
+        )
         if ignore_idle:
             idx = np.where(idle[:, :, None], -1, idx)
         ob = _sensors.observe(

@@ -29,19 +29,29 @@ METHODS = ("vo", "rvo", "hrvo", "orca", "vs", "ia")
 Param = Union[float, int, str, bool]
 
 
-def neighbors(positions: ArrayLike, neighbor_dist: float, max_neighbors: int) -> np.ndarray:
+def neighbors(
+    positions: ArrayLike,
+    neighbor_dist: float,
+    max_neighbors: int,
+    mask: Optional[ArrayLike] = None,
+) -> np.ndarray:
     """Indices of each agent's ``max_neighbors`` nearest others within ``neighbor_dist``.
 
     ``positions`` is ``(N, D)`` or ``(B, N, D)``; the result is ``(N, K)`` or
     ``(B, N, K)`` int64 with ``K = max_neighbors``, nearest first, padded with -1.
     A neighbour is strictly closer than ``neighbor_dist`` (RVO2's rule); equal
-    distances go to the smaller index.
+    distances go to the smaller index. ``mask`` (``(N,)`` or ``(B, N)`` bool): only
+    the agents it marks True can be listed (e.g. hide idle agents); every agent
+    still gets its row.
 
     >>> import numpy as np
-    >>> neighbors(np.array([[0.0, 0.0], [1.0, 0.0], [9.0, 0.0]]), 5.0, 2).tolist()
-    [[1, -1], [0, -1], [-1, -1]]
+    >>> p = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]])
+    >>> neighbors(p, 5.0, 2).tolist()
+    [[1, 2], [0, 2], [1, 0]]
+    >>> neighbors(p, 5.0, 2, mask=[True, False, True]).tolist()
+    [[2, -1], [0, 2], [0, -1]]
     """
-    return _native.neighbors(positions, neighbor_dist, max_neighbors)
+    return _native.neighbors(positions, neighbor_dist, max_neighbors, mask)
 
 
 def orca(

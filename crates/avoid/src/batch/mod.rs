@@ -27,7 +27,7 @@ mod world;
 
 pub use decisions::DecisionBatch;
 pub use inputs::{Dims, ObservationBatch, ObservationBuffers, WorldBatch};
-pub use neighbor_table::neighbors;
+pub use neighbor_table::{neighbors, neighbors_masked};
 pub use observations::{avoid_observations, explain_observations};
 pub use validate::unravel;
 pub use world::avoid_world;

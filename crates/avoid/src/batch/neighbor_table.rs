@@ -6,7 +6,7 @@ use super::validate::{check_dims, check_len, first_non_finite};
 use super::warm_pool::pool_call_begins;
 use crate::agent::Vector;
 use crate::error::InvalidArgument;
-use crate::neighbors::NeighborIndex;
+use crate::neighbors::table;
 use rayon::prelude::*;
 
 /// The `max_neighbors` nearest other agents strictly within `neighbor_dist`
@@ -26,6 +26,36 @@ pub fn neighbors(
     neighbor_dist: f64,
     max_neighbors: usize,
 ) -> Result<Vec<i64>, InvalidArgument> {
+    neighbors_masked(
+        positions,
+        worlds,
+        agents,
+        dim,
+        neighbor_dist,
+        max_neighbors,
+        None,
+    )
+}
+
+/// [`neighbors`] listing only the agents whose `mask` entry (`B·N`, one per
+/// agent) is true: a masked agent is never anyone's neighbour, but still
+/// gets its own row.
+///
+/// ```
+/// use iavoid::batch::neighbors_masked;
+/// let pos = [0.0, 0.0, 1.0, 0.0, 2.0, 0.0];
+/// let nb = neighbors_masked(&pos, 1, 3, 2, 5.0, 2, Some(&[true, false, true])).unwrap();
+/// assert_eq!(nb, vec![2, -1, 0, 2, 0, -1]);
+/// ```
+pub fn neighbors_masked(
+    positions: &[f64],
+    worlds: usize,
+    agents: usize,
+    dim: usize,
+    neighbor_dist: f64,
+    max_neighbors: usize,
+    mask: Option<&[bool]>,
+) -> Result<Vec<i64>, InvalidArgument> {
     pool_call_begins();
     let dims = Dims {
         worlds,
@@ -42,10 +72,13 @@ pub fn neighbors(
             format!("must be >= 0, got {neighbor_dist}"),
         ));
     }
+    if let Some(m) = mask {
+        check_len("mask", m.len(), worlds * agents)?;
+    }
     let mut out = vec![-1i64; worlds * agents * max_neighbors];
     match dim {
-        2 => neighbor_table::<2>(positions, dims, neighbor_dist, &mut out),
-        _ => neighbor_table::<3>(positions, dims, neighbor_dist, &mut out),
+        2 => neighbor_table::<2>(positions, dims, neighbor_dist, mask, &mut out),
+        _ => neighbor_table::<3>(positions, dims, neighbor_dist, mask, &mut out),
     }
     Ok(out)
 }
@@ -76,6 +109,7 @@ fn neighbor_table<const D: usize>(
     positions: &[f64],
     dims: Dims,
     neighbor_dist: f64,
+    mask: Option<&[bool]>,
     out: &mut [i64],
 ) {
     let (n, k) = (dims.agents, dims.slots);
@@ -84,22 +118,20 @@ fn neighbor_table<const D: usize>(
     }
     out.par_chunks_mut(n * k)
         .enumerate()
-        .for_each(|(w, table)| {
+        .for_each(|(w, out_world)| {
             let points = world_points::<D>(positions, n, w);
             let scaled = squares_safe(points, neighbor_dist);
             let (points, neighbor_dist) = match &scaled {
                 Some((p, nd)) => (p.as_slice(), *nd),
                 None => (points, neighbor_dist),
             };
-            let range_sq = neighbor_dist * neighbor_dist;
-            let tree = NeighborIndex::build(points, neighbor_dist);
-            let mut found = Vec::with_capacity(k);
-            for (i, row) in table.chunks_mut(k).enumerate() {
-                tree.nearest(points, i, range_sq, k, &mut found);
-                for (cell, &(_, j)) in row.iter_mut().zip(&found) {
-                    *cell = j as i64;
-                }
-            }
+            table(
+                points,
+                mask.map(|m| &m[w * n..(w + 1) * n]),
+                neighbor_dist,
+                k,
+                out_world,
+            );
         });
 }
 

@@ -278,21 +278,42 @@ fn check_dim(py: Python<'_>, name: &str, d: usize) -> PyResult<()> {
     }
 }
 
-/// `_native.neighbors(positions, neighbor_dist, max_neighbors)`.
+/// `_native.neighbors(positions, neighbor_dist, max_neighbors, mask=None)`;
+/// `mask` (the shape of `positions` without its last axis, bool): only the
+/// agents it marks true are listed.
 #[pyfunction]
+#[pyo3(signature = (positions, neighbor_dist, max_neighbors, mask=None))]
 pub fn neighbors<'py>(
     py: Python<'py>,
     positions: &Bound<'py, PyAny>,
     neighbor_dist: &Bound<'py, PyAny>,
     max_neighbors: &Bound<'py, PyAny>,
+    mask: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let p = float_array(positions, "positions")?;
     let (b, n, d, batched) = world_dims(py, "positions", &p)?;
     check_dim(py, "positions", d)?;
     let nd = scalar(neighbor_dist, "neighbor_dist")?;
     let k = count(max_neighbors, "max_neighbors")?;
+    let mask = match mask.filter(|m| !m.is_none()) {
+        None => None,
+        Some(m) => {
+            let (values, shape) = bool_array(m, "mask")?;
+            let lead = &p.shape[..p.shape.len() - 1];
+            if shape != lead {
+                return Err(err(
+                    py,
+                    InvalidArgument::new(
+                        "mask",
+                        format!("must have shape {lead:?} (positions without D), got {shape:?}"),
+                    ),
+                ));
+            }
+            Some(values)
+        }
+    };
     let table = compute(py, "neighbors", || {
-        batch::neighbors(&p.data, b, n, d, nd, k)
+        batch::neighbors_masked(&p.data, b, n, d, nd, k, mask.as_ref().map(|m| &m[..]))
     })?
     .map_err(|e| core_err(py, e, batched, [NONE, NONE]))?;
     let shape: Vec<usize> = if batched { vec![b, n, k] } else { vec![n, k] };
