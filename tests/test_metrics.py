@@ -202,3 +202,26 @@ def test_simulated_collisions_with_idle_agents_equal_all_pairs() -> None:
         axis=1,
     )
     assert np.array_equal(res.separation, per_step)
+
+
+@pytest.mark.parametrize("scale", [1e-170, 1e-150, 1.0, 1e150, 1e160, 1e300])
+def test_metrics_are_scale_invariant(scale: float) -> None:
+    # Two overlapping agents passing a third: the same counts and ratios at every
+    # scale, and separations that scale (squares overflow beyond ~1.3e154).
+    t = np.array(
+        [
+            [
+                [[0.0, 0.0], [1.5, 0.0], [10.0, 10.0]],
+                [[1.0, 0.0], [2.0, 0.5], [10.0, 12.0]],
+                [[2.0, 0.0], [2.5, 1.0], [10.0, 14.0]],
+            ]
+        ]
+    )
+    ref = evaluate(t, radius=1.0, dt=1.0, tolerance=1e-3)
+    got = evaluate(t * scale, radius=1.0 * scale, dt=1.0, tolerance=1e-3 * scale)
+    assert got["collisions"][0] == ref["collisions"][0] == 2
+    for k in ("min_separation", "max_separation"):
+        assert got[k][0] == pytest.approx(ref[k][0] * scale, rel=1e-12), k
+    assert got["path_ratio"][0] == pytest.approx(ref["path_ratio"][0], rel=1e-12)
+    d = pair_distances(np.array([[[0.0, 0.0], [3.0, 4.0]]]) * scale)
+    assert d[0, 0, 1] == pytest.approx(5.0 * scale, rel=1e-15)

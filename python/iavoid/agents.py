@@ -38,6 +38,8 @@ from typing import Optional, Tuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from iavoid._norm import norm as _norm
+
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 BoolArray = NDArray[np.bool_]
@@ -126,7 +128,7 @@ def fit_turn_speed(
     [2.0]
     """
     pref = np.asarray(pref_speed, dtype=np.float64)
-    d = np.sqrt(np.sum(delta * delta, axis=-1))
+    d = _norm(delta)
     u = delta / np.where(d > 0.0, d, 1.0)[..., None]
     if delta.shape[-1] == 2:
         sin_e = np.abs(heading[..., 0] * u[..., 1] - heading[..., 1] * u[..., 0])
@@ -189,7 +191,7 @@ def preferred_velocity(
     [[[0.5, 0.0]]]
     """
     delta = waypoint - position
-    dist = np.sqrt(np.sum(delta * delta, axis=-1))
+    dist = _norm(delta)
     speed = np.broadcast_to(np.asarray(pref_speed, dtype=np.float64), dist.shape)
     if arrival_time is not None:
         speed = np.minimum(speed, dist / arrival_time)
@@ -258,7 +260,7 @@ def limit_command(
     (0.25, 2.0)
     """
     dim = command.shape[-1]
-    speed = np.sqrt(np.sum(command * command, axis=-1))
+    speed = _norm(command)
     moving = speed > 0.0
     want_yaw, want_pitch = heading_of(command)
     max_turn = turn_rate * dt
@@ -341,7 +343,7 @@ def advance_waypoints(
     """
     wp = current_waypoint(waypoints, state.waypoint_index, counts)
     delta = state.position - wp
-    dist = np.sqrt(np.sum(delta * delta, axis=-1))
+    dist = _norm(delta)
     reach = np.broadcast_to(np.asarray(reach_distance, dtype=np.float64), dist.shape)
     hit = (dist < reach) & ~state.done
     index = state.waypoint_index + hit.astype(np.int64)

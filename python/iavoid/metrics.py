@@ -49,6 +49,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from iavoid import _native
+from iavoid._norm import norm as _norm
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -83,7 +84,7 @@ def pair_distances(positions: FloatArray) -> FloatArray:
     5.0
     """
     diff = positions[:, :, None, :] - positions[:, None, :, :]
-    dist = np.sqrt(np.sum(diff * diff, axis=-1))
+    dist = _norm(diff)
     n = positions.shape[1]
     dist[:, np.arange(n), np.arange(n)] = np.inf
     return np.asarray(dist, dtype=np.float64)
@@ -153,7 +154,7 @@ class MetricsAccumulator:
         w = np.asarray(waypoints, dtype=np.float64)
         # Straight-line reference: start -> waypoint 1 -> ... -> last used waypoint.
         legs = np.concatenate([positions[:, :, None, :], w], axis=2)
-        seg = np.sqrt(np.sum(np.diff(legs, axis=2) ** 2, axis=-1))  # (B, N, W)
+        seg = _norm(np.diff(legs, axis=2))  # (B, N, W)
         used = np.arange(w.shape[2])[None, None, :] < self.counts[None, :, None]
         self.reference = np.sum(np.where(used, seg, 0.0), axis=-1)
         # Pairs that ever collided, as sorted unique codes (run * N + i) * N + j, i < j.
@@ -230,7 +231,7 @@ class MetricsAccumulator:
         self.step_count += 1
         self.time = self.step_count * self.dt
         self.end_time[r] = self.time
-        step_len = np.sqrt(np.sum((positions - self.last[r]) ** 2, axis=-1))
+        step_len = _norm(positions - self.last[r])
         self.path[r] += step_len
         self.last[r] = positions
         pairs, lo, hi = proximity(positions, self.radius[r], self.tolerance)
@@ -351,10 +352,10 @@ def evaluate(
     for t in range(1, steps):
         p = traj[:, t]
         cur = np.take_along_axis(wp, np.minimum(index, cnt - 1)[:, :, None, None], axis=2)[:, :, 0]
-        dist = np.sqrt(np.sum((p - cur) ** 2, axis=-1))
+        dist = _norm(p - cur)
         hit = (dist < reach) & ~done
         index = index + hit
         done = done | (index >= cnt)
         cur = np.take_along_axis(wp, np.minimum(index, cnt - 1)[:, :, None, None], axis=2)[:, :, 0]
-        acc.update(p, index, done, np.sqrt(np.sum((p - cur) ** 2, axis=-1)))
+        acc.update(p, index, done, _norm(p - cur))
     return acc.result()

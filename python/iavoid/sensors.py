@@ -55,6 +55,7 @@ from numpy.typing import NDArray
 
 from iavoid import interval as _iv
 from iavoid._native import InvalidArgumentError
+from iavoid._norm import norm as _norm
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -251,7 +252,7 @@ def true_measurements(
     >>> [round(float(m[k][0]), 6) for k in ("range", "bearing", "width")]
     [2.0, 1.570796, 1.047198]
     """
-    d = np.sqrt(np.sum(rel_position * rel_position, axis=-1))
+    d = _norm(rel_position)
     out = {
         "range": d,
         "bearing": np.arctan2(rel_position[..., 1], rel_position[..., 0]),

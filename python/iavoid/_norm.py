@@ -1,0 +1,31 @@
+"""Euclidean norms that neither overflow nor underflow in their squares."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+#: Below this a norm computed from squares may have lost bits to underflow.
+_TINY = 1e-145
+
+
+def norm(v: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``sqrt(sum(v**2, axis=-1))``, the same bits where the squares are in range, and
+    scaled by the largest component where they overflow (coordinates beyond ~1.3e154)
+    or underflow, so 1e160-sized worlds keep finite, correct distances.
+
+    >>> float(norm(np.array([3e200, 4e200]))) / 1e200, float(norm(np.array([3e-200, 4e-200])))
+    (5.0, 5e-200)
+    >>> norm(np.array([[3.0, 4.0], [0.0, 0.0]])).tolist()
+    [5.0, 0.0]
+    """
+    v = np.asarray(v, dtype=np.float64)
+    with np.errstate(over="ignore", under="ignore"):
+        d = np.sqrt(np.sum(v * v, axis=-1))
+    redo = (np.isinf(d) | (d < _TINY)) & np.isfinite(v).all(axis=-1) & np.any(v != 0, axis=-1)
+    if np.any(redo):
+        w = v[redo]
+        m = np.max(np.abs(w), axis=-1, keepdims=True)
+        d = np.array(d, dtype=np.float64)
+        d[redo] = m[..., 0] * np.sqrt(np.sum((w / m) ** 2, axis=-1))
+    return np.asarray(d, dtype=np.float64)
