@@ -1205,3 +1205,13 @@ def test_cli_invalid_exits_2_and_writes_nothing(
     assert named in err, err
     assert "Traceback" not in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["BAD.toml"], "wrote output on error"
+
+
+@pytest.mark.parametrize(
+    "seed, shown",
+    [(2**63, r"seed must be .*\[0, 2\*\*63\)"), ([0, 2**63], r"seed\[1\]"), (-1, "seed")],
+)
+def test_run_seed_out_of_range_is_a_value_error(seed: Any, shown: str) -> None:
+    # Not numpy's OverflowError from an int64 conversion.
+    with pytest.raises(ValueError, match=shown):
+        iavoid.run("direct2d", "orca", seed=seed, steps=1)

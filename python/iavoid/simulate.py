@@ -31,6 +31,7 @@ with it still count in the metrics.
 from __future__ import annotations
 
 import importlib
+import os
 import time
 from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
@@ -41,6 +42,7 @@ from numpy.typing import NDArray
 from iavoid import agents as _agents
 from iavoid import presets as _presets
 from iavoid import sensors as _sensors
+from iavoid._norm import norm as _norm
 from iavoid.metrics import METRICS, MetricsAccumulator
 from iavoid.scenarios import Scenario, get
 from iavoid.sensors import SensorModel
@@ -97,6 +99,25 @@ def _integer(name: str, value: Any) -> int:
     return int(value)
 
 
+#: Bytes one run's random generator and seed take at least (numpy Generator objects).
+_BYTES_PER_RUN = 2048
+
+
+def _check_batch_memory(runs: int, per_run: int = _BYTES_PER_RUN) -> None:
+    """A ``MemoryError`` up front when ``runs`` runs of ``per_run`` bytes cannot fit in
+    this machine's memory (instead of filling it slowly); many runs belong in
+    :mod:`iavoid.montecarlo`, whose memory does not grow with them."""
+    try:
+        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):  # pragma: no cover - non-POSIX
+        return
+    if runs * per_run > total:
+        raise MemoryError(
+            f"runs={runs}: one batch needs ~{runs * per_run / 2**30:.3g} GiB, more than this "
+            f"machine's {total / 2**30:.3g} GiB; use iavoid.montecarlo for many runs"
+        )
+
+
 def _generators(
     seed: Union[int, Sequence[int]], runs: Optional[int]
 ) -> Tuple[List[np.random.Generator], IntArray]:
@@ -106,8 +127,9 @@ def _generators(
         count = 1 if runs is None else runs
         if count < 1:
             raise ValueError(f"runs must be >= 1, got {count}")
-        if seed < 0:
-            raise ValueError(f"seed must be >= 0, got {seed}")
+        if not 0 <= seed < 2**63:
+            raise ValueError(f"seed must be an integer in [0, 2**63), got {int(seed)}")
+        _check_batch_memory(count)
         gens = [np.random.default_rng(np.random.SeedSequence([int(seed), r])) for r in range(count)]
         return gens, np.full(count, int(seed), dtype=np.int64)
     if isinstance(seed, bool):
@@ -124,8 +146,10 @@ def _generators(
         raise ValueError("seed: an empty sequence of seeds")
     if runs is not None and runs != len(seeds):
         raise ValueError(f"runs={runs} but {len(seeds)} seeds were given")
-    if min(seeds) < 0:
-        raise ValueError(f"seeds must be >= 0, got {min(seeds)}")
+    for i, s in enumerate(seeds):
+        if not 0 <= s < 2**63:
+            raise ValueError(f"seed[{i}] must be an integer in [0, 2**63), got {s}")
+    _check_batch_memory(len(seeds))
     gens = [np.random.default_rng(np.random.SeedSequence([s, 0])) for s in seeds]
     return gens, np.array(seeds, dtype=np.int64)
 
@@ -329,7 +353,13 @@ def run(
         raise ValueError(f"deadlock_time must be > 0 (inf: never), got {deadlock_time!r}")
     if limit < 0:
         raise ValueError(f"steps must be >= 0, got {limit}")
-    k = sc.max_neighbors
+    # More neighbour slots than other agents are always empty (the native API
+    # clamps the same way); a huge max_neighbors must not size the arrays.
+    k = min(sc.max_neighbors, max(n - 1, 1))
+    per_run = n * (dim * 8 * 64 + k * (dim + 4) * 8 * 4)
+    if record:
+        per_run += (limit + 1) * n * (dim * 16 + 16)
+    _check_batch_memory(bsz, per_run)
     if isinstance(method, str):
         if method not in METHODS:
             raise ValueError(f"unknown method {method!r} (known: {', '.join(METHODS)})")
@@ -476,7 +506,7 @@ def run(
         moved_with[a] = sub.velocity  # recorded: the velocity of this step's move
         sub, _ = _agents.advance_waypoints(sub, wps[a], counts, reach[a], stop=sc.idle_at_goal)
         goal = _agents.current_waypoint(wps[a], sub.waypoint_index, counts)
-        gap = np.sqrt(np.sum((sub.position - goal) ** 2, axis=-1))
+        gap = _norm(sub.position - goal)
         acc.update(sub.position, sub.waypoint_index, sub.done, gap, runs=a)
         state = _agents.AgentState(
             position=_put(state.position, a, sub.position),
