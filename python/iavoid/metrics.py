@@ -43,6 +43,7 @@ Per run (arrays of shape ``(B,)``):
 
 from __future__ import annotations
 
+import math
 from typing import Dict, Optional, Tuple
 
 import numpy as np
@@ -104,8 +105,18 @@ def proximity(
     >>> pairs.tolist(), lo.tolist(), hi.tolist()
     ([[0, 0, 1]], [0.9], [5.0])
     """
-    out = _native.proximity(positions, radius, tolerance)
-    return out["pairs"], out["min_separation"], out["max_separation"]
+    # The index works with squared distances, which overflow beyond ~1.3e154 and
+    # underflow below ~1e-154: such worlds are scaled by a power of two (exact).
+    top = float(np.max(np.abs(positions), initial=0.0))
+    scale = 1.0
+    if np.isfinite(top) and (top > 2.0**500 or 0.0 < top < 2.0**-500):
+        scale = math.ldexp(1.0, -math.frexp(top)[1])
+    if scale == 1.0:
+        out = _native.proximity(positions, radius, tolerance)
+        return out["pairs"], out["min_separation"], out["max_separation"]
+    r = np.asarray(radius, dtype=np.float64) * scale
+    out = _native.proximity(np.asarray(positions) * scale, r, tolerance * scale)
+    return out["pairs"], out["min_separation"] / scale, out["max_separation"] / scale
 
 
 def min_pair_separation(positions: FloatArray) -> FloatArray:
