@@ -295,3 +295,86 @@ def test_agents_that_keep_avoiding_at_the_goal() -> None:
     assert res.metrics["waypoints"][0] >= 1 and res.done is not None and res.done[0, -1, 0]
     assert all(m[0, 1, 0] for m in seen)  # never hidden
     assert res.trajectories is not None and res.trajectories[0, -1, 0, 1] > 0.5  # it moved
+
+
+# ---- iavoid.Simulation -----------------------------------------------------------
+
+#: sha256 (first 16 hex digits) of the recorded trajectories + velocities of ideal-sensing
+#: runs on seed 11, computed with the pre-Simulation loop (main at ad2c7c7: numpy neighbour
+#: search, (B, N, N) metrics, numpy sensor helpers): the new path gives the same bits.
+OLD_PATH_FINGERPRINTS = {
+    ("four_agent", "orca", 3, None): (61, "3fa1ed3141251637"),
+    ("ten_agent", "ia", 2, None): (65, "5c078688cf453a87"),
+    ("direct3d", "vo", 2, None): (64, "d537957855470f35"),
+    ("rvo_circle", "orca", 1, 200): (200, "b72768ba2b230c0d"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(OLD_PATH_FINGERPRINTS, key=str))
+def test_new_path_replays_the_old_loop_bit_for_bit(case: tuple) -> None:
+    import hashlib
+
+    sc, method, runs, steps = case
+    r = run(sc, method, sensing="ideal", seed=11, runs=runs, steps=steps)
+    assert r.trajectories is not None and r.velocities is not None
+    digest = hashlib.sha256(
+        np.ascontiguousarray(r.trajectories).tobytes()
+        + np.ascontiguousarray(r.velocities).tobytes()
+    ).hexdigest()[:16]
+    assert (r.steps, digest) == OLD_PATH_FINGERPRINTS[case]
+
+
+@pytest.mark.parametrize("sensing", ["ideal", "representative"])
+def test_simulation_in_chunks_equals_run(sensing: str) -> None:
+    whole = run("four_agent", "ia", sensing=sensing, seed=[3, 8, 5])
+    sim = iavoid.Simulation("four_agent", "ia", sensing, seed=[3, 8, 5])
+    taken = [sim.step(k) for k in (1, 0, 7, 13)]
+    assert taken == [1, 0, 7, 13] and sim.steps == 21 and not sim.finished
+    mid = sim.result()
+    assert mid.steps == 21 and mid.trajectories is not None
+    assert mid.trajectories.shape[1] == 22
+    while sim.step(50):
+        pass
+    assert sim.finished and sim.step() == 0
+    end = sim.result()
+    assert end.steps == whole.steps
+    assert whole.trajectories is not None and end.trajectories is not None
+    assert np.array_equal(end.trajectories, whole.trajectories)
+    for key in METRICS:
+        if not key.startswith("solver_ms"):
+            assert np.array_equal(end.metrics[key], whole.metrics[key], equal_nan=True), key
+    # Unrecorded: state updated in place, the same metrics and final state.
+    bare = iavoid.Simulation("four_agent", "ia", sensing, seed=[3, 8, 5], record=False)
+    bare.step(bare.limit)
+    assert np.array_equal(bare.positions, end.trajectories[:, -1])
+    assert bare.result().trajectories is None
+    assert np.array_equal(bare.result().metrics["path_ratio"], end.metrics["path_ratio"], True)
+
+
+def test_simulation_views_are_read_only_and_current() -> None:
+    sim = iavoid.Simulation("direct3d", "vo", "ideal", seed=0, runs=2)
+    p0 = np.array(sim.positions)
+    sim.step(5)
+    assert not np.array_equal(sim.positions, p0)
+    for view in (sim.positions, sim.velocities, sim.headings):
+        assert not view.flags.writeable
+    assert sim.headings.shape == (2, sim.positions.shape[1], 2)
+
+
+@pytest.mark.parametrize("k", [-1, 1.5, "2", True])
+def test_simulation_step_rejects_bad_counts(k: object) -> None:
+    sim = iavoid.Simulation("four_agent", "orca", "ideal")
+    with pytest.raises(ValueError, match="k"):
+        sim.step(k)  # type: ignore[arg-type]
+    assert sim.steps == 0
+
+
+def test_simulation_rejects_bad_arguments_before_any_work() -> None:
+    with pytest.raises(ValueError, match="unknown method"):
+        iavoid.Simulation("four_agent", "nope")
+    with pytest.raises(ValueError, match="runs"):
+        iavoid.Simulation("four_agent", "orca", runs=0)
+    with pytest.raises(ValueError, match="steps"):
+        iavoid.Simulation("four_agent", "orca", steps=-2)
+    with pytest.raises(iavoid.InvalidArgumentError):
+        iavoid.Simulation("four_agent", "orca", params={"time_horizon": -1.0})

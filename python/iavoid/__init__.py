@@ -15,7 +15,7 @@ from iavoid.observations import Observations
 from iavoid.presets import IA_ROBUST
 from iavoid.scenarios import Scenario, ScenarioError
 from iavoid.sensors import SensorModel
-from iavoid.simulate import Result, run
+from iavoid.simulate import Result, Simulation, run
 from iavoid.solvers import METHODS, avoid, hrvo, ia_explain, neighbors, orca, rvo, vo
 
 __all__ = [
@@ -28,6 +28,7 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "SensorModel",
+    "Simulation",
     "__version__",
     "avoid",
     "hrvo",

@@ -333,101 +333,238 @@ def run(
     Returns:
         A :class:`Result`.
     """
-    if isinstance(params, str):
-        chosen = _presets.preset(params)
-        if method != "ia" and getattr(method, "__name__", None) != "ia":
-            raise ValueError(f"params: preset {params!r} is for method 'ia', got {method!r}")
-        params, guidance = chosen.resolve(guidance)
-    sc = get(scenario)
-    if turn_rate is not None:
-        sc = sc.with_params(turn_rate=turn_rate)
-    if scenario_params:
-        sc = sc.with_params(**dict(scenario_params))
-    if guidance is not None:
-        sc = sc.with_params(guidance=guidance)
-    sensing_name, model = _resolve_sensing(sc, sensing)
-    gens, seeds = _generators(seed, runs)
-    bsz, n, dim = len(gens), sc.n_agents, sc.dim
-    limit = sc.max_steps if steps is None else _integer("steps", steps)
-    if not deadlock_time > 0:
-        raise ValueError(f"deadlock_time must be > 0 (inf: never), got {deadlock_time!r}")
-    if limit < 0:
-        raise ValueError(f"steps must be >= 0, got {limit}")
-    # More neighbour slots than other agents are always empty (the native API
-    # clamps the same way); a huge max_neighbors must not size the arrays.
-    k = min(sc.max_neighbors, max(n - 1, 1))
-    per_run = n * (dim * 8 * 64 + k * (dim + 4) * 8 * 4)
-    if record:
-        per_run += (limit + 1) * n * (dim * 16 + 16)
-    _check_batch_memory(bsz, per_run)
-    if isinstance(method, str):
-        if method not in METHODS:
-            raise ValueError(f"unknown method {method!r} (known: {', '.join(METHODS)})")
-        method_name = method
-        solver = _native_solver(method)
-    else:
-        method_name = getattr(method, "__name__", "custom")
-        solver = method
-    solver_params: Dict[str, Any] = dict(sc.solver_params.get(method_name, {}))
-    if params:
-        solver_params.update(params)
-    if isinstance(method, str):
-        # Bad solver parameters fail now, before any work: one empty batch
-        # (no agents) goes through the solver's full argument validation.
-        solver(
-            _empty_observation(dim),
-            radius=sc.radius[:0][None],
-            max_speed=sc.max_speed[:0][None],
-            dt=sc.dt,
-            **solver_params,
-        )
-
-    # Initial conditions (perturbation drawn first from each run's generator).
-    w = sc.waypoints.shape[1]
-    z = [
-        (g.standard_normal((n, dim)), g.standard_normal((n, w, dim)), g.standard_normal((n, dim)))
-        for g in gens
-    ]
-    if perturb:
-        zp = np.stack([a for a, _, _ in z])
-        zw = np.stack([b for _, b, _ in z])
-        zv = np.stack([c for _, _, c in z])
-        pos0, wps, vel0 = sc.perturbed(zp, zw, zv)
-    else:
-        pos0 = np.broadcast_to(sc.positions, (bsz, n, dim)).copy()
-        wps = np.broadcast_to(sc.waypoints, (bsz, n, w, dim)).copy()
-        vel0 = np.broadcast_to(sc.velocities, (bsz, n, dim)).copy()
-    counts = np.asarray(sc.waypoint_counts)
-    radius = np.broadcast_to(sc.radius, (bsz, n)).copy()
-    vmax = np.broadcast_to(sc.max_speed, (bsz, n)).copy()
-    vpref = np.broadcast_to(sc.pref_speed, (bsz, n)).copy()
-    reach = np.broadcast_to(sc.reach_distance, (bsz, n))
-    noise = _NoiseStream(gens, (n, _sensors.noise_size(dim, k)))
-
-    state = _agents.AgentState.start(pos0, vel0)
-    acc = MetricsAccumulator(
-        pos0, wps, counts, radius, sc.dt, sc.tolerance, deadlock_time=deadlock_time
+    sim = Simulation(
+        scenario,
+        method,
+        sensing,
+        seed,
+        runs,
+        params,
+        guidance,
+        steps=steps,
+        record=record,
+        perturb=perturb,
+        ignore_idle=ignore_idle,
+        turn_rate=turn_rate,
+        scenario_params=scenario_params,
+        code_position_lag=code_position_lag,
+        deadlock_time=deadlock_time,
+        stop_when_stuck=stop_when_stuck,
     )
-    memory: Optional[_sensors.SensorMemory] = None
-    if model.velocity_model == "differenced":
-        memory = _sensors.SensorMemory(
-            ids=np.full((bsz, n, k), -1, dtype=np.int64), box=np.zeros((bsz, n, k, dim, 2))
-        )
-    native_neighbors = _native().neighbors
-    rec_p: List[FloatArray] = [state.position]
-    rec_v: List[FloatArray] = [state.velocity]
-    rec_d: List[BoolArray] = [state.done]
-    rec_s: List[FloatArray] = [acc.separation.copy()]
-    finished = np.zeros(bsz, dtype=bool)
+    sim.step(sim.limit)
+    return sim.result()
 
-    step = 0
-    for step in range(1, limit + 1):
+
+class Simulation:
+    """A persistent simulation: :func:`run`'s state between steps.
+
+    ``Simulation(scenario, method, sensing, seed, runs, params, guidance, **options)``
+    takes :func:`run`'s arguments (the options are its keyword arguments); ``step(k)``
+    advances ``k`` steps, ``result()`` gives the :class:`Result` so far.  The state
+    arrays are updated in place (copied only when recording), and read-only views of
+    them are exposed.  Stepping to the end gives exactly :func:`run`'s numbers.
+
+    >>> sim = Simulation("four_agent", "orca", "ideal", seed=1, runs=2)
+    >>> sim.step(10)
+    10
+    >>> sim.positions.shape, sim.steps
+    ((2, 4, 2), 10)
+    >>> sim.positions[0, 0, 0] = 1.0
+    Traceback (most recent call last):
+    ...
+    ValueError: assignment destination is read-only
+    >>> sim.step(sim.limit) > 0 and sim.finished
+    True
+    >>> r = sim.result()
+    >>> r.steps == sim.steps and r.trajectories.shape[1] == sim.steps + 1
+    True
+    """
+
+    def __init__(
+        self,
+        scenario: Union[str, Scenario],
+        method: Union[str, Solver],
+        sensing: Union[str, SensorModel] = "representative",
+        seed: Union[int, Sequence[int]] = 0,
+        runs: Optional[int] = None,
+        params: Union[None, str, Mapping[str, Any]] = None,
+        guidance: Optional[str] = None,
+        *,
+        steps: Optional[int] = None,
+        record: bool = True,
+        perturb: bool = True,
+        ignore_idle: bool = True,
+        turn_rate: Optional[float] = None,
+        scenario_params: Optional[Mapping[str, Any]] = None,
+        code_position_lag: bool = False,
+        deadlock_time: float = 20.0,
+        stop_when_stuck: bool = False,
+    ) -> None:
+        if isinstance(params, str):
+            chosen = _presets.preset(params)
+            if method != "ia" and getattr(method, "__name__", None) != "ia":
+                raise ValueError(f"params: preset {params!r} is for method 'ia', got {method!r}")
+            params, guidance = chosen.resolve(guidance)
+        sc = get(scenario)
+        if turn_rate is not None:
+            sc = sc.with_params(turn_rate=turn_rate)
+        if scenario_params:
+            sc = sc.with_params(**dict(scenario_params))
+        if guidance is not None:
+            sc = sc.with_params(guidance=guidance)
+        sensing_name, model = _resolve_sensing(sc, sensing)
+        gens, seeds = _generators(seed, runs)
+        bsz, n, dim = len(gens), sc.n_agents, sc.dim
+        limit = sc.max_steps if steps is None else _integer("steps", steps)
+        if not deadlock_time > 0:
+            raise ValueError(f"deadlock_time must be > 0 (inf: never), got {deadlock_time!r}")
+        if limit < 0:
+            raise ValueError(f"steps must be >= 0, got {limit}")
+        # More neighbour slots than other agents are always empty (the native API
+        # clamps the same way); a huge max_neighbors must not size the arrays.
+        k = min(sc.max_neighbors, max(n - 1, 1))
+        per_run = n * (dim * 8 * 64 + k * (dim + 4) * 8 * 4)
+        if record:
+            per_run += (limit + 1) * n * (dim * 16 + 16)
+        _check_batch_memory(bsz, per_run)
+        if isinstance(method, str):
+            if method not in METHODS:
+                raise ValueError(f"unknown method {method!r} (known: {', '.join(METHODS)})")
+            method_name = method
+            solver = _native_solver(method)
+        else:
+            method_name = getattr(method, "__name__", "custom")
+            solver = method
+        solver_params: Dict[str, Any] = dict(sc.solver_params.get(method_name, {}))
+        if params:
+            solver_params.update(params)
+        if isinstance(method, str):
+            # Bad solver parameters fail now, before any work: one empty batch
+            # (no agents) goes through the solver's full argument validation.
+            solver(
+                _empty_observation(dim),
+                radius=sc.radius[:0][None],
+                max_speed=sc.max_speed[:0][None],
+                dt=sc.dt,
+                **solver_params,
+            )
+
+        # Initial conditions (perturbation drawn first from each run's generator).
+        w = sc.waypoints.shape[1]
+        z = [
+            (
+                g.standard_normal((n, dim)),
+                g.standard_normal((n, w, dim)),
+                g.standard_normal((n, dim)),
+            )
+            for g in gens
+        ]
+        if perturb:
+            zp = np.stack([a for a, _, _ in z])
+            zw = np.stack([b for _, b, _ in z])
+            zv = np.stack([c for _, _, c in z])
+            pos0, wps, vel0 = sc.perturbed(zp, zw, zv)
+        else:
+            pos0 = np.broadcast_to(sc.positions, (bsz, n, dim)).copy()
+            wps = np.broadcast_to(sc.waypoints, (bsz, n, w, dim)).copy()
+            vel0 = np.broadcast_to(sc.velocities, (bsz, n, dim)).copy()
+        counts = np.asarray(sc.waypoint_counts)
+        radius = np.broadcast_to(sc.radius, (bsz, n)).copy()
+        vmax = np.broadcast_to(sc.max_speed, (bsz, n)).copy()
+        vpref = np.broadcast_to(sc.pref_speed, (bsz, n)).copy()
+        reach = np.broadcast_to(sc.reach_distance, (bsz, n))
+        noise = _NoiseStream(gens, (n, _sensors.noise_size(dim, k)))
+
+        state = _agents.AgentState.start(pos0, vel0)
+        acc = MetricsAccumulator(
+            pos0, wps, counts, radius, sc.dt, sc.tolerance, deadlock_time=deadlock_time
+        )
+        memory: Optional[_sensors.SensorMemory] = None
+        if model.velocity_model == "differenced":
+            memory = _sensors.SensorMemory(
+                ids=np.full((bsz, n, k), -1, dtype=np.int64), box=np.zeros((bsz, n, k, dim, 2))
+            )
+        native_neighbors = _native().neighbors
+        rec_p: List[FloatArray] = [state.position]
+        rec_v: List[FloatArray] = [state.velocity]
+        rec_d: List[BoolArray] = [state.done]
+        rec_s: List[FloatArray] = [acc.separation.copy()]
+        finished = np.zeros(bsz, dtype=bool)
+
+        self.limit = limit
+        self.record = record
+        self._ignore_idle = ignore_idle
+        self._stop_when_stuck = stop_when_stuck
+        self._code_position_lag = code_position_lag
+        self._sc, self._model, self._sensing_name = sc, model, sensing_name
+        self._seeds, self._solver, self._method_name = seeds, solver, method_name
+        self._solver_params = solver_params
+        self._k, self._wps, self._counts = k, wps, counts
+        self._radius, self._vmax, self._vpref, self._reach = radius, vmax, vpref, reach
+        self._noise, self._state, self._acc, self._memory = noise, state, acc, memory
+        self._native_neighbors = native_neighbors
+        self._rec = (rec_p, rec_v, rec_d, rec_s)
+        self._finished = finished
+        self._t = 0
+        self._over = limit == 0
+
+    @property
+    def steps(self) -> int:
+        """Steps simulated so far (the longest run)."""
+        return self._t
+
+    @property
+    def finished(self) -> bool:
+        """True once every run has finished or the cycle limit is reached."""
+        return self._over
+
+    @property
+    def positions(self) -> FloatArray:
+        """(B, N, D) true positions now (a read-only view)."""
+        return _read_only(self._state.position)
+
+    @property
+    def velocities(self) -> FloatArray:
+        """(B, N, D) true velocities now (a read-only view)."""
+        return _read_only(self._state.velocity)
+
+    @property
+    def headings(self) -> FloatArray:
+        """(B, N, 2) heading angles (yaw, pitch) now; pitch is 0 in 2D."""
+        return _read_only(np.stack([self._state.yaw, self._state.pitch], axis=-1))
+
+    def step(self, k: int = 1) -> int:
+        """Advance up to ``k`` steps (fewer once every run is done or at the limit);
+        returns how many were taken."""
+        k = _integer("k", k)
+        if k < 0:
+            raise ValueError(f"k must be >= 0, got {k}")
+        taken = 0
+        while taken < k and not self._over:
+            if not self._advance():
+                break
+            taken += 1
+        return taken
+
+    def _advance(self) -> bool:
+        """One step of the runs still going; False (and nothing done) if none is."""
+        sc, model, state, acc = self._sc, self._model, self._state, self._acc
+        finished, memory, noise = self._finished, self._memory, self._noise
+        k, wps, counts, n, dim = self._k, self._wps, self._counts, sc.n_agents, sc.dim
+        radius, vmax, vpref, reach = self._radius, self._vmax, self._vpref, self._reach
+        solver, solver_params, method_name = self._solver, self._solver_params, self._method_name
+        native_neighbors, record = self._native_neighbors, self.record
+        ignore_idle, code_position_lag = self._ignore_idle, self._code_position_lag
+        stop_when_stuck = self._stop_when_stuck
+        rec_p, rec_v, rec_d, rec_s = self._rec
         finished |= state.done.all(axis=1)
         if stop_when_stuck:
             finished |= (state.done | acc.stuck()).all(axis=1)
         if finished.all():
-            step -= 1
-            break
+            self._over = True
+            return False
+        self._t += 1
+        step = self._t
         # Only the runs still going are simulated (finished runs stay frozen).
         a = np.flatnonzero(~finished)
         sub = _agents.AgentState(
@@ -508,40 +645,65 @@ def run(
         goal = _agents.current_waypoint(wps[a], sub.waypoint_index, counts)
         gap = _norm(sub.position - goal)
         acc.update(sub.position, sub.waypoint_index, sub.done, gap, runs=a)
+        # Recorded arrays stay intact: the new state is a copy when recording.
+        put = _put if record else _put_in_place
         state = _agents.AgentState(
-            position=_put(state.position, a, sub.position),
-            velocity=_put(state.velocity, a, sub.velocity),
-            yaw=_put(state.yaw, a, sub.yaw),
-            pitch=_put(state.pitch, a, sub.pitch),
-            waypoint_index=_put(state.waypoint_index, a, sub.waypoint_index),
-            done=_put(state.done, a, sub.done),
+            position=put(state.position, a, sub.position),
+            velocity=put(state.velocity, a, sub.velocity),
+            yaw=put(state.yaw, a, sub.yaw),
+            pitch=put(state.pitch, a, sub.pitch),
+            waypoint_index=put(state.waypoint_index, a, sub.waypoint_index),
+            done=put(state.done, a, sub.done),
         )
+        self._state = state
         if record:
             rec_p.append(state.position)
             rec_v.append(moved_with)
             rec_d.append(state.done)
             rec_s.append(acc.separation.copy())
-    else:
-        step = limit
+        if self._t >= self.limit:
+            self._over = True
+        return True
 
-    result = Result(
-        scenario=sc,
-        method=method_name,
-        sensing_name=sensing_name,
-        sensing=model,
-        seeds=seeds,
-        dt=sc.dt,
-        steps=step,
-        metrics=acc.result(),
-        waypoints=wps,
-        params=solver_params,
-    )
-    if record:
-        result.trajectories = np.stack(rec_p, axis=1)
-        result.velocities = np.stack(rec_v, axis=1)
-        result.done = np.stack(rec_d, axis=1)
-        result.separation = np.stack(rec_s, axis=1)
-    return result
+    def result(self) -> Result:
+        """The :class:`Result` of the steps so far (metrics as of now)."""
+        sc, acc, record, wps = self._sc, self._acc, self.record, self._wps
+        seeds, model, sensing_name = self._seeds, self._model, self._sensing_name
+        method_name, solver_params = self._method_name, self._solver_params
+        rec_p, rec_v, rec_d, rec_s = self._rec
+
+        result = Result(
+            scenario=sc,
+            method=method_name,
+            sensing_name=sensing_name,
+            sensing=model,
+            seeds=seeds,
+            dt=sc.dt,
+            steps=self._t,
+            metrics=acc.result(),
+            waypoints=wps,
+            params=solver_params,
+        )
+        if record:
+            result.trajectories = np.stack(rec_p, axis=1)
+            result.velocities = np.stack(rec_v, axis=1)
+            result.done = np.stack(rec_d, axis=1)
+            result.separation = np.stack(rec_s, axis=1)
+        return result
+
+
+def _read_only(a: NDArray[Any]) -> NDArray[Any]:
+    """A view of ``a`` that cannot be written through."""
+    v = a.view()
+    v.flags.writeable = False
+    return v
+
+
+def _put_in_place(full: NDArray[Any], rows: IntArray, values: NDArray[Any]) -> NDArray[Any]:
+    """``full[rows] = values`` in place (``full`` itself returned)."""
+    if values is not full:
+        full[rows] = values
+    return full
 
 
 def _put(full: NDArray[Any], rows: IntArray, values: NDArray[Any]) -> NDArray[Any]:
