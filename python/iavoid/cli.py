@@ -141,8 +141,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
     # Everything that can be checked is checked before the simulation runs.
     if args.plot is not None and args.runs >= 1 and not 0 <= args.plot_run < args.runs:
         raise ValueError(f"--plot-run must be in [0, {args.runs}), got {args.plot_run}")
-    if args.plot is not None:
+    if args.plot is not None or args.animate is not None:
         _montecarlo.require("matplotlib", "sim")
+    if args.animate is not None and not args.animate.lower().endswith((".gif", ".mp4")):
+        raise ValueError(f"--animate must name a .gif or .mp4 file, got {args.animate}")
     if args.csv is not None:
         _montecarlo.require("pandas", "sim")
     scenario = _scenarios.get(args.scenario)
@@ -160,7 +162,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         seed=args.seed,
         runs=args.runs,
         steps=args.steps,
-        record=args.plot is not None,
+        record=args.plot is not None or args.animate is not None,
         perturb=not args.no_perturb,
         ignore_idle=not args.keep_idle,
         turn_rate=args.turn_rate,
@@ -177,6 +179,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
         trajectory_figure(result, run=args.plot_run, path=args.plot)
         print(f"figure written to {args.plot}")
+    if args.animate is not None:
+        result.animate(args.animate, run=args.plot_run, boxes=args.animate_boxes)
+        print(f"animation written to {args.animate}")
     if args.csv is not None:
         result.summary().to_csv(args.csv, index=False)
         print(f"per-run metrics written to {args.csv}")
@@ -232,7 +237,13 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--runs", type=int, default=1)
     run.add_argument("--steps", type=int, default=None, help="cycle limit (scenario default)")
     run.add_argument("--plot", default=None, metavar="PNG", help="write a trajectory figure")
-    run.add_argument("--plot-run", type=int, default=0, help="which run to plot (0)")
+    run.add_argument("--plot-run", type=int, default=0, help="which run to plot/animate (0)")
+    run.add_argument(
+        "--animate", default=None, metavar="GIF|MP4", help="write an animation (.mp4: ffmpeg)"
+    )
+    run.add_argument(
+        "--animate-boxes", action="store_true", help="draw the sensing boxes in the animation"
+    )
     run.add_argument("--csv", default=None, help="write the per-run metrics (needs pandas)")
     run.add_argument("--turn-rate", type=float, default=None, help="heading-rate limit, rad/s")
     run.add_argument("--no-perturb", action="store_true", help="exact table initial conditions")

@@ -254,6 +254,12 @@ class Result:
             self.rows(), columns=["scenario", "method", "sensing", "run", "seed", *METRICS]
         )
 
+    def animate(self, path: Any, run: int = 0, **options: Any) -> Any:
+        """Write run ``run`` as a GIF (or MP4 with ffmpeg); see :func:`iavoid.animate.animate`."""
+        from iavoid.animate import animate
+
+        return animate(self, path, run, **options)
+
     def mean(self) -> Dict[str, float]:
         """Each metric averaged over runs (NaNs ignored; NaN if all are NaN)."""
         out = {}
