@@ -12,7 +12,7 @@ $(PY):
 
 # One release build of the extension, installed into the venv with the test extras.
 build: $(PY)
-	$(VENV)/bin/maturin develop --release --extras test,sim,mc,dask -q
+	$(VENV)/bin/maturin develop --release --extras test,sim,mc,dask,env -q
 
 demo: build
 	$(PY) -m iavoid demo
