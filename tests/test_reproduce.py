@@ -318,3 +318,14 @@ def test_our_numbers_are_finite(small_report: Path) -> None:
     for col in ("collisions", "waypoints", "min_separation", "solver_ms_mean"):
         assert np.all(np.isfinite(df[col].to_numpy())), col
     assert all(math.isfinite(x) for x in df["seed"].astype(float))
+
+
+def test_scalability_section_shows_the_thesis_points(small_report: Path) -> None:
+    text = (small_report / "README.md").read_text(encoding="utf-8")
+    section = text.split("## Scalability")[1].split("\n## ")[0]
+    row = next(ln for ln in section.splitlines() if ln.startswith("| thesis: ORCA B |"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[2] == "0.484 (Table 6.4)" and cells[3] == "–"  # n = 2 given, n = 3 not
+    row = next(ln for ln in section.splitlines() if ln.startswith("| thesis: 3D IA B |"))
+    assert [c.strip() for c in row.strip("|").split("|")][2:4] == ["0 (Table 7.6)"] * 2
+    assert "effective up to six agents" in section

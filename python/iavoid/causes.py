@@ -303,7 +303,10 @@ def markdown(
         "Each experiment reruns the thesis rows it concerns with one option of "
         "`iavoid.run` (never a default) and the same seeds. A row is *explained* when the "
         "rerun's 95 % interval holds the thesis's value (within its printed precision). "
-        "Cells: thesis / ours by default / ours with the option (mean [95 % interval]).",
+        "Cells: thesis / ours by default / ours with the option (mean [95 % interval]). "
+        "Only the rows that differ by default are rerun. Several hypotheses are tried per "
+        "row, so a match by one of them is evidence, not proof: the count of matches per "
+        "experiment shows which reference-code setting explains the tables consistently.",
         "",
     ]
     for d in done:
@@ -316,14 +319,16 @@ def markdown(
         lines += [f"({d.seconds:.1f} s of compute).", ""]
         header = ["Table", "Row", "Metric", "Thesis", "Ours (default)", "Ours (option)", "Match"]
         out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+        hits = total = 0
         for t, r, stats in d.rows:
             for col, (mean, lo, hi) in stats.items():
                 dm = default_stats.get((t.number, r.method, r.sensing, r.scenario, col))
                 dtext = "–" if dm is None else f"{dm[0]:.3f} [{dm[1]:.3f}, {dm[2]:.3f}]"
                 ok = verdict(r.values[col], mean, lo, hi, decimals=t.decimals) == "match"
+                hits, total = hits + ok, total + 1
                 out.append(
                     f"| {t.number} | {r.label} ({r.condition}) | {col} | {r.values[col]:g} | "
                     f"{dtext} | {mean:.3f} [{lo:.3f}, {hi:.3f}] | {'yes' if ok else 'no'} |"
                 )
-        lines += out + [""]
+        lines += out + ["", f"The rerun matches {hits} of the {total} numbers it reran.", ""]
     return "\n".join(lines)

@@ -618,7 +618,7 @@ def _trajectory(
 def _sweep_figure(
     sweep_frames: List[Tuple[Sweep, Any, float]],
     path: Path,
-    thesis: Mapping[Tuple[str, str, int], float],
+    thesis: Mapping[Tuple[str, str, int, int], List[Tuple[float, str]]],
 ) -> None:
     figure = _figure_module()
 
@@ -646,26 +646,56 @@ def _sweep_figure(
                 label=f"ours: {sw.name}",
             )
             for n in sw.counts:
-                ref = thesis.get((sw.method, sw.sensing, n if sw.dim == 2 else -n))
-                if ref is not None:
-                    ax.plot([n], [ref], marker="*", ms=12, color=colour, ls="none")
+                for value, source in thesis.get((sw.method, sw.sensing, sw.dim, n), []):
+                    marker = "*" if source != "Table 6.8" else "P"
+                    ax.plot([n], [value], marker=marker, ms=11, color=colour, ls="none")
+            for dim, upto, _ in THESIS_CURVE_TEXT:
+                if sw.method == "ia" and sw.dim == dim:
+                    ax.plot([2, upto], [0, 0], ":", lw=3, color=colour, alpha=0.6)
         ax.set_xlabel("agents")
         ax.set_ylabel("mean collisions per run")
-        ax.set_title(f"as thesis Fig. {g} (stars: thesis tables)")
+        ax.set_title(f"as thesis Fig. {g}", fontsize=9)
+        ax.text(
+            0.01,
+            0.99,
+            "thesis: * Tables 6.2/6.4/7.6, P Table 6.8; dotted: its text's 'effective' range",
+            transform=ax.transAxes,
+            fontsize=6,
+            va="top",
+        )
         ax.legend(fontsize=7)
     fig.savefig(path, dpi=110)
 
 
-def _thesis_points() -> Dict[Tuple[str, str, int], float]:
-    """Thesis mean collisions at the agent counts its tables cover (ten agents: Tables 6.2
-    and 6.8; 3D: Table 7.6's 2- and 3-agent cases, keyed by -n)."""
-    out: Dict[Tuple[str, str, int], float] = {}
+#: What the thesis's text says about the IA curves where it gives no numbers:
+#: (dim, largest n it calls effective, the claim).
+THESIS_CURVE_TEXT = (
+    (2, 6, "section 6.6.4: effective up to six agents, worse beyond (no numbers)"),
+    (3, 9, "section 7.6.5: effective up to nine agents, collisions at ten (no numbers)"),
+)
+
+
+def thesis_curve_points() -> Dict[Tuple[str, str, int, int], List[Tuple[float, str]]]:
+    """The thesis's mean collisions on the scalability curves, where its tables give them:
+    (method, sensing, dim, n) -> [(value, source)]. Ten agents: Tables 6.2 and 6.8 (which
+    disagree); two agents: Table 6.4's head-on pair (the 2-agent ring) and Table 7.6's
+    direct3d; three agents in 3D: Table 7.6's concentric conflict. Elsewhere the thesis
+    gives only its figures (see :data:`THESIS_CURVE_TEXT`).
+
+    >>> p = thesis_curve_points()
+    >>> p[("orca", "representative", 2, 10)]
+    [(6.881, 'Table 6.2'), (1.98, 'Table 6.8')]
+    >>> p[("ia", "representative", 3, 3)]
+    [(0.0, 'Table 7.6')]
+    """
+    where = {"ten_agent": (2, 10), "direct2d": (2, 2), "direct3d": (3, 2), "three_agent3d": (3, 3)}
+    out: Dict[Tuple[str, str, int, int], List[Tuple[float, str]]] = {}
     for t in thesis_tables():
         for r in t.rows:
-            if r.scenario == "ten_agent":
-                out.setdefault((r.method, r.sensing, 10), r.values["collisions"])
-            elif t.number == "7.6" and r.scenario == "three_agent3d":
-                out[(r.method, r.sensing, -3)] = r.values["collisions"]
+            if r.scenario in where:
+                dim, n = where[r.scenario]
+                key = (r.method, r.sensing, dim, n)
+                out.setdefault(key, []).append((r.values["collisions"], f"Table {t.number}"))
     return out
 
 
@@ -711,7 +741,7 @@ def _draw_figures(
         figs[n] = items
     if sweep_frames:
         name = "scalability_collisions.png"
-        _sweep_figure(sweep_frames, fig_dir / name, _thesis_points())
+        _sweep_figure(sweep_frames, fig_dir / name, thesis_curve_points())
         figs["scalability"] = [("Mean collisions against agent count", f"figures/{name}")]
     return figs
 
@@ -886,17 +916,28 @@ def render(
             "",
             "Concentric scenario (`concentric:N`, ring 10 m, antipodal waypoints at 20 m) for "
             "the 2D methods; 3D IA on a ring of N agents at one altitude (Table 7.5 "
-            "generalised). The thesis gives these only as figures (6.8, 6.23, 7.13); stars "
-            "mark the points its tables give (ten agents: Tables 6.2 and 6.8; 3D: Table 7.6).",
+            "generalised). The thesis gives these curves only as figures (6.8, 6.23, 7.13), "
+            "without their numbers; its tables give some points (ten agents: Tables 6.2 and "
+            "6.8, which disagree; two agents: Table 6.4's head-on pair and Table 7.6's "
+            "direct3d; three agents in 3D: Table 7.6), shown in the figure and in the "
+            "*thesis* rows below (– where it gives none). Its text on the IA curves: "
+            + "; ".join(f"{dim}D IA, {claim}" for dim, _, claim in THESIS_CURVE_TEXT)
+            + ".",
             "",
         ]
         counts = sorted({n for sw, _, _ in sweep_frames for n in sw.counts})
+        points = thesis_curve_points()
         rows = []
         for sw, frame, _ in sweep_frames:
             means = frame.groupby("agents")["collisions"].mean()
             rows.append(
                 [sw.name, f"Fig. {sw.figure}"]
                 + [_fmt(float(means[n]), 2) if n in means.index else "" for n in counts]
+            )
+            given = [points.get((sw.method, sw.sensing, sw.dim, n), []) for n in counts]
+            rows.append(
+                [f"thesis: {sw.name}", "tables"]
+                + [" / ".join(f"{v:g} ({src})" for v, src in g) if g else "–" for g in given]
             )
         lines += [_md_table(["Curve", "Thesis figure"] + [str(n) for n in counts], rows), ""]
         for caption, rel in figs.get("scalability", []):

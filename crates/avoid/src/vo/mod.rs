@@ -11,6 +11,18 @@
 //!   at the apex, chosen so the agent keeps to the side of the RVO's centre
 //!   line its velocity is already on (2D only).
 //!
+//! **HRVO against the authors' library** (snape/HRVO at 1a13e4d, built in
+//! double precision; candidates, validity test and selection otherwise agree
+//! decision for decision). Three deliberate deviations, each where ours
+//! follows the paper's geometry or what a sensing agent can know:
+//! (1) the side comes from the current velocities, det(p, v_i − v_j), as in
+//! Snape et al. 2011; the library uses both agents' *preferred* velocities,
+//! which an agent observing its neighbours cannot see; (2) on the second
+//! branch the library's apex has the opposite sign and leaves the RVO edge
+//! (see `apex::hrvo`; tested: the apex lies on both lines); (3) when no
+//! candidate is free, ours takes the least-penetrating one, the library the
+//! candidate whose first violated cone has the largest index.
+//!
 //! Cones are not truncated by a time horizon: the thesis's VO family (and its
 //! reference code) uses untruncated cones, and so do we. Overlapping agents
 //! (‖p‖ ≤ R) get a half-plane/half-space instead of a cone, like RVO2 and
