@@ -326,6 +326,8 @@ def test_scalability_section_shows_the_thesis_points(small_report: Path) -> None
     row = next(ln for ln in section.splitlines() if ln.startswith("| thesis: ORCA B |"))
     cells = [c.strip() for c in row.strip("|").split("|")]
     assert cells[2] == "0.484 (Table 6.4)" and cells[3] == "–"  # n = 2 given, n = 3 not
-    row = next(ln for ln in section.splitlines() if ln.startswith("| thesis: 3D IA B |"))
-    assert [c.strip() for c in row.strip("|").split("|")][2:4] == ["0 (Table 7.6)"] * 2
     assert "effective up to six agents" in section
+    points = reproduce.thesis_curve_points()
+    assert points[("ia", "representative", 3, 2)] == [(0.0, "Table 7.6")]
+    assert points[("ia", "representative", 2, 10)] == [(3.94, "Table 6.8")]
+    assert ("ia", "representative", 2, 6) not in points  # the thesis gives no number there

@@ -120,13 +120,14 @@ EXPERIMENTS: Tuple[Experiment, ...] = (
     Experiment(
         "code-vo-noise",
         "VO family with the reference code's sensing",
-        "At the thesis's time (OpenMAS b985084, April 2020) the reference code's VO-family "
-        "agents used its 'custom' sensor parameters (objects/agent_2D_VO.m, "
-        "GetCustomSensorParameters: sigma_v = 0.1 m/s, not Table 6.1's 0.5), and those only "
-        "reach the agent's own velocity reading, as a biased uniform sigma_v U[0, 1) per "
-        "body axis (objects/agent.m, GetAgentMeasurements: `rand`, not `randn`); the "
-        "neighbours' positions and velocities it reads are exact. Rerun the condition-B "
-        "rows under the scenarios' `code` sensing condition (iavoid.sensors.REFERENCE_CODE).",
+        "From October 2019 to the thesis's submission (OpenMAS 8f5f91c to b985084) the "
+        "reference code's VO-family agents used its 'custom' sensor parameters "
+        "(objects/agent_2D_VO.m, GetCustomSensorParameters: sigma_v = 0.1 m/s, not "
+        "Table 6.1's 0.5), and those only reach the agent's own velocity reading, as a "
+        "biased uniform sigma_v U[0, 1) per body axis (objects/agent.m, "
+        "GetAgentMeasurements: `rand`, not `randn`); the neighbours' positions and "
+        "velocities it reads are exact. Rerun the condition-B rows under the scenarios' "
+        "`code` sensing condition (iavoid.sensors.REFERENCE_CODE).",
         {},
         _rows(methods=VO_FAMILY, sensing=("representative",)),
         sensing="code",
