@@ -13,6 +13,8 @@ Built in (``names()``):
 ``sphere:N``              N agents spread evenly on a 10 m sphere, antipodal waypoints at 15 m
 ``rvo_circle``            RVO2's Circle example: 250 agents on a 200 m circle
 ``rvo_sphere``            RVO2-3D's Sphere example: ~800 agents on a 100 m sphere
+``crowd:N``               N agents placed uniformly at a fixed density (2D), random goals
+``crowd3d:N``             the same in 3D
 ========================  ================================================================
 
 The fixed thesis scenarios are TOML files in this package (``iavoid/scenarios/*.toml``,
@@ -541,7 +543,7 @@ def _assemble(
     *,
     positions: Any,
     velocities: Any,
-    waypoints: List[List[List[float]]],
+    waypoints: Union[List[List[List[float]]], FloatArray],
     radius: Any,
     max_speed: Any,
     pref_speed: Any,
@@ -549,17 +551,23 @@ def _assemble(
     sensing: Optional[Dict[str, SensorModel]] = None,
     **kwargs: Any,
 ) -> Scenario:
-    """Pad waypoint lists to a common length and freeze the arrays."""
+    """Pad waypoint lists to a common length and freeze the arrays (an ``(N, W, D)``
+    array of waypoints is taken as it is, every agent using all W)."""
     n = len(waypoints)
     dim = int(kwargs["dim"])
-    counts = [len(w) for w in waypoints]
-    width = max(counts)
-    padded = [list(w) + [w[-1]] * (width - len(w)) for w in waypoints]
+    if isinstance(waypoints, np.ndarray):
+        counts = [waypoints.shape[1]] * n
+        padded_array = np.asarray(waypoints, dtype=np.float64)
+    else:
+        counts = [len(w) for w in waypoints]
+        width = max(counts)
+        padded = [list(w) + [w[-1]] * (width - len(w)) for w in waypoints]
+        padded_array = np.array(padded, dtype=np.float64).reshape(n, width, dim)
     names_ = agent_names if agent_names is not None else [f"agent{i + 1}" for i in range(n)]
     return Scenario(
         positions=_frozen(positions),
         velocities=_frozen(velocities),
-        waypoints=_frozen(np.array(padded, dtype=np.float64).reshape(n, width, dim)),
+        waypoints=_frozen(padded_array),
         waypoint_counts=_frozen(counts, np.int64),
         radius=_frozen(np.broadcast_to(np.asarray(radius, dtype=np.float64), (n,))),
         max_speed=_frozen(np.broadcast_to(np.asarray(max_speed, dtype=np.float64), (n,))),
@@ -797,22 +805,86 @@ def rvo_sphere() -> Scenario:
     )
 
 
+def crowd(n: int, *, dim: int = 2, spacing: Optional[float] = None) -> Scenario:
+    """N agents placed uniformly at a fixed density, each flying to a random goal.
+
+    The agents fill a square (2D) or cube (3D) lattice of pitch ``spacing`` (default
+    4 m in 2D, 5 m in 3D: the density does not change with N), each jittered by up to
+    +-30 % of the pitch (so no two start closer than 40 % of it), with goals drawn
+    uniformly over the same region; the draws are fixed by N (``SeedSequence([N, dim])``).
+    Agents as in RVO2's examples (radius 0.5 m, max speed 2 m/s, preferred 1.5 m/s
+    slowing over the last metre, neighbour distance 10 m, 10 neighbours, holonomic,
+    avoiding on at their goals); a benchmark world for large N (``crowd:100000``).
+
+    >>> s = crowd(9)
+    >>> s.n_agents, s.dim, float(s.positions.max() - s.positions.min()) < 12.0 + 2.5
+    (9, 2, True)
+    >>> crowd(27, dim=3).waypoints.shape
+    (27, 1, 3)
+    """
+    if not isinstance(n, int) or isinstance(n, bool) or n < 2:
+        raise ScenarioError("n", f"crowd needs an integer number of agents >= 2, got {n!r}")
+    if dim not in (2, 3):
+        raise ScenarioError("dim", f"crowd exists in 2D and 3D, got {dim!r}")
+    pitch = float(spacing if spacing is not None else (4.0 if dim == 2 else 5.0))
+    rng = np.random.default_rng(np.random.SeedSequence([n, dim]))
+    side = int(math.ceil(n ** (1.0 / dim) - 1e-9))
+    while side**dim < n:
+        side += 1
+    grid = np.stack(np.unravel_index(np.arange(n), (side,) * dim), axis=-1).astype(np.float64)
+    centre = 0.5 * (side - 1)
+    positions = (grid - centre) * pitch + rng.uniform(-0.3, 0.3, (n, dim)) * pitch
+    half = (centre + 0.3) * pitch
+    goals = rng.uniform(-half, half, (n, 1, dim))
+    return _assemble(
+        name=f"crowd:{n}" if dim == 2 else f"crowd3d:{n}",
+        description=f"{dim}D crowd: {n} agents at one per {pitch:g} m lattice cell, random goals",
+        source="iavoid benchmark world (uniform density, random goals)",
+        dim=dim,
+        positions=positions,
+        velocities=np.zeros((n, dim)),
+        waypoints=goals,
+        radius=0.5,
+        max_speed=2.0,
+        pref_speed=1.5,
+        dt=0.25 if dim == 2 else 0.2,
+        max_steps=2000,
+        neighbor_dist=10.0,
+        max_neighbors=min(n - 1, 10),
+        turn_rate=math.inf,
+        waypoint_radius=1e-3,
+        tolerance=1e-3,
+        arrival_time=1.0,
+        idle_at_goal=False,
+        solver_params={"orca": dict(_RVO_ORCA)},
+    )
+
+
+def _crowd3d(n: int) -> Scenario:
+    return crowd(n, dim=3)
+
+
 # ---------------------------------------------------------------------------------------
 # Registry.
 
 _FILES = ("direct2d", "four_agent", "ten_agent", "overlap3d", "direct3d", "three_agent3d")
-_PARAMETRIC: Dict[str, Callable[[int], Scenario]] = {"concentric": concentric, "sphere": sphere}
+_PARAMETRIC: Dict[str, Callable[[int], Scenario]] = {
+    "concentric": concentric,
+    "sphere": sphere,
+    "crowd": crowd,
+    "crowd3d": _crowd3d,
+}
 _GENERATED: Dict[str, Callable[[], Scenario]] = {"rvo_circle": rvo_circle, "rvo_sphere": rvo_sphere}
 _CACHE: Dict[str, Scenario] = {}
 
 
 def names() -> List[str]:
-    """Names accepted by :func:`get` (``concentric:N`` and ``sphere:N`` take any N >= 2).
+    """Names accepted by :func:`get` (the ``name:N`` ones take any N >= 2).
 
     >>> "direct2d" in names() and "concentric:N" in names()
     True
     """
-    return list(_FILES) + ["concentric:N", "sphere:N"] + list(_GENERATED)
+    return list(_FILES) + [f"{k}:N" for k in _PARAMETRIC] + list(_GENERATED)
 
 
 def _builtin_text(name: str) -> str:
