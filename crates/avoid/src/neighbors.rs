@@ -172,9 +172,12 @@ impl<const D: usize> KdTree<D> {
         if self.nodes.is_empty() {
             return;
         }
-        let mut stack: Vec<u32> = vec![0];
-        while let Some(id) = stack.pop() {
-            let node = &self.nodes[id as usize];
+        // Depth ≤ 33 and one net entry per level (as in `Search::run`).
+        let mut stack = [0u32; 64];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let node = &self.nodes[stack[top] as usize];
             if box_dist_sq(q, node) >= range_sq {
                 continue;
             }
@@ -186,38 +189,75 @@ impl<const D: usize> KdTree<D> {
                     }
                 }
             } else {
-                stack.push(node.right);
-                stack.push(node.left);
+                stack[top] = node.right;
+                stack[top + 1] = node.left;
+                top += 2;
             }
         }
     }
 
     /// The largest `‖p_j − p_i‖²` over all pairs (0 for fewer than two
-    /// points): every point's farthest one, pruning boxes that cannot beat
-    /// the best pair so far (exact: a box's far corner bounds its points).
+    /// points): a branch and bound over pairs of nodes, pruning those whose
+    /// boxes cannot hold a pair beyond the best so far (exact: the boxes' far
+    /// corners bound their points' distances, rounding being monotone).
     pub fn diameter_sq(&self) -> f64 {
-        let mut best = 0.0f64;
-        let mut stack: Vec<u32> = Vec::new();
-        for (q, _) in &self.sorted {
-            stack.clear();
-            stack.push(0);
-            while let Some(id) = stack.pop() {
-                let node = &self.nodes[id as usize];
-                if box_far_sq(q, node) <= best {
-                    continue;
-                }
-                if node.left == u32::MAX {
-                    for (p, _) in &self.sorted[node.begin as usize..node.end as usize] {
-                        best = best.max((p - q).norm_squared());
-                    }
+        if self.nodes.is_empty() {
+            return 0.0;
+        }
+        // A double sweep (the farthest point from the farthest point from any
+        // point) gives a pair at or near the diameter first, so the search
+        // prunes almost every pair of boxes from the start.
+        let farthest = |q: &Vector<D>| {
+            self.sorted.iter().fold((0.0f64, *q), |(d, p), (x, _)| {
+                let e = (x - q).norm_squared();
+                if e > d {
+                    (e, *x)
                 } else {
-                    stack.push(node.right);
-                    stack.push(node.left);
+                    (d, p)
                 }
+            })
+        };
+        let mut best = farthest(&farthest(&self.sorted[0].0).1).0;
+        let mut stack: Vec<(u32, u32)> = vec![(0, 0)];
+        while let Some((a, b)) = stack.pop() {
+            let (na, nb) = (&self.nodes[a as usize], &self.nodes[b as usize]);
+            if boxes_far_sq(na, nb) <= best {
+                continue;
+            }
+            let (leaf_a, leaf_b) = (na.left == u32::MAX, nb.left == u32::MAX);
+            if leaf_a && leaf_b {
+                let pb = &self.sorted[nb.begin as usize..nb.end as usize];
+                for (p, _) in &self.sorted[na.begin as usize..na.end as usize] {
+                    for (q, _) in pb {
+                        best = best.max((q - p).norm_squared());
+                    }
+                }
+            } else if a == b {
+                stack.extend([
+                    (na.left, na.left),
+                    (na.left, na.right),
+                    (na.right, na.right),
+                ]);
+            } else if !leaf_a && (leaf_b || na.end - na.begin >= nb.end - nb.begin) {
+                stack.extend([(na.left, b), (na.right, b)]);
+            } else {
+                stack.extend([(a, nb.left), (a, nb.right)]);
             }
         }
         best
     }
+}
+
+/// The largest squared distance between a point of one node's box and a
+/// point of another's (their far corners).
+#[inline]
+fn boxes_far_sq<const D: usize>(a: &Node<D>, b: &Node<D>) -> f64 {
+    let mut d = 0.0;
+    for k in 0..D {
+        let e = (a.hi[k] - b.lo[k]).abs().max((b.hi[k] - a.lo[k]).abs());
+        d += e * e;
+    }
+    d
 }
 
 /// Squared distance from `q` to a node's box (0 inside).
@@ -226,19 +266,6 @@ fn box_dist_sq<const D: usize>(q: &Vector<D>, node: &Node<D>) -> f64 {
     let mut d = 0.0;
     for a in 0..D {
         let e = (node.lo[a] - q[a]).max(q[a] - node.hi[a]).max(0.0);
-        d += e * e;
-    }
-    d
-}
-
-/// Squared distance from `q` to the farthest corner of a node's box: each
-/// term is at least the point's (rounding is monotone), so no point of the
-/// box is farther.
-#[inline]
-fn box_far_sq<const D: usize>(q: &Vector<D>, node: &Node<D>) -> f64 {
-    let mut d = 0.0;
-    for a in 0..D {
-        let e = (q[a] - node.lo[a]).abs().max((node.hi[a] - q[a]).abs());
         d += e * e;
     }
     d
@@ -698,7 +725,9 @@ pub fn proximity<const D: usize>(
     let mut nearest = Vec::with_capacity(1);
     let mut min_sq = f64::INFINITY;
     for (i, q) in points.iter().enumerate() {
-        tree.nearest_to(q, i as u32, f64::INFINITY, 1, &mut nearest);
+        // Only a pair closer than the closest so far matters: the search
+        // prunes by it.
+        tree.nearest_to(q, i as u32, min_sq, 1, &mut nearest);
         if let Some(&(d, _)) = nearest.first() {
             min_sq = min_sq.min(d);
         }
@@ -959,6 +988,29 @@ mod tests {
             prop_assert_eq!(&got.pairs, &pairs);
             prop_assert_eq!(got.min_separation, lo);
             prop_assert!(got.max_separation == hi || (hi.is_nan() && got.max_separation.is_nan()));
+        }
+
+        /// The pair branch and bound against all pairs, 3D, over enough
+        /// points for many leaves (clustered, so boxes overlap and nest).
+        #[test]
+        fn diameter_matches_all_pairs(
+            pts in prop::collection::vec((-9i32..9, -9i32..9, -9i32..9, 0u8..3), 2..400),
+            spread in prop_oneof![Just(1.0f64), 0.01f64..100.0],
+        ) {
+            let points: Vec<nalgebra::Vector3<f64>> = pts
+                .iter()
+                .map(|&(x, y, z, c)| {
+                    let s = spread * f64::from(c) + 1.0;
+                    nalgebra::Vector3::new(x as f64 * s, y as f64, z as f64 / s)
+                })
+                .collect();
+            let mut want = 0.0f64;
+            for i in 0..points.len() {
+                for j in i + 1..points.len() {
+                    want = want.max((points[j] - points[i]).norm_squared());
+                }
+            }
+            prop_assert_eq!(KdTree::build(&points).diameter_sq(), want);
         }
     }
 
