@@ -22,6 +22,8 @@ def norm(v: NDArray[np.float64]) -> NDArray[np.float64]:
     v = np.asarray(v, dtype=np.float64)
     with np.errstate(over="ignore", under="ignore"):
         d = np.sqrt(np.sum(v * v, axis=-1))
+    if d.size == 0 or (_TINY <= d.min() and d.max() < np.inf):
+        return np.asarray(d, dtype=np.float64)  # the common case: every square in range
     redo = (np.isinf(d) | (d < _TINY)) & np.isfinite(v).all(axis=-1) & np.any(v != 0, axis=-1)
     if np.any(redo):
         w = v[redo]

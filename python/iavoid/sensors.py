@@ -192,6 +192,8 @@ def reading_box(reading: FloatArray, half_width: float) -> FloatArray:
     >>> reading_box(np.array([1.0]), 0.5).tolist()
     [[0.5, 1.5]]
     """
+    if half_width == 0.0:
+        return _iv.points(reading)  # exact: nothing to round
     return _iv.add(_iv.points(reading), np.array([-half_width, half_width]))
 
 
