@@ -3,7 +3,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 export VIRTUAL_ENV := $(abspath $(VENV))
 
-.PHONY: demo test bench build lint rust-test py-test clean fuzz reproduce
+.PHONY: demo test bench build lint rust-test py-test clean fuzz reproduce wheel wheel-test
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -11,7 +11,9 @@ $(PY):
 	$(PY) -m pip install -q "maturin>=1.5,<2.0"
 
 # One release build of the extension, installed into the venv with the test extras.
+# (The module is abi3: a per-version copy left by an older build would shadow it.)
 build: $(PY)
+	rm -f python/iavoid/_native.cpython-*.so
 	$(VENV)/bin/maturin develop --release --extras test,sim,mc,dask,env -q
 
 demo: build
@@ -40,7 +42,25 @@ py-test: build
 	$(VENV)/bin/mypy
 	HYPOTHESIS_PROFILE=ci $(PY) -m pytest -q
 
-test: lint rust-test py-test
+# The release artefacts: one abi3 wheel (every CPython >= 3.9) and the sdist.
+# After `make build` this reuses its release artefacts (same cargo flags): no
+# second Rust build. maturin checks the wheel's glibc symbols and tags it with
+# the oldest manylinux policy it meets on this host; for manylinux2014 (glibc
+# 2.17) from any host: pip install ziglang, WHEEL_FLAGS="--zig --compatibility
+# manylinux2014" (its own target triple: a full release build of its own).
+WHEELS ?= target/wheels
+WHEEL_FLAGS ?=
+wheel: $(PY)
+	rm -f $(WHEELS)/iavoid-*
+	$(VENV)/bin/maturin build --release --out $(WHEELS) $(WHEEL_FLAGS)
+	$(VENV)/bin/maturin sdist --out $(WHEELS)
+
+# The wheel just built, installed with pip into a fresh venv: the README example verbatim.
+wheel-test: wheel
+	IAVOID_WHEEL="$$(ls $(WHEELS)/iavoid-*.whl)" IAVOID_SDIST="$$(ls $(WHEELS)/iavoid-*.tar.gz)" \
+		$(PY) -m pytest -q tests/test_wheel.py
+
+test: lint rust-test py-test wheel-test
 
 bench: build
 	cargo bench -p iavoid-benches
@@ -48,6 +68,7 @@ bench: build
 	RAYON_NUM_THREADS=1 $(PY) benches/python_overhead.py
 	$(PY) benches/python_overhead.py
 	$(PY) benches/memory.py
+	$(PY) benches/compat_speed.py
 
 # The thesis's Monte-Carlo tables beside ours: report/README.md (RUNS=50 for a quick look).
 RUNS ?= 1000

@@ -1,0 +1,65 @@
+"""The release artefacts ``make wheel`` built (``make wheel-test`` points
+IAVOID_WHEEL / IAVOID_SDIST at them; without those the tests are skipped,
+so ``pytest`` alone does not build anything).
+
+The wheel is abi3 (one for every CPython >= 3.9) and manylinux (maturin
+checks its glibc symbols against the policy in its tag); installed into a
+fresh venv with pip, as a user would, it runs the README example verbatim
+from outside the source tree.
+"""
+
+from __future__ import annotations
+
+import os
+import pathlib
+import re
+import subprocess
+import sys
+import tarfile
+import zipfile
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+WHEEL = os.environ.get("IAVOID_WHEEL")
+SDIST = os.environ.get("IAVOID_SDIST")
+
+
+@pytest.mark.skipif(not WHEEL, reason="run by `make wheel-test` (part of `make test`)")
+def test_wheel_installs_and_runs_the_readme_example(tmp_path: pathlib.Path) -> None:
+    assert WHEEL is not None
+    name = pathlib.Path(WHEEL).name
+    tag = r"cp39-abi3-manylinux(2014|_2_[0-9]+)_(x86_64|aarch64)"
+    assert re.match(rf"iavoid-[^-]+-{tag}\.whl$", name), name
+    with zipfile.ZipFile(WHEEL) as z:
+        names = z.namelist()
+    assert any(re.fullmatch(r"iavoid/_native\.abi3\.so", n) for n in names), names
+    assert "iavoid/compat/pyrvo.py" in names and "iavoid/py.typed" in names
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    py = venv / "bin" / "python"
+    subprocess.run([str(py), "-m", "pip", "install", "-q", WHEEL], check=True, timeout=900)
+    blocks = re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), flags=re.S)
+    where = subprocess.run(
+        [str(py), "-c", "import iavoid; print(iavoid.__file__)"],
+        capture_output=True, text=True, cwd=tmp_path, check=True,
+    )  # fmt: skip
+    assert str(venv) in where.stdout
+    done = subprocess.run(
+        [str(py), "-c", blocks[0]], capture_output=True, text=True, cwd=tmp_path, timeout=600
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith("[-2, 6]") and "collisions" in done.stdout
+
+
+@pytest.mark.skipif(not SDIST, reason="run by `make wheel-test` (part of `make test`)")
+def test_sdist_holds_the_whole_build() -> None:
+    assert SDIST is not None
+    with tarfile.open(SDIST) as t:
+        names = {n.split("/", 1)[1] for n in t.getnames() if "/" in n}
+    for path in (
+        "pyproject.toml", "Cargo.toml", "Cargo.lock", "README.md",
+        "crates/avoid/Cargo.toml", "crates/avoid/src/lib.rs", "crates/interval/src/lib.rs",
+        "python/iavoid/__init__.py", "python/iavoid/_native.pyi",
+    ):  # fmt: skip
+        assert path in names, path
