@@ -264,3 +264,117 @@ def test_step_without_time_step_or_defaults() -> None:
     sim.add_agent((0.0, 0.0), 1.0, 1, 1.0, 1.0, 0.5, 1.0)
     with pytest.raises(iavoid.InvalidArgumentError, match="set_time_step"):
         sim.do_step()
+
+
+def public(cls: type) -> set[str]:
+    return {k for k in dir(cls) if not k.startswith("_")}
+
+
+def test_every_pyrvo_name_is_there() -> None:
+    """Every public method and property of the installed pyrvo's
+    ``RVOSimulator`` and ``Vector2`` exists on the shim's."""
+    assert public(pyrvo.RVOSimulator) - public(shim.RVOSimulator) == set()
+    assert public(pyrvo.Vector2) - public(shim.Vector2) == set()
+    assert len(public(pyrvo.RVOSimulator)) >= 39
+
+
+def build(m: Any) -> Any:
+    """One world through every constructor, ``add_agent`` and
+    ``set_agent_defaults`` form and every per-agent setter."""
+    sim = m.RVOSimulator(0.25, 15.0, 10, 10.0, 10.0, 0.5, 2.0, m.Vector2(0.5, 0.25))
+    sim.add_agent((0.0, 0.0))
+    sim.add_agent([3.0, 0.0], 12.0, 4, 3.0, 2.0, 0.75, 1.5)
+    sim.add_agent((3.0, 3.0), 12.0, 4, 3.0, 2.0, 0.75, 1.5, (0.125, 0.25))
+    sim.set_agent_defaults(5.0, 3, 1.0, 1.5, 0.25, 1.0)
+    sim.add_agent((-3.0, 3.0))
+    sim.set_agent_defaults(5.0, 3, 1.0, 1.5, 0.25, 1.0, (1.0, -1.0))
+    sim.add_agent((-3.0, -3.0))
+    sim.set_agent_radius(0, 0.625)
+    sim.set_agent_max_speed(0, 2.5)
+    sim.set_agent_neighbor_dist(0, 9.0)
+    sim.set_agent_max_neighbors(0, 6)
+    sim.set_agent_time_horizon(0, 4.0)
+    sim.set_agent_time_horizon_obst(0, 3.0)
+    sim.set_agent_position(1, (2.5, 0.5))
+    sim.set_agent_velocity(1, (-0.5, 0.0))
+    sim.set_agent_pref_velocity(1, (-1.0, 0.0))
+    sim.set_time_step(0.125)
+    return sim
+
+
+GETTERS = (
+    "get_agent_position", "get_agent_velocity", "get_agent_pref_velocity",
+    "get_agent_radius", "get_agent_max_speed", "get_agent_neighbor_dist",
+    "get_agent_max_neighbors", "get_agent_time_horizon", "get_agent_time_horizon_obst",
+)  # fmt: skip
+
+
+def value(x: Any) -> Any:
+    return x.to_tuple() if hasattr(x, "to_tuple") else x
+
+
+def test_setters_and_getters_agree_with_pyrvo() -> None:
+    """Every getter, after every setter, as pyrvo answers it (to float32)."""
+    theirs, ours = build(pyrvo), build(shim)
+    assert ours.get_num_agents() == theirs.get_num_agents() == 5
+    assert ours.get_time_step() == theirs.get_time_step() == 0.125
+    for name in GETTERS:
+        for i in range(5):
+            mine, real = value(getattr(ours, name)(i)), value(getattr(theirs, name)(i))
+            np.testing.assert_allclose(mine, real, rtol=1e-6, err_msg=f"{name}({i})")
+            kind = type(getattr(theirs, name)(i))
+            assert type(getattr(ours, name)(i)).__name__ == kind.__name__, name
+    for _ in range(3):
+        theirs.do_step()
+        ours.do_step()
+    assert ours.get_global_time() == theirs.get_global_time() == 0.375
+    for i in range(5):
+        np.testing.assert_allclose(
+            ours.get_agent_position(i).to_tuple(), theirs.get_agent_position(i).to_tuple(),
+            atol=1e-5,
+        )  # fmt: skip
+    # Obstacle numbering before and after processing, visibility both ways.
+    seen = []
+    for sim in (theirs, ours):
+        first = [sim.add_obstacle([(1.0, 1.0), (2.0, 1.0), (2.0, 2.0)]),
+                 sim.add_obstacle([(5.0, -5.0), (5.0, 5.0)])]  # fmt: skip
+        before = sim.get_num_obstacle_vertices()
+        unprocessed = [sim.query_visibility((0.0, 1.5), (3.0, 1.5)),
+                       sim.query_visibility((0.0, 0.0), (10.0, 0.0), 0.5)]  # fmt: skip
+        sim.process_obstacles()
+        processed = [sim.query_visibility((0.0, 1.5), (3.0, 1.5)),
+                     sim.query_visibility((0.0, 0.0), (0.0, 3.0), 0.5),
+                     sim.query_visibility((0.0, 0.0), (10.0, 0.0), 0.5)]  # fmt: skip
+        walk = [sim.get_next_obstacle_vertex(v) for v in range(sim.get_num_obstacle_vertices())]
+        seen.append((first, before, unprocessed, processed, walk))
+    assert seen[1] == seen[0]
+    # clear_agents: numbering starts again; time and obstacles stay.
+    theirs.clear_agents()
+    ours.clear_agents()
+    assert ours.get_num_agents() == theirs.get_num_agents() == 0
+    assert ours.add_agent((0.0, 0.0)) == theirs.add_agent((0.0, 0.0)) == 0
+    assert ours.get_global_time() == theirs.get_global_time()
+    assert ours.get_num_obstacle_vertices() == theirs.get_num_obstacle_vertices()
+
+
+def test_vector2_as_pyrvo_has_it() -> None:
+    """pyrvo 0.4.3's Vector2 has ``x``, ``y``, ``to_tuple``, ``from_list``,
+    ``from_tuple``, a default constructor and its repr, and no operators;
+    the shim's has those (same results) plus RVO2's C++ operators."""
+    for x, y in ((0.0, 0.0), (3.0, -4.5), (0.125, 123456.0)):
+        real, mine = pyrvo.Vector2(x, y), shim.Vector2(x, y)
+        assert repr(mine) == repr(real) and str(mine) == str(real)
+        assert mine.to_tuple() == real.to_tuple() and (mine.x, mine.y) == (real.x, real.y)
+        assert (
+            shim.Vector2.from_list([x, y]).to_tuple() == pyrvo.Vector2.from_list([x, y]).to_tuple()
+        )
+        assert shim.Vector2.from_tuple((x, y)).to_tuple() == real.to_tuple()
+    assert shim.Vector2().to_tuple() == pyrvo.Vector2().to_tuple() == (0.0, 0.0)
+    for v in (pyrvo.Vector2(1.0, 2.0), shim.Vector2(1.0, 2.0)):
+        with pytest.raises(AttributeError):
+            v.x = 3.0  # type: ignore[misc]
+    a, b = shim.Vector2(3.0, 4.0), shim.Vector2(-1.0, 0.5)
+    assert (a + b).to_tuple() == (2.0, 4.5) and (a - b).to_tuple() == (4.0, 3.5)
+    assert a * b == -1.0 and (a * 2).to_tuple() == (2 * a).to_tuple() == (6.0, 8.0)
+    assert (a / 2).to_tuple() == (1.5, 2.0) and (-a).to_tuple() == (-3.0, -4.0)
+    assert abs(a) == 5.0 and tuple(a) == (3.0, 4.0) and a == shim.Vector2(3.0, 4.0)

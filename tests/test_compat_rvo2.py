@@ -179,3 +179,114 @@ def test_rvo2_api_rules() -> None:
         sim.removeObstacle(second + 7)
     sim.clearObstacle()
     assert sim.getNumObstacleVertices() == 0 and sim.queryVisibility((0.0, 0.0), (10.0, 0.0))
+
+
+# Python-RVO2's methods (sybrenstuvel/Python-RVO2, src/rvo2.pyx, and the
+# fork with collaboration coefficients CrowdNav uses).
+PYTHON_RVO2 = """
+addAgent addObstacle clearObstacle removeObstacle doStep getAgentAgentNeighbor
+getAgentMaxNeighbors getAgentMaxSpeed getAgentNeighborDist getAgentNumAgentNeighbors
+getAgentNumObstacleNeighbors getAgentNumORCALines getAgentObstacleNeighbor getAgentORCALine
+getAgentPosition getAgentPrefVelocity getAgentRadius getAgentTimeHorizon
+getAgentTimeHorizonObst getAgentVelocity getGlobalTime getNumAgents getNumObstacleVertices
+getObstacleVertex getNextObstacleVertexNo getPrevObstacleVertexNo getTimeStep
+processObstacles queryVisibility setAgentDefaults setAgentMaxNeighbors setAgentMaxSpeed
+setAgentNeighborDist setAgentPosition setAgentPrefVelocity setAgentRadius
+setAgentTimeHorizon setAgentTimeHorizonObst setAgentVelocity setTimeStep
+getAgentCollabCoeff setAgentCollabCoeff
+""".split()
+
+# Python-RVO2 getter -> the pyrvo method real RVO2 answers it with.
+GETTERS = {
+    "getAgentPosition": "get_agent_position", "getAgentVelocity": "get_agent_velocity",
+    "getAgentPrefVelocity": "get_agent_pref_velocity", "getAgentRadius": "get_agent_radius",
+    "getAgentMaxSpeed": "get_agent_max_speed", "getAgentNeighborDist": "get_agent_neighbor_dist",
+    "getAgentMaxNeighbors": "get_agent_max_neighbors",
+    "getAgentTimeHorizon": "get_agent_time_horizon",
+    "getAgentTimeHorizonObst": "get_agent_time_horizon_obst",
+    "getAgentNumAgentNeighbors": "get_agent_num_agent_neighbors",
+    "getAgentNumORCALines": "get_agent_num_orca_lines",
+}  # fmt: skip
+
+
+def test_every_python_rvo2_method_is_there() -> None:
+    missing = [m for m in PYTHON_RVO2 if not callable(getattr(rvo2.PyRVOSimulator, m, None))]
+    assert missing == []
+
+
+def test_setters_and_getters_agree_with_rvo2() -> None:
+    """Every Python-RVO2 setter, then every getter, against real RVO2 (pyrvo),
+    with Python-RVO2's return types (tuples for vectors)."""
+    ours = rvo2.PyRVOSimulator(0.25, 15.0, 10, 10.0, 10.0, 0.5, 2.0, (0.5, 0.25))
+    theirs = pyrvo.RVOSimulator(0.25, 15.0, 10, 10.0, 10.0, 0.5, 2.0, pyrvo.Vector2(0.5, 0.25))
+    ours.addAgent((0.0, 0.0))
+    ours.addAgent((3.0, 0.0), 12.0, 4, 3.0, 2.0, 0.75, 1.5, (0.125, 0.25))
+    ours.setAgentDefaults(5.0, 3, 1.0, 1.5, 0.25, 1.0, (1.0, -1.0))
+    ours.addAgent((-3.0, 3.0))
+    theirs.add_agent((0.0, 0.0))
+    theirs.add_agent((3.0, 0.0), 12.0, 4, 3.0, 2.0, 0.75, 1.5, (0.125, 0.25))
+    theirs.set_agent_defaults(5.0, 3, 1.0, 1.5, 0.25, 1.0, (1.0, -1.0))
+    theirs.add_agent((-3.0, 3.0))
+    for sim, camel in ((ours, True), (theirs, False)):
+        calls = [
+            ("setAgentRadius", "set_agent_radius", 0, 0.625),
+            ("setAgentMaxSpeed", "set_agent_max_speed", 0, 2.5),
+            ("setAgentNeighborDist", "set_agent_neighbor_dist", 0, 9.0),
+            ("setAgentMaxNeighbors", "set_agent_max_neighbors", 0, 6),
+            ("setAgentTimeHorizon", "set_agent_time_horizon", 0, 4.0),
+            ("setAgentTimeHorizonObst", "set_agent_time_horizon_obst", 0, 3.0),
+            ("setAgentPosition", "set_agent_position", 1, (2.5, 0.5)),
+            ("setAgentVelocity", "set_agent_velocity", 1, (-0.5, 0.0)),
+            ("setAgentPrefVelocity", "set_agent_pref_velocity", 1, (-1.0, 0.0)),
+        ]
+        for c, s, i, v in calls:
+            getattr(sim, c if camel else s)(i, v)
+        (sim.setTimeStep if camel else sim.set_time_step)(0.125)
+    assert ours.getTimeStep() == theirs.get_time_step() and ours.getNumAgents() == 3
+    for _ in range(2):
+        ours.doStep()
+        theirs.do_step()
+    assert ours.getGlobalTime() == theirs.get_global_time() == 0.25
+    for camel, snake in GETTERS.items():
+        for i in range(3):
+            mine, real = getattr(ours, camel)(i), getattr(theirs, snake)(i)
+            if hasattr(real, "to_tuple"):
+                assert isinstance(mine, tuple)
+                real = real.to_tuple()
+            np.testing.assert_allclose(mine, real, rtol=1e-5, atol=1e-6, err_msg=f"{camel}({i})")
+
+
+@pytest.mark.parametrize(
+    "call, argument",
+    [
+        (lambda s: s.getAgentPosition(2), "agent_no"),
+        (lambda s: s.setAgentPrefVelocity(-1, (0.0, 0.0)), "agent_no"),
+        (lambda s: s.getAgentORCALine(9, 0), "agent_no"),
+        (lambda s: s.setAgentPrefVelocity(0, (1.0,)), "pref_velocity"),
+        (lambda s: s.setAgentVelocity(0, (1.0, 2.0, 3.0)), "velocity"),
+        (lambda s: s.setAgentPosition(1, (0.0, float("nan"))), "position"),
+        (lambda s: s.addAgent((float("inf"), 0.0)), "position"),
+        (
+            lambda s: s.addAgent((0.0, 0.0), 1.0, 2, 1.0, 1.0, 0.5, float("nan"), (0, 0)),
+            "max_speed",
+        ),
+        (lambda s: s.setAgentRadius(0, float("nan")), "radius"),
+        (lambda s: s.setTimeStep(float("nan")), "time_step"),
+        (lambda s: s.addObstacle([(0.0, 0.0)]), "vertices"),
+        (lambda s: s.addObstacle([]), "vertices"),
+        (lambda s: s.addObstacle([(0.0, 0.0), (1.0, float("nan"))]), "vertices"),
+        (lambda s: s.queryVisibility((0.0, 0.0), (1.0,)), "point2"),
+        (lambda s: s.getObstacleVertex(0), "vertex_no"),
+        (lambda s: s.getAgentAgentNeighbor(0, 5), "neighbor_no"),
+        (lambda s: s.set_agent_positions(np.zeros((2, 3))), "positions"),
+    ],
+)
+def test_bad_input_raises_named_errors(call: Any, argument: str) -> None:
+    """Where Python-RVO2 crashes (an index past the end) or silently takes
+    garbage: iavoid's named ValueError."""
+    sim = rvo2.PyRVOSimulator(0.25, 15.0, 10, 10.0, 10.0, 0.5, 2.0)
+    sim.addAgent((0.0, 0.0))
+    sim.addAgent((3.0, 0.0))
+    with pytest.raises(iavoid.InvalidArgumentError) as e:
+        call(sim)
+    assert isinstance(e.value, ValueError) and e.value.argument == argument
