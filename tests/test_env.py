@@ -12,13 +12,31 @@ pettingzoo = pytest.importorskip("pettingzoo", reason="the env extra: pip instal
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 from pettingzoo.test import parallel_api_test, parallel_seed_test  # noqa: E402
 
+import iavoid  # noqa: E402
 from iavoid import scenarios  # noqa: E402
-from iavoid.env import REWARD, CrowdEnv, CrowdParallelEnv, CrowdVectorEnv  # noqa: E402
+from iavoid.env import ENV_ID, REWARD, CrowdEnv, CrowdParallelEnv, CrowdVectorEnv  # noqa: E402
 
 
 def test_gymnasium_check_env() -> None:
     env = CrowdEnv("concentric:6", max_neighbors=3, max_steps=50, render_mode="rgb_array")
     check_env(env, skip_render_check=False)
+
+
+def test_registered_with_gymnasium() -> None:
+    """``gymnasium.make`` (then check_env also tries the other render mode,
+    ``"human"``) and ``make_vec`` with the native vector env."""
+    pytest.importorskip("matplotlib").use("Agg")
+    env = gymnasium.make(
+        f"iavoid.env:{ENV_ID}", scenario="concentric:6", max_neighbors=3, max_steps=30,
+        render_mode="rgb_array",
+    )  # fmt: skip
+    check_env(env.unwrapped, skip_render_check=False)
+    env.close()
+    vec = gymnasium.make_vec(ENV_ID, num_envs=4, vectorization_mode="vector_entry_point",
+                             scenario="concentric:6", max_neighbors=3)  # fmt: skip
+    assert isinstance(vec.unwrapped, CrowdVectorEnv) and vec.num_envs == 4
+    obs, _ = vec.reset(seed=0)
+    assert obs.shape == (4, 39)
 
 
 @pytest.mark.parametrize("sensing", ["ideal", "representative"])
@@ -111,6 +129,78 @@ def test_render_rgb_array() -> None:
     assert frame.std() > 0  # something is drawn
 
 
+def test_vector_render_rgb_array_gives_every_world() -> None:
+    env = CrowdVectorEnv(3, "concentric:4", max_neighbors=2, render_mode="rgb_array")
+    env.reset(seed=0)
+    frames = env.render()
+    assert isinstance(frames, tuple) and len(frames) == 3
+    assert all(f.ndim == 3 and f.dtype == np.uint8 for f in frames)
+    assert not np.array_equal(frames[0], frames[1])  # worlds perturbed apart
+
+
+def test_render_human_draws_on_reset_and_step() -> None:
+    """``"human"``: a window updated on every reset and step (Gymnasium's rule),
+    showing what ``"rgb_array"`` returns; ``close()`` closes it."""
+    matplotlib = pytest.importorskip("matplotlib")
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
+    makers = [
+        lambda mode: CrowdEnv("concentric:4", max_neighbors=2, render_mode=mode),
+        lambda mode: CrowdVectorEnv(2, "concentric:4", max_neighbors=2, render_mode=mode),
+        lambda mode: CrowdParallelEnv("concentric:4", max_neighbors=2, render_mode=mode),
+    ]
+    for make in makers:
+        human, frames = make("human"), make("rgb_array")
+        human.reset(seed=1)
+        frames.reset(seed=1)
+        assert len(plt.get_fignums()) == 1
+        if isinstance(human, CrowdParallelEnv):
+            act = {a: np.array([0.5, 0.0]) for a in human.agents}
+            human.step(act)
+            frames.step(act)
+        else:
+            act = np.full(human.action_space.shape, 0.5, dtype=np.float32)
+            human.step(act)
+            frames.step(act)
+        assert human.render() is None
+        shown = plt.figure(plt.get_fignums()[0]).axes[0].images[0].get_array()
+        want = frames.render()
+        want = want[0] if isinstance(want, tuple) else want
+        assert np.array_equal(np.asarray(shown), want)
+        human.close()
+        assert plt.get_fignums() == []
+
+
+def test_bad_actions_raise_named_errors() -> None:
+    env = CrowdEnv("concentric:4", max_neighbors=2)
+    env.reset(seed=0)
+    for bad in ([np.nan, 0.0], [1.0, 2.0, 3.0], "fast"):
+        with pytest.raises(iavoid.InvalidArgumentError) as e:
+            env.step(bad)
+        assert e.value.argument == "action"
+    vec = CrowdVectorEnv(3, "concentric:4", max_neighbors=2)
+    vec.reset(seed=0)
+    with pytest.raises(iavoid.InvalidArgumentError) as e:
+        vec.step(np.zeros((2, 2)))
+    assert e.value.argument == "actions"
+    actions = np.zeros((3, 2))
+    actions[2, 1] = np.inf
+    with pytest.raises(iavoid.InvalidArgumentError) as e:
+        vec.step(actions)
+    assert e.value.argument == "actions" and e.value.index == [2]
+    par = CrowdParallelEnv("concentric:4", max_neighbors=2)
+    par.reset(seed=0)
+    with pytest.raises(iavoid.InvalidArgumentError, match="no agent 'robot'"):
+        par.step({"robot": [0.0, 0.0]})
+    with pytest.raises(iavoid.InvalidArgumentError) as e:
+        par.step({"agent_1": [np.nan, 0.0]})
+    assert e.value.argument == "actions['agent_1']"
+    # The env is unharmed: a good step still works.
+    env.step([0.1, 0.0])
+
+
 def test_bad_arguments() -> None:
     with pytest.raises(ValueError, match="2D"):
         CrowdEnv("direct3d")
@@ -118,3 +208,9 @@ def test_bad_arguments() -> None:
         CrowdEnv(render_mode="svg")
     with pytest.raises(ValueError, match="method"):
         CrowdEnv(method="nope")
+    with pytest.raises(iavoid.InvalidArgumentError) as e:
+        CrowdVectorEnv(0)
+    assert e.value.argument == "batch"
+    with pytest.raises(iavoid.InvalidArgumentError) as e:
+        CrowdVectorEnv(2).reset(seed=[1, 2, 3])
+    assert e.value.argument == "seed"

@@ -20,7 +20,12 @@ Termination: reaching the last waypoint; ``CrowdEnv`` also ends on a
 collision (CrowdNav's rule). Truncation: after ``max_steps`` steps (default:
 the scenario's cycle limit). Seeding follows Gymnasium: ``reset(seed=s)``
 reseeds, ``reset()`` goes on from the current generator; world b of the
-vector env is seeded with ``s + b``.
+vector env is seeded with ``s + b``. Rendering: ``render_mode="rgb_array"``
+(the vector env: a tuple of every world's frame) or ``"human"`` (a
+matplotlib window redrawn on every reset and step). An action of the wrong
+size, not real or not finite raises :class:`iavoid.InvalidArgumentError`
+(a ValueError) naming it. ``gymnasium.make(ENV_ID)`` / ``gymnasium.make_vec``
+build them too.
 
 >>> from iavoid.env import CrowdEnv
 >>> env = CrowdEnv("concentric:6", max_neighbors=3)
@@ -39,7 +44,7 @@ from typing import Any, Optional, Union
 
 import numpy as np
 
-from iavoid.env._worlds import REWARD, Worlds, obs_size
+from iavoid.env._worlds import REWARD, Worlds, commands, invalid, obs_size
 from iavoid.scenarios import Scenario
 from iavoid.sensors import SensorModel
 
@@ -54,35 +59,52 @@ except ImportError as exc:  # pragma: no cover - depends on the environment
         "iavoid.env needs gymnasium and pettingzoo: pip install 'iavoid[env]'"
     ) from exc
 
-__all__ = ["REWARD", "CrowdEnv", "CrowdParallelEnv", "CrowdVectorEnv", "obs_size"]
+__all__ = ["ENV_ID", "REWARD", "CrowdEnv", "CrowdParallelEnv", "CrowdVectorEnv", "obs_size"]
+
+#: Gymnasium id of :class:`CrowdEnv` (``gymnasium.make("iavoid.env:" + ENV_ID)``;
+#: ``gymnasium.make_vec(ENV_ID, num_envs=B, vectorization_mode="vector_entry_point")``
+#: gives :class:`CrowdVectorEnv`).
+ENV_ID = "iavoid/Crowd-v0"
 
 _RENDER_MODES = ["human", "rgb_array"]
 
 
 def _render(worlds: Worlds, b: int, mode: Optional[str], state: dict[str, Any]) -> Any:
-    """World b as an RGB array, or shown in a window (``"human"``)."""
+    """World b as an RGB array, or shown in a matplotlib window (``"human"``:
+    one figure per environment, updated in place, closed by ``close()``)."""
     if mode is None:
         return None
     from iavoid.animate import render_rgb
 
     ob = worlds.ob
+    extents = state.setdefault("extent", {})
+    if b not in extents:
+        extents[b] = _extent(worlds, b)
     frame = render_rgb(
         worlds.state.position[b], worlds.radius[b], worlds.goal()[b],
         velocities=worlds.state.velocity[b],
         boxes=None if ob is None else ob.rel_position[b],
-        extent=state.setdefault("extent", _extent(worlds, b)),
+        extent=extents[b],
     )  # fmt: skip
     if mode == "rgb_array":
         return frame
     plt = importlib.import_module("matplotlib.pyplot")
     if "image" not in state:
-        _, ax = plt.subplots()
+        fig, ax = plt.subplots()
         ax.set_axis_off()
-        state["image"] = ax.imshow(frame)
+        state["figure"], state["image"] = fig, ax.imshow(frame)
     else:
         state["image"].set_data(frame)
     plt.pause(1.0 / 30.0)
     return None
+
+
+def _close(state: dict[str, Any]) -> None:
+    """Close the ``"human"`` window, if any."""
+    fig = state.pop("figure", None)
+    if fig is not None:
+        importlib.import_module("matplotlib.pyplot").close(fig)
+    state.clear()
 
 
 def _extent(worlds: Worlds, b: int) -> tuple[float, float, float, float]:
@@ -125,7 +147,7 @@ class CrowdEnv(gymnasium.Env):
         render_mode: Optional[str] = None,
     ) -> None:
         if render_mode is not None and render_mode not in _RENDER_MODES:
-            raise ValueError(f"render_mode: one of {_RENDER_MODES} or None, got {render_mode!r}")
+            raise invalid("render_mode", f"one of {_RENDER_MODES} or None, got {render_mode!r}")
         self.worlds = Worlds(
             scenario, batch=1, learners=[0], sensing=sensing, method=method,
             max_neighbors=max_neighbors, perturb=perturb,
@@ -141,17 +163,26 @@ class CrowdEnv(gymnasium.Env):
         super().reset(seed=seed)
         self.worlds.reset([self.np_random])
         self._render_state.pop("extent", None)
+        if self.render_mode == "human":
+            self.render()
         return self.worlds.observations()[0, 0], {}
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        rewards, reached, collided = self.worlds.step(np.asarray(action).reshape(1, 1, 2))
+        rewards, reached, collided = self.worlds.step(action, name="action")
         terminated = bool(reached[0, 0] or collided[0, 0])
         truncated = bool(self.worlds.t[0] >= self.max_steps) and not terminated
         info = {"reached": bool(reached[0, 0]), "collision": bool(collided[0, 0])}
+        if self.render_mode == "human":
+            self.render()
         return self.worlds.observations()[0, 0], float(rewards[0, 0]), terminated, truncated, info
 
     def render(self) -> Any:
+        """An RGB frame (``"rgb_array"``); ``"human"`` draws in a window on
+        every ``reset`` and ``step`` (Gymnasium's rule) and returns None."""
         return _render(self.worlds, 0, self.render_mode, self._render_state)
+
+    def close(self) -> None:
+        _close(self._render_state)
 
 
 class CrowdVectorEnv(VectorEnv):
@@ -187,7 +218,7 @@ class CrowdVectorEnv(VectorEnv):
         render_mode: Optional[str] = None,
     ) -> None:
         if render_mode is not None and render_mode not in _RENDER_MODES:
-            raise ValueError(f"render_mode: one of {_RENDER_MODES} or None, got {render_mode!r}")
+            raise invalid("render_mode", f"one of {_RENDER_MODES} or None, got {render_mode!r}")
         self.num_envs = int(num_envs)
         self.worlds = Worlds(
             scenario, batch=self.num_envs, learners=[0], sensing=sensing, method=method,
@@ -217,13 +248,15 @@ class CrowdVectorEnv(VectorEnv):
         else:
             seeds = list(seed)
             if len(seeds) != self.num_envs:
-                raise ValueError(f"seed: {self.num_envs} seeds needed, got {len(seeds)}")
+                raise invalid("seed", f"{self.num_envs} seeds needed, got {len(seeds)}")
         if seeds:
             self._rngs = [np.random.default_rng(s) for s in seeds]
             self._np_random = np.random.default_rng(seeds[0])
         self.worlds.reset(self._rngs)
         self._autoreset[:] = False
         self._render_state.pop("extent", None)
+        if self.render_mode == "human":
+            self.render()
         return self.worlds.observations()[:, 0], {}
 
     def step(
@@ -238,19 +271,33 @@ class CrowdVectorEnv(VectorEnv):
         reached = np.zeros(b, dtype=bool)
         collided = np.zeros(b, dtype=bool)
         if live.size:
-            r, hit, bump = self.worlds.step(np.asarray(actions).reshape(b, 1, 2), rows=live)
+            r, hit, bump = self.worlds.step(actions, rows=live)
             rewards[live] = r[live, 0]
             reached[live], collided[live] = hit[live, 0], bump[live, 0]
             terminated[live] = reached[live] | collided[live]
             truncated[live] = (self.worlds.t[live] >= self.max_steps) & ~terminated[live]
         if again.size:
             self.worlds.reset(rows=again)
+            for b in again.tolist():
+                self._render_state.get("extent", {}).pop(b, None)
         self._autoreset = terminated | truncated
         info = {"reached": reached, "collision": collided}
+        if self.render_mode == "human":
+            self.render()
         return self.worlds.observations()[:, 0], rewards, terminated, truncated, info
 
     def render(self) -> Any:
+        """``"rgb_array"``: a tuple of every world's frame (Gymnasium's vector
+        rule); ``"human"``: world 0 in a window, on every ``reset`` and ``step``."""
+        if self.render_mode == "rgb_array":
+            return tuple(
+                _render(self.worlds, b, "rgb_array", self._render_state)
+                for b in range(self.num_envs)
+            )
         return _render(self.worlds, 0, self.render_mode, self._render_state)
+
+    def close_extras(self, **kwargs: Any) -> None:
+        _close(self._render_state)
 
 
 class CrowdParallelEnv(ParallelEnv):  # type: ignore[misc]
@@ -278,7 +325,7 @@ class CrowdParallelEnv(ParallelEnv):  # type: ignore[misc]
         render_mode: Optional[str] = None,
     ) -> None:
         if render_mode is not None and render_mode not in _RENDER_MODES:
-            raise ValueError(f"render_mode: one of {_RENDER_MODES} or None, got {render_mode!r}")
+            raise invalid("render_mode", f"one of {_RENDER_MODES} or None, got {render_mode!r}")
         self.worlds = Worlds(
             scenario, batch=1, learners=None, sensing=sensing, max_neighbors=max_neighbors,
             perturb=perturb,
@@ -286,6 +333,7 @@ class CrowdParallelEnv(ParallelEnv):  # type: ignore[misc]
         n = self.worlds.n
         self.max_steps = self.worlds.scenario.max_steps if max_steps is None else int(max_steps)
         self.possible_agents = [f"agent_{i}" for i in range(n)]
+        self._index = {a: i for i, a in enumerate(self.possible_agents)}
         self.agents: list[str] = []
         pairs = [_spaces(self.worlds, i) for i in range(n)]
         self.observation_spaces = {a: p[0] for a, p in zip(self.possible_agents, pairs)}
@@ -308,14 +356,20 @@ class CrowdParallelEnv(ParallelEnv):  # type: ignore[misc]
         self.worlds.reset([self._rng])
         self.agents = list(self.possible_agents)
         self._render_state.pop("extent", None)
+        if self.render_mode == "human":
+            self.render()
         obs = self.worlds.observations()[0]
         return {a: obs[i] for i, a in enumerate(self.agents)}, {a: {} for a in self.agents}
 
     def step(self, actions: dict[str, Any]) -> tuple[dict[str, Any], ...]:
         n = self.worlds.n
         command = np.zeros((1, n, 2))
+        if not isinstance(actions, dict):
+            raise invalid("actions", f"must be a dict agent name -> (x, y), got {actions!r}")
         for a, v in actions.items():
-            command[0, self.possible_agents.index(a)] = np.asarray(v, dtype=np.float64)
+            if a not in self._index:
+                raise invalid("actions", f"no agent {a!r} (agents: agent_0 ... agent_{n - 1})")
+            command[0, self._index[a]] = commands(v, 1, f"actions[{a!r}]")[0]
         rewards, reached, collided = self.worlds.step(command)
         obs = self.worlds.observations()[0]
         out_truncated = bool(self.worlds.t[0] >= self.max_steps)
@@ -327,10 +381,20 @@ class CrowdParallelEnv(ParallelEnv):  # type: ignore[misc]
         trunc = {a: out_truncated and not term[a] for a in live}
         infos = {a: {"collision": bool(collided[0, index[a]])} for a in live}
         self.agents = [a for a in live if not (term[a] or trunc[a])]
+        if self.render_mode == "human":
+            self.render()
         return observations, rew, term, trunc, infos
 
     def render(self) -> Any:
         return _render(self.worlds, 0, self.render_mode, self._render_state)
 
     def close(self) -> None:
-        self._render_state.clear()
+        _close(self._render_state)
+
+
+if ENV_ID not in gymnasium.registry:
+    gymnasium.register(
+        id=ENV_ID,
+        entry_point="iavoid.env:CrowdEnv",
+        vector_entry_point="iavoid.env:CrowdVectorEnv",
+    )

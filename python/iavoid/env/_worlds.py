@@ -18,16 +18,54 @@ import numpy as np
 
 from iavoid import agents as _agents
 from iavoid import sensors as _sensors
+from iavoid._native import InvalidArgumentError
 from iavoid.observations import Observations
 from iavoid.scenarios import Scenario, get
 from iavoid.sensors import SensorModel
 from iavoid.solvers import METHODS, avoid, neighbors
 
-__all__ = ["REWARD", "Worlds", "obs_size"]
+__all__ = ["REWARD", "Worlds", "commands", "invalid", "obs_size"]
 
 #: Reward terms (per agent per step): ``progress`` × metres gained towards the goal,
 #: ``goal`` once on reaching it, ``collision`` for each step overlapping another agent.
 REWARD = {"progress": 0.1, "goal": 1.0, "collision": -0.25}
+
+
+def invalid(argument: str, message: str, index: Optional[int] = None) -> InvalidArgumentError:
+    """iavoid's validation error (a ValueError) naming ``argument`` (and ``index``).
+
+    >>> invalid("actions", "must be finite", 2).index
+    [2]
+    """
+    e = InvalidArgumentError(f"{argument}: {message}")
+    e.argument = argument
+    e.index = None if index is None else [index]
+    return e
+
+
+def commands(actions: Any, count: int, name: str = "actions") -> np.ndarray:
+    """``actions`` as ``count`` (x, y) velocity commands, a (count, 2) float64
+    array: any shape holding count × 2 finite reals, else a named error
+    (``index``: the first bad command in row-major order).
+
+    >>> commands([[1, 2], [3, 4]], 2).shape
+    (2, 2)
+    >>> commands([1.0, float("nan")], 1)
+    Traceback (most recent call last):
+    ...
+    iavoid.InvalidArgumentError: actions: must be finite, got [ 1. nan]
+    """
+    try:
+        a = np.asarray(actions, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise invalid(name, f"must be real velocity commands, got {actions!r}") from None
+    if a.size != 2 * count:
+        raise invalid(name, f"must hold {count} (x, y) command(s), got shape {a.shape}")
+    a = a.reshape(count, 2)
+    bad = np.flatnonzero(~np.isfinite(a).all(axis=-1))
+    if bad.size:
+        raise invalid(name, f"must be finite, got {a[bad[0]]}", int(bad[0]))
+    return a
 
 
 def obs_size(k: int) -> int:
@@ -70,11 +108,11 @@ class Worlds:
     ) -> None:
         sc = get(scenario)
         if sc.dim != 2:
-            raise ValueError(f"scenario: the environments are 2D, {sc.name!r} is {sc.dim}D")
+            raise invalid("scenario", f"the environments are 2D, {sc.name!r} is {sc.dim}D")
         if method not in METHODS:
-            raise ValueError(f"method: one of {', '.join(METHODS)}, got {method!r}")
+            raise invalid("method", f"one of {', '.join(METHODS)}, got {method!r}")
         if batch < 1:
-            raise ValueError(f"batch must be >= 1, got {batch}")
+            raise invalid("batch", f"must be >= 1, got {batch}")
         self.scenario = sc
         self.batch = int(batch)
         self.n = sc.n_agents
@@ -83,10 +121,10 @@ class Worlds:
         self.params = dict(sc.solver_params.get(method, {})) if params is None else dict(params)
         self.k = min(sc.max_neighbors if max_neighbors is None else int(max_neighbors), self.n - 1)
         if self.k < 0:
-            raise ValueError("max_neighbors must be >= 0")
+            raise invalid("max_neighbors", "must be >= 0")
         self.learners = np.arange(self.n) if learners is None else np.asarray(learners, int)
         if self.learners.size and not (0 <= self.learners.min() and self.learners.max() < self.n):
-            raise ValueError(f"learners: agent indices in [0, {self.n}), got {learners}")
+            raise invalid("learners", f"agent indices in [0, {self.n}), got {learners}")
         self.others = np.setdiff1d(np.arange(self.n), self.learners)
         self.perturb = perturb
         self.radius = np.broadcast_to(sc.radius, (self.batch, self.n)).copy()
@@ -221,20 +259,24 @@ class Worlds:
         )  # fmt: skip
         return np.asarray(v)
 
+    def commands(self, actions: Any, name: str = "actions") -> np.ndarray:
+        """``actions`` as the learners' (B, L, 2) velocity commands (see :func:`commands`)."""
+        shape = (self.batch, self.learners.size, 2)
+        return commands(actions, shape[0] * shape[1], name).reshape(shape)
+
     def step(
-        self, actions: np.ndarray, rows: Optional[np.ndarray] = None
+        self, actions: Any, rows: Optional[np.ndarray] = None, name: str = "actions"
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Advance worlds ``rows`` (default all) one step; the learners command
         ``actions`` (B, L, 2) velocities (clipped to their speed limit, then the
-        turn-rate limit applies). Returns (rewards (B, N), reached the last
-        waypoint now (B, N), overlapping another agent now (B, N))."""
+        turn-rate limit applies; see :meth:`commands`). Returns (rewards (B, N),
+        reached the last waypoint now (B, N), overlapping another agent now (B, N))."""
         bsz, n = self.batch, self.n
         rows = np.arange(bsz) if rows is None else rows
+        a = self.commands(actions, name)
         command = np.zeros((bsz, n, 2))
         if self.others.size:
             command[:, self.others] = self._method_velocities()[:, self.others]
-        a = np.asarray(actions, dtype=np.float64).reshape(bsz, self.learners.size, 2)
-        a = np.where(np.isfinite(a), a, 0.0)
         vmax = self.max_speed[:, self.learners]
         norm = np.linalg.norm(a, axis=-1)
         scale = np.where(norm > vmax, vmax / np.where(norm > 0, norm, 1.0), 1.0)
