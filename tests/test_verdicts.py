@@ -140,6 +140,9 @@ def test_experiment_options_are_never_the_defaults() -> None:
         assert e.options.get("ignore_idle", False) is False
         assert e.section.startswith("Cause: ") and e.anchor.startswith("#cause-")
     assert len({e.name for e in causes.EXPERIMENTS}) == len(causes.EXPERIMENTS)
+    # The reference code's Monte-Carlo spread is not the text's sigma_p.
+    assert scenarios.get("ten_agent").perturb_position == 0.5
+    assert abs(causes.CODE_MC_SIGMA - 0.2236) < 1e-4
 
 
 def test_scenario_params_option_changes_a_fixed_seed_run_and_none_changes_nothing() -> None:
@@ -155,7 +158,9 @@ def test_scenario_params_option_changes_a_fixed_seed_run_and_none_changes_nothin
         iavoid.run("ten_agent", "vo", "ideal", steps=1, scenario_params={"nope": 1})
 
 
-@pytest.mark.parametrize("name", ["code-turn-rate", "code-vo-stop", "code-neighbour-horizon"])
+@pytest.mark.parametrize(
+    "name", ["code-turn-rate", "code-vo-stop", "code-neighbour-horizon", "code-mc-perturbation"]
+)
 def test_each_experiment_option_changes_a_small_fixed_seed_run(name: str) -> None:
     e = causes.experiment(name)
     method = "hrvo" if "vo" in name else "vo"

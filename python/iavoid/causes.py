@@ -88,6 +88,13 @@ class Experiment:
 _TURN = {"turn_rate": 0.5}
 _LAG = {"code_position_lag": True}
 _HORIZON = {"scenario_params": {"neighbor_dist": 10.0}}
+#: The reference code's Monte-Carlo spread of initial positions in its concentric
+#: scenario: the scenario's noiseFactor 0.1 plus the Monte-Carlo positionSigma 0.2, both
+#: Gaussian on every agent and waypoint: sigma = sqrt(0.1^2 + 0.2^2).
+CODE_MC_SIGMA = (0.1**2 + 0.2**2) ** 0.5
+_MC = {"scenario_params": {"perturb_position": CODE_MC_SIGMA}}
+#: The ten-agent tables (the concentric scenario).
+TEN_AGENT_TABLES = ("6.2", "6.8")
 
 #: The hypotheses tested, in report order.
 EXPERIMENTS: Tuple[Experiment, ...] = (
@@ -161,6 +168,27 @@ EXPERIMENTS: Tuple[Experiment, ...] = (
         {},
         _rows(methods=("hrvo",)),
         method="vo",
+    ),
+    Experiment(
+        "code-mc-perturbation",
+        "initial spread 0.22 m (reference code's Monte-Carlo script)",
+        "The thesis's text perturbs initial positions with sigma_p = 0.5 m (section 6.4.3, "
+        "Table 6.1), but the reference code's Monte-Carlo script for the concentric "
+        "scenario (example_setup_montecarlo.m, 'OpenMAS THESIS TEST', 2019-2020) adds "
+        "noiseFactor 0.1 m in GetScenario_concentricRing and positionSigma 0.2 m in "
+        "OMAS_monteCarlo.SingleCycle to every agent and waypoint: sigma = "
+        "sqrt(0.1^2 + 0.2^2) = 0.224 m. A smaller spread keeps the ring more symmetric. "
+        "Rerun the ten-agent rows with perturb_position = 0.224.",
+        _MC,
+        _rows(tables=TEN_AGENT_TABLES),
+    ),
+    Experiment(
+        "code-vo-setup-mc",
+        "VO-family setup and Monte-Carlo spread (reference code)",
+        "The reference code's VO-family setup (turn rate 0.5 rad/s, position lag, 10 m "
+        "horizon) with its Monte-Carlo spread of 0.224 m, for the ten-agent rows.",
+        {**_TURN, **_LAG, "scenario_params": {"neighbor_dist": 10.0, **_MC["scenario_params"]}},
+        _rows(tables=TEN_AGENT_TABLES, methods=VO_FAMILY),
     ),
     Experiment(
         "code-dynamics",
