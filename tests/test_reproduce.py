@@ -165,6 +165,9 @@ def small_report(tmp_path_factory: pytest.TempPathFactory) -> Path:
         reproduce.Sweep("ORCA B", "orca", "representative", 2, (2, 3), "6.8"),
         reproduce.Sweep("2D IA B", "ia", "representative", 2, (2, 3), "6.23"),
         reproduce.Sweep("3D IA B", "ia", "representative", 3, (2, 3), "7.13"),
+        reproduce.Sweep(
+            "2D IA B (iavoid default)", "ia", "representative", 2, (2, 3), "6.23", True
+        ),
     ]
     reproduce.reproduce(3, out, seed=5, steps=40, chunk_size=2, sweeps=sweeps, quiet=True)
     return out
@@ -218,6 +221,34 @@ def test_report_figures_exist_and_are_images(small_report: Path) -> None:
     for ref in refs:
         data = (small_report / ref).read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000, ref
+
+
+def test_default_ia_rows_beside_the_thesis_rows_without_verdicts(small_report: Path) -> None:
+    text = (small_report / "README.md").read_text(encoding="utf-8")
+    label = reproduce.DEFAULT_IA_LABEL
+    for t in reproduce.thesis_tables():
+        section = text.split(f"## Table {t.number} ")[1].split("\n## ")[0]
+        extra = [ln for ln in section.splitlines() if ln.startswith(f"| {label}")]
+        assert len(extra) == len(reproduce.default_ia_cells(t)), t.number
+        assert all("| – / **" in ln and ln.endswith("| 3 |") for ln in extra)
+    df = mc.load(small_report / "tables" / "6.6" / "iavoid_default")
+    assert set(df["method"]) == {"ia"} and set(df["scenario"]) == {"four_agent"}
+    # Verdicts only for thesis numbers: one rows.csv line per thesis number.
+    from iavoid import verdicts
+
+    rows = verdicts.read_csv(small_report / "rows.csv")
+    assert all(label not in r["row"] for r in rows)
+    n = sum(
+        len([c for c in t.columns if c != "agents"]) * len(t.rows)
+        for t in reproduce.thesis_tables()
+    )
+    assert len(rows) == n
+    scal = text.split("## Scalability")[1].split("\n## ")[0]
+    assert "| 2D IA B (iavoid default) | Fig. 6.23 |" in scal
+    assert "| thesis: 2D IA B (iavoid default)" not in scal
+    # The default-IA curve ran with params=None, in its own output directory.
+    sweep = mc.load(small_report / "sweeps" / "2d_ia_b_iavoid_default")
+    assert set(sweep["method"]) == {"ia"} and len(sweep) == 6
 
 
 def test_report_trajectory_seed_replays_run_0(small_report: Path) -> None:
@@ -331,3 +362,14 @@ def test_scalability_section_shows_the_thesis_points(small_report: Path) -> None
     assert points[("ia", "representative", 3, 2)] == [(0.0, "Table 7.6")]
     assert points[("ia", "representative", 2, 10)] == [(3.94, "Table 6.8")]
     assert ("ia", "representative", 2, 6) not in points  # the thesis gives no number there
+
+
+def test_thesis_ia_rows_use_the_thesis_parameters() -> None:
+    assert reproduce.cell_options("orca") == {}
+    if reproduce.IA_PARAMS is None:
+        assert reproduce.cell_options("ia") == {}
+    else:
+        assert reproduce.cell_options("ia") == {"params": reproduce.IA_PARAMS}
+    sweeps = reproduce.default_sweeps()
+    assert {s.figure for s in sweeps if s.default_ia} == {"6.8", "6.23", "7.13"}
+    assert all(s.method == "ia" for s in sweeps if s.default_ia)

@@ -54,10 +54,25 @@ COLLISION_DISTANCE = 1.0
 IA_PARAMS: Optional[str] = None
 
 
+#: The label of the extra rows and curves run with iavoid's default IA (``params=None``):
+#: shown beside the thesis rows, with no thesis value and no verdict in ``rows.csv``.
+DEFAULT_IA_LABEL = "IA (iavoid default)"
+
+
 def cell_options(method: str) -> Dict[str, Any]:
     """The ``iavoid.run`` options every reproduction run of ``method`` uses (IA:
     :data:`IA_PARAMS`)."""
     return {"params": IA_PARAMS} if method == "ia" and IA_PARAMS is not None else {}
+
+
+def default_ia_cells(table: "ThesisTable") -> List[Cell]:
+    """The cells of a table's :data:`DEFAULT_IA_LABEL` rows: IA with iavoid's defaults in
+    each (scenario, sensing) of the table's rows, in order.
+
+    >>> [(c.scenario, c.sensing) for c in default_ia_cells(thesis_table("6.2"))]
+    [('ten_agent', 'ideal'), ('ten_agent', 'representative')]
+    """
+    return list(dict.fromkeys(Cell(r.scenario, "ia", r.sensing) for r in table.rows))
 
 
 @dataclass(frozen=True)
@@ -228,20 +243,45 @@ class Sweep:
     dim: int
     counts: Tuple[int, ...]
     figure: str
+    #: Run IA with iavoid's defaults (``params=None``) instead of :data:`IA_PARAMS`: the
+    #: :data:`DEFAULT_IA_LABEL` curve of a figure, which the thesis has no numbers for.
+    default_ia: bool = False
 
 
 def default_sweeps(
     vo_counts: Sequence[int] = VO_FAMILY_COUNTS, ia_counts: Sequence[int] = IA_COUNTS
 ) -> List[Sweep]:
     """The thesis's scalability sweeps: Fig. 6.8 (VO, RVO, HRVO, ORCA under A and B),
-    Fig. 6.23 (2D IA, B) and Fig. 7.13 (3D IA, B)."""
+    Fig. 6.23 (2D IA, B) and Fig. 7.13 (3D IA, B); each figure also gets a
+    :data:`DEFAULT_IA_LABEL` curve (IA with iavoid's defaults).
+
+    >>> [s.name for s in default_sweeps() if s.default_ia]  # doctest: +NORMALIZE_WHITESPACE
+    ['IA A (iavoid default)', 'IA B (iavoid default)', '2D IA B (iavoid default)',
+     '3D IA B (iavoid default)']
+    """
     out = [
         Sweep(f"{m.upper()} {cond}", m, s, 2, tuple(vo_counts), "6.8")
         for cond, s in (("A", "ideal"), ("B", "representative"))
         for m in ("vo", "rvo", "hrvo", "orca")
     ]
+    out += [
+        Sweep(f"IA {cond} (iavoid default)", "ia", s, 2, tuple(vo_counts), "6.8", True)
+        for cond, s in (("A", "ideal"), ("B", "representative"))
+    ]
     out.append(Sweep("2D IA B", "ia", "representative", 2, tuple(ia_counts), "6.23"))
     out.append(Sweep("3D IA B", "ia", "representative", 3, tuple(ia_counts), "7.13"))
+    for dim, fig in ((2, "6.23"), (3, "7.13")):
+        out.append(
+            Sweep(
+                f"{dim}D IA B (iavoid default)",
+                "ia",
+                "representative",
+                dim,
+                tuple(ia_counts),
+                fig,
+                True,
+            )
+        )
     return out
 
 
@@ -312,6 +352,8 @@ class TableResult:
     cpu: Dict[Cell, float]
     wall: float
     computed: List[Cell] = field(default_factory=list)
+    #: The per-run frame of :func:`default_ia_cells` (IA with ``params=None``), if run.
+    default_ia: Any = None
 
 
 def _stats(values: Any) -> Tuple[float, float]:
@@ -407,7 +449,24 @@ def reproduce(
         frame, secs, cpu, computed = run_grouped(
             table.cells, runs, out_path / "tables" / table.number, common
         )
-        results.append(TableResult(table, frame, secs, cpu, time.perf_counter() - t0, computed))
+        extra = mc.run_cells(
+            default_ia_cells(table),
+            runs,
+            out_path / "tables" / table.number / "iavoid_default",
+            options={},
+            **common,
+        )
+        results.append(
+            TableResult(
+                table,
+                frame,
+                secs,
+                cpu,
+                time.perf_counter() - t0,
+                computed,
+                default_ia=mc.load(extra.out),
+            )
+        )
 
     evidence: List[verdicts.Evidence] = []
     done: List[causes.ExperimentResult] = []
@@ -437,8 +496,8 @@ def reproduce(
             ]
             if not quiet:
                 print(f"Sweep {sw.name}: agents {list(sw.counts)} x {s_runs} runs", flush=True)
-            slug = sw.name.replace(" ", "_").lower()
-            opts = cell_options(sw.method)
+            slug = sw.name.replace(" ", "_").replace("(", "").replace(")", "").lower()
+            opts = {} if sw.default_ia else cell_options(sw.method)
             p = mc.run_cells(cells, s_runs, out_path / "sweeps" / slug, options=opts, **common)
             frame = mc.load(p.out)
             frame["agents"] = frame["scenario"].map(
@@ -637,6 +696,11 @@ def _sweep_figure(
             means = frame.groupby("agents")["collisions"].mean()
             style = "-" if sw.sensing == "ideal" else "--"
             colour = f"C{i % 4}" if g.startswith("6.8") else ("C2" if sw.dim == 2 else "C0")
+            if sw.default_ia:
+                style, colour = (
+                    ("-." if sw.sensing == "ideal" else ":"),
+                    ("C4" if sw.dim == 2 else "C5"),
+                )
             ax.plot(
                 means.index,
                 means.to_numpy(),
@@ -645,12 +709,12 @@ def _sweep_figure(
                 color=colour,
                 label=f"ours: {sw.name}",
             )
-            for n in sw.counts:
+            for n in [] if sw.default_ia else sw.counts:
                 for value, source in thesis.get((sw.method, sw.sensing, sw.dim, n), []):
                     marker = "*" if source != "Table 6.8" else "P"
                     ax.plot([n], [value], marker=marker, ms=11, color=colour, ls="none")
             for dim, upto, _ in THESIS_CURVE_TEXT:
-                if sw.method == "ia" and sw.dim == dim:
+                if sw.method == "ia" and sw.dim == dim and not sw.default_ia:
                     ax.plot([2, upto], [0, 0], ":", lw=3, color=colour, alpha=0.6)
         ax.set_xlabel("agents")
         ax.set_ylabel("mean collisions per run")
@@ -756,7 +820,8 @@ def _md_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
 
 
 def table_markdown(res: TableResult) -> str:
-    """The thesis's rows and ours side by side (ours: mean ± 95 % half-width)."""
+    """The thesis's rows and ours side by side (ours: mean ± 95 % half-width), then the
+    :data:`DEFAULT_IA_LABEL` rows (no thesis value)."""
     t = res.table
     d = t.decimals
     shown = [(lab, col) for lab, col in zip(t.labels, t.columns)]
@@ -775,6 +840,24 @@ def table_markdown(res: TableResult) -> str:
             cells.append(f"{theirs} / **{ours}**")
         cells.append(str(len(sub)))
         rows.append(cells)
+    if res.default_ia is not None:
+        for c in default_ia_cells(t):
+            sub = res.default_ia[
+                (res.default_ia["scenario"] == c.scenario)
+                & (res.default_ia["method"] == c.method)
+                & (res.default_ia["sensing"] == c.sensing)
+            ]
+            name = DEFAULT_IA_LABEL + (f", {c.scenario}" if len(t.scenarios) > 1 else "")
+            cells = [name, "A" if c.sensing == "ideal" else "B"]
+            for _, col in shown:
+                if col == "agents":
+                    ours = str(_agents_of(sub))
+                else:
+                    mean, half = _stats(sub[col]) if col in sub else (float("nan"), float("nan"))
+                    ours = _fmt(mean, d) if math.isnan(half) else f"{_fmt(mean, d)} ±{half:.{d}f}"
+                cells.append(f"– / **{ours}**")
+            cells.append(str(len(sub)))
+            rows.append(cells)
     return _md_table(header, rows)
 
 
@@ -871,6 +954,13 @@ def render(
         "(`tables/<n>/results.parquet`); `iavoid run <scenario> --method <m> --sensing <s> "
         "--seed <seed>` replays it.",
         "",
+        f"The thesis's IA rows run IA with "
+        f"{'the `' + IA_PARAMS + '` preset' if IA_PARAMS else 'iavoid defaults'} "
+        f"(`params={IA_PARAMS!r}`). Each table and scalability figure also shows "
+        f"*{DEFAULT_IA_LABEL}*: IA with iavoid's default configuration (`params=None`) in "
+        "the same scenarios, seeds and sensing; the thesis has no numbers for it, so it "
+        "has no verdict in `rows.csv`.",
+        "",
         "## Headline: IA (and ORCA in the ten-agent tables)",
         "",
         _headline(results),
@@ -934,6 +1024,8 @@ def render(
                 [sw.name, f"Fig. {sw.figure}"]
                 + [_fmt(float(means[n]), 2) if n in means.index else "" for n in counts]
             )
+            if sw.default_ia:
+                continue
             given = [points.get((sw.method, sw.sensing, sw.dim, n), []) for n in counts]
             rows.append(
                 [f"thesis: {sw.name}", "tables"]
