@@ -20,6 +20,7 @@ from typing import Any
 import mc_standin
 import numpy as np
 import pandas as pd
+import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
@@ -439,3 +440,136 @@ def test_dask_local_process_cluster_with_the_real_runner(tmp_path: Path) -> None
         **kw,
     )
     _same(mc.load(tmp_path / "local"), mc.load(tmp_path / "dask"))
+
+
+# --- issue 18: chunks validated by content, shared folders, modes, lazy plans ----------
+
+
+def _cell_chunks(out: Path, cell: str = "four_agent__vo__ideal") -> list[Path]:
+    return sorted((out / "chunks").glob(cell + "__*"))
+
+
+def test_chunk_copied_over_another_chunks_name_is_recomputed(tmp_path: Path) -> None:
+    ref = _mc(tmp_path)
+    first, second = _cell_chunks(tmp_path)[:2]  # runs 0-4 and 4-8: same hash, same rows
+    second.write_bytes(first.read_bytes())
+    mc_standin.CALLS.clear()
+    again = _mc(tmp_path)
+    assert mc_standin.CALLS == [4]  # only the impostor
+    _same(ref, again)
+    cell = again[(again.method == "vo") & (again.sensing == "ideal")]
+    assert cell.run.tolist() == list(range(10))
+
+
+def test_chunk_with_edited_seeds_or_renamed_column_is_recomputed(tmp_path: Path) -> None:
+    ref = _mc(tmp_path)
+    a, b = _cell_chunks(tmp_path)[:2]
+    t = pq.read_table(a)
+    pq.write_table(
+        t.rename_columns(["collisionz" if n == "collisions" else n for n in t.column_names]), a
+    )
+    t = pq.read_table(b)
+    seeds = t.column("seed").to_numpy().copy()
+    seeds[0] += 1
+    pq.write_table(t.set_column(t.column_names.index("seed"), "seed", pa.array(seeds)), b)
+    mc_standin.CALLS.clear()
+    again = _mc(tmp_path)  # no schema error from the results writer
+    assert mc_standin.CALLS == [4, 4]
+    _same(ref, again)
+
+
+def test_a_live_runs_temporary_file_is_left_alone(tmp_path: Path) -> None:
+    # Two runs may share a chunk folder: one's start-up must not delete the other's
+    # in-flight file (a live process of this host), only a dead one's or an unnamed one's.
+    chunks = tmp_path / "shared"
+    chunks.mkdir()
+    live = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    dead = subprocess.run([sys.executable, "-c", "pass"])  # noqa: PLW1510
+    try:
+        prefix = mc._tmp_prefix().rsplit("-p", 1)[0]
+        mine = chunks / f"{prefix}-p{live.pid}-abc.parquet"
+        mine.write_bytes(b"half")
+        gone = chunks / f"{prefix}-p{2**22 + 7}-xyz.parquet"
+        gone.write_bytes(b"half")
+        _mc(tmp_path / "out", chunk_dir=chunks)
+        assert mine.exists() and not gone.exists()
+    finally:
+        live.kill()
+        live.wait()
+    assert dead.returncode == 0
+
+
+_SHARED_SCRIPT = """
+import sys
+import mc_standin
+from iavoid import montecarlo as mc
+mc.monte_carlo("four_agent", "vo,ia", "ideal", 24, sys.argv[1], seed=1, chunk_size=3,
+               runner=mc_standin.slow_run, quiet=True, chunk_dir=sys.argv[2])
+"""
+
+
+def test_two_runs_sharing_a_chunk_folder_both_finish(tmp_path: Path) -> None:
+    env = dict(
+        os.environ, PYTHONPATH=os.pathsep.join([str(TESTS), os.environ.get("PYTHONPATH", "")])
+    )
+    shared = tmp_path / "chunks"
+    procs = []
+    for k in range(2):
+        procs.append(
+            subprocess.Popen(
+                [sys.executable, "-c", _SHARED_SCRIPT, str(tmp_path / f"out{k}"), str(shared)],
+                env=env,
+                stderr=subprocess.PIPE,
+                text=True,
+            )
+        )
+        time.sleep(0.3)
+    for p in procs:
+        _, err = p.communicate(timeout=300)
+        assert p.returncode == 0, err[-2000:]
+    _same(mc.load(tmp_path / "out0"), mc.load(tmp_path / "out1"))
+
+
+@pytest.mark.parametrize("umask", [0o022, 0o077, 0o002])
+def test_written_files_follow_the_umask(tmp_path: Path, umask: int) -> None:
+    old = os.umask(umask)
+    try:
+        _mc(tmp_path)
+    finally:
+        os.umask(old)
+    files = [*(tmp_path / "chunks").iterdir(), tmp_path / mc.RESULTS_FILE]
+    files.append(tmp_path / mc.MANIFEST_FILE)
+    for f in files:
+        assert f.stat().st_mode & 0o777 == 0o666 & ~umask, f
+
+
+def test_a_billion_run_plan_is_made_lazily(tmp_path: Path) -> None:
+    import tracemalloc
+
+    cells = mc.cells_of("four_agent", "vo,ia", "ideal")
+    tracemalloc.start()
+    p = mc.plan(cells, 10**9, tmp_path, chunk_size=50, runner=mc_standin.run)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 2_000_000, peak
+    assert len(p.tasks) == 2 * 2 * 10**7 and p.pending_runs() == 2 * 10**9
+    last = p.tasks[len(p.tasks) - 1]
+    assert (last.start, last.stop) == (10**9 - 50, 10**9)
+    assert list(last.seeds) == mc.run_seeds(0, "four_agent", "ia", "ideal", 10**9 - 50, 10**9)
+    assert not tmp_path.joinpath("chunks").exists()
+
+
+@pytest.mark.parametrize("seed", [2**63, -1, 1.5])
+def test_seed_out_of_range_is_a_value_error_before_any_work(tmp_path: Path, seed: Any) -> None:
+    with pytest.raises(ValueError, match=r"seed must be an integer in \[0, 2\*\*63\)"):
+        _mc(tmp_path / "x", seed=seed)
+    assert not (tmp_path / "x").exists()
+
+
+def test_unreachable_scheduler_fails_before_anything_is_written(tmp_path: Path) -> None:
+    pytest.importorskip("dask.distributed")
+    import dask
+
+    with dask.config.set({"distributed.comm.timeouts.connect": "2s"}), pytest.raises(OSError):
+        _mc(tmp_path / "x", scheduler="tcp://127.0.0.1:1")
+    assert not (tmp_path / "x").exists()

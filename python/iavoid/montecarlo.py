@@ -19,8 +19,11 @@ How it stays fast, reproducible and resumable:
   ``<out>/chunks/`` whose name carries the cell's config hash; it is written to a
   temporary file in the same directory, fsynced, then renamed over its final name
   (``os.replace``), so a reader sees either no file or the whole file. Re-running
-  skips every chunk whose file exists, so a killed run resumes where it was and
-  the final table equals an uninterrupted run's.
+  skips every chunk whose file holds that chunk by content (its run indices, seeds,
+  config hash and columns as written; any other file is recomputed), so a killed
+  run resumes where it was and the final table equals an uninterrupted run's.
+  Temporary files are named by host and process, so runs sharing a chunk folder
+  never remove each other's; files get the usual ``0o666`` less the umask.
 - **Config hash.** Everything that changes a run's numbers goes into the cell's
   hash (the scenario's full definition, method, sensing, base seed, cycle limit,
   solver and runner options, package version, row schema); the run count and the
@@ -29,8 +32,9 @@ How it stays fast, reproducible and resumable:
 - **Timing columns.** ``solver_ms_*`` are wall-clock measurements: they differ
   between any two executions. Every other column is a pure function of the config
   and the run's seed (bit for bit); :data:`TIMING_COLUMNS` lists the exceptions.
-- **Memory.** Chunks are streamed to disk, trajectories are not recorded, and the
-  final table is written chunk by chunk, so memory does not grow with ``runs``.
+- **Memory.** The plan makes each chunk's seeds when the chunk is run, chunks are
+  streamed to disk, trajectories are not recorded, and the final table is written
+  chunk by chunk, so memory does not grow with ``runs``.
 - **Distributed.** With ``scheduler="tcp://host:port"`` (or ``dask="local"`` for a
   ``LocalCluster``) the chunks are computed by dask.distributed workers and written
   by this process, with the same results (``pip install 'iavoid[dask]'``).
@@ -49,12 +53,26 @@ import json
 import math
 import os
 import re
+import secrets
+import socket
 import sys
-import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import (
+    Any,
+    Callable,
+    Dict,
+    Iterator,
+    List,
+    Mapping,
+    Optional,
+    Sequence,
+    Set,
+    Tuple,
+    Union,
+    overload,
+)
 
 import numpy as np
 
@@ -80,6 +98,10 @@ RESULTS_FILE = "results.parquet"
 MANIFEST_FILE = "manifest.json"
 
 _TMP_PREFIX = ".tmp-"
+
+#: Temporary files of other hosts (whose processes cannot be asked) older than this are
+#: removed at start-up.
+_FOREIGN_TMP_SECONDS = 24 * 3600.0
 
 #: ``runner(scenario, method, sensing=..., seed=[one seed per run], steps=..., record=False,
 #: **options)`` returning an object whose ``summary()`` is a pandas DataFrame with one row
@@ -281,12 +303,46 @@ def _fsync_dir(path: Path) -> None:
         os.close(fd)
 
 
+def _host() -> str:
+    return re.sub(r"[^A-Za-z0-9.]+", "_", socket.gethostname()) or "host"
+
+
+def _tmp_prefix() -> str:
+    """The name prefix of this process's temporary files: host and pid, so a run sharing
+    the folder can tell a live writer's file from a dead one's."""
+    return f"{_TMP_PREFIX}{_host()}-p{os.getpid()}-"
+
+
+_TMP_NAME = re.compile(re.escape(_TMP_PREFIX) + r"(?P<host>.+)-p(?P<pid>[0-9]+)-")
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except (ProcessLookupError, OverflowError, ValueError):
+        return False
+    except PermissionError:  # another user's live process
+        return True
+    except OSError:  # pragma: no cover - e.g. a platform without signals
+        return True
+    return True
+
+
 def atomic_write(path: Path, write: Callable[[Any], None]) -> None:
     """Write ``path`` atomically: ``write(binary_file)`` into a temporary file in the same
     directory, flush, fsync, ``os.replace`` onto ``path``, fsync the directory. On any
-    error the temporary file is removed and ``path`` is untouched."""
+    error the temporary file is removed and ``path`` is untouched. The file's mode is
+    ``0o666`` less the umask, as for any file the process creates."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=_TMP_PREFIX, suffix=path.suffix, dir=path.parent)
+    while True:
+        tmp = path.parent / f"{_tmp_prefix()}{secrets.token_hex(8)}{path.suffix}"
+        try:
+            fd = os.open(
+                tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666
+            )
+        except FileExistsError:  # pragma: no cover - a 64-bit token collision
+            continue
+        break
     try:
         with os.fdopen(fd, "wb") as f:
             write(f)
@@ -303,11 +359,21 @@ def atomic_write(path: Path, write: Callable[[Any], None]) -> None:
 
 
 def _remove_stale_temporaries(directory: Path) -> None:
-    """Temporary files can only be left by a killed run; they are never read."""
+    """Remove the temporary files left by killed runs (they are never read). A folder may be
+    shared by concurrent runs, so a file named by a live process of this host is left
+    alone, and one of another host only once it is old."""
+    host = _host()
+    now = time.time()
     for p in directory.glob(_TMP_PREFIX + "*"):
+        m = _TMP_NAME.match(p.name)
         try:
+            if m is not None and m["host"] == host:
+                if _pid_alive(int(m["pid"])):
+                    continue
+            elif m is not None and now - p.stat().st_mtime < _FOREIGN_TMP_SECONDS:
+                continue
             p.unlink()
-        except OSError:  # pragma: no cover
+        except OSError:  # pragma: no cover - removed meanwhile, or not ours to remove
             pass
 
 
@@ -357,6 +423,13 @@ SECONDS_KEY = b"iavoid:chunk_seconds"
 #: Parquet key-value metadata of a chunk file: the CPU seconds of its computation.
 CPU_SECONDS_KEY = b"iavoid:chunk_cpu_seconds"
 
+#: Parquet key-value metadata of a chunk file: its columns' names and types as written.
+COLUMNS_KEY = b"iavoid:columns"
+
+
+def _columns_stamp(schema: Any) -> bytes:
+    return json.dumps([[f.name, str(f.type)] for f in schema]).encode()
+
 
 def _to_table(computed: Tuple[Any, float, float]) -> Any:
     pa = require("pyarrow", "mc")
@@ -365,6 +438,7 @@ def _to_table(computed: Tuple[Any, float, float]) -> Any:
     meta = dict(table.schema.metadata or {})
     meta[SECONDS_KEY] = repr(float(seconds)).encode()
     meta[CPU_SECONDS_KEY] = repr(float(cpu)).encode()
+    meta[COLUMNS_KEY] = _columns_stamp(table.schema)
     return table.replace_schema_metadata(meta)
 
 
@@ -373,18 +447,110 @@ def _write_table(path: Path, table: Any) -> None:
     atomic_write(path, lambda f: pq.write_table(table, f))
 
 
-def _chunk_ok(path: Path, rows: int, digest: str) -> bool:
-    """Whether a chunk file is complete and of this config (atomic writes make a bad one
-    unlikely; a foreign or damaged file is recomputed, never trusted)."""
+def _chunk_ok(path: Path, task: ChunkTask) -> bool:
+    """Whether a chunk file is complete and is the chunk ``task`` by content: its row count,
+    its columns as written (labels first, bookkeeping last), its run indices, seeds and
+    config hash (atomic writes make a bad one unlikely; a foreign, copied, edited or damaged
+    file is recomputed, never trusted)."""
     pq = require("pyarrow.parquet", "mc")
     try:
         meta = pq.read_metadata(path)
-        if meta.num_rows != rows:
+        if meta.num_rows != task.stop - task.start:
             return False
-        col = pq.read_table(path, columns=["config_hash"]).column(0).to_pylist()
-        return all(c == digest for c in col)
+        schema = pq.read_schema(path)
+        names = schema.names
+        if (
+            tuple(names[: len(LABEL_COLUMNS)]) != LABEL_COLUMNS
+            or tuple(names[-len(TRAILER_COLUMNS) :]) != TRAILER_COLUMNS
+            or (schema.metadata or {}).get(COLUMNS_KEY) != _columns_stamp(schema)
+        ):
+            return False
+        t = pq.read_table(path, columns=["run", "seed", "config_hash"])
+        return (
+            t.column("run").to_pylist() == list(range(task.start, task.stop))
+            and t.column("seed").to_pylist() == list(task.seeds)
+            and all(c == task.config_hash for c in t.column("config_hash").to_pylist())
+        )
     except Exception:  # noqa: BLE001 - any unreadable file is recomputed
         return False
+
+
+class Tasks(Sequence[ChunkTask]):
+    """The chunks of a plan, cell by cell and run range by run range, made on demand (a
+    task's seeds are derived when it is looked at), so a plan of any run count takes
+    constant memory."""
+
+    def __init__(
+        self,
+        cells: Sequence[Cell],
+        hashes: Mapping[Cell, str],
+        runs: int,
+        chunk_size: int,
+        *,
+        seed: int,
+        steps: Optional[int],
+        options: Tuple[Tuple[str, Any], ...],
+        version: str,
+        runner: Optional[Runner],
+    ) -> None:
+        self.cells = list(cells)
+        self.hashes = dict(hashes)
+        self.runs = runs
+        self.chunk_size = chunk_size
+        self.per_cell = -(-runs // chunk_size)
+        self._seed = seed
+        self._steps = steps
+        self._options = options
+        self._version = version
+        self._runner = runner
+
+    def __len__(self) -> int:
+        return len(self.cells) * self.per_cell
+
+    @overload
+    def __getitem__(self, i: int) -> ChunkTask: ...
+
+    @overload
+    def __getitem__(self, i: slice) -> List[ChunkTask]: ...
+
+    def __getitem__(self, i: Union[int, slice]) -> Union[ChunkTask, List[ChunkTask]]:
+        if isinstance(i, slice):
+            return [self[k] for k in range(*i.indices(len(self)))]
+        n = len(self)
+        k = int(i) + n if i < 0 else int(i)
+        if not 0 <= k < n:
+            raise IndexError(f"task index {i} out of range for {n} tasks")
+        cell = self.cells[k // self.per_cell]
+        a = (k % self.per_cell) * self.chunk_size
+        b = min(a + self.chunk_size, self.runs)
+        seeds = tuple(run_seeds(self._seed, cell.scenario, cell.method, cell.sensing, a, b))
+        return ChunkTask(
+            cell,
+            a,
+            b,
+            seeds,
+            self._steps,
+            self._options,
+            self.hashes[cell],
+            self._version,
+            self._runner,
+        )
+
+    def index_of(self, name: str) -> Optional[int]:
+        """The index of the task whose chunk file is called ``name``, if any."""
+        m = _CHUNK_NAME.search(name)
+        if m is None:
+            return None
+        a, b = int(m["start"]), int(m["stop"])
+        if a % self.chunk_size or b != min(a + self.chunk_size, self.runs) or a >= self.runs:
+            return None
+        for c, cell in enumerate(self.cells):
+            if self.hashes[cell] == m["hash"] and name == chunk_name(cell, m["hash"], a, b):
+                return c * self.per_cell + a // self.chunk_size
+        return None
+
+
+_CHUNK_NAME = re.compile(r"__(?P<hash>[0-9a-f]{16})__r(?P<start>[0-9]+)-(?P<stop>[0-9]+)\.parquet$")
 
 
 @dataclass
@@ -395,13 +561,39 @@ class Plan:
     chunk_dir: Path
     cells: List[Cell]
     hashes: Dict[Cell, str]
-    tasks: List[ChunkTask]
-    done: List[bool]
+    tasks: Sequence[ChunkTask]
+    done: Set[int]
+    """Indices into ``tasks`` of the chunks already on disk (unless ``complete``)."""
+    complete: bool = False
+    """All chunks are on disk."""
 
     @property
-    def pending(self) -> List[ChunkTask]:
-        """Chunks still to compute."""
-        return [t for t, d in zip(self.tasks, self.done) if not d]
+    def pending(self) -> Iterator[ChunkTask]:
+        """Chunks still to compute, in order (made on demand)."""
+        if self.complete:
+            return iter(())
+        return (self.tasks[i] for i in range(len(self.tasks)) if i not in self.done)
+
+    def _size(self, i: int) -> int:
+        tasks = self.tasks
+        if isinstance(tasks, Tasks):
+            a = (i % tasks.per_cell) * tasks.chunk_size
+            return min(a + tasks.chunk_size, tasks.runs) - a
+        return tasks[i].stop - tasks[i].start
+
+    def runs(self, *, done: bool) -> int:
+        """Runs of the chunks done (or, with ``done=False``, still to compute)."""
+        tasks = self.tasks
+        if isinstance(tasks, Tasks):
+            total = len(tasks.cells) * tasks.runs
+        else:
+            total = sum(t.stop - t.start for t in tasks)
+        finished = total if self.complete else sum(self._size(i) for i in self.done)
+        return finished if done else total - finished
+
+    def pending_runs(self) -> int:
+        """Runs still to compute."""
+        return self.runs(done=False)
 
     def path(self, task: ChunkTask) -> Path:
         """Where a chunk lives."""
@@ -494,14 +686,17 @@ def plan(
     cells = list(dict.fromkeys(cells))  # unique, in order
     if not cells:
         raise ValueError("no cells to run (an empty list)")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    if not _is_int(seed) or not 0 <= seed < 2**63:
+        raise ValueError(f"seed must be an integer in [0, 2**63), got {seed!r}")
     if steps is not None and (not _is_int(steps) or steps < 0):
         raise ValueError(f"steps must be an integer >= 0, got {steps!r}")
     for name, value in (("runs", runs), ("chunk_size", chunk_size)):
         if not _is_int(value):
             raise ValueError(f"{name} must be an integer, got {value!r}")
-    ranges = chunk_ranges(int(runs), int(chunk_size))
+    if runs < 1:
+        raise ValueError(f"runs must be >= 1, got {runs}")
+    if chunk_size < 1:
+        raise ValueError(f"chunk_size must be >= 1, got {chunk_size}")
     opts = dict(options or {})
     version = _package_version()
     fingerprints = {c.scenario: scenario_fingerprint(c.scenario) for c in cells}
@@ -509,10 +704,8 @@ def plan(
         _check_cells(cells, opts)
     out_path = Path(out)
     chunks = out_path / "chunks" if chunk_dir is None else Path(chunk_dir)
-    hashes: Dict[Cell, str] = {}
-    tasks: List[ChunkTask] = []
-    for cell in cells:
-        digest = config_hash(
+    hashes: Dict[Cell, str] = {
+        cell: config_hash(
             cell,
             seed=int(seed),
             steps=steps,
@@ -520,20 +713,26 @@ def plan(
             version=version,
             fingerprint=fingerprints[cell.scenario],
         )
-        hashes[cell] = digest
-        for a, b in ranges:
-            seeds = tuple(run_seeds(int(seed), cell.scenario, cell.method, cell.sensing, a, b))
-            tasks.append(
-                ChunkTask(
-                    cell, a, b, seeds, steps, tuple(sorted(opts.items())), digest, version, runner
-                )
-            )
-    p = Plan(out_path, chunks, cells, hashes, tasks, [False] * len(tasks))
+        for cell in cells
+    }
+    tasks = Tasks(
+        cells,
+        hashes,
+        int(runs),
+        int(chunk_size),
+        seed=int(seed),
+        steps=steps,
+        options=tuple(sorted(opts.items())),
+        version=version,
+        runner=runner,
+    )
+    p = Plan(out_path, chunks, cells, hashes, tasks, set())
     if chunks.is_dir():
-        p.done = [
-            p.path(t).is_file() and _chunk_ok(p.path(t), t.stop - t.start, t.config_hash)
-            for t in tasks
-        ]
+        # Only the files present are looked at (the folder may be shared, the plan huge).
+        for entry in os.scandir(chunks):
+            i = tasks.index_of(entry.name)
+            if i is not None and i not in p.done and _chunk_ok(Path(entry.path), tasks[i]):
+                p.done.add(i)
     return p
 
 
@@ -563,46 +762,49 @@ def _dask_client(scheduler: Optional[str], dask: Optional[str], workers: int) ->
     return distributed.Client(cluster), cluster
 
 
-def _execute(
-    p: Plan,
-    bar: Any,
-    *,
-    scheduler: Optional[str],
-    dask: Optional[str],
-    client: Any,
-    workers: int,
-) -> None:
+#: Chunks in flight on a dask cluster at a time, per worker thread (the rest are
+#: submitted as these finish, so the scheduler's memory does not grow with ``runs``).
+_IN_FLIGHT_PER_WORKER = 4
+
+
+def _execute(p: Plan, bar: Any, *, client: Any) -> None:
     pending = p.pending
-    if not pending:
-        return
-    if client is None and scheduler is None and dask is None:
+    if client is None:
         for task in pending:
             _write_table(p.path(task), _to_table(compute_chunk(task)))
             bar.update(task.stop - task.start)
         return
-    own_client, cluster = (
-        (client, None) if client is not None else _dask_client(scheduler, dask, workers)
-    )
     distributed = require("dask.distributed", "dask")
     try:
-        futures = {
-            own_client.submit(
-                compute_chunk,
-                t,
-                pure=False,
-                key=f"iavoid-mc-{t.config_hash}-{t.start}-{t.stop}-{i}",
-            ): t
-            for i, t in enumerate(pending)
-        }
-        for fut in distributed.as_completed(futures):
-            task = futures[fut]
-            _write_table(p.path(task), _to_table(fut.result()))
-            bar.update(task.stop - task.start)
-    finally:
-        if client is None:
-            own_client.close()
-            if cluster is not None:
-                cluster.close()
+        threads = sum(client.nthreads().values())
+    except Exception:  # noqa: BLE001 - an old or unusual client: a fixed window
+        threads = 0
+    window = _IN_FLIGHT_PER_WORKER * max(int(threads), 4)
+    futures: Dict[Any, ChunkTask] = {}
+
+    def submit(i: int, t: ChunkTask) -> Any:
+        key = f"iavoid-mc-{t.config_hash}-{t.start}-{t.stop}-{i}"
+        fut = client.submit(compute_chunk, t, pure=False, key=key)
+        futures[fut] = t
+        return fut
+
+    numbered = enumerate(pending)
+    queue = distributed.as_completed([submit(i, t) for i, t in _take(numbered, window)])
+    for fut in queue:
+        task = futures.pop(fut)
+        _write_table(p.path(task), _to_table(fut.result()))
+        bar.update(task.stop - task.start)
+        for i, t in _take(numbered, 1):
+            queue.add(submit(i, t))
+
+
+def _take(it: Iterator[Tuple[int, ChunkTask]], n: int) -> List[Tuple[int, ChunkTask]]:
+    out = []
+    for item in it:
+        out.append(item)
+        if len(out) >= n:
+            break
+    return out
 
 
 def _iter_tables(p: Plan) -> Iterator[Any]:
@@ -619,10 +821,18 @@ def _write_results(p: Plan) -> Path:
 
     def write(f: Any) -> None:
         writer = None
+        first: Optional[Path] = None
         try:
-            for table in _iter_tables(p):
+            for task, table in zip(p.tasks, _iter_tables(p)):
                 if writer is None:
                     writer = pq.ParquetWriter(f, table.schema)
+                    first = p.path(task)
+                elif not table.schema.equals(writer.schema):
+                    raise ValueError(
+                        f"chunk {p.path(task)} has the columns {table.schema.names}, but "
+                        f"{first} has {writer.schema.names}: the runner's columns differ "
+                        "between cells"
+                    )
                 writer.write_table(table)
         finally:
             if writer is not None:
@@ -667,6 +877,24 @@ def replay_command(
     return cmd
 
 
+def _chunk_listing(p: Plan, cell: Cell) -> Any:
+    """The chunk files of a cell: their names, or for a huge plan their count, first and
+    last (a name's pattern is :func:`chunk_name`)."""
+    tasks = p.tasks
+    if not isinstance(tasks, Tasks) or tasks.per_cell <= _MANIFEST_NAMES:
+        return [p.path(t).name for t in tasks if t.cell == cell]
+    base = p.cells.index(cell) * tasks.per_cell
+    return {
+        "count": tasks.per_cell,
+        "first": p.path(tasks[base]).name,
+        "last": p.path(tasks[base + tasks.per_cell - 1]).name,
+    }
+
+
+#: Up to this many chunks per cell the manifest lists every chunk file's name.
+_MANIFEST_NAMES = 10_000
+
+
 def _write_manifest(
     p: Plan,
     *,
@@ -690,7 +918,7 @@ def _write_manifest(
                 "method": c.method,
                 "sensing": c.sensing,
                 "config_hash": p.hashes[c],
-                "chunks": [p.path(t).name for t in p.tasks if t.cell == c],
+                "chunks": _chunk_listing(p, c),
                 "replay": replay_command(c, "<seed column>", steps, options),
             }
             for c in p.cells
@@ -759,6 +987,7 @@ def run_cells(
         raise ValueError(f"workers must be >= 1, got {workers}")
     require("pyarrow", "mc")
     require("pandas", "mc")
+    require("tqdm", "mc")
     p = plan(
         cells,
         runs,
@@ -770,21 +999,30 @@ def run_cells(
         runner=runner,
         chunk_dir=chunk_dir,
     )
-    p.chunk_dir.mkdir(parents=True, exist_ok=True)
-    p.out.mkdir(parents=True, exist_ok=True)
-    _remove_stale_temporaries(p.out)
-    _remove_stale_temporaries(p.chunk_dir)
-    _write_manifest(
-        p, runs=runs, seed=seed, chunk_size=chunk_size, steps=steps, options=options or {}
-    )
-    total = sum(t.stop - t.start for t in p.tasks)
-    initial = sum(t.stop - t.start for t, d in zip(p.tasks, p.done) if d)
-    bar = _progress(total, initial, quiet)
+    # A cluster is reached (or started) before anything is written, so an unreachable
+    # scheduler leaves no output folder behind.
+    own_client, cluster = None, None
+    if client is None and (scheduler is not None or dask is not None) and p.pending_runs():
+        own_client, cluster = _dask_client(scheduler, dask, workers)
     try:
-        _execute(p, bar, scheduler=scheduler, dask=dask, client=client, workers=workers)
+        p.chunk_dir.mkdir(parents=True, exist_ok=True)
+        p.out.mkdir(parents=True, exist_ok=True)
+        _remove_stale_temporaries(p.out)
+        _remove_stale_temporaries(p.chunk_dir)
+        _write_manifest(
+            p, runs=runs, seed=seed, chunk_size=chunk_size, steps=steps, options=options or {}
+        )
+        bar = _progress(p.runs(done=True) + p.pending_runs(), p.runs(done=True), quiet)
+        try:
+            _execute(p, bar, client=client if client is not None else own_client)
+        finally:
+            bar.close()
     finally:
-        bar.close()
-    p.done = [True] * len(p.tasks)
+        if own_client is not None:
+            own_client.close()
+        if cluster is not None:
+            cluster.close()
+    p.complete = True
     _write_results(p)
     return p
 
