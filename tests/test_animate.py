@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import pathlib
-import shutil
 
 import numpy as np
 import pytest
 
 import iavoid
+from iavoid import animate
 from iavoid.cli import main
 
 pytest.importorskip("matplotlib", reason="animations need the sim extra")
@@ -27,16 +27,28 @@ def test_result_animate_writes_a_gif(tmp_path: pathlib.Path) -> None:
 
 def test_animate_rejects_bad_input(tmp_path: pathlib.Path) -> None:
     r = iavoid.run("direct2d", "orca", steps=3)
-    with pytest.raises(ValueError, match=".gif or .mp4"):
-        r.animate(tmp_path / "x.avi")
-    with pytest.raises(ValueError, match="run must be"):
-        r.animate(tmp_path / "x.gif", run=3)
-    unrecorded = iavoid.run("direct2d", "orca", steps=3, record=False)
-    with pytest.raises(ValueError, match="record=True"):
-        unrecorded.animate(tmp_path / "x.gif")
-    if shutil.which("ffmpeg") is None:
-        with pytest.raises(ValueError, match="ffmpeg"):
+    for call, argument in [
+        (lambda: r.animate(tmp_path / "x.avi"), "path"),
+        (lambda: r.animate(tmp_path / "x.gif", run=3), "run"),
+        (lambda: r.animate(tmp_path / "x.gif", every=0), "every"),
+        (lambda: r.animate(tmp_path / "x.gif", fps=0), "fps"),
+        (lambda: iavoid.run("direct2d", "orca", steps=3, record=False).animate(tmp_path / "x.gif"),
+         "result"),
+    ]:  # fmt: skip
+        with pytest.raises(iavoid.InvalidArgumentError) as e:
+            call()
+        assert e.value.argument == argument
+    if animate._ffmpeg() is None:
+        with pytest.raises(iavoid.InvalidArgumentError, match="ffmpeg"):
             r.animate(tmp_path / "x.mp4")
+
+
+@pytest.mark.skipif(animate._ffmpeg() is None, reason="no ffmpeg (PATH or imageio-ffmpeg)")
+def test_result_animate_writes_an_mp4(tmp_path: pathlib.Path) -> None:
+    r = iavoid.run("direct2d", "ia", sensing="representative", seed=0, steps=10)
+    out = r.animate(tmp_path / "run.mp4", boxes=True)
+    head = out.read_bytes()[:12]
+    assert head[4:8] == b"ftyp" and out.stat().st_size > 1000
 
 
 def test_cli_animate(tmp_path: pathlib.Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -2,10 +2,11 @@
 only when drawing).
 
 :func:`animate` writes one run of a recorded :class:`~iavoid.simulate.Result`
-as a GIF (Pillow, which matplotlib ships with) or, when ffmpeg is on the PATH,
-an MP4: agent discs, headings, trails, waypoints and, optionally, each agent's
-sensing box of its neighbours (``boxes``). :func:`draw_frame` draws one frame
-on an axes; :func:`render_rgb` returns one as an RGB array (the environments'
+as a GIF (Pillow, which matplotlib ships with) or, with ffmpeg (on the PATH,
+or the one the ``imageio-ffmpeg`` package ships), an MP4: agent discs,
+headings, trails, waypoints and, optionally, each agent's sensing box of its
+neighbours (``boxes``). :func:`draw_frame` draws one frame on an axes;
+:func:`render_rgb` returns one as an RGB array (the environments'
 ``render()``). 3D runs are drawn in plan view (x, y).
 
 >>> import iavoid
@@ -25,6 +26,25 @@ from typing import Any, Optional, Sequence, Union
 import numpy as np
 
 __all__ = ["animate", "draw_frame", "render_rgb"]
+
+
+def _invalid(argument: str, message: str) -> Exception:
+    from iavoid._native import InvalidArgumentError
+
+    e = InvalidArgumentError(f"{argument}: {message}")
+    e.argument = argument
+    return e
+
+
+def _ffmpeg() -> Optional[str]:
+    """An ffmpeg executable: the PATH's, else imageio-ffmpeg's, else None."""
+    found = shutil.which("ffmpeg")
+    if found is None:
+        try:
+            found = str(importlib.import_module("imageio_ffmpeg").get_ffmpeg_exe())
+        except (ImportError, RuntimeError):
+            return None
+    return found
 
 
 def _figure_module() -> Any:
@@ -132,22 +152,30 @@ def animate(
     from the run's sensing model with noise seeded by ``sensing_seed`` (the
     run's own noise is not recorded). Returns the path written."""
     if result.trajectories is None:
-        raise ValueError("animate needs a Result recorded with record=True")
+        raise _invalid("result", "animate needs a Result recorded with record=True")
     if not 0 <= run < result.runs:
-        raise ValueError(f"run must be in [0, {result.runs}), got {run}")
-    if every < 1 or fps < 1:
-        raise ValueError("every and fps must be >= 1")
+        raise _invalid("run", f"must be in [0, {result.runs}), got {run}")
+    if every < 1:
+        raise _invalid("every", f"must be >= 1, got {every}")
+    if fps < 1:
+        raise _invalid("fps", f"must be >= 1, got {fps}")
     path = Path(path)
     suffix = path.suffix.lower()
+    matplotlib = importlib.import_module("matplotlib")
     animation = importlib.import_module("matplotlib.animation")
+    settings: dict[str, Any] = {}
     if suffix == ".gif":
         writer = animation.PillowWriter(fps=fps)
     elif suffix == ".mp4":
-        if shutil.which("ffmpeg") is None:
-            raise ValueError("an .mp4 needs ffmpeg on the PATH; write a .gif instead")
+        ffmpeg = _ffmpeg()
+        if ffmpeg is None:
+            raise _invalid(
+                "path", "an .mp4 needs ffmpeg (on the PATH or pip install imageio-ffmpeg)"
+            )
+        settings["animation.ffmpeg_path"] = ffmpeg
         writer = animation.FFMpegWriter(fps=fps)
     else:
-        raise ValueError(f"path must end in .gif or .mp4, got {path.name!r}")
+        raise _invalid("path", f"must end in .gif or .mp4, got {path.name!r}")
     figure = _figure_module()
     traj = result.trajectories[run]  # (T + 1, N, D)
     vel = result.velocities[run] if result.velocities is not None else None
@@ -161,7 +189,7 @@ def animate(
     fig = figure.Figure(figsize=(6.0, 6.0), dpi=80)
     ax = fig.add_subplot(1, 1, 1)
     frames = range(0, traj.shape[0], every)
-    with writer.saving(fig, str(path), dpi=80):
+    with matplotlib.rc_context(settings), writer.saving(fig, str(path), dpi=80):
         for t in frames:
             draw_frame(
                 ax, traj[t, :, :2], sc.radius, goals[:, :2],
