@@ -159,7 +159,14 @@ def test_scenario_params_option_changes_a_fixed_seed_run_and_none_changes_nothin
 
 
 @pytest.mark.parametrize(
-    "name", ["code-turn-rate", "code-vo-stop", "code-neighbour-horizon", "code-mc-perturbation"]
+    "name",
+    [
+        "code-turn-rate",
+        "code-vo-stop",
+        "code-neighbour-horizon",
+        "code-mc-perturbation",
+        "code-unlimited-turn",
+    ],
 )
 def test_each_experiment_option_changes_a_small_fixed_seed_run(name: str) -> None:
     e = causes.experiment(name)
@@ -240,3 +247,26 @@ def test_reference_code_sensing_biases_only_the_own_velocity() -> None:
     assert not ob.mask[:, 2, 1].any() and np.all(ob.rel_position[:, 2, 1] == 0)
     with pytest.raises(ValueError, match="noise_model"):
         sensors.SensorModel(noise_model="uniform")
+
+
+def test_hrvo_as_vo_is_refuted_by_the_thesis_tables_and_never_run(tmp_path: Path) -> None:
+    """Where a thesis table has both VO and HRVO rows under one condition, their mean
+    collisions differ by far more than a 1000-run sampling error (counts of at most the
+    agent number: a standard error below 10/sqrt(1000) = 0.32 even at the worst spread),
+    so the thesis's HRVO cannot have run as VO; the refuted experiments explain nothing."""
+    pairs = 0
+    for t in reproduce.thesis_tables():
+        for cond in ("A", "B"):
+            by = {r.method: r.values["collisions"] for r in t.rows if r.condition == cond}
+            if "vo" in by and "hrvo" in by:
+                pairs += 1
+                assert abs(by["vo"] - by["hrvo"]) > 0.2, (t.number, cond, by)
+    assert pairs == 5
+    refuted = [e for e in causes.EXPERIMENTS if e.refuted]
+    assert {e.name for e in refuted} == {"code-hrvo-as-vo", "code-hrvo"}
+    evidence, done = causes.run_experiments(
+        [], 2, tmp_path, experiments=refuted, common={"quiet": True}
+    )
+    assert evidence == [] and done == []
+    text = causes.markdown([], {})
+    assert "rules out" in text and all(e.name in text for e in refuted)

@@ -17,6 +17,7 @@ rerun matches the thesis becomes ``explained`` (:func:`iavoid.verdicts.classify`
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Set, Tuple
@@ -59,6 +60,8 @@ class Experiment:
         applies: ``(table, method, sensing) -> bool``: the thesis rows it concerns.
         method: run the rows with this method instead (e.g. HRVO as VO), if set.
         sensing: run the rows under this sensing condition instead, if set.
+        refuted: why the thesis itself rules the hypothesis out, if it does: a refuted
+            experiment is not run and explains nothing; the report lists it.
     """
 
     name: str
@@ -68,6 +71,7 @@ class Experiment:
     applies: Callable[[str, str, str], bool] = field(default=_rows())
     method: Optional[str] = None
     sensing: Optional[str] = None
+    refuted: str = ""
 
     @property
     def section(self) -> str:
@@ -86,6 +90,15 @@ class Experiment:
 
 
 _TURN = {"turn_rate": 0.5}
+_UNLIMITED = {"turn_rate": math.inf}
+#: Why running HRVO as VO is ruled out (tested against the thesis's tables).
+HRVO_AS_VO_REFUTED = (
+    "Refuted by the thesis's own tables: with HRVO running as VO its HRVO rows would "
+    "reproduce its VO rows (same code path, settings and scenario), but in every table "
+    "that has both (6.2 A and B, 6.4, 6.6, 6.8) the thesis's HRVO collisions differ from "
+    "its VO collisions by far more than their sampling error, so its HRVO runs predate the "
+    "swap (OpenMAS 21be0e7, 2019-03-27)."
+)
 _LAG = {"code_position_lag": True}
 _HORIZON = {"scenario_params": {"neighbor_dist": 10.0}}
 #: The reference code's Monte-Carlo spread of initial positions in its concentric
@@ -168,6 +181,7 @@ EXPERIMENTS: Tuple[Experiment, ...] = (
         {},
         _rows(methods=("hrvo",)),
         method="vo",
+        refuted=HRVO_AS_VO_REFUTED,
     ),
     Experiment(
         "code-mc-perturbation",
@@ -189,6 +203,25 @@ EXPERIMENTS: Tuple[Experiment, ...] = (
         "horizon) with its Monte-Carlo spread of 0.224 m, for the ten-agent rows.",
         {**_TURN, **_LAG, "scenario_params": {"neighbor_dist": 10.0, **_MC["scenario_params"]}},
         _rows(tables=TEN_AGENT_TABLES, methods=VO_FAMILY),
+    ),
+    Experiment(
+        "code-unlimited-turn",
+        "no turn-rate limit (reference code before October 2019)",
+        "Until October 2019 (OpenMAS 516235f, a5d7d7c, 21be0e7) the reference code's agents "
+        "had angularVelocityLimits = [inf; inf; inf] (objects/agent.m) and agent_2D.controller "
+        "turned to the commanded heading in one step (omega = -dHeading/dt, no bound): the "
+        "0.25 rad/s of Table 6.1 was not enforced. The thesis's HRVO rows, which differ from "
+        "its VO rows, can only come from code of that time (HRVO ran as VO from 2019-03-27). "
+        "Rerun with turn_rate = inf.",
+        _UNLIMITED,
+    ),
+    Experiment(
+        "code-early-dynamics",
+        "no turn-rate limit and position lag (reference code before October 2019)",
+        "The reference code's agent dynamics before October 2019: no turn-rate limit and "
+        "the position moved with the previous velocity (agent_2D."
+        "updateGlobalProperties_2DVelocities: p_k+1 = p_k + dt v_k).",
+        {**_UNLIMITED, **_LAG},
     ),
     Experiment(
         "code-dynamics",
@@ -222,6 +255,7 @@ EXPERIMENTS: Tuple[Experiment, ...] = (
         _rows(methods=("hrvo",), sensing=("representative",)),
         method="vo",
         sensing="code",
+        refuted=HRVO_AS_VO_REFUTED,
     ),
 )
 
@@ -271,6 +305,8 @@ def run_experiments(
     evidence: List[Evidence] = []
     done: List[ExperimentResult] = []
     for ex in experiments:
+        if ex.refuted:
+            continue
         picked = [
             (res.table, r)
             for res in results
@@ -319,10 +355,13 @@ def run_experiments(
 
 
 def markdown(
-    done: Sequence[ExperimentResult], default_stats: Mapping[Tuple[str, str, str, str, str], Any]
+    done: Sequence[ExperimentResult],
+    default_stats: Mapping[Tuple[str, str, str, str, str], Any],
+    experiments: Sequence[Experiment] = EXPERIMENTS,
 ) -> str:
     """The report's "Causes" sections: per experiment its hypothesis and a table of the
-    rows it reran (thesis, ours by default, ours with the option, matched or not).
+    rows it reran (thesis, ours by default, ours with the option, matched or not), then
+    the refuted hypotheses of ``experiments``.
 
     ``default_stats`` maps (table, method, sensing, scenario, metric) to our default
     (mean, low, high)."""
@@ -360,4 +399,9 @@ def markdown(
                     f"{dtext} | {mean:.3f} [{lo:.3f}, {hi:.3f}] | {'yes' if ok else 'no'} |"
                 )
         lines += out + ["", f"The rerun matches {hits} of the {total} numbers it reran.", ""]
+    refuted = [e for e in experiments if e.refuted]
+    if refuted:
+        lines += ["### Hypotheses the thesis rules out (not run, explain nothing)", ""]
+        lines += [f"- **{e.title}** (`{e.name}`): {e.hypothesis} {e.refuted}" for e in refuted]
+        lines.append("")
     return "\n".join(lines)
