@@ -276,10 +276,10 @@ def limit_command(
         new_yaw = np.where(horizontal, new_yaw, yaw)
     else:
         new_pitch = np.zeros_like(pitch)
-    new_yaw = np.where(moving, new_yaw, yaw)
-    new_pitch = np.where(moving, new_pitch, pitch)
-    vmax = np.broadcast_to(np.asarray(max_speed, dtype=np.float64), speed.shape)
-    new_speed = np.minimum(speed, vmax)
+    if not moving.all():  # (else the same values, without the two passes)
+        new_yaw = np.where(moving, new_yaw, yaw)
+        new_pitch = np.where(moving, new_pitch, pitch)
+    new_speed = np.minimum(speed, max_speed)
     velocity = direction_of(new_yaw, new_pitch, dim) * new_speed[..., None]
     return velocity, new_yaw, new_pitch
 
@@ -303,12 +303,15 @@ def step(
     """
     velocity, yaw, pitch = limit_command(command, state.yaw, state.pitch, max_speed, turn_rate, dt)
     still = state.done if frozen is None else frozen
-    velocity = np.where(still[..., None], 0.0, velocity)
+    if still.any():  # (else the same values, without the three passes)
+        velocity = np.where(still[..., None], 0.0, velocity)
+        yaw = np.where(still, state.yaw, yaw)
+        pitch = np.where(still, state.pitch, pitch)
     return AgentState(
         position=state.position + dt * velocity,
         velocity=velocity,
-        yaw=np.where(still, state.yaw, yaw),
-        pitch=np.where(still, state.pitch, pitch),
+        yaw=yaw,
+        pitch=pitch,
         waypoint_index=state.waypoint_index,
         done=state.done,
     )
@@ -318,7 +321,10 @@ def current_waypoint(waypoints: FloatArray, index: IntArray, counts: IntArray) -
     """The current waypoint of each agent, (B, N, D); the last one once done.
 
     ``waypoints`` is (B, N, W, D), ``counts`` (N,) the number of waypoints of each agent.
+    The result may be a view of ``waypoints`` (not to be written to).
     """
+    if waypoints.shape[2] == 1:
+        return waypoints[:, :, 0, :]  # one waypoint each: no gather (a view)
     last = np.broadcast_to(np.asarray(counts) - 1, index.shape)
     i = np.minimum(index, last)
     return np.take_along_axis(waypoints, i[:, :, None, None], axis=2)[:, :, 0, :]

@@ -44,7 +44,7 @@ Per run (arrays of shape ``(B,)``):
 from __future__ import annotations
 
 import math
-from typing import Dict, Optional, Tuple
+from typing import Dict, Optional, Tuple, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -202,7 +202,7 @@ class MetricsAccumulator:
         ``region_empty``; ``active_agents`` (A, N) the agents whose diagnostics count
         (those not done).
         """
-        r = np.arange(self.done.shape[0]) if runs is None else np.asarray(runs)
+        r: Union[slice, IntArray] = slice(None) if runs is None else np.asarray(runs)
         ms = 1e3 * float(seconds_per_agent)
         self.solver_sum[r] += ms
         self.solver_calls[r] += 1
@@ -210,19 +210,16 @@ class MetricsAccumulator:
         self.solver_max[r] = np.maximum(self.solver_max[r], ms)
         if info is None:
             return
-        act = (
-            active_agents
-            if active_agents is not None
-            else np.ones((r.size, self.done.shape[1]), bool)
-        )
         for key, total in (
             ("threats", self.threats),
             ("threats_skipped", self.threats_skipped),
             ("region_empty", self.region_empty),
         ):
             if key in info:
-                values = np.asarray(info[key]).astype(np.int64)
-                total[r] += np.sum(np.where(act, values, 0), axis=1)
+                values = np.asarray(info[key])
+                if active_agents is not None:
+                    values = np.where(active_agents, values, 0)
+                total[r] += np.sum(values, axis=1, dtype=np.int64)
 
     def update(
         self,
@@ -238,7 +235,7 @@ class MetricsAccumulator:
 
         Runs left out are finished: their metrics stay as they are.
         """
-        r = np.arange(self.done.shape[0]) if runs is None else np.asarray(runs)
+        r: Union[slice, IntArray] = slice(None) if runs is None else np.asarray(runs)
         self.step_count += 1
         self.time = self.step_count * self.dt
         self.end_time[r] = self.time
@@ -246,7 +243,7 @@ class MetricsAccumulator:
         self.path[r] += step_len
         self.last[r] = positions
         pairs, lo, hi = proximity(positions, self.radius[r], self.tolerance)
-        self._add_pairs(pairs, r)
+        self._add_pairs(pairs, runs)
         self.separation[r] = lo
         if self.n > 1:
             self.min_sep[r] = np.minimum(self.min_sep[r], lo)
@@ -262,12 +259,14 @@ class MetricsAccumulator:
         self.done_time[r] = np.where(newly_done, self.time, self.done_time[r])
         self.done[r] = done
 
-    def _add_pairs(self, pairs: IntArray, runs: IntArray) -> None:
-        """Record colliding pairs (P, 3) ``(world in the call, i, j)`` of the runs ``runs``."""
+    def _add_pairs(self, pairs: IntArray, runs: Optional[IntArray]) -> None:
+        """Record colliding pairs (P, 3) ``(world in the call, i, j)`` of the runs ``runs``
+        (None: all, in order)."""
         if pairs.shape[0] == 0:
             return
         n = np.int64(self.n)
-        codes = (np.asarray(runs, dtype=np.int64)[pairs[:, 0]] * n + pairs[:, 1]) * n + pairs[:, 2]
+        world = pairs[:, 0] if runs is None else np.asarray(runs, dtype=np.int64)[pairs[:, 0]]
+        codes = (world * n + pairs[:, 1]) * n + pairs[:, 2]
         self.pair_codes = np.union1d(self.pair_codes, codes)
 
     def stuck(self) -> BoolArray:

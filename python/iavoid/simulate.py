@@ -509,6 +509,8 @@ class Simulation:
         self._radius, self._vmax, self._vpref, self._reach = radius, vmax, vpref, reach
         self._noise, self._state, self._acc, self._memory = noise, state, acc, memory
         self._native_neighbors = native_neighbors
+        self._no_idle = np.zeros((bsz, n), dtype=bool)
+        self._world = _world_step(method, model, sc, k, solver_params)
         self._rec = (rec_p, rec_v, rec_d, rec_s)
         self._finished = finished
         self._t = 0
@@ -556,120 +558,163 @@ class Simulation:
         """One step of the runs still going; False (and nothing done) if none is."""
         sc, model, state, acc = self._sc, self._model, self._state, self._acc
         finished, memory, noise = self._finished, self._memory, self._noise
-        k, wps, counts, n, dim = self._k, self._wps, self._counts, sc.n_agents, sc.dim
-        radius, vmax, vpref, reach = self._radius, self._vmax, self._vpref, self._reach
+        k, n, dim = self._k, sc.n_agents, sc.dim
         solver, solver_params, method_name = self._solver, self._solver_params, self._method_name
-        native_neighbors, record = self._native_neighbors, self.record
-        ignore_idle, code_position_lag = self._ignore_idle, self._code_position_lag
-        stop_when_stuck = self._stop_when_stuck
-        rec_p, rec_v, rec_d, rec_s = self._rec
+        record, ignore_idle = self.record, self._ignore_idle
         finished |= state.done.all(axis=1)
-        if stop_when_stuck:
+        if self._stop_when_stuck:
             finished |= (state.done | acc.stuck()).all(axis=1)
         if finished.all():
             self._over = True
             return False
         self._t += 1
         step = self._t
-        # Only the runs still going are simulated (finished runs stay frozen).
+        # Only the runs still going are simulated (finished runs stay frozen). While
+        # every run goes on (always, for one run) the state is used as it is: no
+        # gathered copies, and the runs' rows are a slice.
         a = np.flatnonzero(~finished)
-        sub = _agents.AgentState(
-            position=state.position[a],
-            velocity=state.velocity[a],
-            yaw=state.yaw[a],
-            pitch=state.pitch[a],
-            waypoint_index=state.waypoint_index[a],
-            done=state.done[a],
-        )
-        # Ideal sensing reads no noise: nothing is drawn (the numbers could not matter).
-        zn = noise.next(a) if not model.is_ideal else np.zeros((a.size, n, noise.shape[1]))
-        idle = sub.done if sc.idle_at_goal else np.zeros_like(sub.done)
-        # Hidden (idle) agents are left out by the native search itself.
-        idx = np.asarray(
-            native_neighbors(sub.position, sc.neighbor_dist, k, ~idle if ignore_idle else None),
-            dtype=np.int64,
-        )
-        if ignore_idle:
-            idx = np.where(idle[:, :, None], -1, idx)
-        ob = _sensors.observe(
-            model,
-            sub.position,
-            sub.velocity,
-            radius[a],
-            idx,
-            zn,
-            dt=sc.dt,
-            max_speed=vmax[a],
-            memory=None
-            if memory is None or step == 1
-            else _sensors.SensorMemory(memory.ids[a], memory.box[a]),
-        )
-        if memory is not None and ob.memory is not None:
-            memory.ids[a] = ob.memory.ids
-            memory.box[a] = ob.memory.box
-        goal = _agents.current_waypoint(wps[a], sub.waypoint_index, counts)
-        speed = _agents.guidance_speed(
-            sc.guidance,
-            ob.position_estimate,
-            goal,
-            sub.yaw,
-            sub.pitch,
-            vpref[a],
-            sc.turn_rate,
-            reach[a],
-        )
-        pref = _agents.preferred_velocity(ob.position_estimate, goal, speed, sc.arrival_time)
-        pref = np.where(idle[..., None], 0.0, pref)
-        obs = {
-            "velocity": ob.velocity,
-            "pref_velocity": pref,
-            "rel_position": ob.rel_position,
-            "rel_velocity": ob.rel_velocity,
-            "neighbor_radius": ob.neighbor_radius,
-            "mask": ob.mask,
-        }
-        t0 = time.perf_counter()
-        v_cmd, info = solver(obs, radius=radius[a], max_speed=vmax[a], dt=sc.dt, **solver_params)
-        elapsed = time.perf_counter() - t0
+        whole = a.size == finished.size
+        rows: Union[slice, IntArray] = slice(None) if whole else a
+        runs = None if whole else a
+        if whole:
+            sub = state
+        else:
+            sub = _agents.AgentState(
+                position=state.position[a],
+                velocity=state.velocity[a],
+                yaw=state.yaw[a],
+                pitch=state.pitch[a],
+                waypoint_index=state.waypoint_index[a],
+                done=state.done[a],
+            )
+        radius, vmax = self._radius[rows], self._vmax[rows]
+        wps = self._wps[rows]
+        idle = sub.done if sc.idle_at_goal else self._no_idle[rows]
+        hide = ignore_idle and sc.idle_at_goal and bool(idle.any())
+        goal = _agents.current_waypoint(wps, sub.waypoint_index, self._counts)
+        if self._world is not None and not hide:
+            # Ideal sensing: the observations are the true state, so the native world
+            # step (neighbour search and decisions in one call) decides exactly as the
+            # observation path would; nothing is drawn.
+            pref = self._preferred(sub, goal, sub.position, rows, idle)
+            t0 = time.perf_counter()
+            v_cmd, info = self._world(sub.position, sub.velocity, pref, radius, vmax)
+            elapsed = time.perf_counter() - t0
+        else:
+            # Ideal sensing reads no noise: nothing is drawn (the numbers could not matter).
+            zn = noise.next(a) if not model.is_ideal else np.zeros((a.size, n, noise.shape[1]))
+            # Hidden (idle) agents are left out by the native search itself.
+            idx = np.asarray(
+                self._native_neighbors(
+                    sub.position, sc.neighbor_dist, k, ~idle if ignore_idle else None
+                ),
+                dtype=np.int64,
+            )
+            if ignore_idle:
+                idx = np.where(idle[:, :, None], -1, idx)
+            ob = _sensors.observe(
+                model,
+                sub.position,
+                sub.velocity,
+                radius,
+                idx,
+                zn,
+                dt=sc.dt,
+                max_speed=vmax,
+                memory=None
+                if memory is None or step == 1
+                else (memory if whole else _sensors.SensorMemory(memory.ids[a], memory.box[a])),
+            )
+            if memory is not None and ob.memory is not None:
+                memory.ids[rows] = ob.memory.ids
+                memory.box[rows] = ob.memory.box
+            pref = self._preferred(sub, goal, ob.position_estimate, rows, idle)
+            obs = {
+                "velocity": ob.velocity,
+                "pref_velocity": pref,
+                "rel_position": ob.rel_position,
+                "rel_velocity": ob.rel_velocity,
+                "neighbor_radius": ob.neighbor_radius,
+                "mask": ob.mask,
+            }
+            t0 = time.perf_counter()
+            v_cmd, info = solver(obs, radius=radius, max_speed=vmax, dt=sc.dt, **solver_params)
+            elapsed = time.perf_counter() - t0
         v_cmd = np.asarray(v_cmd, dtype=np.float64)
         if v_cmd.shape != (a.size, n, dim) or not np.all(np.isfinite(v_cmd)):
             raise RuntimeError(
                 f"solver {method_name!r} returned velocities of shape {v_cmd.shape} "
                 f"(expected {(a.size, n, dim)}) or non-finite values"
             )
-        acc.record_solver(elapsed / (a.size * n), a, dict(info), ~idle)
+        acc.record_solver(elapsed / (a.size * n), runs, dict(info), ~idle)
         before = sub
         sub = _agents.step(
-            sub, v_cmd, max_speed=vmax[a], turn_rate=sc.turn_rate, dt=sc.dt, frozen=idle
+            sub, v_cmd, max_speed=vmax, turn_rate=sc.turn_rate, dt=sc.dt, frozen=idle
         )
-        if code_position_lag:
+        if self._code_position_lag:
             lagged = np.where(idle[..., None], 0.0, before.velocity)
             sub = replace(sub, position=before.position + sc.dt * lagged)
-        moved_with = np.zeros_like(state.velocity)
-        moved_with[a] = sub.velocity  # recorded: the velocity of this step's move
-        sub, _ = _agents.advance_waypoints(sub, wps[a], counts, reach[a], stop=sc.idle_at_goal)
-        goal = _agents.current_waypoint(wps[a], sub.waypoint_index, counts)
+        moved = sub.velocity  # recorded: the velocity of this step's move
+        reach = self._reach[rows]
+        sub, hit = _agents.advance_waypoints(sub, wps, self._counts, reach, stop=sc.idle_at_goal)
+        if hit.any():
+            goal = _agents.current_waypoint(wps, sub.waypoint_index, self._counts)
         gap = _norm(sub.position - goal)
-        acc.update(sub.position, sub.waypoint_index, sub.done, gap, runs=a)
-        # Recorded arrays stay intact: the new state is a copy when recording.
-        put = _put if record else _put_in_place
-        state = _agents.AgentState(
-            position=put(state.position, a, sub.position),
-            velocity=put(state.velocity, a, sub.velocity),
-            yaw=put(state.yaw, a, sub.yaw),
-            pitch=put(state.pitch, a, sub.pitch),
-            waypoint_index=put(state.waypoint_index, a, sub.waypoint_index),
-            done=put(state.done, a, sub.done),
-        )
-        self._state = state
+        acc.update(sub.position, sub.waypoint_index, sub.done, gap, runs=runs)
         if record:
+            # Recorded arrays stay intact: the new state is made of new arrays.
+            if whole:
+                state = sub
+                moved_with = moved
+            else:
+                state = _agents.AgentState(
+                    position=_put(state.position, a, sub.position),
+                    velocity=_put(state.velocity, a, sub.velocity),
+                    yaw=_put(state.yaw, a, sub.yaw),
+                    pitch=_put(state.pitch, a, sub.pitch),
+                    waypoint_index=_put(state.waypoint_index, a, sub.waypoint_index),
+                    done=_put(state.done, a, sub.done),
+                )
+                moved_with = np.zeros_like(state.velocity)
+                moved_with[a] = moved
+            rec_p, rec_v, rec_d, rec_s = self._rec
             rec_p.append(state.position)
             rec_v.append(moved_with)
             rec_d.append(state.done)
             rec_s.append(acc.separation.copy())
+        else:
+            # Updated in place: views handed out stay current.
+            for name in ("position", "velocity", "yaw", "pitch", "waypoint_index", "done"):
+                getattr(state, name)[rows] = getattr(sub, name)
+        self._state = state
         if self._t >= self.limit:
             self._over = True
         return True
+
+    def _preferred(
+        self,
+        sub: _agents.AgentState,
+        goal: FloatArray,
+        estimate: FloatArray,
+        rows: Union[slice, IntArray],
+        idle: BoolArray,
+    ) -> FloatArray:
+        """The preferred velocities (A, N, D) from the agents' own position estimates."""
+        sc = self._sc
+        speed = _agents.guidance_speed(
+            sc.guidance,
+            estimate,
+            goal,
+            sub.yaw,
+            sub.pitch,
+            self._vpref[rows],
+            sc.turn_rate,
+            self._reach[rows],
+        )
+        pref = _agents.preferred_velocity(estimate, goal, speed, sc.arrival_time)
+        if sc.idle_at_goal:
+            pref = np.where(idle[..., None], 0.0, pref)
+        return pref
 
     def result(self) -> Result:
         """The :class:`Result` of the steps so far (metrics as of now)."""
@@ -698,18 +743,42 @@ class Simulation:
         return result
 
 
+def _world_step(
+    method: Union[str, Solver],
+    model: SensorModel,
+    sc: Scenario,
+    k: int,
+    solver_params: Mapping[str, Any],
+) -> Optional[Callable[..., Tuple[FloatArray, Mapping[str, Any]]]]:
+    """``f(positions, velocities, pref, radius, max_speed) -> (velocities, info)``: the
+    native world step, where it decides exactly as the observation path does (a point
+    method under ideal sensing: every box is the true value, every reading exact);
+    else None."""
+    exact = model.is_ideal and model.velocity_model == "measured"
+    if not (isinstance(method, str) and method != "ia" and exact):
+        return None
+    params = dict(solver_params)
+    horizon = params.pop("time_horizon", None)
+    horizon_obst = params.pop("time_horizon_obst", None)
+    avoid_world = importlib.import_module("iavoid._native").avoid_world
+    name, dist, dt = method, sc.neighbor_dist, sc.dt
+
+    def world(
+        p: FloatArray, v: FloatArray, pref: FloatArray, radius: FloatArray, vmax: FloatArray
+    ) -> Tuple[FloatArray, Mapping[str, Any]]:
+        out, info = avoid_world(
+            name, p, v, pref, radius, vmax, dist, k, dt, horizon, horizon_obst, None, params
+        )
+        return out, info
+
+    return world
+
+
 def _read_only(a: NDArray[Any]) -> NDArray[Any]:
     """A view of ``a`` that cannot be written through."""
     v = a.view()
     v.flags.writeable = False
     return v
-
-
-def _put_in_place(full: NDArray[Any], rows: IntArray, values: NDArray[Any]) -> NDArray[Any]:
-    """``full[rows] = values`` in place (``full`` itself returned)."""
-    if values is not full:
-        full[rows] = values
-    return full
 
 
 def _put(full: NDArray[Any], rows: IntArray, values: NDArray[Any]) -> NDArray[Any]:
