@@ -302,11 +302,15 @@ def test_agents_that_keep_avoiding_at_the_goal() -> None:
 #: sha256 (first 16 hex digits) of the recorded trajectories + velocities of ideal-sensing
 #: runs on seed 11, computed with the pre-Simulation loop (main at ad2c7c7: numpy neighbour
 #: search, (B, N, N) metrics, numpy sensor helpers): the new path gives the same bits.
+#: numpy's sin, cos and arctan2 (scenario geometry, headings) can differ in their last bits
+#: between CPUs and numpy builds, so each case lists the (steps, digest) of every machine
+#: the old loop was run on: the first machine's, then an x86-64-v3 one without AVX-512
+#: (numpy 2.4).
 OLD_PATH_FINGERPRINTS = {
-    ("four_agent", "orca", 3, None): (61, "3fa1ed3141251637"),
-    ("ten_agent", "ia", 2, None): (65, "5c078688cf453a87"),
-    ("direct3d", "vo", 2, None): (64, "d537957855470f35"),
-    ("rvo_circle", "orca", 1, 200): (200, "b72768ba2b230c0d"),
+    ("four_agent", "orca", 3, None): [(61, "3fa1ed3141251637"), (61, "7bd61b83fadb1d82")],
+    ("ten_agent", "ia", 2, None): [(65, "5c078688cf453a87"), (63, "545f672da4b64f46")],
+    ("direct3d", "vo", 2, None): [(64, "d537957855470f35"), (64, "df9db39638cdd326")],
+    ("rvo_circle", "orca", 1, 200): [(200, "b72768ba2b230c0d"), (200, "7027bb6edecbc304")],
 }
 
 
@@ -321,7 +325,7 @@ def test_new_path_replays_the_old_loop_bit_for_bit(case: tuple) -> None:
         np.ascontiguousarray(r.trajectories).tobytes()
         + np.ascontiguousarray(r.velocities).tobytes()
     ).hexdigest()[:16]
-    assert (r.steps, digest) == OLD_PATH_FINGERPRINTS[case]
+    assert (r.steps, digest) in OLD_PATH_FINGERPRINTS[case]
 
 
 @pytest.mark.parametrize("sensing", ["ideal", "representative"])
