@@ -16,7 +16,18 @@ from iavoid.presets import IA_ROBUST
 from iavoid.scenarios import Scenario, ScenarioError
 from iavoid.sensors import SensorModel
 from iavoid.simulate import Result, Simulation, run
-from iavoid.solvers import METHODS, avoid, hrvo, ia_explain, neighbors, orca, rvo, vo
+from iavoid.solvers import (
+    METHODS,
+    avoid,
+    check_params,
+    hrvo,
+    ia_explain,
+    method_params,
+    neighbors,
+    orca,
+    rvo,
+    vo,
+)
 
 __all__ = [
     "IA_ROBUST",
@@ -31,8 +42,10 @@ __all__ = [
     "Simulation",
     "__version__",
     "avoid",
+    "check_params",
     "hrvo",
     "ia_explain",
+    "method_params",
     "neighbors",
     "orca",
     "run",

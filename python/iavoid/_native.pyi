@@ -18,6 +18,17 @@ class InternalError(RuntimeError):
 
 _Param = Union[float, int, str, bool]
 
+METHODS: tuple[str, ...]
+"""Every method's name, in the Rust core's order (``Method::ALL``)."""
+
+def method_params(method: str) -> tuple[str, ...]:
+    """The parameter names ``method`` accepts."""
+
+def check_params(
+    method: str, dim: int, params: Optional[dict[str, _Param]] = None, dt: Optional[float] = None
+) -> None:
+    """Check a method's parameters as a solver call would, without solving."""
+
 def neighbors(
     positions: ArrayLike,
     neighbor_dist: Any,

@@ -42,8 +42,10 @@ from numpy.typing import NDArray
 from iavoid import agents as _agents
 from iavoid import presets as _presets
 from iavoid import sensors as _sensors
+from iavoid import solvers as _solvers
 from iavoid._norm import norm as _norm
 from iavoid.metrics import METRICS, MetricsAccumulator
+from iavoid.observations import Observations
 from iavoid.scenarios import Scenario, get
 from iavoid.sensors import SensorModel
 
@@ -51,8 +53,8 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 BoolArray = NDArray[np.bool_]
 
-#: The avoidance methods of ``iavoid.avoid``.
-METHODS = ("vo", "rvo", "hrvo", "orca", "vs", "ia")
+#: The avoidance methods of ``iavoid.avoid`` (the Rust core's list).
+METHODS = _solvers.METHODS
 
 #: A solver: ``f(obs, *, radius, max_speed, dt, **params) -> (velocities, info)`` where
 #: ``obs`` maps the observation-API field names to arrays.  Strings name native methods.
@@ -63,33 +65,11 @@ _NOISE_BUDGET = 1 << 22
 _NOISE_MAX_CHUNK = 64
 
 
-def _native() -> Any:
-    return importlib.import_module("iavoid")
-
-
 def _native_solver(method: str) -> Solver:
-    mod = _native()
-    if not hasattr(mod, "avoid") or not hasattr(mod, "Observations"):
-        raise RuntimeError(
-            "this build of iavoid has no native solvers (iavoid.avoid / iavoid.Observations)"
-        )
-
     def solve(obs: Mapping[str, Any], **kwargs: Any) -> Tuple[Any, Mapping[str, Any]]:
-        return mod.avoid(method, mod.Observations(**obs), **kwargs)  # type: ignore[no-any-return]
+        return _solvers.avoid(method, Observations(**obs), **kwargs)
 
     return solve
-
-
-def _empty_observation(dim: int) -> Dict[str, Any]:
-    """Observation-API arrays of one world with no agents and no slots."""
-    return {
-        "velocity": np.zeros((1, 0, dim, 2)),
-        "pref_velocity": np.zeros((1, 0, dim)),
-        "rel_position": np.zeros((1, 0, 0, dim, 2)),
-        "rel_velocity": np.zeros((1, 0, 0, dim, 2)),
-        "neighbor_radius": np.zeros((1, 0, 0, 2)),
-        "mask": np.zeros((1, 0, 0), dtype=bool),
-    }
 
 
 def _integer(name: str, value: Any) -> int:
@@ -445,15 +425,8 @@ class Simulation:
         if params:
             solver_params.update(params)
         if isinstance(method, str):
-            # Bad solver parameters fail now, before any work: one empty batch
-            # (no agents) goes through the solver's full argument validation.
-            solver(
-                _empty_observation(dim),
-                radius=sc.radius[:0][None],
-                max_speed=sc.max_speed[:0][None],
-                dt=sc.dt,
-                **solver_params,
-            )
+            # Bad solver parameters fail now, before any work.
+            _solvers.check_params(method_name, dim, solver_params, dt=sc.dt)
 
         # Initial conditions (perturbation drawn first from each run's generator).
         w = sc.waypoints.shape[1]
@@ -490,7 +463,7 @@ class Simulation:
             memory = _sensors.SensorMemory(
                 ids=np.full((bsz, n, k), -1, dtype=np.int64), box=np.zeros((bsz, n, k, dim, 2))
             )
-        native_neighbors = _native().neighbors
+        native_neighbors = _solvers.neighbors
         rec_p: List[FloatArray] = [state.position]
         rec_v: List[FloatArray] = [state.velocity]
         rec_d: List[BoolArray] = [state.done]

@@ -9,24 +9,79 @@ every world; results never depend on agent order or thread count.
 8192 agents) the pool threads spin for up to 1 ms waiting for the next call,
 instead of sleeping: waking a sleeping thread costs more than the whole step
 would gain in a simulation loop.
+
+``METHODS`` is the method list of the Rust core (``Method::ALL``), in the order
+reports list them; :func:`method_params` names each method's parameters and
+:func:`check_params` is the one check of them that runs before any work.
 """
 
 from __future__ import annotations
 
-from typing import Any, Optional, Sequence, Union
+from typing import Any, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from iavoid import _native
+from iavoid._native import METHODS as _METHODS
+from iavoid._native import avoid as _avoid
+from iavoid._native import avoid_world as _avoid_world
+from iavoid._native import check_params as _check_params
+from iavoid._native import ia_explain as _ia_explain
+from iavoid._native import method_params as _method_params
+from iavoid._native import neighbors as _neighbors
 from iavoid.observations import Observations
 
-__all__ = ["METHODS", "avoid", "hrvo", "ia_explain", "neighbors", "orca", "rvo", "vo"]
+__all__ = [
+    "METHODS",
+    "avoid",
+    "check_params",
+    "hrvo",
+    "ia_explain",
+    "method_params",
+    "neighbors",
+    "orca",
+    "rvo",
+    "vo",
+]
 
-METHODS = ("vo", "rvo", "hrvo", "orca", "vs", "ia")
-"""Method names accepted by :func:`avoid`."""
+METHODS: Tuple[str, ...] = tuple(_METHODS)
+"""Every method's name, from the Rust core's list (``Method::ALL``), in report order."""
 
 Param = Union[float, int, str, bool]
+
+
+def method_params(method: str) -> Tuple[str, ...]:
+    """The parameter names ``method`` accepts (keyword arguments of :func:`avoid`).
+
+    >>> method_params("orca")
+    ('time_horizon', 'time_horizon_obst', 'dt')
+    >>> "share" in method_params("ia")
+    True
+    """
+    return tuple(_method_params(method))
+
+
+def check_params(
+    method: str,
+    dim: int,
+    params: Optional[Mapping[str, Param]] = None,
+    *,
+    dt: Optional[float] = None,
+) -> None:
+    """Check ``method``'s parameters in dimension ``dim`` as a solver call would (names,
+    types and ranges; ``dt`` is passed on to methods that have one), without solving.
+
+    Raises:
+        iavoid.InvalidArgumentError: naming the parameter (``.argument``).
+
+    >>> check_params("orca", 2, {"time_horizon": 5.0})
+    >>> try:
+    ...     check_params("orca", 2, {"horizon": 5.0})
+    ... except ValueError as e:
+    ...     print(e.argument)
+    horizon
+    """
+    _check_params(method, dim, dict(params or {}), dt)
 
 
 def neighbors(
@@ -51,7 +106,7 @@ def neighbors(
     >>> neighbors(p, 5.0, 2, mask=[True, False, True]).tolist()
     [[2, -1], [0, 2], [0, -1]]
     """
-    return _native.neighbors(positions, neighbor_dist, max_neighbors, mask)
+    return _neighbors(positions, neighbor_dist, max_neighbors, mask)
 
 
 def orca(
@@ -105,7 +160,7 @@ def orca(
     >>> bool(np.array_equal(buf, new))
     True
     """
-    v, _ = _native.avoid_world(
+    v, _ = _avoid_world(
         "orca",
         positions,
         velocities,
@@ -140,7 +195,7 @@ def _vo_family(method: str, doc: str) -> Any:
         out: Optional[np.ndarray] = None,
         **params: Param,
     ) -> np.ndarray:
-        v, _ = _native.avoid_world(
+        v, _ = _avoid_world(
             method,
             positions,
             velocities,
@@ -230,7 +285,7 @@ def avoid(
     ...       out=buf)[0] is buf
     True
     """
-    return _native.avoid(
+    return _avoid(
         method,
         obs.velocity,
         obs.pref_velocity,
@@ -277,7 +332,7 @@ def ia_explain(
     >>> ia_explain(obs, radius=0.5, max_speed=2.0, dt=0.25)["tau"].shape
     (1, 1, 2)
     """
-    return _native.ia_explain(
+    return _ia_explain(
         obs.velocity,
         obs.pref_velocity,
         obs.rel_position,

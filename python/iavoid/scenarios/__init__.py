@@ -64,6 +64,7 @@ from iavoid.sensors import (
     VELOCITY_MODELS,
     SensorModel,
 )
+from iavoid.solvers import METHODS, check_params
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -290,25 +291,13 @@ def _check_scalar(key: str, value: Any, source: str = "") -> None:
 
 def _check_solver_params(scenario: Scenario, source: str) -> None:
     """Solver parameters of the built-in methods are checked at load time, naming the
-    field: each method validates them on an empty batch (no agents, no work). Tables of
-    other names are kept for custom solvers (``iavoid.run`` looks them up by name)."""
-    from iavoid.observations import Observations
-    from iavoid.solvers import METHODS, avoid
-
-    d = scenario.dim
-    empty = Observations(
-        velocity=np.zeros((0, d, 2)),
-        pref_velocity=np.zeros((0, d)),
-        rel_position=np.zeros((0, 0, d, 2)),
-        rel_velocity=np.zeros((0, 0, d, 2)),
-        neighbor_radius=np.zeros((0, 0, 2)),
-        mask=np.zeros((0, 0), dtype=bool),
-    )
+    field (:func:`iavoid.solvers.check_params`, the check every solver call makes). Tables
+    of other names are kept for custom solvers (``iavoid.run`` looks them up by name)."""
     for method, params in scenario.solver_params.items():
         if method not in METHODS:
             continue
         try:
-            avoid(method, empty, radius=1.0, max_speed=1.0, dt=scenario.dt, **params)
+            check_params(method, scenario.dim, params, dt=scenario.dt)
         except InvalidArgumentError as e:
             message = str(e).split(": ", 1)[-1]
             raise ScenarioError(f"solver.{method}.{e.argument}", message, source) from None

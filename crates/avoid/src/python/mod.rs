@@ -10,6 +10,7 @@ pub mod compat;
 pub mod errors;
 pub mod interval;
 pub mod interval_array;
+pub mod methods;
 pub mod pool;
 pub mod solvers;
 pub mod world;
@@ -22,6 +23,7 @@ fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     interval::register(m)?;
     interval_array::register(m)?;
+    methods::register(m)?;
     solvers::register(m)?;
     compat::register(m)?;
     world::register(m)?;

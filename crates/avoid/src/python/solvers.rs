@@ -155,7 +155,7 @@ pub(super) fn result<'py>(
 
 /// Named solver parameters from a dict; `common` (like `dt`) are forwarded
 /// only to methods that have them.
-fn solver(
+pub(crate) fn solver(
     py: Python<'_>,
     method: &str,
     dim: usize,
