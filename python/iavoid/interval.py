@@ -55,8 +55,7 @@ from typing import Optional, Union, overload
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from iavoid import _native
-from iavoid._native import Interval
+from iavoid._native import Interval, interval_binary, interval_unary, interval_vector
 from iavoid._native import interval_atan2 as _atan2
 
 __all__ = [
@@ -100,7 +99,7 @@ def add(a: IntervalLike, b: IntervalLike, out: Optional[FloatArray] = None) -> F
     >>> add(np.array([[1.0, 2.0]]), 0.5).tolist()
     [[1.5, 2.5]]
     """
-    return _native.interval_binary("add", a, b, out)
+    return interval_binary("add", a, b, out)
 
 
 def sub(a: IntervalLike, b: IntervalLike, out: Optional[FloatArray] = None) -> FloatArray:
@@ -109,7 +108,7 @@ def sub(a: IntervalLike, b: IntervalLike, out: Optional[FloatArray] = None) -> F
     >>> sub(np.array([[1.0, 2.0]]), np.array([[0.0, 1.0]])).tolist()
     [[0.0, 2.0]]
     """
-    return _native.interval_binary("sub", a, b, out)
+    return interval_binary("sub", a, b, out)
 
 
 def mul(a: IntervalLike, b: IntervalLike, out: Optional[FloatArray] = None) -> FloatArray:
@@ -118,7 +117,7 @@ def mul(a: IntervalLike, b: IntervalLike, out: Optional[FloatArray] = None) -> F
     >>> mul(np.array([[-1.0, 2.0]]), np.array([[3.0, 4.0]])).tolist()
     [[-4.0, 8.0]]
     """
-    return _native.interval_binary("mul", a, b, out)
+    return interval_binary("mul", a, b, out)
 
 
 def div(a: IntervalLike, b: IntervalLike, out: Optional[FloatArray] = None) -> FloatArray:
@@ -127,7 +126,7 @@ def div(a: IntervalLike, b: IntervalLike, out: Optional[FloatArray] = None) -> F
     >>> div(np.array([[1.0, 2.0]]), np.array([[0.0, 1.0]])).tolist()
     [[1.0, inf]]
     """
-    return _native.interval_binary("div", a, b, out)
+    return interval_binary("div", a, b, out)
 
 
 def sqr(a: IntervalLike, out: Optional[FloatArray] = None) -> FloatArray:
@@ -136,7 +135,7 @@ def sqr(a: IntervalLike, out: Optional[FloatArray] = None) -> FloatArray:
     >>> sqr(np.array([[-1.0, 2.0]])).tolist()
     [[0.0, 4.0]]
     """
-    return _native.interval_unary("sqr", a, out)
+    return interval_unary("sqr", a, out)
 
 
 def sqrt(a: IntervalLike, out: Optional[FloatArray] = None) -> FloatArray:
@@ -145,7 +144,7 @@ def sqrt(a: IntervalLike, out: Optional[FloatArray] = None) -> FloatArray:
     >>> sqrt(np.array([[-4.0, 4.0], [-2.0, -1.0]])).tolist()
     [[0.0, 2.0], [inf, -inf]]
     """
-    return _native.interval_unary("sqrt", a, out)
+    return interval_unary("sqrt", a, out)
 
 
 def sin(a: IntervalLike, out: Optional[FloatArray] = None) -> FloatArray:
@@ -154,7 +153,7 @@ def sin(a: IntervalLike, out: Optional[FloatArray] = None) -> FloatArray:
     >>> float(sin(np.array([[1.5, 1.7]]))[0, 1])
     1.0
     """
-    return _native.interval_unary("sin", a, out)
+    return interval_unary("sin", a, out)
 
 
 def cos(a: IntervalLike, out: Optional[FloatArray] = None) -> FloatArray:
@@ -163,7 +162,7 @@ def cos(a: IntervalLike, out: Optional[FloatArray] = None) -> FloatArray:
     >>> float(cos(np.array([[3.0, 3.3]]))[0, 0])
     -1.0
     """
-    return _native.interval_unary("cos", a, out)
+    return interval_unary("cos", a, out)
 
 
 def mid(a: IntervalLike, out: Optional[FloatArray] = None) -> FloatArray:
@@ -172,7 +171,7 @@ def mid(a: IntervalLike, out: Optional[FloatArray] = None) -> FloatArray:
     >>> mid(np.array([[1.0, 2.0], [-np.inf, np.inf]])).tolist()
     [1.5, 0.0]
     """
-    return _native.interval_unary("mid", a, out)
+    return interval_unary("mid", a, out)
 
 
 def width(a: IntervalLike, out: Optional[FloatArray] = None) -> FloatArray:
@@ -181,7 +180,7 @@ def width(a: IntervalLike, out: Optional[FloatArray] = None) -> FloatArray:
     >>> width(np.array([[1.0, 2.5]])).tolist()
     [1.5]
     """
-    return _native.interval_unary("width", a, out)
+    return interval_unary("width", a, out)
 
 
 def norm(a: IntervalLike, out: Optional[FloatArray] = None) -> FloatArray:
@@ -190,7 +189,7 @@ def norm(a: IntervalLike, out: Optional[FloatArray] = None) -> FloatArray:
     >>> norm(np.array([[[-3.0, 3.0], [4.0, 4.0]]])).tolist()
     [[4.0, 5.0]]
     """
-    return _native.interval_vector("norm", a, None, out)
+    return interval_vector("norm", a, None, out)
 
 
 def dot(a: IntervalLike, b: IntervalLike, out: Optional[FloatArray] = None) -> FloatArray:
@@ -199,7 +198,7 @@ def dot(a: IntervalLike, b: IntervalLike, out: Optional[FloatArray] = None) -> F
     >>> dot(np.array([[[1.0, 1.0], [2.0, 2.0]]]), np.array([[3.0, 3.0], [-1.0, 1.0]])).tolist()
     [[1.0, 5.0]]
     """
-    return _native.interval_vector("dot", a, b, out)
+    return interval_vector("dot", a, b, out)
 
 
 @overload
@@ -226,7 +225,7 @@ def atan2(
     """
     if isinstance(y, Interval) and isinstance(x, Interval) and out is None:
         return _atan2(y, x)
-    return _native.interval_binary("atan2", y, x, out)
+    return interval_binary("atan2", y, x, out)
 
 
 @overload
@@ -247,7 +246,7 @@ def hull(
     """
     if isinstance(a, Interval) and isinstance(b, Interval) and out is None:
         return a.hull(b)
-    return _native.interval_binary("hull", a, b, out)
+    return interval_binary("hull", a, b, out)
 
 
 @overload
@@ -268,4 +267,4 @@ def intersection(
     """
     if isinstance(a, Interval) and isinstance(b, Interval) and out is None:
         return a.intersection(b)
-    return _native.interval_binary("intersection", a, b, out)
+    return interval_binary("intersection", a, b, out)

@@ -49,7 +49,7 @@ from typing import Dict, Optional, Tuple, Union
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from iavoid import _native
+from iavoid._native import proximity as _proximity
 from iavoid._norm import norm as _norm
 
 FloatArray = NDArray[np.float64]
@@ -112,10 +112,10 @@ def proximity(
     if np.isfinite(top) and (top > 2.0**500 or 0.0 < top < 2.0**-500):
         scale = math.ldexp(1.0, -math.frexp(top)[1])
     if scale == 1.0:
-        out = _native.proximity(positions, radius, tolerance)
+        out = _proximity(positions, radius, tolerance)
         return out["pairs"], out["min_separation"], out["max_separation"]
     r = np.asarray(radius, dtype=np.float64) * scale
-    out = _native.proximity(np.asarray(positions) * scale, r, tolerance * scale)
+    out = _proximity(np.asarray(positions) * scale, r, tolerance * scale)
     return out["pairs"], out["min_separation"] / scale, out["max_separation"] / scale
 
 

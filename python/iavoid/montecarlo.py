@@ -76,6 +76,10 @@ from typing import (
 
 import numpy as np
 
+from iavoid import scenarios as _scenarios
+from iavoid import simulate as _simulate
+from iavoid._native import __version__ as _VERSION
+
 #: Bump when the row layout or the seed derivation changes: old chunks then never mix in.
 SCHEMA_VERSION = 1
 
@@ -187,20 +191,12 @@ def _canonical(value: Any) -> Any:
 
 def scenario_fingerprint(scenario: str) -> Any:
     """What identifies a scenario's numbers: its full resolved definition (so an edited TOML
-    file or a changed built-in gets a new config hash); just the name when the scenarios
-    module is not available."""
-    try:
-        scenarios = importlib.import_module("iavoid.scenarios")
-    except ImportError:
-        return {"name": scenario}
-    return _canonical(scenarios.get(scenario))
+    file or a changed built-in gets a new config hash)."""
+    return _canonical(_scenarios.get(scenario))
 
 
 def _package_version() -> str:
-    try:
-        return str(importlib.import_module("iavoid").__version__)
-    except (ImportError, AttributeError):  # pragma: no cover - only without the extension
-        return "unknown"
+    return str(_VERSION)
 
 
 @dataclass(frozen=True)
@@ -386,7 +382,7 @@ def compute_chunk(task: ChunkTask) -> Tuple[Any, float, float]:
     cpu = time.process_time()
     runner = task.runner
     if runner is None:
-        runner = importlib.import_module("iavoid").run
+        runner = _simulate.run
     result = runner(
         task.cell.scenario,
         task.cell.method,
@@ -644,24 +640,20 @@ def cells_of(
 def _check_cells(cells: Sequence[Cell], options: Mapping[str, Any]) -> None:
     """Unknown methods, scenarios or sensing conditions of ``iavoid.run``, unknown or
     invalid options and solver parameters fail here, before any work is done: each cell
-    is run once with ``steps=0`` (which validates every argument and simulates nothing)."""
-    try:
-        simulate = importlib.import_module("iavoid.simulate")
-        scenarios = importlib.import_module("iavoid.scenarios")
-    except ImportError:  # pragma: no cover - a build without the simulation layer
-        return
-    accepted = set(inspect.signature(simulate.run).parameters)
+    is run once with ``steps=0`` (``iavoid.run`` validates every argument, solver
+    parameters through :func:`iavoid.solvers.check_params`, and simulates nothing)."""
+    accepted = set(inspect.signature(_simulate.run).parameters)
     fixed = {"scenario", "method", "sensing", "seed", "runs", "steps", "record"}
     for key in options:
         if key not in accepted or key in fixed:
             known = ", ".join(sorted(accepted - fixed))
             raise ValueError(f"options: unknown option {key!r} (known: {known})")
     for cell in cells:
-        if cell.method not in simulate.METHODS:
-            known = ", ".join(simulate.METHODS)
+        if cell.method not in _simulate.METHODS:
+            known = ", ".join(_simulate.METHODS)
             raise ValueError(f"unknown method {cell.method!r} (known: {known})")
-        scenarios.get(cell.scenario).sensor(cell.sensing)
-        simulate.run(
+        _scenarios.get(cell.scenario).sensor(cell.sensing)
+        _simulate.run(
             cell.scenario, cell.method, cell.sensing, seed=[0], steps=0, record=False, **options
         )
 

@@ -31,8 +31,10 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from iavoid import causes, verdicts
+from iavoid import causes, plots, verdicts
 from iavoid import montecarlo as mc
+from iavoid import scenarios as _scenarios
+from iavoid import simulate as _simulate
 from iavoid.montecarlo import Cell
 
 #: Where the thesis's numbers live, inside the package.
@@ -659,12 +661,11 @@ def _trajectory(
     path: Path,
 ) -> Optional[str]:
     """Run 0 of a cell, recorded and drawn; None if the runner records no trajectories."""
-    run = importlib.import_module("iavoid").run if runner is None else runner
+    run = _simulate.run if runner is None else runner
     s = mc.run_seed(seed, scenario, method, sensing, 0)
     result = run(scenario, method, sensing=sensing, seed=[s], steps=steps, record=True)
     if getattr(result, "trajectories", None) is None:
         return None
-    plots = importlib.import_module("iavoid.plots")
     plots.trajectory_figure(
         result,
         run=0,
@@ -865,8 +866,7 @@ def _agents_of(sub: Any) -> str:
     if not len(sub):
         return "–"
     try:
-        scen = importlib.import_module("iavoid.scenarios")
-        return str(scen.get(str(sub["scenario"].iloc[0])).n_agents)
+        return str(_scenarios.get(str(sub["scenario"].iloc[0])).n_agents)
     except Exception:  # noqa: BLE001 - only a label
         return "?"
 

@@ -1,0 +1,152 @@
+"""The package's import graph is static and one-way (docs/architecture.md, "The parts").
+
+Read from the source with ``ast``: every ``import`` of an ``iavoid`` module, at any
+depth of a module (function-level imports count too). The layers are those of
+docs/architecture.md; a module not listed there counts as a face (the top layer), so a
+new module may import anything below it, and nothing below may import it.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+from typing import Dict, List, Set
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parent.parent / "python" / "iavoid"
+
+#: docs/architecture.md's Python layers, bottom up.
+LAYERS: Dict[str, int] = {
+    "iavoid._native": 1,
+    "iavoid._cpu": 1,
+    "iavoid.observations": 2,
+    "iavoid.solvers": 2,
+    "iavoid.interval": 2,
+    "iavoid.sensors": 3,
+    "iavoid.agents": 3,
+    "iavoid.metrics": 3,
+    "iavoid.presets": 3,
+    "iavoid.scenarios": 4,
+    "iavoid.simulate": 4,
+    "iavoid.montecarlo": 5,
+    "iavoid.reproduce": 5,
+    "iavoid.verdicts": 5,
+    "iavoid.causes": 5,
+}
+FACE = 6
+
+#: Known violations still to be removed: (importer, imported). Each must still exist
+#: (test_known_violations_are_real), so fixing one means deleting its line here.
+KNOWN_VIOLATIONS = {("iavoid.reproduce", "iavoid.plots")}
+
+
+def _module_name(path: Path) -> str:
+    parts = list(path.relative_to(PACKAGE.parent).with_suffix("").parts)
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(parts)
+
+
+MODULES: Dict[str, Path] = {_module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}
+KNOWN = set(MODULES) | {"iavoid._native"}
+
+
+def _layer(module: str) -> int:
+    if module == "iavoid":
+        return FACE
+    return LAYERS.get(module, FACE)
+
+
+def _imports(module: str) -> Set[str]:
+    """The iavoid modules that ``module`` imports (``from iavoid import x`` is
+    ``iavoid.x`` when x is a module, else the package itself)."""
+    tree = ast.parse(MODULES[module].read_text(encoding="utf-8"))
+    found: Set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            found |= {a.name for a in node.names if a.name.split(".")[0] == "iavoid"}
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            if node.module.split(".")[0] != "iavoid":
+                continue
+            for alias in node.names:
+                sub = f"{node.module}.{alias.name}"
+                found.add(sub if sub in KNOWN else node.module)
+    found.discard(module)
+    return found
+
+
+GRAPH: Dict[str, Set[str]] = {m: _imports(m) for m in MODULES}
+
+
+def test_every_layer_is_a_module() -> None:
+    assert set(LAYERS) <= KNOWN, set(LAYERS) - KNOWN
+
+
+@pytest.mark.parametrize("module", sorted(MODULES))
+def test_imports_point_down(module: str) -> None:
+    """A module imports only modules of its own layer or lower ones."""
+    up = [
+        t
+        for t in sorted(GRAPH[module])
+        if _layer(t) > _layer(module)
+        and not module.startswith(t + ".")
+        and (module, t) not in KNOWN_VIOLATIONS
+    ]
+    assert not up, f"{module} (layer {_layer(module)}) imports higher layers: {up}"
+
+
+def test_known_violations_are_real() -> None:
+    assert all(t in GRAPH[m] for m, t in KNOWN_VIOLATIONS)
+
+
+def test_no_module_below_the_faces_imports_the_package() -> None:
+    """``import iavoid`` inside the package would run __init__ from its own imports."""
+    offenders = [m for m, targets in GRAPH.items() if "iavoid" in targets and _layer(m) < FACE]
+    assert not offenders
+
+
+def test_no_cycles() -> None:
+    state: Dict[str, int] = {}
+    stack: List[str] = []
+
+    def visit(m: str) -> None:
+        state[m] = 1
+        stack.append(m)
+        for t in sorted(GRAPH.get(m, ())):
+            if state.get(t) == 1:
+                raise AssertionError("import cycle: " + " -> ".join(stack[stack.index(t) :] + [t]))
+            if t not in state:
+                visit(t)
+        stack.pop()
+        state[m] = 2
+
+    for m in sorted(GRAPH):
+        if m not in state:
+            visit(m)
+
+
+def test_no_dynamic_imports_of_own_modules() -> None:
+    """No ``importlib.import_module("iavoid...")`` or ``__import__("iavoid...")``."""
+    found = []
+    for module, path in MODULES.items():
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if (
+                isinstance(node, ast.Call)
+                and node.args
+                and isinstance(node.args[0], ast.Constant)
+                and isinstance(node.args[0].value, str)
+                and node.args[0].value.split(".")[0] == "iavoid"
+            ):
+                name = ast.unparse(node.func)
+                if name.endswith("import_module") or name == "__import__":
+                    found.append(f"{module}: {ast.unparse(node)}")
+    assert not found, found
+
+
+def test_the_checks_see_the_graph() -> None:
+    """The reader finds known edges (so the checks above are not vacuous)."""
+    assert "iavoid._native" in GRAPH["iavoid.solvers"]
+    assert "iavoid.solvers" in GRAPH["iavoid.simulate"]
+    assert "iavoid.simulate" in GRAPH["iavoid.montecarlo"]
+    assert "iavoid.montecarlo" in GRAPH["iavoid.reproduce"]
