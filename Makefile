@@ -3,7 +3,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 export VIRTUAL_ENV := $(abspath $(VENV))
 
-.PHONY: demo test bench build lint rust-test py-test clean fuzz reproduce wheel wheel-test
+.PHONY: demo test bench build lint rust-test py-test docs clean fuzz reproduce wheel wheel-test
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -14,7 +14,7 @@ $(PY):
 # (The module is abi3: a per-version copy left by an older build would shadow it.)
 build: $(PY)
 	rm -f python/iavoid/_native.cpython-*.so
-	$(VENV)/bin/maturin develop --release --extras test,sim,mc,dask,env -q
+	$(VENV)/bin/maturin develop --release --extras test,sim,mc,dask,env,docs -q
 
 demo: build
 	$(PY) -m iavoid demo
@@ -60,7 +60,12 @@ wheel-test: wheel
 	IAVOID_WHEEL="$$(ls $(WHEELS)/iavoid-*.whl)" IAVOID_SDIST="$$(ls $(WHEELS)/iavoid-*.tar.gz)" \
 		$(PY) -m pytest -q tests/test_wheel.py
 
-test: lint rust-test py-test wheel-test
+test: lint rust-test py-test wheel-test docs
+
+# The documentation site, into target/site: its figures and tables come from running
+# the code (docs/hooks/generate.py); --strict fails on any warning or broken link.
+docs: build
+	NO_MKDOCS_2_WARNING=1 $(PY) -m mkdocs build --strict -q
 
 bench: build
 	cargo bench -p iavoid-benches

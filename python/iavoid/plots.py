@@ -4,14 +4,15 @@
 paths (2D plan view, or a 3D view), start markers (circles) and waypoints
 (triangles) as the thesis's figures do, every agent's disc at the moment of closest
 approach, and a second panel with the separations over time and the collision line
-``r_i + r_j - iota``.
+``r_i + r_j - iota``. :func:`comparison_figure` sets several methods' (or sensing
+conditions') runs side by side: collisions per run and the closest approach.
 """
 
 from __future__ import annotations
 
 import importlib
 from pathlib import Path
-from typing import Any, Optional, Union
+from typing import Any, Mapping, Optional, Union
 
 import numpy as np
 
@@ -133,6 +134,58 @@ def trajectory_figure(
     ax2.set_ylabel("separation (m)")
     ax2.set_title("separation between agents (centre to centre)", fontsize="medium")
     ax2.legend(fontsize="small", loc="upper right")
+    if path is not None:
+        fig.savefig(str(path), dpi=110)
+    return fig
+
+
+def comparison_figure(
+    results: Mapping[str, Result],
+    path: Optional[Union[str, Path]] = None,
+    title: Optional[str] = None,
+) -> Any:
+    """Runs of several configurations side by side, one labelled :class:`Result` each.
+
+    Left: the mean number of agents in a collision per run, with the spread over runs
+    (one standard error). Right: each run's minimum separation (centre to centre) as a
+    dot, the mean as a bar, and the collision line ``r_i + r_j - iota`` of the first
+    result's scenario. Saved to ``path`` when given.
+
+    >>> import iavoid
+    >>> from iavoid.plots import comparison_figure
+    >>> results = {m: iavoid.run("direct2d", m, seed=0, runs=2) for m in ("orca", "ia")}
+    >>> fig = comparison_figure(results)
+    >>> [ax.get_ylabel() for ax in fig.axes]
+    ['agents in a collision per run', 'minimum separation (m)']
+    """
+    if not results:
+        raise ValueError("comparison_figure needs at least one result")
+    figure = _matplotlib()
+    labels = list(results)
+    fig = figure.Figure(figsize=(10.0, 4.0), layout="constrained")
+    ax1, ax2 = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
+    x = np.arange(len(labels))
+    for k, label in enumerate(labels):
+        r = results[label]
+        hits = r.metrics["collisions"]
+        sep = r.metrics["min_separation"]
+        err = float(np.std(hits) / np.sqrt(hits.size)) if hits.size > 1 else 0.0
+        ax1.bar(k, float(np.mean(hits)), yerr=err, color=f"C{k % 10}", capsize=3)
+        ax2.bar(k, float(np.mean(sep)), color=f"C{k % 10}", alpha=0.35)
+        jitter = np.linspace(-0.25, 0.25, sep.size) if sep.size > 1 else np.zeros(1)
+        ax2.plot(k + jitter, sep, "o", color=f"C{k % 10}", ms=3)
+    sc = next(iter(results.values())).scenario
+    radius = np.asarray(sc.radius)
+    line = float(2.0 * np.min(radius)) - sc.tolerance
+    ax2.axhline(line, color="r", ls="--", lw=1.0, label=f"collision line {line:g} m")
+    ax2.legend(fontsize="small", loc="upper right")
+    for ax in (ax1, ax2):
+        ax.set_xticks(x, labels, rotation=30 if len(labels) > 4 else 0)
+    ax1.set_ylabel("agents in a collision per run")
+    ax2.set_ylabel("minimum separation (m)")
+    ax2.set_ylim(bottom=0.0)
+    if title:
+        fig.suptitle(title, fontsize="medium")
     if path is not None:
         fig.savefig(str(path), dpi=110)
     return fig
