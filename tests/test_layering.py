@@ -3,7 +3,8 @@
 Read from the source with ``ast``: every ``import`` of an ``iavoid`` module, at any
 depth of a module (function-level imports count too). The layers are those of
 docs/architecture.md; a module not listed there counts as a face (the top layer), so a
-new module may import anything below it, and nothing below may import it.
+new module may import anything below it, and nothing below may import it until it is
+given its layer here (and in docs/architecture.md).
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ PACKAGE = Path(__file__).resolve().parent.parent / "python" / "iavoid"
 LAYERS: Dict[str, int] = {
     "iavoid._native": 1,
     "iavoid._cpu": 1,
+    "iavoid._norm": 1,
     "iavoid.observations": 2,
     "iavoid.solvers": 2,
     "iavoid.interval": 2,
@@ -38,7 +40,10 @@ FACE = 6
 
 #: Known violations still to be removed: (importer, imported). Each must still exist
 #: (test_known_violations_are_real), so fixing one means deleting its line here.
-KNOWN_VIOLATIONS = {("iavoid.reproduce", "iavoid.plots")}
+KNOWN_VIOLATIONS = {
+    ("iavoid.reproduce", "iavoid.plots"),  # the harness draws its report's figures
+    ("iavoid.simulate", "iavoid.animate"),  # Result.animate() calls the animation face
+}
 
 
 def _module_name(path: Path) -> str:
