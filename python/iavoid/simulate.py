@@ -43,6 +43,7 @@ from iavoid import agents as _agents
 from iavoid import presets as _presets
 from iavoid import sensors as _sensors
 from iavoid import solvers as _solvers
+from iavoid._native import avoid_world as _avoid_world
 from iavoid._norm import norm as _norm
 from iavoid.metrics import METRICS, MetricsAccumulator
 from iavoid.observations import Observations
@@ -733,13 +734,12 @@ def _world_step(
     params = dict(solver_params)
     horizon = params.pop("time_horizon", None)
     horizon_obst = params.pop("time_horizon_obst", None)
-    avoid_world = importlib.import_module("iavoid._native").avoid_world
     name, dist, dt = method, sc.neighbor_dist, sc.dt
 
     def world(
         p: FloatArray, v: FloatArray, pref: FloatArray, radius: FloatArray, vmax: FloatArray
     ) -> Tuple[FloatArray, Mapping[str, Any]]:
-        out, info = avoid_world(
+        out, info = _avoid_world(
             name, p, v, pref, radius, vmax, dist, k, dt, horizon, horizon_obst, None, params
         )
         return out, info
