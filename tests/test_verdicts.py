@@ -270,3 +270,34 @@ def test_hrvo_as_vo_is_refuted_by_the_thesis_tables_and_never_run(tmp_path: Path
     assert evidence == [] and done == []
     text = causes.markdown([], {})
     assert "rules out" in text and all(e.name in text for e in refuted)
+
+
+def test_an_experiment_explains_a_row_only_if_it_reproduces_all_of_it() -> None:
+    """A rerun that matches the thesis's collisions but misses its minimum separation on
+    the same row explains neither; one that matches both explains both."""
+    k = ("6.4", "vo", "representative", "direct2d")
+    thesis = {(*k, "collisions"): (0.856, 4), (*k, "min_separation"): (1.01, 4)}
+    partial = [
+        Evidence(*k, "collisions", 0.86, 0.80, 0.92, "turn (section 'Cause: t')", "turn"),
+        Evidence(*k, "min_separation", 0.50, 0.45, 0.55, "turn (section 'Cause: t')", "turn"),
+    ]
+    whole = [
+        Evidence(*k, "collisions", 0.85, 0.80, 0.90, "lag (section 'Cause: l')", "lag"),
+        Evidence(*k, "min_separation", 1.00, 0.98, 1.03, "lag (section 'Cause: l')", "lag"),
+    ]
+    values = np.r_[np.zeros(500), np.full(500, 2.0)]  # ours 1.0 +- 0.06: differs
+
+    def run(ev: List[Evidence]) -> Row:
+        marked = verdicts.whole_rows(ev, thesis)
+        return verdicts.classify("6.4", "VO", "vo", "direct2d", "representative",
+                                 "collisions", 0.856, values, decimals=4,
+                                 evidence=marked)  # fmt: skip
+
+    r = run(partial)
+    assert r.verdict == "differs" and "misses another metric" in r.reason
+    r = run(partial + whole)
+    assert r.verdict == "explained" and r.reason.startswith("lag")
+    # Evidence of another row does not spoil this one.
+    other = Evidence("6.6", "vo", "representative", "four_agent", "min_separation",
+                     0.1, 0.0, 0.2, "lag", "lag")  # fmt: skip
+    assert run(whole + [other]).verdict == "explained"

@@ -974,7 +974,8 @@ def render(
             f"{n['match']} match, {n['explained']} explained, {n['differs']} differ "
             "(one line per thesis number; rules in `iavoid.verdicts`): *match* = the "
             "thesis's value is inside our 95 % interval (widened by its printed precision); "
-            "*explained* = an experiment below with the reference code's setting matches it, "
+            "*explained* = an experiment below with the reference code's setting matches it "
+            "and every other number of its row, "
             "or the thesis contradicts itself, or a computation time (machine and language); "
             "*differs* = not understood.",
             "",

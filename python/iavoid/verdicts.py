@@ -9,8 +9,9 @@ and metric) gets our mean, its 95 % interval and a verdict:
 ``explained``
     it does not match, but a named experiment (:data:`iavoid.causes.EXPERIMENTS`)
     reran the row with one documented option (a reference-code behaviour) and that
-    rerun matches; or the thesis's number contradicts its own other tables; or it is a
-    computation time (different machine and language, explained once);
+    rerun matches it and every other metric of the row it reran; or the thesis's
+    number contradicts its own other tables; or it is a computation time (different
+    machine and language, explained once);
 ``differs``
     not understood.
 
@@ -143,6 +144,10 @@ class Evidence:
     ci_high: float
     reason: str
     name: str = ""
+    #: False when the same experiment's rerun of the same thesis row misses another of
+    #: the row's metrics: one setting explains a row only if it reproduces all of it
+    #: (:func:`whole_rows`).
+    whole_row: bool = True
 
 
 @dataclass(frozen=True)
@@ -175,9 +180,10 @@ def classify(
 
     Computation times are ``explained`` (:data:`TIME_REASON`). Otherwise a match is
     ``match``; a mismatch is ``explained`` by the first piece of ``evidence`` for the
-    same (table, method, sensing, scenario, metric) whose rerun matches the thesis,
-    or by an :class:`Inconsistency` of the thesis; else ``differs`` (its reason lists
-    the experiments tried and where they moved the number).
+    same (table, method, sensing, scenario, metric) whose rerun matches the thesis and
+    reproduces the whole row (``Evidence.whole_row``), or by an :class:`Inconsistency`
+    of the thesis; else ``differs`` (its reason lists the experiments tried and where
+    they moved the number).
 
     >>> r = classify("6.4", "VO", "vo", "direct2d", "representative", "collisions",
     ...              0.856, [2.0] * 10, decimals=4,
@@ -201,15 +207,49 @@ def classify(
         if (e.table, e.method, e.sensing, e.scenario, e.metric) != key:
             continue
         moved = f"{e.ours:.{decimals}f} [{e.ci_low:.{decimals}f}, {e.ci_high:.{decimals}f}]"
-        if verdict(thesis, e.ours, e.ci_low, e.ci_high, decimals=decimals) == "match":
+        hit = verdict(thesis, e.ours, e.ci_low, e.ci_high, decimals=decimals) == "match"
+        if hit and e.whole_row:
             return row("explained", f"{e.reason}: the rerun gives {moved}")
-        tried.append(f"{e.name or e.reason} {e.ours:.{decimals}f}")
+        note = " (misses another metric of the row)" if hit else ""
+        tried.append(f"{e.name or e.reason} {e.ours:.{decimals}f}{note}")
     for c in inconsistencies:
         if (c.table, c.method, c.sensing, c.scenario, c.metric) == key:
             return row("explained", c.reason)
     return row(
         "differs", "no experiment matches (ours with it: " + ", ".join(tried) + ")" if tried else ""
     )
+
+
+def whole_rows(
+    evidence: Sequence[Evidence], thesis: Mapping[Any, Tuple[float, int]]
+) -> List[Evidence]:
+    """``evidence`` with ``whole_row`` False for every piece whose experiment (``name``)
+    misses, on the same thesis row, any metric it reran: a setting that reproduces a
+    row's collisions but not its separations is not the row's setup.
+
+    ``thesis`` maps (table, method, sensing, scenario, metric) to (thesis value,
+    decimals).
+
+    >>> k = ("6.4", "vo", "representative", "direct2d")
+    >>> ev = [Evidence(*k, "collisions", 0.86, 0.8, 0.9, "x", "turn"),
+    ...       Evidence(*k, "min_separation", 0.5, 0.4, 0.6, "x", "turn")]
+    >>> th = {(*k, "collisions"): (0.856, 3), (*k, "min_separation"): (1.01, 3)}
+    >>> [e.whole_row for e in whole_rows(ev, th)]
+    [False, False]
+    """
+
+    def hit(e: Evidence) -> bool:
+        got = thesis.get((e.table, e.method, e.sensing, e.scenario, e.metric))
+        if got is None:
+            return True
+        value, decimals = got
+        return verdict(value, e.ours, e.ci_low, e.ci_high, decimals=decimals) == "match"
+
+    missed = {(e.table, e.method, e.sensing, e.scenario, e.name) for e in evidence if not hit(e)}
+    return [
+        replace(e, whole_row=(e.table, e.method, e.sensing, e.scenario, e.name) not in missed)
+        for e in evidence
+    ]
 
 
 def table_rows(
@@ -220,12 +260,24 @@ def table_rows(
     """Every thesis number of the reproduced tables (``iavoid.reproduce.TableResult``s)
     as :class:`Row` s, in table order.
 
-    Besides ``inconsistencies``, :func:`self_contradictions` adds the thesis's own
+    Evidence counts only for whole rows (:func:`whole_rows`). Besides
+    ``inconsistencies``, :func:`self_contradictions` adds the thesis's own
     contradictions: two tables giving different numbers for the same scenario, method,
     sensing and metric (Tables 6.2 B and 6.8). When we match (or explain) one of them,
     the other is explained by that contradiction.
     """
     results = list(results)
+    thesis = {
+        (res.table.number, r.method, r.sensing, r.scenario, col): (
+            float(r.values[col]),
+            res.table.decimals,
+        )
+        for res in results
+        for r in res.table.rows
+        for col in res.table.columns
+        if col not in NOT_METRICS
+    }
+    evidence = whole_rows(evidence, thesis)
     out: List[Row] = []
     for res in results:
         t = res.table
