@@ -3,6 +3,8 @@ seeding and determinism of rollouts over B worlds."""
 
 from __future__ import annotations
 
+from typing import Any, Optional
+
 import numpy as np
 import pytest
 
@@ -42,6 +44,23 @@ def test_registered_with_gymnasium() -> None:
 @pytest.mark.parametrize("sensing", ["ideal", "representative"])
 def test_pettingzoo_parallel_api(sensing: str) -> None:
     parallel_api_test(CrowdParallelEnv("concentric:5", sensing=sensing, max_steps=40), 200)
+
+
+def test_pettingzoo_aec_api_and_render_tests() -> None:
+    """PettingZoo's AEC checks on the parallel env turned AEC (its own
+    conversion), and its render test over every render mode."""
+    from pettingzoo.test import api_test, render_test
+    from pettingzoo.utils.conversions import parallel_to_aec
+
+    pytest.importorskip("matplotlib").use("Agg")
+    api_test(parallel_to_aec(CrowdParallelEnv("concentric:5", max_steps=40)), num_cycles=100)
+
+    def make(render_mode: Optional[str] = None) -> Any:
+        return parallel_to_aec(
+            CrowdParallelEnv("concentric:5", max_steps=40, render_mode=render_mode)
+        )
+
+    render_test(make)
 
 
 def test_pettingzoo_seed_test() -> None:
