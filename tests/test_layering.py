@@ -41,7 +41,6 @@ FACE = 6
 #: Known violations still to be removed: (importer, imported). Each must still exist
 #: (test_known_violations_are_real), so fixing one means deleting its line here.
 KNOWN_VIOLATIONS = {
-    ("iavoid.reproduce", "iavoid.plots"),  # the harness draws its report's figures
     ("iavoid.simulate", "iavoid.animate"),  # Result.animate() calls the animation face
 }
 
@@ -155,3 +154,10 @@ def test_the_checks_see_the_graph() -> None:
     assert "iavoid.solvers" in GRAPH["iavoid.simulate"]
     assert "iavoid.simulate" in GRAPH["iavoid.montecarlo"]
     assert "iavoid.montecarlo" in GRAPH["iavoid.reproduce"]
+    assert "iavoid.plots" in GRAPH["iavoid.report"]
+
+
+def test_the_harness_draws_nothing() -> None:
+    """The harness writes data; the faces (report, cli, docs) draw its figures."""
+    harness = [m for m in MODULES if _layer(m) == LAYERS["iavoid.reproduce"]]
+    assert harness and not [m for m in harness if "iavoid.plots" in GRAPH[m]]

@@ -13,7 +13,7 @@ import pandas as pd
 import pytest
 
 import iavoid
-from iavoid import cli, reproduce, scenarios
+from iavoid import cli, report, reproduce, scenarios
 from iavoid import montecarlo as mc
 
 THESIS = Path(os.environ.get("IAVOID_THESIS_TEXT", "/work/shared/seeds/000_99473a719a6dc699.txt"))
@@ -169,7 +169,7 @@ def small_report(tmp_path_factory: pytest.TempPathFactory) -> Path:
             "2D IA B (iavoid default)", "ia", "representative", 2, (2, 3), "6.23", True
         ),
     ]
-    reproduce.reproduce(3, out, seed=5, steps=40, chunk_size=2, sweeps=sweeps, quiet=True)
+    report.reproduce(3, out, seed=5, steps=40, chunk_size=2, sweeps=sweeps, quiet=True)
     return out
 
 
@@ -183,7 +183,7 @@ def test_report_has_every_table_with_thesis_and_our_numbers(small_report: Path) 
             line = next(
                 ln
                 for ln in section.splitlines()
-                if ln.startswith(f"| {reproduce._row_name(t, r)} | {r.condition} |")
+                if ln.startswith(f"| {reproduce.row_name(t, r)} | {r.condition} |")
             )
             g = groups[(r.scenario, r.method, r.sensing)]
             assert len(g) == 3
@@ -270,7 +270,7 @@ def test_reproduce_resumes_without_recomputing(small_report: Path) -> None:
         return iavoid.run(*args, **kwargs)
 
     sweeps = [reproduce.Sweep("ORCA B", "orca", "representative", 2, (2, 3), "6.8")]
-    reproduce.reproduce(
+    report.reproduce(
         3,
         small_report,
         seed=5,
@@ -288,9 +288,9 @@ def test_reproduce_resumes_without_recomputing(small_report: Path) -> None:
 
 def test_reproduce_rejects_bad_arguments(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="unknown table"):
-        reproduce.reproduce(2, tmp_path / "r", tables=["6.3"])
+        report.reproduce(2, tmp_path / "r", tables=["6.3"])
     with pytest.raises(ValueError, match="scalability_runs"):
-        reproduce.reproduce(2, tmp_path / "r", scalability_runs=0)
+        report.reproduce(2, tmp_path / "r", scalability_runs=0)
     assert not (tmp_path / "r").exists()
 
 

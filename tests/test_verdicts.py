@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import iavoid
-from iavoid import causes, reproduce, scenarios, verdicts
+from iavoid import causes, report, reproduce, scenarios, verdicts
 from iavoid.verdicts import Evidence, Row
 
 
@@ -180,7 +180,7 @@ def test_each_experiment_option_changes_a_small_fixed_seed_run(name: str) -> Non
 
 def test_reproduce_writes_rows_csv_for_every_thesis_number(tmp_path: Path) -> None:
     out = tmp_path / "rep"
-    reproduce.reproduce(2, out, seed=1, steps=20, tables=["6.4", "7.6"], scalability=False,
+    report.reproduce(2, out, seed=1, steps=20, tables=["6.4", "7.6"], scalability=False,
                         figures=False, quiet=True)  # fmt: skip
     rows = verdicts.read_csv(out / "rows.csv")
     assert tuple(rows[0]) == verdicts.COLUMNS

@@ -19,7 +19,7 @@ import numpy as np
 import iavoid
 from iavoid import montecarlo as _montecarlo
 from iavoid import presets as _presets
-from iavoid import reproduce as _reproduce
+from iavoid import report as _report
 from iavoid import scenarios as _scenarios
 from iavoid.agents import GUIDANCE
 from iavoid.metrics import METRICS
@@ -274,8 +274,59 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub.add_parser("scenarios", help="list the scenarios")
     _montecarlo.add_cli(sub)
-    _reproduce.add_cli(sub)
+    _add_reproduce(sub)
     return parser
+
+
+# --- iavoid reproduce ------------------------------------------------------------------
+
+
+def _add_reproduce(sub: Any) -> None:
+    """Register ``iavoid reproduce`` on an ``argparse`` subparsers object."""
+    p = sub.add_parser(
+        "reproduce",
+        help="run the thesis's Monte-Carlo tables and write a side-by-side report",
+        description="Run Tables 6.2, 6.4, 6.6, 6.8 and 7.6 (and the scalability sweeps) "
+        "and write <out>/README.md with the thesis's numbers beside ours.",
+    )
+    p.add_argument("--out", default="report", help="report directory (default report/)")
+    p.add_argument("--tables", default=None, help="comma-separated table numbers (default all)")
+    p.add_argument("--no-scalability", action="store_true", help="skip the agent-count sweeps")
+    p.add_argument(
+        "--scalability-runs", type=int, default=None, help="runs per sweep point (min(runs, 100))"
+    )
+    p.add_argument("--steps", type=int, default=None, help="cycle limit (quick checks only)")
+    p.add_argument("--no-figures", action="store_true", help="no matplotlib figures")
+    p.add_argument(
+        "--no-experiments", action="store_true", help="skip the reference-code experiments"
+    )
+    p.add_argument(
+        "--experiment-runs", type=int, default=None, help="runs per experiment cell (--runs)"
+    )
+    _montecarlo.add_execution_arguments(p)
+    p.set_defaults(func=_cmd_reproduce)
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    readme = _report.reproduce(
+        args.runs,
+        args.out,
+        seed=args.seed,
+        tables=None if args.tables is None else [t.strip() for t in args.tables.split(",")],
+        scalability=not args.no_scalability,
+        scalability_runs=args.scalability_runs,
+        steps=args.steps,
+        chunk_size=args.chunk_size,
+        figures=not args.no_figures,
+        experiments=not args.no_experiments,
+        experiment_runs=args.experiment_runs,
+        scheduler=args.scheduler,
+        dask=args.dask,
+        workers=args.workers,
+        quiet=args.quiet,
+    )
+    print(f"report written to {readme}")
+    return 0
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

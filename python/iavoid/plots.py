@@ -6,25 +6,37 @@ paths (2D plan view, or a 3D view), start markers (circles) and waypoints
 approach, and a second panel with the separations over time and the collision line
 ``r_i + r_j - iota``. :func:`comparison_figure` sets several methods' (or sensing
 conditions') runs side by side: collisions per run and the closest approach.
+
+The reproduction report's figures (:mod:`iavoid.report`) are here too:
+:func:`collision_histograms` and :func:`separation_distributions` of a reproduced
+table, and :func:`scalability_figure` of the sweeps.
 """
 
 from __future__ import annotations
 
 import importlib
 from pathlib import Path
-from typing import Any, Mapping, Optional, Union
+from typing import Any, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
+from iavoid.reproduce import (
+    COLLISION_DISTANCE,
+    THESIS_CURVE_TEXT,
+    Sweep,
+    TableResult,
+    row_frame,
+    row_name,
+)
 from iavoid.simulate import Result
 
 
-def _matplotlib() -> Any:
+def _matplotlib(module: str = "figure") -> Any:
+    """``matplotlib.<module>``, or an ImportError naming the extra to install."""
     try:
-        figure = importlib.import_module("matplotlib.figure")
+        return importlib.import_module(f"matplotlib.{module}")
     except ImportError:  # pragma: no cover - depends on the environment
         raise ImportError("plots need matplotlib: pip install 'iavoid[sim]'") from None
-    return figure
 
 
 def trajectory_figure(
@@ -189,3 +201,138 @@ def comparison_figure(
     if path is not None:
         fig.savefig(str(path), dpi=110)
     return fig
+
+
+# --- the reproduction report's figures ------------------------------------------------
+
+
+def collision_histograms(res: TableResult, path: Union[str, Path]) -> None:
+    """A reproduced table's share of runs with k collisions, one line per thesis row (legend:
+    the thesis's mean and ours), saved to ``path``."""
+    figure = _matplotlib()
+    rows = res.table.rows
+    fig = figure.Figure(figsize=(7.5, 4.2))
+    fig.subplots_adjust(left=0.09, right=0.62, bottom=0.12, top=0.9)
+    ax = fig.add_subplot(1, 1, 1)
+    for i, row in enumerate(rows):
+        v = row_frame(res.frame, row)["collisions"].to_numpy()
+        v = v[~np.isnan(v)].astype(np.int64)
+        if not v.size:
+            continue
+        share = np.bincount(v) / v.size
+        style = "-" if row.condition == "B" else ":"
+        ax.plot(
+            np.arange(share.size),
+            share,
+            style,
+            marker="o",
+            ms=4,
+            color=f"C{i % 10}",
+            label=f"{row_name(res.table, row)}: thesis {row.values.get('collisions', np.nan):.3g}"
+            f", ours {v.mean():.3g}",
+        )
+    ax.xaxis.set_major_locator(_matplotlib("ticker").MaxNLocator(integer=True))
+    ax.set_xlabel("collisions per run (agents that collided)")
+    ax.set_ylabel("share of runs")
+    ax.set_title(f"Table {res.table.number}: collisions per run (legend: means)")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    fig.savefig(path, dpi=100)
+
+
+def separation_distributions(res: TableResult, path: Union[str, Path]) -> None:
+    """A reproduced table's minimum separation per run, one violin per thesis row with the
+    thesis's mean and ours, and the collision distance; saved to ``path``."""
+    figure = _matplotlib()
+    rows = res.table.rows
+    fig = figure.Figure(figsize=(max(5.0, 1.2 * len(rows) + 2), 3.8))
+    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.2, top=0.9)
+    ax = fig.add_subplot(1, 1, 1)
+    data = [row_frame(res.frame, r)["min_separation"].dropna().to_numpy() for r in rows]
+    positions = np.arange(1, len(rows) + 1)
+    keep = [i for i, d in enumerate(data) if d.size]
+    if keep:
+        ax.violinplot([data[i] for i in keep], positions=positions[keep], showmedians=True)
+    ax.scatter(
+        positions,
+        [r.values.get("min_separation", np.nan) for r in rows],
+        color="C3",
+        marker="D",
+        zorder=3,
+        label="thesis mean",
+    )
+    ax.scatter(
+        positions,
+        [float(np.mean(d)) if d.size else np.nan for d in data],
+        color="k",
+        marker="_",
+        s=200,
+        zorder=3,
+        label="our mean",
+    )
+    ax.axhline(COLLISION_DISTANCE, color="grey", ls="--", lw=1, label="collision (r_i + r_j)")
+    ax.set_xticks(positions)
+    ax.set_xticklabels([row_name(res.table, r) for r in rows], rotation=20, fontsize=8)
+    ax.set_ylabel("minimum separation per run (m)")
+    ax.set_title(f"Table {res.table.number}: minimum separation")
+    ax.legend(fontsize=7)
+    fig.savefig(path, dpi=110)
+
+
+def scalability_figure(
+    sweep_frames: Sequence[Tuple[Sweep, Any, float]],
+    path: Union[str, Path],
+    thesis: Mapping[Tuple[str, str, int, int], List[Tuple[float, str]]],
+) -> None:
+    """Mean collisions against agent count, one panel per thesis figure, with the thesis's
+    points (``thesis``: :func:`iavoid.reproduce.thesis_curve_points`) and the ranges its
+    text calls effective; saved to ``path``."""
+    figure = _matplotlib()
+
+    def panels(sw: Sweep) -> List[str]:
+        if sw.figure == "6.8":
+            return [f"6.8 {'A' if sw.sensing == 'ideal' else 'B'}"]
+        if sw.method == "ia" and sw.dim == 2:
+            return [sw.figure, "7.13"]  # Fig. 7.13 compares 2D and 3D IA
+        return [sw.figure]
+
+    groups = list(dict.fromkeys(g for sw, _, _ in sweep_frames for g in panels(sw)))
+    fig = figure.Figure(figsize=(5.0 * len(groups), 4.0), layout="constrained")
+    axes = fig.subplots(1, len(groups), squeeze=False)[0]
+    for ax, g in zip(axes, groups):
+        for i, (sw, frame, _) in enumerate(x for x in sweep_frames if g in panels(x[0])):
+            means = frame.groupby("agents")["collisions"].mean()
+            style = "-" if sw.sensing == "ideal" else "--"
+            colour = f"C{i % 4}" if g.startswith("6.8") else ("C2" if sw.dim == 2 else "C0")
+            if sw.default_ia:
+                style, colour = (
+                    ("-." if sw.sensing == "ideal" else ":"),
+                    ("C4" if sw.dim == 2 else "C5"),
+                )
+            ax.plot(
+                means.index,
+                means.to_numpy(),
+                style,
+                marker="o",
+                color=colour,
+                label=f"ours: {sw.name}",
+            )
+            for n in [] if sw.default_ia else sw.counts:
+                for value, source in thesis.get((sw.method, sw.sensing, sw.dim, n), []):
+                    marker = "*" if source != "Table 6.8" else "P"
+                    ax.plot([n], [value], marker=marker, ms=11, color=colour, ls="none")
+            for dim, upto, _ in THESIS_CURVE_TEXT:
+                if sw.method == "ia" and sw.dim == dim and not sw.default_ia:
+                    ax.plot([2, upto], [0, 0], ":", lw=3, color=colour, alpha=0.6)
+        ax.set_xlabel("agents")
+        ax.set_ylabel("mean collisions per run")
+        ax.set_title(f"as thesis Fig. {g}", fontsize=9)
+        ax.text(
+            0.01,
+            0.99,
+            "thesis: * Tables 6.2/6.4/7.6, P Table 6.8; dotted: its text's 'effective' range",
+            transform=ax.transAxes,
+            fontsize=6,
+            va="top",
+        )
+        ax.legend(fontsize=7)
+    fig.savefig(path, dpi=110)

@@ -1,12 +1,13 @@
-"""The thesis reproduction: ``iavoid reproduce`` and :func:`reproduce`.
+"""The thesis reproduction's harness: :func:`run_reproduction` and the experiments it runs.
 
 Runs every Monte-Carlo experiment of the thesis (Table 6.2 under both sensing
 conditions; Tables 6.4, 6.6, 6.8 under representative sensing; Table 7.6 in 3D) and
-the scalability sweeps (Figs 6.8, 6.23, 7.13) through :mod:`iavoid.montecarlo`, then
-writes ``<out>/README.md``: each table with the thesis's rows beside ours, the
-deliberate deviations of our implementation, and figures (collision-count
-histograms, minimum-separation distributions, one trajectory per scenario,
-collisions against agent count).
+the scalability sweeps (Figs 6.8, 6.23, 7.13) through :mod:`iavoid.montecarlo`, reruns
+the rows that differ with the reference code's settings (:mod:`iavoid.causes`) and
+writes the results as data: ``<out>/tables/<n>/results.parquet``, the sweeps, and the
+verdicts ``<out>/rows.csv`` (:mod:`iavoid.verdicts`). It prints nothing but progress:
+:mod:`iavoid.report` writes ``<out>/README.md`` from a :class:`Reproduction`, with
+figures drawn by :mod:`iavoid.plots` (``iavoid reproduce`` does both).
 
 The thesis's numbers come from one data file, ``iavoid/data/thesis_tables.toml``
 (:func:`thesis_tables`); nothing here restates them.
@@ -18,22 +19,17 @@ and ``--runs 1000`` after ``--runs 50`` reuses the first 50 runs of every cell.
 
 from __future__ import annotations
 
-import argparse
 import importlib
 import math
 import os
-import platform
 import time
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
-import numpy as np
-
-from iavoid import causes, plots, verdicts
+from iavoid import causes, verdicts
 from iavoid import montecarlo as mc
-from iavoid import scenarios as _scenarios
 from iavoid import simulate as _simulate
 from iavoid.montecarlo import Cell
 
@@ -358,20 +354,34 @@ class TableResult:
     default_ia: Any = None
 
 
-def _stats(values: Any) -> Tuple[float, float]:
-    v = np.asarray(values, dtype=np.float64)
-    v = v[~np.isnan(v)]
-    if v.size == 0:
-        return float("nan"), float("nan")
-    half = 1.96 * float(v.std(ddof=1)) / math.sqrt(v.size) if v.size > 1 else float("nan")
-    return float(v.mean()), half
+@dataclass
+class Reproduction:
+    """What :func:`run_reproduction` ran: the tables, sweeps, verdicts and experiments,
+    with the settings and timings the report states."""
+
+    #: The report directory.
+    out: Path
+    #: Monte-Carlo runs per cell.
+    runs: int
+    #: Base seed of every cell.
+    seed: int
+    #: Cycle limit override (None: each scenario's).
+    steps: Optional[int]
+    #: Each table run, in the thesis's order.
+    tables: List[TableResult]
+    #: Each sweep run: the sweep, its per-run frame (with an ``agents`` column), wall seconds.
+    sweeps: List[Tuple[Sweep, Any, float]]
+    #: The verdict of every thesis number (``rows.csv``).
+    rows: List[verdicts.Row]
+    #: The reference-code experiments run for the rows that differ.
+    experiments: List[causes.ExperimentResult]
+    #: Wall seconds of the whole run.
+    total: float
+    #: ``cpu``: CPU seconds of this process; ``load``: the 1-minute load average at the end.
+    timing: Dict[str, float]
 
 
-def _fmt(x: float, decimals: int) -> str:
-    return "–" if math.isnan(x) else f"{x:.{decimals}f}"
-
-
-def reproduce(
+def run_reproduction(
     runs: int = 1000,
     out: Union[str, Path] = "report",
     *,
@@ -382,7 +392,6 @@ def reproduce(
     sweeps: Optional[Sequence[Sweep]] = None,
     steps: Optional[int] = None,
     chunk_size: int = mc.DEFAULT_CHUNK_SIZE,
-    figures: bool = True,
     experiments: bool = True,
     experiment_runs: Optional[int] = None,
     runner: Optional[mc.Runner] = None,
@@ -391,13 +400,13 @@ def reproduce(
     client: Any = None,
     workers: int = 2,
     quiet: bool = False,
-) -> Path:
-    """Run the thesis's Monte-Carlo experiments and write ``<out>/README.md``.
+) -> Reproduction:
+    """Run the thesis's Monte-Carlo experiments; their results as data under ``out``.
 
     Args:
         runs: Monte-Carlo runs per cell (the thesis: 1000; 50 for a quick look).
-        out: report directory (``README.md``, ``figures/``, ``tables/<n>/results.parquet``,
-            the shared chunk store ``chunks/``).
+        out: report directory (``tables/<n>/results.parquet``, ``sweeps/``,
+            ``experiments/``, ``rows.csv``, the shared chunk store ``chunks/``).
         seed: base seed of every cell (see :func:`iavoid.montecarlo.run_seed`).
         tables: table numbers to run (default all five).
         scalability: also run the sweeps of collisions against agent count.
@@ -406,13 +415,12 @@ def reproduce(
         steps: cycle limit override (default: each scenario's 1000; for quick checks).
         chunk_size, runner, scheduler, dask, client, workers, quiet: as
             :func:`iavoid.montecarlo.run_cells`.
-        figures: draw the figures (needs matplotlib).
         experiments: rerun the rows that differ from the thesis with the reference
             code's settings (:data:`iavoid.causes.EXPERIMENTS`) for ``rows.csv``'s verdicts.
         experiment_runs: runs per experiment cell (default ``runs``).
 
     Returns:
-        The path of ``README.md``.
+        The results, for :func:`iavoid.report.write_report`.
     """
     all_tables = thesis_tables()
     known = [t.number for t in all_tables]
@@ -423,8 +431,6 @@ def reproduce(
     if scalability_runs is not None and scalability_runs < 1:
         raise ValueError(f"scalability_runs must be >= 1, got {scalability_runs}")
     mc.require("pyarrow", "mc")
-    if figures:
-        mc.require("matplotlib", "mc")
     out_path = Path(out)
     chunk_dir = out_path / "chunks"
     common: Dict[str, Any] = dict(
@@ -513,27 +519,18 @@ def reproduce(
     timing = {"cpu": time.process_time() - cpu_started}
     if hasattr(os, "getloadavg"):
         timing["load"] = os.getloadavg()[0]
-    fig_dir = out_path / "figures"
-    figs: Dict[str, List[Tuple[str, str]]] = {}
-    if figures:
-        fig_dir.mkdir(parents=True, exist_ok=True)
-        figs = _draw_figures(results, sweep_frames, fig_dir, seed=seed, steps=steps, runner=runner)
-    text = render(
-        results,
-        sweep_frames,
-        figs,
+    return Reproduction(
+        out=out_path,
         runs=runs,
         seed=seed,
-        total=total,
         steps=steps,
+        tables=results,
+        sweeps=sweep_frames,
+        rows=rows,
+        experiments=done,
+        total=total,
         timing=timing,
-        verdict_rows=rows,
-        causes_md=causes.markdown(done, verdicts.stats_by_key(rows)) if done else "",
     )
-    readme = out_path / "README.md"
-    data = text.encode("utf-8")
-    mc.atomic_write(readme, lambda f: f.write(data))
-    return readme
 
 
 def run_grouped(
@@ -561,14 +558,8 @@ def run_grouped(
     return frame, secs, cpu, computed
 
 
-# --- figures ---------------------------------------------------------------------------
-
-
-def _figure_module() -> Any:
-    return mc.require("matplotlib.figure", "mc")
-
-
-def _row_frame(frame: Any, row: ThesisRow) -> Any:
+def row_frame(frame: Any, row: ThesisRow) -> Any:
+    """The runs of ``frame`` in ``row``'s cell."""
     return frame[
         (frame["scenario"] == row.scenario)
         & (frame["method"] == row.method)
@@ -576,160 +567,26 @@ def _row_frame(frame: Any, row: ThesisRow) -> Any:
     ]
 
 
-def _row_name(table: ThesisTable, row: ThesisRow) -> str:
+def row_name(table: ThesisTable, row: ThesisRow) -> str:
+    """The name of ``row`` in tables and figures (Table 6.2 adds its condition)."""
     if table.number == "6.2":
         return f"{row.label} ({row.condition})"
     return row.label
 
 
-def _collision_histograms(res: TableResult, path: Path) -> None:
-    """Share of runs with k collisions, one line per row (one axes: cheap to lay out)."""
-    figure = _figure_module()
-    rows = res.table.rows
-    fig = figure.Figure(figsize=(7.5, 4.2))
-    fig.subplots_adjust(left=0.09, right=0.62, bottom=0.12, top=0.9)
-    ax = fig.add_subplot(1, 1, 1)
-    for i, row in enumerate(rows):
-        v = _row_frame(res.frame, row)["collisions"].to_numpy()
-        v = v[~np.isnan(v)].astype(np.int64)
-        if not v.size:
-            continue
-        share = np.bincount(v) / v.size
-        style = "-" if row.condition == "B" else ":"
-        ax.plot(
-            np.arange(share.size),
-            share,
-            style,
-            marker="o",
-            ms=4,
-            color=f"C{i % 10}",
-            label=f"{_row_name(res.table, row)}: thesis {row.values.get('collisions', np.nan):.3g}"
-            f", ours {v.mean():.3g}",
-        )
-    ax.xaxis.set_major_locator(mc.require("matplotlib.ticker", "mc").MaxNLocator(integer=True))
-    ax.set_xlabel("collisions per run (agents that collided)")
-    ax.set_ylabel("share of runs")
-    ax.set_title(f"Table {res.table.number}: collisions per run (legend: means)")
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
-    fig.savefig(path, dpi=100)
-
-
-def _separation_distributions(res: TableResult, path: Path) -> None:
-    figure = _figure_module()
-    rows = res.table.rows
-    fig = figure.Figure(figsize=(max(5.0, 1.2 * len(rows) + 2), 3.8))
-    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.2, top=0.9)
-    ax = fig.add_subplot(1, 1, 1)
-    data = [_row_frame(res.frame, r)["min_separation"].dropna().to_numpy() for r in rows]
-    positions = np.arange(1, len(rows) + 1)
-    keep = [i for i, d in enumerate(data) if d.size]
-    if keep:
-        ax.violinplot([data[i] for i in keep], positions=positions[keep], showmedians=True)
-    ax.scatter(
-        positions,
-        [r.values.get("min_separation", np.nan) for r in rows],
-        color="C3",
-        marker="D",
-        zorder=3,
-        label="thesis mean",
-    )
-    ax.scatter(
-        positions,
-        [float(np.mean(d)) if d.size else np.nan for d in data],
-        color="k",
-        marker="_",
-        s=200,
-        zorder=3,
-        label="our mean",
-    )
-    ax.axhline(COLLISION_DISTANCE, color="grey", ls="--", lw=1, label="collision (r_i + r_j)")
-    ax.set_xticks(positions)
-    ax.set_xticklabels([_row_name(res.table, r) for r in rows], rotation=20, fontsize=8)
-    ax.set_ylabel("minimum separation per run (m)")
-    ax.set_title(f"Table {res.table.number}: minimum separation")
-    ax.legend(fontsize=7)
-    fig.savefig(path, dpi=110)
-
-
-def _trajectory(
-    scenario: str,
-    method: str,
-    sensing: str,
-    seed: int,
-    steps: Optional[int],
-    runner: Optional[mc.Runner],
-    path: Path,
-) -> Optional[str]:
-    """Run 0 of a cell, recorded and drawn; None if the runner records no trajectories."""
+def record_run(
+    cell: Cell, seed: int, steps: Optional[int], runner: Optional[mc.Runner] = None
+) -> Tuple[Any, int, str]:
+    """Run 0 of ``cell`` (base seed ``seed``) again, recorded: the result (None if the
+    runner records no trajectories), its seed and the command that replays it."""
     run = _simulate.run if runner is None else runner
-    s = mc.run_seed(seed, scenario, method, sensing, 0)
-    result = run(scenario, method, sensing=sensing, seed=[s], steps=steps, record=True)
-    if getattr(result, "trajectories", None) is None:
-        return None
-    plots.trajectory_figure(
-        result,
-        run=0,
-        path=path,
-        title=f"{scenario}, {method.upper()}, {sensing} sensing, run 0 (seed {s})",
+    s = mc.run_seed(seed, cell.scenario, cell.method, cell.sensing, 0)
+    result = run(
+        cell.scenario, cell.method, sensing=cell.sensing, seed=[s], steps=steps, record=True
     )
-    return mc.replay_command(Cell(scenario, method, sensing), s, steps, {})
-
-
-def _sweep_figure(
-    sweep_frames: List[Tuple[Sweep, Any, float]],
-    path: Path,
-    thesis: Mapping[Tuple[str, str, int, int], List[Tuple[float, str]]],
-) -> None:
-    figure = _figure_module()
-
-    def panels(sw: Sweep) -> List[str]:
-        if sw.figure == "6.8":
-            return [f"6.8 {'A' if sw.sensing == 'ideal' else 'B'}"]
-        if sw.method == "ia" and sw.dim == 2:
-            return [sw.figure, "7.13"]  # Fig. 7.13 compares 2D and 3D IA
-        return [sw.figure]
-
-    groups = list(dict.fromkeys(g for sw, _, _ in sweep_frames for g in panels(sw)))
-    fig = figure.Figure(figsize=(5.0 * len(groups), 4.0), layout="constrained")
-    axes = fig.subplots(1, len(groups), squeeze=False)[0]
-    for ax, g in zip(axes, groups):
-        for i, (sw, frame, _) in enumerate(x for x in sweep_frames if g in panels(x[0])):
-            means = frame.groupby("agents")["collisions"].mean()
-            style = "-" if sw.sensing == "ideal" else "--"
-            colour = f"C{i % 4}" if g.startswith("6.8") else ("C2" if sw.dim == 2 else "C0")
-            if sw.default_ia:
-                style, colour = (
-                    ("-." if sw.sensing == "ideal" else ":"),
-                    ("C4" if sw.dim == 2 else "C5"),
-                )
-            ax.plot(
-                means.index,
-                means.to_numpy(),
-                style,
-                marker="o",
-                color=colour,
-                label=f"ours: {sw.name}",
-            )
-            for n in [] if sw.default_ia else sw.counts:
-                for value, source in thesis.get((sw.method, sw.sensing, sw.dim, n), []):
-                    marker = "*" if source != "Table 6.8" else "P"
-                    ax.plot([n], [value], marker=marker, ms=11, color=colour, ls="none")
-            for dim, upto, _ in THESIS_CURVE_TEXT:
-                if sw.method == "ia" and sw.dim == dim and not sw.default_ia:
-                    ax.plot([2, upto], [0, 0], ":", lw=3, color=colour, alpha=0.6)
-        ax.set_xlabel("agents")
-        ax.set_ylabel("mean collisions per run")
-        ax.set_title(f"as thesis Fig. {g}", fontsize=9)
-        ax.text(
-            0.01,
-            0.99,
-            "thesis: * Tables 6.2/6.4/7.6, P Table 6.8; dotted: its text's 'effective' range",
-            transform=ax.transAxes,
-            fontsize=6,
-            va="top",
-        )
-        ax.legend(fontsize=7)
-    fig.savefig(path, dpi=110)
+    if getattr(result, "trajectories", None) is None:
+        result = None
+    return result, s, mc.replay_command(cell, s, steps, {})
 
 
 #: What the thesis's text says about the IA curves where it gives no numbers:
@@ -762,397 +619,3 @@ def thesis_curve_points() -> Dict[Tuple[str, str, int, int], List[Tuple[float, s
                 key = (r.method, r.sensing, dim, n)
                 out.setdefault(key, []).append((r.values["collisions"], f"Table {t.number}"))
     return out
-
-
-def _draw_figures(
-    results: List[TableResult],
-    sweep_frames: List[Tuple[Sweep, Any, float]],
-    fig_dir: Path,
-    *,
-    seed: int,
-    steps: Optional[int],
-    runner: Optional[mc.Runner],
-) -> Dict[str, List[Tuple[str, str]]]:
-    figs: Dict[str, List[Tuple[str, str]]] = {}
-    drawn: Dict[str, Tuple[str, str]] = {}
-    picks: Dict[str, ThesisRow] = {}
-    for res in results:  # one trajectory per scenario: IA if any table runs it there
-        for r in res.table.rows:
-            if r.scenario not in picks or (r.method == "ia" and picks[r.scenario].method != "ia"):
-                picks[r.scenario] = r
-    for res in results:
-        n = res.table.number
-        items: List[Tuple[str, str]] = []
-        name = f"table_{n}_collisions.png"
-        _collision_histograms(res, fig_dir / name)
-        items.append(("Collisions per run", f"figures/{name}"))
-        name = f"table_{n}_min_separation.png"
-        _separation_distributions(res, fig_dir / name)
-        items.append(("Minimum separation per run", f"figures/{name}"))
-        for scenario in res.table.scenarios:
-            if scenario not in drawn:
-                pick = picks[scenario]
-                name = f"trajectory_{Cell(scenario, pick.method, pick.sensing).slug}.png"
-                replay = _trajectory(
-                    scenario, pick.method, pick.sensing, seed, steps, runner, fig_dir / name
-                )
-                if replay is not None:
-                    drawn[scenario] = (
-                        f"Trajectory: {scenario}, {pick.method.upper()}, run 0 (`{replay} --plot`)",
-                        f"figures/{name}",
-                    )
-            if scenario in drawn:
-                items.append(drawn[scenario])
-        figs[n] = items
-    if sweep_frames:
-        name = "scalability_collisions.png"
-        _sweep_figure(sweep_frames, fig_dir / name, thesis_curve_points())
-        figs["scalability"] = [("Mean collisions against agent count", f"figures/{name}")]
-    return figs
-
-
-# --- the report ------------------------------------------------------------------------
-
-
-def _md_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    lines += ["| " + " | ".join(r) + " |" for r in rows]
-    return "\n".join(lines)
-
-
-def table_markdown(res: TableResult) -> str:
-    """The thesis's rows and ours side by side (ours: mean ± 95 % half-width), then the
-    :data:`DEFAULT_IA_LABEL` rows (no thesis value)."""
-    t = res.table
-    d = t.decimals
-    shown = [(lab, col) for lab, col in zip(t.labels, t.columns)]
-    header = ["Row", "Cond."] + [f"{lab} thesis / ours" for lab, _ in shown] + ["Runs"]
-    rows: List[List[str]] = []
-    for r in t.rows:
-        sub = _row_frame(res.frame, r)
-        cells = [_row_name(t, r), r.condition]
-        for _, col in shown:
-            theirs = _fmt(r.values[col], d)
-            if col == "agents":
-                ours = str(_agents_of(sub))
-            else:
-                mean, half = _stats(sub[col]) if col in sub else (float("nan"), float("nan"))
-                ours = _fmt(mean, d) if math.isnan(half) else f"{_fmt(mean, d)} ±{half:.{d}f}"
-            cells.append(f"{theirs} / **{ours}**")
-        cells.append(str(len(sub)))
-        rows.append(cells)
-    if res.default_ia is not None:
-        for c in default_ia_cells(t):
-            sub = res.default_ia[
-                (res.default_ia["scenario"] == c.scenario)
-                & (res.default_ia["method"] == c.method)
-                & (res.default_ia["sensing"] == c.sensing)
-            ]
-            name = DEFAULT_IA_LABEL + (f", {c.scenario}" if len(t.scenarios) > 1 else "")
-            cells = [name, "A" if c.sensing == "ideal" else "B"]
-            for _, col in shown:
-                if col == "agents":
-                    ours = str(_agents_of(sub))
-                else:
-                    mean, half = _stats(sub[col]) if col in sub else (float("nan"), float("nan"))
-                    ours = _fmt(mean, d) if math.isnan(half) else f"{_fmt(mean, d)} ±{half:.{d}f}"
-                cells.append(f"– / **{ours}**")
-            cells.append(str(len(sub)))
-            rows.append(cells)
-    return _md_table(header, rows)
-
-
-def _agents_of(sub: Any) -> str:
-    if not len(sub):
-        return "–"
-    try:
-        return str(_scenarios.get(str(sub["scenario"].iloc[0])).n_agents)
-    except Exception:  # noqa: BLE001 - only a label
-        return "?"
-
-
-def thesis_inconsistencies(table: ThesisTable, others: Sequence[ThesisTable]) -> List[str]:
-    """Notes where another thesis table reports the same (scenario, method, sensing) with
-    different numbers (Tables 6.2 B and 6.8 both run the ten-agent scenario); ours come
-    from the same cells, so they agree.
-
-    >>> t = thesis_tables()
-    >>> print(thesis_inconsistencies(t[3], t)[0][:68])
-    The thesis's Table 6.2 reports other mean collisions for the same sc
-    """
-    notes = []
-    for other in others:
-        if other.number == table.number:
-            continue
-        diffs = []
-        for r in table.rows:
-            for q in other.rows:
-                if q.cell == r.cell:
-                    a, b = q.values.get("collisions"), r.values.get("collisions")
-                    if a is not None and b is not None and a != b:
-                        diffs.append(f"{r.label} {a:g} there, {b:g} here")
-        if diffs:
-            notes.append(
-                f"The thesis's Table {other.number} reports other mean collisions for the same "
-                f"scenario, method and sensing ({'; '.join(diffs)}); ours come from the same "
-                "runs in both tables."
-            )
-    return notes
-
-
-def _headline(results: List[TableResult]) -> str:
-    rows: List[List[str]] = []
-    for res in results:
-        t = res.table
-        for r in t.rows:
-            if r.method != "ia" and not (t.number in ("6.2", "6.8") and r.method == "orca"):
-                continue
-            sub = _row_frame(res.frame, r)
-            for col in ("collisions", "min_separation"):
-                if col not in r.values:
-                    continue
-                mean, _ = _stats(sub[col])
-                rows.append(
-                    [f"{t.number}", _row_name(t, r), col, _fmt(r.values[col], 3), _fmt(mean, 3)]
-                )
-    return _md_table(["Table", "Row", "Metric", "Thesis", "Ours"], rows)
-
-
-def render(
-    results: List[TableResult],
-    sweep_frames: List[Tuple[Sweep, Any, float]],
-    figs: Mapping[str, List[Tuple[str, str]]],
-    *,
-    runs: int,
-    seed: int,
-    total: float,
-    steps: Optional[int],
-    timing: Optional[Mapping[str, float]] = None,
-    verdict_rows: Sequence[verdicts.Row] = (),
-    causes_md: str = "",
-) -> str:
-    """The Markdown of the report (``verdict_rows``: the verdicts of ``rows.csv``; ``causes_md``:
-    the experiments' sections)."""
-    version = mc._package_version()
-    timing = dict(timing or {})
-    limit = f"cycle limit {steps}" if steps is not None else "each scenario's cycle limit (1000)"
-    lines = [
-        "# Reproduction of the thesis's Monte-Carlo tables",
-        "",
-        f"iavoid {version}; {runs} Monte-Carlo runs per cell (the thesis: 1000); base seed "
-        f"{seed}; {limit}.",
-        f"Machine: {platform.platform()}, {os.cpu_count()} CPUs, Python "
-        f"{platform.python_version()}. Total time {total:.1f} s.",
-        "",
-        "Thesis: J. A. Douthwaite, *Multi-agent Collision Avoidance Using Interval Analysis "
-        "and Symbolic Modelling with its Application to the Novel Polycopter*, PhD thesis, "
-        "University of Sheffield, 2020. Its numbers are in `iavoid/data/thesis_tables.toml`.",
-        "",
-        "Each cell is `thesis / **ours**`; ours is the mean over our runs ± the 95 % "
-        "half-width (1.96 standard errors). Condition A = ideal sensing, B = representative "
-        "(Table 6.1 / 7.2 noise). Every run's seed is in the Parquet tables "
-        "(`tables/<n>/results.parquet`); `iavoid run <scenario> --method <m> --sensing <s> "
-        "--seed <seed>` replays it.",
-        "",
-        f"The thesis's IA rows run IA with "
-        f"{'the `' + IA_PARAMS + '` preset' if IA_PARAMS else 'iavoid defaults'} "
-        f"(`params={IA_PARAMS!r}`). Each table and scalability figure also shows "
-        f"*{DEFAULT_IA_LABEL}*: IA with iavoid's default configuration (`params=None`) in "
-        "the same scenarios, seeds and sensing; the thesis has no numbers for it, so it "
-        "has no verdict in `rows.csv`.",
-        "",
-        "## Headline: IA (and ORCA in the ten-agent tables)",
-        "",
-        _headline(results),
-        "",
-    ]
-    if verdict_rows:
-        n = verdicts.counts(verdict_rows)
-        lines += [
-            "## Verdicts (`rows.csv`)",
-            "",
-            f"{n['match']} match, {n['explained']} explained, {n['differs']} differ "
-            "(one line per thesis number; rules in `iavoid.verdicts`): *match* = the "
-            "thesis's value is inside our 95 % interval (widened by its printed precision); "
-            "*explained* = an experiment below with the reference code's setting matches it "
-            "and every other number of its row, "
-            "or the thesis contradicts itself, or a computation time (machine and language); "
-            "*differs* = not understood.",
-            "",
-            verdicts.markdown(verdict_rows),
-            "",
-        ]
-    for res in results:
-        t = res.table
-        lines += [
-            f"## Table {t.number} (section {t.section}): {', '.join(t.scenarios)}",
-            "",
-            f"> {t.caption}",
-            "",
-            table_markdown(res),
-            "",
-            "Deviations from the thesis:",
-            "",
-        ]
-        lines += [f"- {d}" for d in DEVIATIONS.get(t.number, [])]
-        lines += [f"- {d}" for d in thesis_inconsistencies(t, [r.table for r in results])]
-        lines.append("")
-        for caption, rel in figs.get(t.number, []):
-            lines += [f"![{caption}]({rel})", "", f"*{caption}*", ""]
-    if causes_md:
-        lines += [causes_md, ""]
-    if sweep_frames:
-        lines += [
-            "## Scalability: collisions against agent count",
-            "",
-            "Concentric scenario (`concentric:N`, ring 10 m, antipodal waypoints at 20 m) for "
-            "the 2D methods; 3D IA on a ring of N agents at one altitude (Table 7.5 "
-            "generalised). The thesis gives these curves only as figures (6.8, 6.23, 7.13), "
-            "without their numbers; its tables give some points (ten agents: Tables 6.2 and "
-            "6.8, which disagree; two agents: Table 6.4's head-on pair and Table 7.6's "
-            "direct3d; three agents in 3D: Table 7.6), shown in the figure and in the "
-            "*thesis* rows below (– where it gives none). Its text on the IA curves: "
-            + "; ".join(f"{dim}D IA, {claim}" for dim, _, claim in THESIS_CURVE_TEXT)
-            + ".",
-            "",
-        ]
-        counts = sorted({n for sw, _, _ in sweep_frames for n in sw.counts})
-        points = thesis_curve_points()
-        rows = []
-        for sw, frame, _ in sweep_frames:
-            means = frame.groupby("agents")["collisions"].mean()
-            rows.append(
-                [sw.name, f"Fig. {sw.figure}"]
-                + [_fmt(float(means[n]), 2) if n in means.index else "" for n in counts]
-            )
-            if sw.default_ia:
-                continue
-            given = [points.get((sw.method, sw.sensing, sw.dim, n), []) for n in counts]
-            rows.append(
-                [f"thesis: {sw.name}", "tables"]
-                + [" / ".join(f"{v:g} ({src})" for v, src in g) if g else "–" for g in given]
-            )
-        lines += [_md_table(["Curve", "Thesis figure"] + [str(n) for n in counts], rows), ""]
-        for caption, rel in figs.get("scalability", []):
-            lines += [f"![{caption}]({rel})", "", f"*{caption}*", ""]
-    lines += [
-        "## Deviations common to every table",
-        "",
-        *[f"- {d}" for d in DEVIATIONS["all"]],
-        "",
-        "## Timing",
-        "",
-        "Compute and CPU seconds are summed from the chunk files (a cell shared by two "
-        "tables counts in both; chunks of an earlier, interrupted or shorter run count too); "
-        "CPU seconds include the Rust threads. Wall seconds are this invocation's. On a "
-        "shared machine the CPU seconds are the better measure of the work.",
-        "",
-    ]
-    trows = []
-    for res in results:
-        trows.append(
-            [
-                f"Table {res.table.number}",
-                str(len(res.table.cells)),
-                str(len(res.computed)),
-                f"{sum(res.seconds.values()):.1f}",
-                f"{sum(res.cpu.values()):.1f}",
-                f"{res.wall:.1f}",
-            ]
-        )
-    for sw, frame, wall in sweep_frames:
-        secs = float(frame.attrs.get("compute_seconds", float("nan")))
-        cpu = float(frame.attrs.get("cpu_seconds", float("nan")))
-        trows.append(
-            [
-                f"Sweep {sw.name}",
-                str(len(sw.counts)),
-                "",
-                f"{secs:.1f}",
-                f"{cpu:.1f}",
-                f"{wall:.1f}",
-            ]
-        )
-    trows.append(["Total", "", "", "", f"{timing.get('cpu', float('nan')):.1f}", f"{total:.1f}"])
-    header = ["Part", "Cells", "Cells computed now", "Compute s", "CPU s", "Wall s"]
-    lines += [_md_table(header, trows), ""]
-    if "load" in timing:
-        lines += [
-            f"Load average (1 min) at the end: {timing['load']:.1f} on {os.cpu_count()} CPUs.",
-            "",
-        ]
-    lines += [
-        "Per cell:",
-        "",
-        _md_table(
-            ["Table", "Scenario", "Method", "Sensing", "Compute s", "CPU s"],
-            [
-                [
-                    res.table.number,
-                    c.scenario,
-                    c.method,
-                    c.sensing,
-                    f"{s:.1f}",
-                    f"{res.cpu.get(c, float('nan')):.1f}",
-                ]
-                for res in results
-                for c, s in res.seconds.items()
-            ],
-        ),
-        "",
-        "Reproduce with `iavoid reproduce --runs 1000 --out report/` (`--runs 50` for a "
-        "quick look; reruns resume).",
-        "",
-    ]
-    return "\n".join(lines)
-
-
-# --- command line ----------------------------------------------------------------------
-
-
-def add_cli(sub: Any) -> None:
-    """Register ``iavoid reproduce`` on an ``argparse`` subparsers object."""
-    p = sub.add_parser(
-        "reproduce",
-        help="run the thesis's Monte-Carlo tables and write a side-by-side report",
-        description="Run Tables 6.2, 6.4, 6.6, 6.8 and 7.6 (and the scalability sweeps) "
-        "and write <out>/README.md with the thesis's numbers beside ours.",
-    )
-    p.add_argument("--out", default="report", help="report directory (default report/)")
-    p.add_argument("--tables", default=None, help="comma-separated table numbers (default all)")
-    p.add_argument("--no-scalability", action="store_true", help="skip the agent-count sweeps")
-    p.add_argument(
-        "--scalability-runs", type=int, default=None, help="runs per sweep point (min(runs, 100))"
-    )
-    p.add_argument("--steps", type=int, default=None, help="cycle limit (quick checks only)")
-    p.add_argument("--no-figures", action="store_true", help="no matplotlib figures")
-    p.add_argument(
-        "--no-experiments", action="store_true", help="skip the reference-code experiments"
-    )
-    p.add_argument(
-        "--experiment-runs", type=int, default=None, help="runs per experiment cell (--runs)"
-    )
-    mc.add_execution_arguments(p)
-    p.set_defaults(func=_cli_reproduce)
-
-
-def _cli_reproduce(args: argparse.Namespace) -> int:
-    readme = reproduce(
-        args.runs,
-        args.out,
-        seed=args.seed,
-        tables=None if args.tables is None else [t.strip() for t in args.tables.split(",")],
-        scalability=not args.no_scalability,
-        scalability_runs=args.scalability_runs,
-        steps=args.steps,
-        chunk_size=args.chunk_size,
-        figures=not args.no_figures,
-        experiments=not args.no_experiments,
-        experiment_runs=args.experiment_runs,
-        scheduler=args.scheduler,
-        dask=args.dask,
-        workers=args.workers,
-        quiet=args.quiet,
-    )
-    print(f"report written to {readme}")
-    return 0
