@@ -259,6 +259,11 @@ def true_measurements(
         "range": d,
         "bearing": np.arctan2(rel_position[..., 1], rel_position[..., 0]),
     }
+    if d.size and d.min() > 0:  # (the same values without the where-passes)
+        if rel_position.shape[-1] == 3:
+            out["elevation"] = np.arcsin(np.clip(rel_position[..., 2] / d, -1.0, 1.0))
+        out["width"] = 2.0 * np.arcsin(np.clip(neighbor_radius / d, 0.0, 1.0))
+        return out
     safe_d = np.where(d > 0, d, 1.0)
     if rel_position.shape[-1] == 3:
         out["elevation"] = np.where(
@@ -468,10 +473,11 @@ def observe(
         new_memory = SensorMemory(ids=neighbor_idx.copy(), box=rel_position.copy())
 
     # Empty slots: zero (degenerate) boxes, never NaN.
-    m5 = mask[..., None, None]
-    rel_position = np.where(m5, rel_position, 0.0)
-    rel_velocity = np.where(m5, rel_velocity, 0.0)
-    neighbor_radius = np.where(mask[..., None], neighbor_radius, 0.0)
+    if not mask.all():
+        m5 = mask[..., None, None]
+        rel_position = np.where(m5, rel_position, 0.0)
+        rel_velocity = np.where(m5, rel_velocity, 0.0)
+        neighbor_radius = np.where(mask[..., None], neighbor_radius, 0.0)
     return Observation(
         velocity=velocity,
         rel_position=rel_position,
