@@ -382,3 +382,33 @@ def test_simulation_rejects_bad_arguments_before_any_work() -> None:
         iavoid.Simulation("four_agent", "orca", steps=-2)
     with pytest.raises(iavoid.InvalidArgumentError):
         iavoid.Simulation("four_agent", "orca", params={"time_horizon": -1.0})
+
+
+@pytest.mark.parametrize(
+    "scenario, method, velocity_model",
+    [
+        ("crowd:60", "orca", "measured"),
+        ("crowd:60", "ia", "measured"),
+        ("crowd3d:40", "vo", "differenced"),
+        ("ten_agent", "ia", "differenced"),  # idle agents, hidden
+    ],
+)
+def test_observation_blocks_change_nothing(
+    monkeypatch: pytest.MonkeyPatch, scenario: str, method: str, velocity_model: str
+) -> None:
+    """Observing and deciding a block of agents at a time gives the same bits."""
+    model = get(scenario).sensor("representative").replace(velocity_model=velocity_model)
+
+    def go() -> simulate.Result:
+        return run(scenario, method, sensing=model, seed=4, runs=2, steps=40)
+
+    whole = go()
+    monkeypatch.setattr(simulate, "_BLOCK_ROWS", 6)
+    monkeypatch.setattr(simulate, "_MIN_BLOCK", 3)  # blocks of 3 agents (the last shorter)
+    parts = go()
+    assert whole.trajectories is not None and parts.trajectories is not None
+    assert np.array_equal(whole.trajectories, parts.trajectories)
+    assert np.array_equal(whole.velocities, parts.velocities)
+    for key in METRICS:
+        if not key.startswith("solver_ms"):
+            np.testing.assert_array_equal(whole.metrics[key], parts.metrics[key], err_msg=key)

@@ -281,31 +281,33 @@ def _observe_reference_code(
     radii: FloatArray,
     neighbor_idx: IntArray,
     z_v: FloatArray,
+    observers: slice = slice(None),
 ) -> Observation:
     """:func:`observe` under the ``"reference_code"`` noise model (see :class:`SensorModel`)."""
     dim = positions.shape[-1]
+    own_p, own_v = positions[:, observers], velocities[:, observers]
     u = 0.5 * (1.0 + _erf(z_v / math.sqrt(2.0)))  # U[0, 1) from the standard normal
     offset = model.sigma_velocity * u
     if dim == 2:
-        speed = np.sqrt(np.sum(velocities * velocities, axis=-1, keepdims=True))
-        h = np.where(speed > 0, velocities / np.where(speed > 0, speed, 1.0), [1.0, 0.0])
+        speed = np.sqrt(np.sum(own_v * own_v, axis=-1, keepdims=True))
+        h = np.where(speed > 0, own_v / np.where(speed > 0, speed, 1.0), [1.0, 0.0])
         left = np.stack([-h[..., 1], h[..., 0]], axis=-1)
         offset = offset[..., :1] * h + offset[..., 1:] * left
-    v_read = velocities + offset
+    v_read = own_v + offset
     half = model.confidence * model.sigma_velocity
-    own = np.concatenate([positions, velocities, radii[..., None]], axis=-1)
-    seen = _gather(own, neighbor_idx)
+    apart = own_p.shape[1] < positions.shape[1]
+    p_j, v_j, r_j = _gather_states(positions, velocities, radii, neighbor_idx, apart)
     mask = neighbor_idx >= 0
-    rel_p = np.where(mask[..., None], seen[..., :dim] - positions[:, :, None, :], 0.0)
-    rel_v = np.where(mask[..., None], seen[..., dim : 2 * dim] - velocities[:, :, None, :], 0.0)
-    r_j = np.where(mask, seen[..., 2 * dim], 0.0)
+    rel_p = np.where(mask[..., None], p_j - own_p[:, :, None, :], 0.0)
+    rel_v = np.where(mask[..., None], v_j - own_v[:, :, None, :], 0.0)
+    r_j = np.where(mask, r_j, 0.0)
     return Observation(
         velocity=np.stack([v_read - half, v_read + half], axis=-1),
         rel_position=np.stack([rel_p, rel_p], axis=-1),
         rel_velocity=np.stack([rel_v, rel_v], axis=-1),
         neighbor_radius=np.stack([r_j, r_j], axis=-1),
         mask=mask,
-        position_estimate=positions.copy(),
+        position_estimate=own_p.copy(),
         memory=None,
     )
 
@@ -379,6 +381,26 @@ def _gather(values: FloatArray, idx: IntArray) -> FloatArray:
     return values[b, np.where(idx < 0, 0, idx)]
 
 
+def _gather_states(
+    positions: FloatArray,
+    velocities: FloatArray,
+    radii: FloatArray,
+    idx: IntArray,
+    apart: bool,
+) -> Tuple[FloatArray, FloatArray, FloatArray]:
+    """Positions (B, M, K, D), velocities and radii (B, M, K) of the agents ``idx``
+    (B, M, K) lists (slot -1: agent 0's, to be masked): one gather of the three side by
+    side, or (``apart``, when few agents observe: the table would cost more than the
+    gathers) three."""
+    dim = positions.shape[-1]
+    if apart:
+        b = np.arange(positions.shape[0])[:, None, None]
+        j = np.where(idx < 0, 0, idx)
+        return positions[b, j], velocities[b, j], radii[b, j]
+    seen = _gather(np.concatenate([positions, velocities, radii[..., None]], axis=-1), idx)
+    return seen[..., :dim], seen[..., dim : 2 * dim], seen[..., 2 * dim]
+
+
 def observe(
     model: SensorModel,
     positions: FloatArray,
@@ -390,6 +412,7 @@ def observe(
     dt: float,
     max_speed: FloatArray,
     memory: Optional[SensorMemory] = None,
+    observers: slice = slice(None),
 ) -> Observation:
     """Every agent's observation of itself and of the neighbours listed in ``neighbor_idx``.
 
@@ -403,41 +426,45 @@ def observe(
         dt: the step, for the ``"differenced"`` model.
         max_speed: (B, N) observers' top speeds (first-sighting box of ``"differenced"``).
         memory: the previous step's :class:`SensorMemory` (``"differenced"``), or None.
+        observers: the observing agents, a slice of the N (default: all). ``neighbor_idx``,
+            ``noise``, ``max_speed``, ``memory`` and the result are then theirs alone
+            (M rows for N); each agent's observation is the same as in a call for all.
 
     Returns:
         The :class:`Observation`; its ``memory`` is to be passed to the next call.
     """
     bsz, n, dim = positions.shape
+    own_p, own_v = positions[:, observers], velocities[:, observers]
+    m_rows = own_p.shape[1]
     k = neighbor_idx.shape[2]
     layout = noise_layout(dim, k)
-    if noise.shape != (bsz, n, layout["total"].stop):
+    if noise.shape != (bsz, m_rows, layout["total"].stop):
         raise ValueError(
-            f"noise must have shape {(bsz, n, layout['total'].stop)}, got {noise.shape}"
+            f"noise must have shape {(bsz, m_rows, layout['total'].stop)}, got {noise.shape}"
         )
     conf = model.confidence
     radii = np.broadcast_to(np.asarray(radii, dtype=np.float64), (bsz, n))
-    max_speed = np.broadcast_to(np.asarray(max_speed, dtype=np.float64), (bsz, n))
+    max_speed = np.broadcast_to(np.asarray(max_speed, dtype=np.float64), (bsz, m_rows))
     mask = neighbor_idx >= 0
     if model.noise_model == "reference_code":
+        z_own = noise[..., layout["own_velocity"]]
         return _observe_reference_code(
-            model, positions, velocities, radii, neighbor_idx, noise[..., layout["own_velocity"]]
+            model, positions, velocities, radii, neighbor_idx, z_own, observers
         )
 
     # Own state.
     z_p = noise[..., layout["own_position"]]
     z_v = noise[..., layout["own_velocity"]]
-    position_estimate = positions + model.sigma_position * z_p
-    v_read = velocities + model.sigma_velocity * z_v
+    position_estimate = own_p + model.sigma_position * z_p
+    v_read = own_v + model.sigma_velocity * z_v
     velocity = reading_box(v_read, _half_width(conf, model.sigma_velocity))
 
     # Neighbours: true relative geometry.
-    own = np.concatenate([positions, velocities, radii[..., None]], axis=-1)
-    seen = _gather(own, neighbor_idx)
-    rel_p = seen[..., :dim] - positions[:, :, None, :]
-    rel_v = seen[..., dim : 2 * dim] - velocities[:, :, None, :]
-    r_j = seen[..., 2 * dim]
+    p_j, v_j, r_j = _gather_states(positions, velocities, radii, neighbor_idx, m_rows < n)
+    rel_p = p_j - own_p[:, :, None, :]
+    rel_v = v_j - own_v[:, :, None, :]
     per_slot = dim + (4 if dim == 3 else 3)
-    z_n = noise[..., layout["neighbors"]].reshape(bsz, n, k, per_slot)
+    z_n = noise[..., layout["neighbors"]].reshape(bsz, m_rows, k, per_slot)
     z_range, z_bearing = z_n[..., 0], z_n[..., 1]
     if dim == 3:
         z_elev, z_width, z_vel = z_n[..., 2], z_n[..., 3], z_n[..., 4:]

@@ -64,6 +64,10 @@ Solver = Callable[..., Tuple[Any, Mapping[str, Any]]]
 #: Sensor-noise buffer size target (floats) per refill, and the most steps per refill.
 _NOISE_BUDGET = 1 << 22
 _NOISE_MAX_CHUNK = 64
+#: Observer rows (runs x agents) per observation block of a native solver's step.
+_BLOCK_ROWS = 8192
+#: ... but never fewer agents than this per block (many runs of a few agents: one call).
+_MIN_BLOCK = 1024
 
 
 def _native_solver(method: str) -> Solver:
@@ -484,6 +488,9 @@ class Simulation:
         self._noise, self._state, self._acc, self._memory = noise, state, acc, memory
         self._native_neighbors = native_neighbors
         self._no_idle = np.zeros((bsz, n), dtype=bool)
+        self._method = method
+        #: Agents per observation block (across the runs of a step).
+        self._block = max(_BLOCK_ROWS // bsz, _MIN_BLOCK)
         self._world = _world_step(method, model, sc, k, solver_params)
         self._rec = (rec_p, rec_v, rec_d, rec_s)
         self._finished = finished
@@ -570,7 +577,9 @@ class Simulation:
             # Ideal sensing: the observations are the true state, so the native world
             # step (neighbour search and decisions in one call) decides exactly as the
             # observation path would; nothing is drawn.
-            pref = self._preferred(sub, goal, sub.position, rows, idle)
+            pref = self._preferred(
+                sub.yaw, sub.pitch, goal, sub.position, self._vpref[rows], self._reach[rows], idle
+            )
             t0 = time.perf_counter()
             v_cmd, info = self._world(sub.position, sub.velocity, pref, radius, vmax)
             elapsed = time.perf_counter() - t0
@@ -586,34 +595,68 @@ class Simulation:
             )
             if ignore_idle:
                 idx = np.where(idle[:, :, None], -1, idx)
-            ob = _sensors.observe(
-                model,
-                sub.position,
-                sub.velocity,
-                radius,
-                idx,
-                zn,
-                dt=sc.dt,
-                max_speed=vmax,
-                memory=None
-                if memory is None or step == 1
-                else (memory if whole else _sensors.SensorMemory(memory.ids[a], memory.box[a])),
+            previous = None
+            if memory is not None and step > 1:
+                previous = memory if whole else _sensors.SensorMemory(memory.ids[a], memory.box[a])
+            # Native solvers decide per agent: many agents observe and decide a block at
+            # a time, so the (.., K, D, 2) observation arrays stay a block's size.
+            block = self._block if isinstance(self._method, str) else n
+            parts = [slice(s, min(s + block, n)) for s in range(0, n, block)] or [slice(None)]
+            v_all: Optional[FloatArray] = np.empty((a.size, n, dim)) if len(parts) > 1 else None
+            infos: List[Mapping[str, Any]] = []
+            elapsed = 0.0
+            for part in parts:
+                ob = _sensors.observe(
+                    model,
+                    sub.position,
+                    sub.velocity,
+                    radius,
+                    idx[:, part],
+                    zn[:, part],
+                    dt=sc.dt,
+                    max_speed=vmax[:, part],
+                    memory=None
+                    if previous is None
+                    else _sensors.SensorMemory(previous.ids[:, part], previous.box[:, part]),
+                    observers=part,
+                )
+                if memory is not None and ob.memory is not None:
+                    memory.ids[rows, part] = ob.memory.ids
+                    memory.box[rows, part] = ob.memory.box
+                pref = self._preferred(
+                    sub.yaw[:, part],
+                    sub.pitch[:, part],
+                    goal[:, part],
+                    ob.position_estimate,
+                    self._vpref[rows][:, part] if len(parts) > 1 else self._vpref[rows],
+                    self._reach[rows][:, part] if len(parts) > 1 else self._reach[rows],
+                    idle[:, part],
+                )
+                obs = {
+                    "velocity": ob.velocity,
+                    "pref_velocity": pref,
+                    "rel_position": ob.rel_position,
+                    "rel_velocity": ob.rel_velocity,
+                    "neighbor_radius": ob.neighbor_radius,
+                    "mask": ob.mask,
+                }
+                t0 = time.perf_counter()
+                v_part, info = solver(
+                    obs, radius=radius[:, part], max_speed=vmax[:, part], dt=sc.dt, **solver_params
+                )
+                elapsed += time.perf_counter() - t0
+                if v_all is None:
+                    v_all = v_part
+                else:
+                    v_all[:, part] = v_part
+                infos.append(info)
+            assert v_all is not None
+            v_cmd = v_all
+            info = (
+                infos[0]
+                if len(infos) == 1
+                else {key: np.concatenate([i[key] for i in infos], axis=1) for key in infos[0]}
             )
-            if memory is not None and ob.memory is not None:
-                memory.ids[rows] = ob.memory.ids
-                memory.box[rows] = ob.memory.box
-            pref = self._preferred(sub, goal, ob.position_estimate, rows, idle)
-            obs = {
-                "velocity": ob.velocity,
-                "pref_velocity": pref,
-                "rel_position": ob.rel_position,
-                "rel_velocity": ob.rel_velocity,
-                "neighbor_radius": ob.neighbor_radius,
-                "mask": ob.mask,
-            }
-            t0 = time.perf_counter()
-            v_cmd, info = solver(obs, radius=radius, max_speed=vmax, dt=sc.dt, **solver_params)
-            elapsed = time.perf_counter() - t0
         v_cmd = np.asarray(v_cmd, dtype=np.float64)
         if v_cmd.shape != (a.size, n, dim) or not np.all(np.isfinite(v_cmd)):
             raise RuntimeError(
@@ -667,23 +710,19 @@ class Simulation:
 
     def _preferred(
         self,
-        sub: _agents.AgentState,
+        yaw: FloatArray,
+        pitch: FloatArray,
         goal: FloatArray,
         estimate: FloatArray,
-        rows: Union[slice, IntArray],
+        vpref: FloatArray,
+        reach: FloatArray,
         idle: BoolArray,
     ) -> FloatArray:
-        """The preferred velocities (A, N, D) from the agents' own position estimates."""
+        """The preferred velocities (A, M, D) of M agents from their own position
+        estimates (their headings, goals, speeds, reach distances, idle flags)."""
         sc = self._sc
         speed = _agents.guidance_speed(
-            sc.guidance,
-            estimate,
-            goal,
-            sub.yaw,
-            sub.pitch,
-            self._vpref[rows],
-            sc.turn_rate,
-            self._reach[rows],
+            sc.guidance, estimate, goal, yaw, pitch, vpref, sc.turn_rate, reach
         )
         pref = _agents.preferred_velocity(estimate, goal, speed, sc.arrival_time)
         if sc.idle_at_goal:
