@@ -16,13 +16,20 @@ the ratio ``simulation / peer`` with the issue's target:
 * ``scale``: the step time of ``crowd:N`` with ORCA and representative sensing over N
   (``--scale 1000,10000,100000,1000000``), with the resident memory the simulation
   added per agent (unrecorded state: the target is <= 1 kB per agent, and a step of
-  10^6 agents <= 2 s on 2 cores).
+  10^6 agents <= 2 s on 2 cores) and the peak of one step's numpy temporaries per agent
+  (tracemalloc).
 
 The thread count is RAYON_NUM_THREADS (the issue's first two targets are for 1 thread).
-Times are wall clock (``time.perf_counter``).
+Times are wall clock (``time.perf_counter``), or with ``--clock cpu`` the process's CPU
+time (``time.process_time``: on one thread the same as wall clock on an idle machine,
+and far less disturbed on a shared one; not meaningful for several threads).  The
+simulation cases also print the share of their time spent in the solver call itself
+(``solver`` x: the solver's time over the peer's), which bounds what the Python layer
+can reach.
 
 Usage: RAYON_NUM_THREADS=1 python benches/simulation.py [--steps 200] [--rounds 3]
        [--crowd 100000] [--scale 1000,10000,100000] [--only circle,crowd,scale]
+       [--clock wall|cpu]
 """
 
 from __future__ import annotations
@@ -31,12 +38,19 @@ import argparse
 import gc
 import os
 import time
+import tracemalloc
 from typing import Callable, Dict, List
 
 import numpy as np
 
 import iavoid
 from iavoid import scenarios
+
+#: The clock every case reads (``--clock``).
+clock: Callable[[], float] = time.perf_counter
+
+#: Seconds spent in the solver call by the latest simulation round of each case.
+SOLVER: Dict[str, float] = {}
 
 
 def bare_orca_loop(name: str, steps: int) -> Callable[[], float]:
@@ -49,7 +63,7 @@ def bare_orca_loop(name: str, steps: int) -> Callable[[], float]:
         v = np.zeros_like(p)
         goal = sc.waypoints[:, 0]
         out = np.empty_like(p)
-        t0 = time.perf_counter()
+        t0 = clock()
         for _ in range(steps):
             to_goal = goal - p
             dist = np.sqrt(np.sum(to_goal * to_goal, axis=-1, keepdims=True))
@@ -69,17 +83,26 @@ def bare_orca_loop(name: str, steps: int) -> Callable[[], float]:
             )
             v, out = out, v
             p += sc.dt * v
-        return time.perf_counter() - t0
+        return clock() - t0
 
     return go
+
+
+def solver_seconds(sim: iavoid.Simulation) -> float:
+    """Wall time the simulation spent in its solver calls so far."""
+    m = sim.result().metrics
+    calls = sim.steps
+    return float(m["solver_ms_mean"][0]) * 1e-3 * sim.positions.shape[1] * calls
 
 
 def simulation_loop(name: str, method: str, sensing: str, steps: int) -> Callable[[], float]:
     def go() -> float:
         sim = iavoid.Simulation(name, method, sensing, seed=0, record=False, steps=steps)
-        t0 = time.perf_counter()
+        t0 = clock()
         sim.step(steps)
-        return time.perf_counter() - t0
+        t = clock() - t0
+        SOLVER[f"{name}/{method}/{sensing}"] = solver_seconds(sim)
+        return t
 
     return go
 
@@ -94,12 +117,14 @@ def best_of(fns: Dict[str, Callable[[], float]], rounds: int) -> Dict[str, float
     return best
 
 
-def report(case: str, peer: str, t_peer: float, t_sim: float, target: float) -> None:
+def report(
+    case: str, peer: str, t_peer: float, t_sim: float, target: float, solver: float = 0.0
+) -> None:
     ratio = t_sim / t_peer
     verdict = "ok" if ratio <= target else "over"
     print(
         f"{case:28s} peer {peer} {t_peer * 1e3:9.1f} ms  simulation {t_sim * 1e3:9.1f} ms  "
-        f"ratio {ratio:5.2f}x  (target <= {target:g}x: {verdict})",
+        f"ratio {ratio:6.2f}x  (target <= {target:g}x: {verdict}; solver {solver / t_peer:.2f}x)",
         flush=True,
     )
 
@@ -116,7 +141,7 @@ def crowd_step(n: int) -> Dict[str, Callable[[], float]]:
     params = dict(sc.solver_params.get("orca", {}))
 
     def bare() -> float:
-        t0 = time.perf_counter()
+        t0 = clock()
         iavoid.orca(
             p,
             v,
@@ -129,12 +154,15 @@ def crowd_step(n: int) -> Dict[str, Callable[[], float]]:
             out=out,
             **params,
         )
-        return time.perf_counter() - t0
+        return clock() - t0
 
     def step() -> float:
-        t0 = time.perf_counter()
+        before = solver_seconds(sim)
+        t0 = clock()
         sim.step()
-        return time.perf_counter() - t0
+        t = clock() - t0
+        SOLVER["crowd"] = solver_seconds(sim) - before
+        return t
 
     return {"bare": bare, "step": step}
 
@@ -151,10 +179,16 @@ def main() -> None:
     ap.add_argument("--crowd", type=int, default=100_000)
     ap.add_argument("--scale", default="1000,10000,100000")
     ap.add_argument("--only", default="circle,crowd,scale")
+    ap.add_argument("--clock", choices=("wall", "cpu"), default="wall")
     args = ap.parse_args()
+    global clock
+    clock = time.process_time if args.clock == "cpu" else time.perf_counter
     only = set(args.only.split(","))
     threads = os.environ.get("RAYON_NUM_THREADS", "all")
-    print(f"RAYON_NUM_THREADS={threads}, {args.rounds} alternating rounds, best counts")
+    print(
+        f"RAYON_NUM_THREADS={threads}, {args.rounds} alternating rounds, best counts, "
+        f"{args.clock} clock, load average {os.getloadavg()[0]:.1f}"
+    )
     if "circle" in only:
         t = best_of(
             {
@@ -165,12 +199,14 @@ def main() -> None:
             args.rounds,
         )
         peer = f"(bare iavoid.orca loop, {args.steps} steps)"
-        report("circle_orca_ideal", peer, t["bare"], t["orca"], 3.0)
-        report("circle_ia_representative", peer, t["bare"], t["ia"], 8.0)
+        solver = SOLVER["rvo_circle/orca/ideal"], SOLVER["rvo_circle/ia/representative"]
+        report("circle_orca_ideal", peer, t["bare"], t["orca"], 3.0, solver[0])
+        report("circle_ia_representative", peer, t["bare"], t["ia"], 8.0, solver[1])
     if "crowd" in only:
         fns = crowd_step(args.crowd)
         t = best_of(fns, args.rounds)
-        report(f"crowd:{args.crowd} step", "(bare iavoid.orca step)", t["bare"], t["step"], 2.0)
+        peer = "(bare iavoid.orca step)"
+        report(f"crowd:{args.crowd} step", peer, t["bare"], t["step"], 2.0, SOLVER["crowd"])
     if "scale" in only:
         rows: List[str] = []
         for n in [int(x) for x in args.scale.split(",") if x]:
@@ -181,14 +217,20 @@ def main() -> None:
             sim.step()
             times = []
             for _ in range(args.rounds):
-                t0 = time.perf_counter()
+                t0 = clock()
                 sim.step()
-                times.append(time.perf_counter() - t0)
+                times.append(clock() - t0)
             per_agent = (rss_kib() - before) * 1024 / n
+            # The peak of one step's numpy temporaries (traced apart from the timing).
+            tracemalloc.start()
+            base = tracemalloc.get_traced_memory()[0]
+            sim.step()
+            peak = (tracemalloc.get_traced_memory()[1] - base) / n
+            tracemalloc.stop()
             step = min(times)
             rows.append(
                 f"crowd:{n:<8d} step {step * 1e3:9.1f} ms  {step / n * 1e9:7.0f} ns/agent  "
-                f"memory {per_agent:7.0f} B/agent"
+                f"resident {per_agent:7.0f} B/agent  step peak {peak:7.0f} B/agent"
             )
             print(rows[-1], flush=True)
             del sim, sc
