@@ -412,3 +412,71 @@ def test_observation_blocks_change_nothing(
     for key in METRICS:
         if not key.startswith("solver_ms"):
             np.testing.assert_array_equal(whole.metrics[key], parts.metrics[key], err_msg=key)
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        ({"seed": -1}, "seed"),
+        ({"seed": [3, 2**63]}, "seed"),
+        ({"seed": "7"}, "seed"),
+        ({"runs": 2, "seed": [1, 2, 3]}, "runs"),
+        ({"runs": 1.0}, "runs"),
+        ({"steps": 2.5}, "steps"),
+        ({"deadlock_time": 0.0}, "deadlock_time"),
+        ({"turn_rate": float("nan")}, "turn_rate"),
+        ({"sensing": "telepathy"}, "telepathy"),
+        ({"params": "robust"}, "preset"),  # a preset is for IA only
+        ({"guidance": "teleport"}, "guidance"),
+    ],
+)
+def test_simulation_bad_arguments_are_named_value_errors(kwargs: Dict[str, Any], name: str) -> None:
+    args: Dict[str, Any] = {"scenario": "four_agent", "method": "orca", **kwargs}
+    with pytest.raises(ValueError, match=name):
+        iavoid.Simulation(**args)
+
+
+def test_simulation_custom_solver_with_bad_output_is_named() -> None:
+    def wrong_shape(obs: Dict[str, np.ndarray], **kw: Any) -> tuple:
+        return obs["pref_velocity"][:, :1], {}
+
+    def not_finite(obs: Dict[str, np.ndarray], **kw: Any) -> tuple:
+        return np.full_like(obs["pref_velocity"], np.nan), {}
+
+    for solver in (wrong_shape, not_finite):
+        sim = iavoid.Simulation("four_agent", solver, "ideal")
+        with pytest.raises(RuntimeError, match="returned velocities"):
+            sim.step()
+
+
+@settings(max_examples=12, deadline=None)
+@given(
+    st.sampled_from(["four_agent", "ten_agent", "three_agent3d", "crowd:30"]),
+    st.sampled_from(["vo", "orca", "ia"]),
+    st.sampled_from(["ideal", "representative"]),
+    st.sampled_from([0.25, 0.5, math.inf]),
+    st.integers(0, 2**16),
+)
+def test_simulated_kinematics_never_exceed_speed_or_turn_limits(
+    scenario: str, method: str, sensing: str, turn_rate: float, seed: int
+) -> None:
+    """Along whole runs: every move at most v_max, and the heading between two moves
+    turned by at most turn_rate * dt (yaw and, in 3D, pitch)."""
+    sim = iavoid.Simulation(
+        scenario, method, sensing, seed=seed, runs=2, steps=40, turn_rate=turn_rate
+    )
+    sc = sim._sc
+    vmax = np.broadcast_to(sc.max_speed, sim.positions.shape[:2])
+    headings = [np.array(sim.headings)]
+    while sim.step():
+        headings.append(np.array(sim.headings))
+    r = sim.result()
+    assert r.velocities is not None
+    speed = np.linalg.norm(r.velocities[:, 1:], axis=-1)
+    assert np.all(speed <= vmax[:, None, :] * (1 + 1e-12))
+    if math.isfinite(turn_rate):
+        h = np.stack(headings, axis=1)  # (B, T + 1, N, 2)
+        turn = np.abs(wrap_angle(np.diff(h[..., 0], axis=1)))
+        pitch = np.abs(np.diff(h[..., 1], axis=1))
+        limit = turn_rate * sc.dt * (1 + 1e-9) + 1e-12
+        assert np.all(turn <= limit) and np.all(pitch <= limit)
