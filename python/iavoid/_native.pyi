@@ -199,6 +199,14 @@ def obstacle_visible(
 ) -> bool:
     """RVO2's queryVisibility."""
 
+# ---- 3D convex bodies (crates/avoid/src/python/obstacles.rs) ----
+
+def convex_hull(points: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """The hull of (M, 3) points: vertices (V, 3) and outward triangles (T, 3) int64."""
+
+def obstacle_distance(positions: ArrayLike, obstacles: Sequence[ArrayLike]) -> np.ndarray:
+    """Signed distance (P,) from each (..., 3) point to the nearest convex body."""
+
 # ---- world metrics (crates/avoid/src/python/world.rs) ----
 
 def proximity(positions: ArrayLike, radius: ArrayLike, tolerance: Any) -> dict[str, np.ndarray]:

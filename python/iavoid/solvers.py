@@ -133,8 +133,9 @@ def orca(
         time_horizon: τ for agents; ``time_horizon_obst`` for obstacles
             (defaults to ``time_horizon``).
         dt: the time step (used when agents already overlap).
-        obstacles: 2D only; a sequence (list, tuple) of ``(M, 2)`` polygons, counter-clockwise
-            like RVO2's ``addObstacle``, shared by all worlds.
+        obstacles: shared by all worlds; in 2D a sequence (list, tuple) of ``(M, 2)``
+            polygons, counter-clockwise like RVO2's ``addObstacle``; in 3D a sequence of
+            ``(M, 3)`` point sets, each a convex body (their hull; ``iavoid.obstacles``).
         out: where to write the result (no new array per call): a writeable,
             C-contiguous float64 array of the shape of ``positions`` that shares no
             memory with any input. It is returned.

@@ -90,12 +90,14 @@ impl Dispatch<3> for Dim {
     fn point(
         solver: &Solver,
         agent: &PointAgent<3>,
-        _obstacles: &Obstacles,
+        obstacles: &Obstacles,
         s: &mut Scratch<3>,
     ) -> Decision<3> {
         match solver {
             Solver::Vo(p) => vo::vo3(agent, &s.points, p, &mut s.vo),
-            Solver::Orca(p) => orca::orca3(agent, &s.points, p, &mut s.orca),
+            Solver::Orca(p) => {
+                orca::orca3_among(agent, &s.points, obstacles.bodies(), p, &mut s.orca)
+            }
             Solver::Vs(p) => vs::vs(agent, &s.points, p, &mut s.vs),
             Solver::Ia(p) => ia_on_points(agent, p, s),
         }

@@ -38,10 +38,11 @@ pub fn avoid_observations(
 ) -> Result<DecisionBatch, InvalidArgument> {
     pool_call_begins();
     obs.validate()?;
-    if !obstacles.is_empty() && (obs.position.is_none() || obs.dims.dim != 2) {
+    super::validate::obstacles_fit(solver, obstacles, obs.dims.dim)?;
+    if !obstacles.is_empty() && obs.position.is_none() {
         return Err(InvalidArgument::new(
             "obstacles",
-            "static obstacles need 2D and the agents' absolute `position`",
+            "static obstacles need the agents' absolute `position`",
         ));
     }
     let Dims {

@@ -3,6 +3,8 @@
 
 use super::inputs::{Dims, ObservationBatch, WorldBatch};
 use crate::error::InvalidArgument;
+use crate::method::Solver;
+use crate::orca::Obstacles;
 
 pub(super) fn check_len(name: &str, got: usize, want: usize) -> Result<(), InvalidArgument> {
     if got == want {
@@ -20,6 +22,35 @@ pub(super) fn check_dims(dims: Dims) -> Result<(), InvalidArgument> {
         return Err(InvalidArgument::new(
             "dim",
             format!("dimension must be 2 or 3, got {}", dims.dim),
+        ));
+    }
+    Ok(())
+}
+
+/// Polygons belong to 2D batches, convex bodies to 3D ones, and only ORCA
+/// avoids static obstacles so far (the other methods refuse them rather than
+/// ignore them).
+pub(super) fn obstacles_fit(
+    solver: &Solver,
+    obstacles: &Obstacles,
+    dim: usize,
+) -> Result<(), InvalidArgument> {
+    if !obstacles.is_empty() && !matches!(solver, Solver::Orca(_)) {
+        return Err(InvalidArgument::new(
+            "obstacles",
+            "only ORCA avoids static obstacles so far; this method would ignore them",
+        ));
+    }
+    if obstacles.has_polygons() && dim != 2 {
+        return Err(InvalidArgument::new(
+            "obstacles",
+            "polygons are 2D obstacles; a 3D batch takes convex bodies ((M, 3) point sets)",
+        ));
+    }
+    if !obstacles.bodies().is_empty() && dim != 3 {
+        return Err(InvalidArgument::new(
+            "obstacles",
+            "convex bodies are 3D obstacles; a 2D batch takes polygons ((M, 2) vertex arrays)",
         ));
     }
     Ok(())

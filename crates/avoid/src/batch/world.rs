@@ -39,12 +39,7 @@ pub fn avoid_world(
 ) -> Result<DecisionBatch, InvalidArgument> {
     let step = pool_call_begins();
     world.validate()?;
-    if !obstacles.is_empty() && world.dims.dim != 2 {
-        return Err(InvalidArgument::new(
-            "obstacles",
-            "static obstacles exist in 2D only",
-        ));
-    }
+    super::validate::obstacles_fit(solver, obstacles, world.dims.dim)?;
     let Dims {
         worlds,
         agents,

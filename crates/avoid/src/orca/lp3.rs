@@ -228,15 +228,50 @@ pub fn solve_least_violation(
     result: &mut V3,
     proj: &mut Vec<Plane>,
 ) {
+    solve_least_violation_keeping(planes, 0, begin, radius, result, proj);
+}
+
+/// [`solve_least_violation`] keeping the first `n_hard` planes (static
+/// obstacles) satisfied: only the planes after them are relaxed, as RVO2's
+/// 2D linear program 3 does with obstacle lines. When a hard plane itself
+/// fails, the worst violation of the hard planes is minimised instead.
+///
+/// ```
+/// use iavoid::orca::lp3::{solve, solve_least_violation_keeping, Plane, V3};
+/// let planes = [
+///     Plane { point: V3::new(0.0, 0.0, 1.0), normal: V3::z() },  // z ≥ 1 (hard)
+///     Plane { point: V3::new(0.0, 0.0, -1.0), normal: -V3::z() }, // z ≤ −1
+/// ];
+/// let mut v = V3::zeros();
+/// let fail = solve(&planes, 5.0, V3::zeros(), false, &mut v);
+/// solve_least_violation_keeping(&planes, 1, fail, 5.0, &mut v, &mut Vec::new());
+/// assert!(planes[0].violation(v) <= 1e-12);
+/// ```
+pub fn solve_least_violation_keeping(
+    planes: &[Plane],
+    n_hard: usize,
+    begin: usize,
+    radius: f64,
+    result: &mut V3,
+    proj: &mut Vec<Plane>,
+) {
     let mut distance = 0.0;
     for i in begin..planes.len() {
         let plane_i = planes[i];
         if plane_i.violation(*result) <= distance {
             continue;
         }
-        // For each earlier plane j: "no worse on j than on i" (the bisector).
+        // Hard planes stay; for each earlier soft plane j: "no worse on j
+        // than on i" (the bisector). A failing hard plane is weighed against
+        // the hard planes before it.
         proj.clear();
-        for plane_j in &planes[..i] {
+        let soft_from = if i < n_hard {
+            0
+        } else {
+            proj.extend_from_slice(&planes[..n_hard]);
+            n_hard
+        };
+        for plane_j in &planes[soft_from..i] {
             let cross = plane_j.normal.cross(&plane_i.normal);
             let point = if cross.norm_squared() <= PARALLEL_EPS {
                 if plane_i.normal.dot(&plane_j.normal) > 0.0 {

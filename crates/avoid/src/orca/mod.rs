@@ -1,7 +1,8 @@
 //! ORCA, optimal reciprocal collision avoidance (van den Berg et al. 2011),
 //! with RVO2's semantics in 2D (agent and static-obstacle half-planes,
 //! linear programs 1–3) and RVO2-3D's in 3D (agent half-spaces, linear
-//! programs 1–4, no obstacles).
+//! programs 1–4), plus static convex bodies in 3D (`obstacle3`, which
+//! RVO2-3D lacks).
 //!
 //! Per neighbour j, with relative position `p = p_j − p_i`, relative
 //! velocity `v = v_i − v_j` and combined radius `R = r_i + r_j`, the
@@ -35,7 +36,9 @@ use crate::params::{ParamValue, Params};
 
 pub mod lp2;
 pub mod lp3;
+pub mod obstacle3;
 pub mod obstacles;
+pub use obstacle3::{Bodies, ConvexBody};
 pub use obstacles::Obstacles;
 
 use lp2::{Line, V2};
@@ -457,8 +460,8 @@ pub(crate) fn orca2_from(
     }
 }
 
-/// ORCA 3D (no obstacles): RVO2-3D's half-spaces and linear programs 1–4.
-/// Diagnostics as in [`orca2`].
+/// ORCA 3D without obstacles: RVO2-3D's half-spaces and linear programs
+/// 1–4 ([`orca3_among`] with no bodies). Diagnostics as in [`orca2`].
 ///
 /// ```
 /// use iavoid::agent::{PointAgent, PointNeighbor, Vector};
@@ -484,11 +487,50 @@ pub fn orca3(
     params: &OrcaParams,
     scratch: &mut OrcaScratch,
 ) -> Decision<3> {
+    orca3_among(agent, neighbors, &Bodies::default(), params, scratch)
+}
+
+/// ORCA 3D among static convex bodies: one hard half-space per body in
+/// range (`obstacle3`, horizon `time_horizon_obst`), first, then RVO2-3D's
+/// agent half-spaces; the least-violation fallback relaxes only the agent
+/// ones. Diagnostics as in [`orca2`].
+///
+/// ```
+/// use iavoid::agent::{PointAgent, Vector};
+/// use iavoid::orca::{orca3_among, Bodies, ConvexBody, OrcaParams, OrcaScratch};
+/// // A wall 1 m ahead; flying at it at 2 m/s would touch it within τ.
+/// let wall = ConvexBody::aabb([1.5, -5.0, -5.0], [2.0, 5.0, 5.0]).unwrap();
+/// let agent = PointAgent::<3> {
+///     position: Vector::<3>::zeros(),
+///     velocity: Vector::<3>::new(2.0, 0.0, 0.0),
+///     pref_velocity: Vector::<3>::new(2.0, 0.0, 0.0),
+///     radius: 0.5,
+///     max_speed: 2.0,
+/// };
+/// let d = orca3_among(&agent, &[], &Bodies::new(vec![wall]), &OrcaParams::default(), &mut OrcaScratch::new());
+/// assert!((d.velocity.x - 0.1).abs() < 1e-12); // (1.5 − 0.5) / 10 s
+/// ```
+pub fn orca3_among(
+    agent: &PointAgent<3>,
+    neighbors: &[PointNeighbor<3>],
+    bodies: &Bodies,
+    params: &OrcaParams,
+    scratch: &mut OrcaScratch,
+) -> Decision<3> {
     let max_speed = speed_limit(agent.max_speed);
     let inv_tau = 1.0 / params.time_horizon;
     let inv_dt = 1.0 / params.dt;
     let planes = &mut scratch.planes;
     planes.clear();
+    bodies.push_planes(
+        agent.position,
+        agent.radius,
+        max_speed,
+        params.time_horizon_obst,
+        params.dt,
+        planes,
+    );
+    let n_hard = planes.len();
     planes.extend(
         neighbors
             .iter()
@@ -500,7 +542,14 @@ pub fn orca3(
     let region_empty = fail < planes.len();
     let mut skipped = 0;
     if region_empty {
-        lp3::solve_least_violation(planes, fail, max_speed, &mut v, &mut scratch.proj_planes);
+        lp3::solve_least_violation_keeping(
+            planes,
+            n_hard,
+            fail,
+            max_speed,
+            &mut v,
+            &mut scratch.proj_planes,
+        );
         skipped = planes
             .iter()
             .filter(|p| p.violation(v) > RELAXED_TOL)

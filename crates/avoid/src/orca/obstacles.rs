@@ -15,6 +15,7 @@
 use crate::agent::PointAgent;
 use crate::error::InvalidArgument;
 use crate::orca::lp2::{det, Line, V2};
+use crate::orca::obstacle3::Bodies;
 
 /// Tolerance on `left_of` (an area, m²) in the tree build and on the
 /// "already covered" test (RVO2's `RVO_EPSILON`).
@@ -43,7 +44,9 @@ struct Node {
     right: u32,
 }
 
-/// A set of static polygons, preprocessed for ORCA queries.
+/// A set of static polygons, preprocessed for ORCA queries, and the 3D
+/// convex bodies of [`Bodies`] (a batch of
+/// dimension D uses the obstacles of its dimension).
 ///
 /// ```
 /// use iavoid::orca::Obstacles;
@@ -58,6 +61,7 @@ pub struct Obstacles {
     vertices: Vec<Vertex>,
     nodes: Vec<Node>,
     root: u32,
+    bodies: Bodies,
 }
 
 impl Default for Obstacles {
@@ -98,7 +102,26 @@ impl Obstacles {
             vertices: Vec::new(),
             nodes: Vec::new(),
             root: NONE,
+            bodies: Bodies::default(),
         }
+    }
+
+    /// 3D convex bodies (no polygons).
+    pub fn from_bodies(bodies: Bodies) -> Self {
+        Obstacles {
+            bodies,
+            ..Obstacles::empty()
+        }
+    }
+
+    /// The 3D convex bodies.
+    pub fn bodies(&self) -> &Bodies {
+        &self.bodies
+    }
+
+    /// True when there are polygons (2D obstacles).
+    pub fn has_polygons(&self) -> bool {
+        !self.vertices.is_empty()
     }
 
     /// Build from polygons (vertices counter-clockwise, like RVO2's
@@ -160,14 +183,15 @@ impl Obstacles {
             vertices,
             nodes: Vec::new(),
             root: NONE,
+            bodies: Bodies::default(),
         };
         obstacles.build_tree();
         Ok(obstacles)
     }
 
-    /// True when there are no obstacles.
+    /// True when there are no obstacles (neither polygons nor bodies).
     pub fn is_empty(&self) -> bool {
-        self.vertices.is_empty()
+        self.vertices.is_empty() && self.bodies.is_empty()
     }
 
     /// Number of obstacle edges after the BSP build (an edge split by the

@@ -11,6 +11,7 @@ pub mod errors;
 pub mod interval;
 pub mod interval_array;
 pub mod methods;
+pub mod obstacles;
 pub mod pool;
 pub mod solvers;
 pub mod world;
@@ -27,5 +28,6 @@ fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     solvers::register(m)?;
     compat::register(m)?;
     world::register(m)?;
+    obstacles::register(m)?;
     Ok(())
 }

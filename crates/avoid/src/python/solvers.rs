@@ -13,7 +13,7 @@ use crate::batch::{self, DecisionBatch, Dims, ObservationBuffers, WorldBatch};
 use crate::error::InvalidArgument;
 use crate::ia::Explanation;
 use crate::method::{Method, Solver};
-use crate::orca::Obstacles;
+use crate::orca::{Bodies, Obstacles};
 use crate::params::ParamValue;
 use numpy::{
     PyArray, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
@@ -206,7 +206,10 @@ pub(crate) fn obstacles(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyRes
     let not_a_sequence = || {
         err(
             py,
-            InvalidArgument::new("obstacles", "must be a sequence of (M, 2) vertex arrays"),
+            InvalidArgument::new(
+                "obstacles",
+                "must be a sequence of (M, 2) polygons or of (M, 3) convex-body point sets",
+            ),
         )
     };
     if obj.is_instance_of::<PyString>() {
@@ -214,19 +217,39 @@ pub(crate) fn obstacles(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyRes
     }
     let list = obj.cast::<PySequence>().map_err(|_| not_a_sequence())?;
     let mut polygons = Vec::with_capacity(list.len().unwrap_or(0));
+    let mut bodies: Vec<Vec<[f64; 3]>> = Vec::new();
     for (p, poly) in list.try_iter()?.enumerate() {
         let a = float_array(&poly?, "obstacles")?;
-        if a.shape.len() != 2 || a.shape[1] != 2 {
+        let dim = if a.shape.len() == 2 { a.shape[1] } else { 0 };
+        let want = match (polygons.is_empty(), bodies.is_empty()) {
+            (false, _) => 2,
+            (_, false) => 3,
+            _ => dim,
+        };
+        if !(dim == 2 || dim == 3) || dim != want {
             return Err(err(
                 py,
                 InvalidArgument::new(
                     "obstacles",
-                    format!("polygon must have shape (M, 2), got {:?}", a.shape),
+                    format!(
+                        "every obstacle must have shape (M, 2) (a polygon) or every one \
+                         (M, 3) (a convex body's points), got {:?}",
+                        a.shape
+                    ),
                 )
                 .at(vec![p]),
             ));
         }
-        polygons.push(a.data.chunks_exact(2).map(|c| [c[0], c[1]]).collect());
+        if dim == 2 {
+            polygons.push(a.data.chunks_exact(2).map(|c| [c[0], c[1]]).collect());
+        } else {
+            bodies.push(a.data.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect());
+        }
+    }
+    if !bodies.is_empty() {
+        return Bodies::from_points(&bodies)
+            .map(Obstacles::from_bodies)
+            .map_err(|e| err(py, e));
     }
     Obstacles::new(&polygons).map_err(|e| err(py, e))
 }
