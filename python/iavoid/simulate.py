@@ -40,6 +40,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from iavoid import agents as _agents
+from iavoid import obstacle_contacts as _contacts
 from iavoid import presets as _presets
 from iavoid import sensors as _sensors
 from iavoid import solvers as _solvers
@@ -225,7 +226,7 @@ class Result:
                 "run": r,
                 "seed": int(self.seeds[r]),
             }
-            row.update({k: float(self.metrics[k][r]) for k in METRICS})
+            row.update({k: float(self.metrics[k][r]) for k in self._metric_names()})
             out.append(row)
         return out
 
@@ -236,8 +237,14 @@ class Result:
         except ImportError:  # pragma: no cover - depends on the environment
             raise ImportError("Result.summary() needs pandas: pip install 'iavoid[sim]'") from None
         return pd.DataFrame(
-            self.rows(), columns=["scenario", "method", "sensing", "run", "seed", *METRICS]
+            self.rows(),
+            columns=["scenario", "method", "sensing", "run", "seed", *self._metric_names()],
         )
+
+    def _metric_names(self) -> Tuple[str, ...]:
+        """``METRICS``, then the obstacle metrics when the scenario has obstacles."""
+        extra = tuple(k for k in _contacts.OBSTACLE_METRICS if k in self.metrics)
+        return METRICS + extra
 
     def animate(self, path: Any, run: int = 0, **options: Any) -> Any:
         """Write run ``run`` as a GIF (or MP4 with ffmpeg); see :func:`iavoid.animate.animate`."""
@@ -429,9 +436,30 @@ class Simulation:
         solver_params: Dict[str, Any] = dict(sc.solver_params.get(method_name, {}))
         if params:
             solver_params.update(params)
+        obstacle_args = _contacts.solver_arguments(sc.obstacles)
         if isinstance(method, str):
             # Bad solver parameters fail now, before any work.
             _solvers.check_params(method_name, dim, solver_params, dt=sc.dt)
+            if obstacle_args:
+                # So do bad obstacles, or a method that does not avoid them: one
+                # empty batch (no agents) through the solver's validation.
+                empty: Dict[str, Any] = {
+                    "velocity": np.zeros((1, 0, dim, 2)),
+                    "pref_velocity": np.zeros((1, 0, dim)),
+                    "rel_position": np.zeros((1, 0, 0, dim, 2)),
+                    "rel_velocity": np.zeros((1, 0, 0, dim, 2)),
+                    "neighbor_radius": np.zeros((1, 0, 0, 2)),
+                    "mask": np.zeros((1, 0, 0), dtype=bool),
+                    "position": np.zeros((1, 0, dim)),
+                }
+                solver(
+                    empty,
+                    radius=sc.radius[:0][None],
+                    max_speed=sc.max_speed[:0][None],
+                    dt=sc.dt,
+                    **solver_params,
+                    **obstacle_args,
+                )
 
         # Initial conditions (perturbation drawn first from each run's generator).
         w = sc.waypoints.shape[1]
@@ -463,6 +491,7 @@ class Simulation:
         acc = MetricsAccumulator(
             pos0, wps, counts, radius, sc.dt, sc.tolerance, deadlock_time=deadlock_time
         )
+        contacts = _contacts.ContactAccumulator(sc.obstacles, pos0, radius, sc.tolerance)
         memory: Optional[_sensors.SensorMemory] = None
         if model.velocity_model == "differenced":
             memory = _sensors.SensorMemory(
@@ -486,12 +515,15 @@ class Simulation:
         self._k, self._wps, self._counts = k, wps, counts
         self._radius, self._vmax, self._vpref, self._reach = radius, vmax, vpref, reach
         self._noise, self._state, self._acc, self._memory = noise, state, acc, memory
+        self._contacts, self._obstacle_args = contacts, obstacle_args
         self._native_neighbors = native_neighbors
         self._no_idle = np.zeros((bsz, n), dtype=bool)
         self._method = method
         #: Agents per observation block (across the runs of a step).
         self._block = max(_BLOCK_ROWS // bsz, _MIN_BLOCK)
-        self._world = _world_step(method, model, sc, k, solver_params)
+        self._world = _world_step(
+            method, model, sc, k, solver_params, obstacle_args.get("obstacles")
+        )
         self._rec = (rec_p, rec_v, rec_d, rec_s)
         self._finished = finished
         self._t = 0
@@ -640,9 +672,16 @@ class Simulation:
                     "neighbor_radius": ob.neighbor_radius,
                     "mask": ob.mask,
                 }
+                if self._obstacle_args:
+                    obs["position"] = ob.position_estimate
                 t0 = time.perf_counter()
                 v_part, info = solver(
-                    obs, radius=radius[:, part], max_speed=vmax[:, part], dt=sc.dt, **solver_params
+                    obs,
+                    radius=radius[:, part],
+                    max_speed=vmax[:, part],
+                    dt=sc.dt,
+                    **solver_params,
+                    **self._obstacle_args,
                 )
                 elapsed += time.perf_counter() - t0
                 if v_all is None:
@@ -678,6 +717,7 @@ class Simulation:
             goal = _agents.current_waypoint(wps, sub.waypoint_index, self._counts)
         gap = _norm(sub.position - goal)
         acc.update(sub.position, sub.waypoint_index, sub.done, gap, runs=runs)
+        self._contacts.update(sub.position, a)
         if record:
             # Recorded arrays stay intact: the new state is made of new arrays.
             if whole:
@@ -744,7 +784,7 @@ class Simulation:
             seeds=seeds,
             dt=sc.dt,
             steps=self._t,
-            metrics=acc.result(),
+            metrics={**acc.result(), **self._contacts.result()},
             waypoints=wps,
             params=solver_params,
         )
@@ -762,6 +802,7 @@ def _world_step(
     sc: Scenario,
     k: int,
     solver_params: Mapping[str, Any],
+    obstacles: Optional[Sequence[FloatArray]] = None,
 ) -> Optional[Callable[..., Tuple[FloatArray, Mapping[str, Any]]]]:
     """``f(positions, velocities, pref, radius, max_speed) -> (velocities, info)``: the
     native world step, where it decides exactly as the observation path does (a point
@@ -779,7 +820,7 @@ def _world_step(
         p: FloatArray, v: FloatArray, pref: FloatArray, radius: FloatArray, vmax: FloatArray
     ) -> Tuple[FloatArray, Mapping[str, Any]]:
         out, info = _avoid_world(
-            name, p, v, pref, radius, vmax, dist, k, dt, horizon, horizon_obst, None, params
+            name, p, v, pref, radius, vmax, dist, k, dt, horizon, horizon_obst, obstacles, params
         )
         return out, info
 

@@ -15,12 +15,24 @@ Built in (``names()``):
 ``rvo_sphere``            RVO2-3D's Sphere example: ~800 agents on a 100 m sphere
 ``crowd:N``               N agents placed uniformly at a fixed density (2D), random goals
 ``crowd3d:N``             the same in 3D
+``doorway``               2D, two groups swap sides through a 2.4 m doorway (obstacles)
+``corridor``              2D, oncoming traffic between two walls 4 m apart (obstacles)
+``rvo_blocks``            RVO2's Blocks example: 100 agents cross between four blocks
+``window3d``              3D, two groups swap through a 3 m window in a wall (obstacles)
+``pillars3d``             3D, eight agents cross a field of 16 pillars (obstacles)
 ========================  ================================================================
 
 The fixed thesis scenarios are TOML files in this package (``iavoid/scenarios/*.toml``,
 the numbers exactly as the tables print them, corrections commented); any user file
 of the same form loads with :func:`load` (a clear :class:`ScenarioError` names the
 field of anything wrong; nothing in the file is executed).
+
+Static obstacles are ``[[obstacles]]`` tables, each with a ``type``: ``"polygon"``
+(``vertices``, counter-clockwise, RVO2's convention), ``"wall"`` (``vertices`` of an open
+polyline) in 2D; ``"box"`` (``min``, ``max``), ``"hull"`` (``points``) and ``"polyhedron"``
+(``vertices``, ``faces``, checked convex) in 3D. They are validated by
+:mod:`iavoid.obstacles`, whose errors are :class:`ScenarioError` subclasses naming the
+field (``obstacles[2].vertices``).
 
 Thesis conventions: 2D agents use Table 6.1 (v_max 4, v_pref 2, turn rate 0.25 rad/s,
 r 0.5, neighbour horizon 15 m, dt 0.25 s, ring 10 m, waypoint ring 20 m, iota 1e-3,
@@ -54,8 +66,10 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple, Union
 import numpy as np
 from numpy.typing import NDArray
 
+from iavoid._errors import ScenarioError
 from iavoid._native import InvalidArgumentError
 from iavoid.agents import GUIDANCE
+from iavoid.obstacles import Obstacle, box, from_table, hull, polygon, wall
 from iavoid.sensors import (
     IDEAL,
     REFERENCE_CODE,
@@ -81,46 +95,19 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "concentric",
+    "corridor",
+    "doorway",
     "from_dict",
     "get",
     "load",
     "names",
+    "pillars3d",
+    "rvo_blocks",
     "rvo_circle",
     "rvo_sphere",
     "sphere",
+    "window3d",
 ]
-
-
-class ScenarioError(InvalidArgumentError):
-    """A scenario definition is invalid; the message names the offending field.
-
-    An :class:`iavoid.InvalidArgumentError` (so a ``ValueError``) like every other
-    bad argument: ``.argument`` holds the dotted path of the field (e.g.
-    ``agents[1].position[0]``, indices included), ``.index`` is None, and
-    ``.field`` is the same path under its older name.
-
-    >>> e = ScenarioError("agents[1].position", "must have 2 numbers", "x.toml")
-    >>> e.argument, e.field, e.index
-    ('agents[1].position', 'agents[1].position', None)
-    >>> str(e)
-    'x.toml: agents[1].position: must have 2 numbers'
-    """
-
-    def __init__(self, field_path: str, message: str, source: str = "") -> None:
-        where = f"{source}: " if source else ""
-        super().__init__(f"{where}{field_path}: {message}")
-        self.argument = field_path
-        self.index = None
-        self._parts = (field_path, message, source)
-
-    def __reduce__(self) -> Tuple[Any, Tuple[str, str, str]]:
-        # Picklable (e.g. raised in a Monte-Carlo worker process).
-        return (type(self), self._parts)
-
-    @property
-    def field(self) -> str:
-        """The offending field's dotted path (an alias of ``.argument``)."""
-        return self.argument
 
 
 def _frozen(a: Any, dtype: Any = np.float64) -> Any:
@@ -160,6 +147,8 @@ class Scenario:
         perturb_position, perturb_velocity: Monte-Carlo sigmas (m, m/s).
         sensing: named sensing conditions (at least ``ideal`` and ``representative``).
         solver_params: per-method keyword arguments for ``iavoid.avoid``.
+        obstacles: static obstacles (``iavoid.obstacles``): 2D polygons and walls, or
+            3D convex bodies; shared by every run.
     """
 
     name: str
@@ -188,6 +177,7 @@ class Scenario:
     perturb_velocity: float = 0.0
     sensing: Mapping[str, SensorModel] = field(default_factory=dict)
     solver_params: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    obstacles: Tuple[Obstacle, ...] = ()
 
     @property
     def n_agents(self) -> int:
@@ -327,6 +317,7 @@ _TOP_KEYS = _SCALAR_FIELDS | {
     "sensing",
     "solver",
     "agents",
+    "obstacles",
 }
 _AGENT_KEYS = {"name", "position", "velocity", "waypoints", "radius", "max_speed", "pref_speed"}
 _SENSOR_KEYS = {
@@ -506,6 +497,13 @@ def from_dict(data: Mapping[str, Any], source: str = "") -> Scenario:
                 )
         solver[str(method)] = dict(table)
 
+    raw_obstacles = data.get("obstacles", [])
+    if not isinstance(raw_obstacles, list):
+        raise ScenarioError("obstacles", "must be an array of tables ([[obstacles]])", src)
+    obstacles = tuple(
+        from_table(t, int(dim), f"obstacles[{i}]", src) for i, t in enumerate(raw_obstacles)
+    )
+
     scenario = _assemble(
         name=name,
         description=str(data.get("description", "")),
@@ -522,6 +520,7 @@ def from_dict(data: Mapping[str, Any], source: str = "") -> Scenario:
         perturb_velocity=p_vel,
         sensing=sensing,
         solver_params=solver,
+        obstacles=obstacles,
         **scalars,
     )
     _check_solver_params(scenario, src)
@@ -854,6 +853,231 @@ def _crowd3d(n: int) -> Scenario:
 
 
 # ---------------------------------------------------------------------------------------
+# Scenarios with static obstacles (issue 17): doorway, corridor, RVO2's Blocks, a 3D wall
+# with a window, a 3D pillar field. Agents are holonomic and, as in RVO2's examples, steer
+# to their waypoints at the preferred speed, slowing over the last metre (arrival_time
+# 1 s); the 2D ones have Table 6.1's agents (r 0.5 m, dt 0.25 s) except Blocks (RVO2's
+# own), the 3D ones Table 7.2's (dt 0.2 s). ORCA's obstacle horizon is set per scenario.
+
+_ORCA_2D = {"time_horizon": 5.0, "time_horizon_obst": 2.0}
+_ORCA_3D = {"time_horizon": 5.0, "time_horizon_obst": 2.0}
+
+
+def _common(dim: int) -> Dict[str, Any]:
+    return {
+        "radius": 0.5,
+        "max_speed": 2.0,
+        "pref_speed": 1.5,
+        "dt": 0.25 if dim == 2 else 0.2,
+        "neighbor_dist": 10.0,
+        "max_neighbors": 10,
+        "turn_rate": math.inf,
+        "waypoint_radius": 0.1,
+        "tolerance": 1e-3,
+        "arrival_time": 1.0,
+        "perturb_position": 0.1,
+        "solver_params": {"orca": dict(_ORCA_2D if dim == 2 else _ORCA_3D)},
+    }
+
+
+def _rect(x0: float, y0: float, x1: float, y1: float) -> Obstacle:
+    """A solid axis-aligned rectangle, counter-clockwise."""
+    return polygon([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
+
+
+def doorway(gap: float = 2.4, per_side: int = 4) -> Scenario:
+    """Two groups swap sides through a doorway a little wider than two agents.
+
+    A 0.4 m thick wall along x = 0 (from y = -10 to 10) has a ``gap`` m opening
+    centred on y = 0 (2.4 m: two 1 m agents abreast with 0.2 m each side). Each
+    group of ``per_side`` agents starts 6 m from the wall and flies via the doorway
+    (a waypoint 1.5 m before it and one 1.5 m past it) to the other group's start.
+    """
+    half = gap / 2.0
+    obstacles = (_rect(-0.2, half, 0.2, 10.0), _rect(-0.2, -10.0, 0.2, -half))
+    ys = np.linspace(-1.5, 1.5, per_side)
+    pos: List[List[float]] = []
+    wps: List[List[List[float]]] = []
+    for side in (-1.0, 1.0):
+        for y in ys:
+            pos.append([6.0 * side, float(y)])
+            wps.append([[1.5 * side, 0.0], [-1.5 * side, 0.0], [-6.0 * side, float(y)]])
+    common = _common(2)
+    common["waypoint_radius"] = 0.6
+    return _assemble(
+        name="doorway",
+        description=f"2D doorway: {2 * per_side} agents swap sides through a {gap:g} m gap",
+        source="issue 17 (thesis section 8.1: doorways and walls); Table 6.1 agents",
+        dim=2,
+        positions=np.array(pos),
+        velocities=np.zeros((len(pos), 2)),
+        waypoints=wps,
+        max_steps=1200,
+        obstacles=obstacles,
+        **common,
+    )
+
+
+def corridor(per_direction: int = 4, length: float = 30.0, width: float = 4.0) -> Scenario:
+    """Oncoming traffic in a corridor: two walls ``width`` m apart, ``per_direction``
+    agents entering from each end and flying to the other."""
+    half_l, half_w = length / 2.0, width / 2.0
+    obstacles = (
+        wall([[-half_l, half_w], [half_l, half_w]]),
+        wall([[-half_l, -half_w], [half_l, -half_w]]),
+    )
+    lanes = np.linspace(-half_w + 0.8, half_w - 0.8, per_direction)
+    pos: List[List[float]] = []
+    wps: List[List[List[float]]] = []
+    start = half_l - 3.0
+    for side in (-1.0, 1.0):
+        for y in lanes:
+            pos.append([start * side, float(y)])
+            wps.append([[-start * side, float(y)]])
+    return _assemble(
+        name="corridor",
+        description=f"2D corridor, {width:g} m wide: {per_direction} agents each way",
+        source="issue 17 (oncoming traffic between walls); Table 6.1 agents",
+        dim=2,
+        positions=np.array(pos),
+        velocities=np.zeros((len(pos), 2)),
+        waypoints=wps,
+        max_steps=1200,
+        obstacles=obstacles,
+        **_common(2),
+    )
+
+
+#: RVO2's Blocks example: four blocks, counter-clockwise.
+BLOCKS = (
+    ((-10.0, 40.0), (-40.0, 40.0), (-40.0, 10.0), (-10.0, 10.0)),
+    ((10.0, 40.0), (10.0, 10.0), (40.0, 10.0), (40.0, 40.0)),
+    ((10.0, -40.0), (40.0, -40.0), (40.0, -10.0), (10.0, -10.0)),
+    ((-10.0, -40.0), (-10.0, -10.0), (-40.0, -10.0), (-40.0, -40.0)),
+)
+
+
+def rvo_blocks() -> Scenario:
+    """RVO2's ``Blocks`` example: four groups of 25 agents cross between four blocks.
+
+    Agents at ``(sx (55 + 10 i), sy (55 + 10 j))`` for i, j < 5 and the four sign
+    pairs, each group's goal ``(-75 sx, -75 sy)``; dt 0.25 s, radius 2 m, max speed
+    2 m/s, neighbour distance 15 m, 10 neighbours, time horizons 5 s (agents and
+    obstacles); preferred velocity the goal direction at 1 m/s slowing over the last
+    metre (RVO2's example adds a 1e-4 m/s random perturbation, left out here); a
+    goal is reached within 20 m (RVO2's ``reachedGoal``), and agents keep avoiding
+    there. Holonomic.
+    """
+    pos: List[List[float]] = []
+    wps: List[List[List[float]]] = []
+    for i in range(5):
+        for j in range(5):
+            for sx, sy in ((1, 1), (-1, 1), (1, -1), (-1, -1)):
+                pos.append([sx * (55.0 + 10.0 * i), sy * (55.0 + 10.0 * j)])
+                wps.append([[-sx * 75.0, -sy * 75.0]])
+    p = np.array(pos)
+    return _assemble(
+        name="rvo_blocks",
+        description="RVO2 Blocks benchmark: 100 agents in four groups cross between four blocks",
+        source="RVO2 Library 2.0, examples/Blocks.cpp",
+        dim=2,
+        positions=p,
+        velocities=np.zeros_like(p),
+        waypoints=wps,
+        radius=2.0,
+        max_speed=2.0,
+        pref_speed=1.0,
+        dt=0.25,
+        max_steps=2000,
+        neighbor_dist=15.0,
+        max_neighbors=10,
+        turn_rate=math.inf,
+        waypoint_radius=18.0 + 1e-3,
+        tolerance=1e-3,
+        arrival_time=1.0,
+        idle_at_goal=False,
+        solver_params={"orca": {"time_horizon": 5.0, "time_horizon_obst": 5.0}},
+        obstacles=tuple(polygon(b) for b in BLOCKS),
+    )
+
+
+def window3d(per_side: int = 4, size: float = 3.0) -> Scenario:
+    """A 3D wall with a square window: ``per_side`` agents each side swap through it.
+
+    The wall is the plane x = 0 (0.4 m thick, y in [-8, 8], z in [0, 8]) built from
+    four boxes around a ``size`` m window centred at (0, 0, 4); agents start 8 m from
+    the wall on a small square around the window's axis and fly via a waypoint 1.5 m
+    before the window and one 1.5 m past it to the other group's start.
+    """
+    h = size / 2.0
+    t = 0.2
+    zc = 4.0
+    obstacles = (
+        box([-t, -8.0, 0.0], [t, -h, 8.0]),
+        box([-t, h, 0.0], [t, 8.0, 8.0]),
+        box([-t, -h, 0.0], [t, h, zc - h]),
+        box([-t, -h, zc + h], [t, h, 8.0]),
+    )
+    offsets = [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)][:per_side]
+    pos: List[List[float]] = []
+    wps: List[List[List[float]]] = []
+    for side in (-1.0, 1.0):
+        for dy, dz in offsets:
+            start = [8.0 * side, dy, zc + dz]
+            pos.append(start)
+            wps.append([[1.5 * side, 0.0, zc], [-1.5 * side, 0.0, zc], [-start[0], dy, zc + dz]])
+    common = _common(3)
+    common["waypoint_radius"] = 0.6
+    return _assemble(
+        name="window3d",
+        description=f"3D wall with a {size:g} m window: {2 * len(offsets)} agents swap through it",
+        source="issue 17 (thesis section 8.1: walls); Table 7.2 agents",
+        dim=3,
+        positions=np.array(pos),
+        velocities=np.zeros((len(pos), 3)),
+        waypoints=wps,
+        max_steps=1500,
+        obstacles=obstacles,
+        **common,
+    )
+
+
+def _pillar(x: float, y: float, radius: float, height: float, sides: int = 8) -> Obstacle:
+    """A vertical prism of ``sides`` sides around (x, y): the hull of its corners."""
+    a = 2.0 * np.pi * (np.arange(sides) + 0.5) / sides
+    ring = np.stack([x + radius * np.cos(a), y + radius * np.sin(a)], axis=-1)
+    pts: List[List[float]] = [[*c, 0.0] for c in ring] + [[*c, height] for c in ring]
+    return hull(pts)
+
+
+def pillars3d(rows: int = 4, cols: int = 4, spacing: float = 4.0) -> Scenario:
+    """A 3D pillar field: ``rows x cols`` octagonal pillars (0.5 m radius, 10 m tall)
+    ``spacing`` m apart; eight agents cross it from opposite sides at two heights."""
+    xs = (np.arange(cols) - (cols - 1) / 2.0) * spacing
+    ys = (np.arange(rows) - (rows - 1) / 2.0) * spacing
+    obstacles = tuple(_pillar(float(x), float(y), 0.5, 10.0) for x in xs for y in ys)
+    reach = float(xs.max()) + spacing + 2.0
+    pos: List[List[float]] = []
+    wps: List[List[List[float]]] = []
+    for side in (-1.0, 1.0):
+        for y, z in ((-3.0, 3.0), (-1.0, 5.0), (1.0, 3.0), (3.0, 5.0)):
+            pos.append([-reach * side, y * side, z])
+            wps.append([[reach * side, y * side, z]])
+    return _assemble(
+        name="pillars3d",
+        description=f"3D pillar field: {rows * cols} pillars, 8 agents cross it",
+        source="issue 17 (MAVs among obstacles); Table 7.2 agents",
+        dim=3,
+        positions=np.array(pos),
+        velocities=np.zeros((len(pos), 3)),
+        waypoints=wps,
+        max_steps=1500,
+        obstacles=obstacles,
+        **_common(3),
+    )
+
+
+# ---------------------------------------------------------------------------------------
 # Registry.
 
 _FILES = ("direct2d", "four_agent", "ten_agent", "overlap3d", "direct3d", "three_agent3d")
@@ -863,7 +1087,17 @@ _PARAMETRIC: Dict[str, Callable[[int], Scenario]] = {
     "crowd": crowd,
     "crowd3d": _crowd3d,
 }
-_GENERATED: Dict[str, Callable[[], Scenario]] = {"rvo_circle": rvo_circle, "rvo_sphere": rvo_sphere}
+
+
+_GENERATED: Dict[str, Callable[[], Scenario]] = {
+    "rvo_circle": rvo_circle,
+    "rvo_sphere": rvo_sphere,
+    "doorway": doorway,
+    "corridor": corridor,
+    "rvo_blocks": rvo_blocks,
+    "window3d": window3d,
+    "pillars3d": pillars3d,
+}
 _CACHE: Dict[str, Scenario] = {}
 
 
