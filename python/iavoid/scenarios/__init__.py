@@ -856,8 +856,9 @@ def _crowd3d(n: int) -> Scenario:
 # Scenarios with static obstacles (issue 17): doorway, corridor, RVO2's Blocks, a 3D wall
 # with a window, a 3D pillar field. Agents are holonomic and, as in RVO2's examples, steer
 # to their waypoints at the preferred speed, slowing over the last metre (arrival_time
-# 1 s); the 2D ones have Table 6.1's agents (r 0.5 m, dt 0.25 s) except Blocks (RVO2's
-# own), the 3D ones Table 7.2's (dt 0.2 s). ORCA's obstacle horizon is set per scenario.
+# 1 s), and keep avoiding at their goals (idle_at_goal False). The 2D ones have Table
+# 6.1's agents (r 0.5 m, dt 0.25 s) except Blocks (RVO2's own), the 3D ones Table 7.2's
+# (dt 0.2 s). ORCA's obstacle horizon is set per scenario.
 
 _ORCA_2D = {"time_horizon": 5.0, "time_horizon_obst": 2.0}
 _ORCA_3D = {"time_horizon": 5.0, "time_horizon_obst": 2.0}
@@ -875,6 +876,7 @@ def _common(dim: int) -> Dict[str, Any]:
         "waypoint_radius": 0.1,
         "tolerance": 1e-3,
         "arrival_time": 1.0,
+        "idle_at_goal": False,
         "perturb_position": 0.1,
         "solver_params": {"orca": dict(_ORCA_2D if dim == 2 else _ORCA_3D)},
     }
@@ -895,7 +897,7 @@ def doorway(gap: float = 2.4, per_side: int = 4) -> Scenario:
     """
     half = gap / 2.0
     obstacles = (_rect(-0.2, half, 0.2, 10.0), _rect(-0.2, -10.0, 0.2, -half))
-    ys = np.linspace(-1.5, 1.5, per_side)
+    ys = 1.5 * (np.arange(per_side) - (per_side - 1) / 2.0)  # 1.5 m apart
     pos: List[List[float]] = []
     wps: List[List[List[float]]] = []
     for side in (-1.0, 1.0):
@@ -920,20 +922,22 @@ def doorway(gap: float = 2.4, per_side: int = 4) -> Scenario:
 
 def corridor(per_direction: int = 4, length: float = 30.0, width: float = 4.0) -> Scenario:
     """Oncoming traffic in a corridor: two walls ``width`` m apart, ``per_direction``
-    agents entering from each end and flying to the other."""
+    agents entering from each end (two lanes, ranks of two) and flying to the other."""
     half_l, half_w = length / 2.0, width / 2.0
     obstacles = (
         wall([[-half_l, half_w], [half_l, half_w]]),
         wall([[-half_l, -half_w], [half_l, -half_w]]),
     )
-    lanes = np.linspace(-half_w + 0.8, half_w - 0.8, per_direction)
+    # Two lanes 2 m apart; each direction's agents in ranks of two, 2.5 m apart.
+    lanes = (-1.0, 1.0)
     pos: List[List[float]] = []
     wps: List[List[List[float]]] = []
     start = half_l - 3.0
     for side in (-1.0, 1.0):
-        for y in lanes:
-            pos.append([start * side, float(y)])
-            wps.append([[-start * side, float(y)]])
+        for i in range(per_direction):
+            x, y = start + 2.5 * (i // 2), lanes[i % 2]
+            pos.append([-x * side, y])
+            wps.append([[x * side, y]])
     return _assemble(
         name="corridor",
         description=f"2D corridor, {width:g} m wide: {per_direction} agents each way",
