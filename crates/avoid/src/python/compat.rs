@@ -4,7 +4,7 @@
 //! visibility queries), for `iavoid.compat`.
 
 use super::arrays::{expect_shape, float_array, scalar};
-use super::errors::to_py;
+use super::errors::{catch_panic, to_py};
 use super::solvers::{array, obstacles};
 use crate::agent::{PointAgent, PointNeighbor, Vector};
 use crate::error::InvalidArgument;
@@ -100,7 +100,9 @@ pub fn orca2_constraints<'py>(
         dt: positive(dt, "dt")?,
     };
     let obstacles = self::obstacles(py, obstacles)?;
-    let c = constraints(&agent, &neighbors, &obstacles, &params);
+    let c = catch_panic("orca2_constraints", || {
+        constraints(&agent, &neighbors, &obstacles, &params)
+    })?;
     let flat: Vec<f64> = c
         .lines
         .iter()
@@ -121,12 +123,15 @@ pub fn obstacle_vertices<'py>(
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
     let obstacles = self::obstacles(py, obstacles)?;
     let m = obstacles.edge_count();
-    let (mut points, mut next, mut prev) = (Vec::new(), Vec::new(), Vec::new());
-    for (p, n, b) in (0..m).filter_map(|i| obstacles.vertex(i)) {
-        points.extend(p);
-        next.push(n as i64);
-        prev.push(b as i64);
-    }
+    let (points, next, prev) = catch_panic("obstacle_vertices", || {
+        let (mut points, mut next, mut prev) = (Vec::new(), Vec::new(), Vec::new());
+        for (p, n, b) in (0..m).filter_map(|i| obstacles.vertex(i)) {
+            points.extend(p);
+            next.push(n as i64);
+            prev.push(b as i64);
+        }
+        (points, next, prev)
+    })?;
     Ok((
         array(py, points, &[m, 2])?,
         array(py, next, &[m])?,
@@ -153,7 +158,9 @@ pub fn obstacle_visible<'py>(
             &InvalidArgument::new("radius", format!("must be finite and >= 0, got {r}")),
         ));
     }
-    Ok(obstacles.visible([a.x, a.y], [b.x, b.y], r))
+    catch_panic("obstacle_visible", || {
+        obstacles.visible([a.x, a.y], [b.x, b.y], r)
+    })
 }
 
 /// Register this module's functions.

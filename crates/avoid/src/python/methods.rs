@@ -2,7 +2,7 @@
 //! method list and parameter names from [`Method`], and the one check of a
 //! method's parameters that the Python layer runs before any work.
 
-use super::errors::to_py;
+use super::errors::{catch_panic, to_py};
 use super::solvers::solver;
 use crate::method::Method;
 use pyo3::prelude::*;
@@ -11,6 +11,7 @@ use pyo3::types::{PyDict, PyTuple};
 /// The parameter names `method` accepts, in the order its docs list them.
 #[pyfunction]
 fn method_params(py: Python<'_>, method: &str) -> PyResult<Py<PyTuple>> {
+    // no-panic: a name lookup and a static list of names.
     let m = Method::parse(method).map_err(|e| to_py(py, &e))?;
     Ok(PyTuple::new(py, m.param_names())?.unbind())
 }
@@ -28,7 +29,9 @@ fn check_params(
     params: Option<&Bound<'_, PyDict>>,
     dt: Option<f64>,
 ) -> PyResult<()> {
-    solver(py, method, dim, &[("dt", dt)], params).map(|_| ())
+    // The solver is only built (its parameters checked), never run.
+    let check = std::panic::AssertUnwindSafe(|| solver(py, method, dim, &[("dt", dt)], params));
+    catch_panic("check_params", check)?.map(|_| ())
 }
 
 /// Add the method list and the functions to the module.
