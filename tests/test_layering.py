@@ -23,6 +23,7 @@ LAYERS: Dict[str, int] = {
     "iavoid._cpu": 1,
     "iavoid._norm": 1,
     "iavoid._errors": 1,
+    "iavoid._extras": 1,
     "iavoid.observations": 2,
     "iavoid.solvers": 2,
     "iavoid.interval": 2,
@@ -35,6 +36,9 @@ LAYERS: Dict[str, int] = {
     "iavoid.scenarios": 4,
     "iavoid.simulate": 4,
     "iavoid.montecarlo": 5,
+    "iavoid.montecarlo.chunk_store": 5,
+    "iavoid.montecarlo.planning": 5,
+    "iavoid.montecarlo.runner": 5,
     "iavoid.reproduce": 5,
     "iavoid.verdicts": 5,
     "iavoid.causes": 5,
@@ -155,7 +159,8 @@ def test_the_checks_see_the_graph() -> None:
     """The reader finds known edges (so the checks above are not vacuous)."""
     assert "iavoid._native" in GRAPH["iavoid.solvers"]
     assert "iavoid.solvers" in GRAPH["iavoid.simulate"]
-    assert "iavoid.simulate" in GRAPH["iavoid.montecarlo"]
+    assert "iavoid.simulate" in GRAPH["iavoid.montecarlo.planning"]
+    assert "iavoid.montecarlo.planning" in GRAPH["iavoid.montecarlo.runner"]
     assert "iavoid.montecarlo" in GRAPH["iavoid.reproduce"]
     assert "iavoid.plots" in GRAPH["iavoid.report"]
 

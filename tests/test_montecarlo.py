@@ -26,6 +26,7 @@ import pytest
 
 import iavoid
 from iavoid import montecarlo as mc
+from iavoid.montecarlo import chunk_store
 
 TESTS = Path(__file__).resolve().parent
 HAS_RUN = hasattr(iavoid, "run")
@@ -486,7 +487,7 @@ def test_a_live_runs_temporary_file_is_left_alone(tmp_path: Path) -> None:
     live = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
     dead = subprocess.run([sys.executable, "-c", "pass"])  # noqa: PLW1510
     try:
-        prefix = mc._tmp_prefix().rsplit("-p", 1)[0]
+        prefix = chunk_store._tmp_prefix().rsplit("-p", 1)[0]
         mine = chunks / f"{prefix}-p{live.pid}-abc.parquet"
         mine.write_bytes(b"half")
         gone = chunks / f"{prefix}-p{2**22 + 7}-xyz.parquet"

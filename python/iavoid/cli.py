@@ -4,13 +4,16 @@
 simulates and prints the metrics (``--preset robust`` flies IA's robust preset,
 ``iavoid.presets``); ``iavoid scenarios`` lists the scenarios;
 ``iavoid demo`` runs the 2D direct collision with every method under representative
-sensing and prints them side by side.
+sensing and prints them side by side; ``iavoid mc`` runs Monte-Carlo experiments
+(:mod:`iavoid.montecarlo`) and ``iavoid reproduce`` the thesis's tables
+(:mod:`iavoid.report`). Every command's arguments are parsed here, and only here.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import time
 from collections.abc import Sequence
 from typing import Any, Dict, List, Optional
 
@@ -273,9 +276,124 @@ def build_parser() -> argparse.ArgumentParser:
         help="solver parameter, repeatable (e.g. --param time_horizon=5)",
     )
     sub.add_parser("scenarios", help="list the scenarios")
-    _montecarlo.add_cli(sub)
+    _add_mc(sub)
     _add_reproduce(sub)
     return parser
+
+
+# --- iavoid mc ------------------------------------------------------------------------
+
+
+def _parse_value(text: str) -> Any:
+    low = text.lower()
+    if low in ("true", "false"):
+        return low == "true"
+    for conv in (int, float):
+        try:
+            return conv(text)
+        except ValueError:
+            pass
+    return text
+
+
+def parse_params(items: Sequence[str]) -> Dict[str, Any]:
+    """``["share=0.5", "selection=mid"]`` → ``{"share": 0.5, "selection": "mid"}``.
+
+    >>> parse_params(["share=0.5", "selection=mid", "horizon=8"])
+    {'share': 0.5, 'selection': 'mid', 'horizon': 8}
+    """
+    out: Dict[str, Any] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"--param expects key=value, got {item!r}")
+        out[key.strip()] = _parse_value(value.strip())
+    return out
+
+
+def _add_execution_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options shared by ``iavoid mc`` and ``iavoid reproduce``."""
+    parser.add_argument("--runs", type=int, default=1000, help="runs per cell (default 1000)")
+    parser.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
+    parser.add_argument(
+        "--chunk-size",
+        type=int,
+        default=_montecarlo.DEFAULT_CHUNK_SIZE,
+        help=f"runs per batched call and per chunk file (default {_montecarlo.DEFAULT_CHUNK_SIZE})",
+    )
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument(
+        "--scheduler", metavar="ADDRESS", help="dask.distributed scheduler, e.g. tcp://host:8786"
+    )
+    parser.add_argument("--dask", choices=["local"], help="run the chunks on a local dask cluster")
+    parser.add_argument(
+        "--workers", type=int, default=2, help="workers of --dask local (default 2)"
+    )
+
+
+def _add_mc(sub: Any) -> None:
+    """Register ``iavoid mc`` on an ``argparse`` subparsers object."""
+    p = sub.add_parser(
+        "mc",
+        help="Monte-Carlo runs of scenarios x methods x sensing to Parquet",
+        description="Monte-Carlo runs of every (scenario, method, sensing) combination, "
+        "batched, resumable, one Parquet row per run.",
+    )
+    p.add_argument("scenarios", nargs="+", help="scenario names or TOML files")
+    p.add_argument("--methods", default="vo,rvo,hrvo,orca,vs,ia", help="comma-separated")
+    p.add_argument("--sensing", default="ideal,representative", help="comma-separated")
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--steps", type=int, default=None, help="cycle limit (default: scenario's)")
+    p.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="solver parameter (repeatable)",
+    )
+    p.add_argument(
+        "--option",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="keyword of iavoid.run, e.g. turn_rate=0.5, ignore_idle=false, "
+        "stop_when_stuck=true (repeatable)",
+    )
+    _add_execution_arguments(p)
+    p.set_defaults(func=_cmd_mc)
+
+
+def _cmd_mc(args: argparse.Namespace) -> int:
+    options: Dict[str, Any] = parse_params(args.option)
+    if "params" in options:
+        raise ValueError("--option params=...: give solver parameters with --param")
+    params = parse_params(args.param)
+    if params:
+        options["params"] = params
+    started = time.perf_counter()
+    path = _montecarlo.monte_carlo(
+        args.scenarios,
+        args.methods,
+        args.sensing,
+        args.runs,
+        args.out,
+        seed=args.seed,
+        chunk_size=args.chunk_size,
+        steps=args.steps,
+        options=options,
+        scheduler=args.scheduler,
+        dask=args.dask,
+        workers=args.workers,
+        quiet=args.quiet,
+    )
+    frame = _montecarlo.load(args.out)
+    cols = [
+        c for c in ("collisions", "waypoints", "min_separation", "solver_ms_mean") if c in frame
+    ]
+    means = frame.groupby(["scenario", "method", "sensing"], sort=False)[cols].mean()
+    print(means.to_string(float_format=lambda x: f"{x:.4f}"))
+    print(f"{len(frame)} runs -> {path} ({time.perf_counter() - started:.1f} s)")
+    return 0
 
 
 # --- iavoid reproduce ------------------------------------------------------------------
@@ -303,7 +421,7 @@ def _add_reproduce(sub: Any) -> None:
     p.add_argument(
         "--experiment-runs", type=int, default=None, help="runs per experiment cell (--runs)"
     )
-    _montecarlo.add_execution_arguments(p)
+    _add_execution_arguments(p)
     p.set_defaults(func=_cmd_reproduce)
 
 

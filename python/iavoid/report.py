@@ -326,7 +326,7 @@ def render(
 ) -> str:
     """The Markdown of the report (``verdict_rows``: the verdicts of ``rows.csv``; ``causes_md``:
     the experiments' sections)."""
-    version = mc._package_version()
+    version = mc.package_version()
     timing = dict(timing or {})
     limit = f"cycle limit {steps}" if steps is not None else "each scenario's cycle limit (1000)"
     lines = [
