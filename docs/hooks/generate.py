@@ -12,6 +12,7 @@ It also holds the method pages to the code: every parameter that a method accept
 from __future__ import annotations
 
 import re
+import shutil
 import tempfile
 from pathlib import Path
 from typing import Any, Callable, Dict, List
@@ -20,11 +21,15 @@ from mkdocs.exceptions import PluginError
 from mkdocs.structure.files import File, Files
 
 import iavoid
-from iavoid import plots
+from iavoid import plots, report
 
 _OUT = Path(tempfile.mkdtemp(prefix="iavoid-docs-"))
 _TABLES: Dict[str, str] = {}
 _MARK = re.compile(r"^<!-- generated: ([a-z0-9_-]+) -->$", re.MULTILINE)
+
+#: The reproduction page's sample report: one thesis table, these runs, no sweeps or reruns.
+REPORT_TABLE = "6.4"
+REPORT_RUNS = 20
 
 #: The tutorial's comparison: every method, both sensing conditions, these runs.
 TUTORIAL_SCENARIO = "four_agent"
@@ -102,7 +107,29 @@ def _parameters() -> None:
         _TABLES[f"params-{method}"] = ", ".join(f"`{n}`" for n in names)
 
 
-_STEPS: List[Callable[[], None]] = [_first_run, _tutorial, _parameters]
+def _report() -> None:
+    """The report ``iavoid reproduce`` writes, for one table: its Markdown one heading
+    level down under the page's own, its figures served as ``figures/report-*.png``."""
+    out = Path(tempfile.mkdtemp(prefix="iavoid-docs-report-"))
+    readme = report.reproduce(
+        REPORT_RUNS,
+        out,
+        tables=[REPORT_TABLE],
+        scalability=False,
+        experiments=False,
+        quiet=True,
+    )
+    for png in sorted((out / "figures").glob("*.png")):
+        shutil.copyfile(png, _OUT / f"report-{png.name}")
+    lines = readme.read_text(encoding="utf-8").splitlines()
+    if lines and lines[0].startswith("# "):
+        lines = lines[1:]
+    text = "\n".join("##" + ln if ln.startswith("#") else ln for ln in lines)
+    _TABLES["report"] = text.replace("](figures/", "](figures/report-")
+    shutil.rmtree(out, ignore_errors=True)
+
+
+_STEPS: List[Callable[[], None]] = [_first_run, _tutorial, _parameters, _report]
 
 
 def on_pre_build(config: Any) -> None:
