@@ -5,8 +5,9 @@ draws the figures into a temporary folder that the site serves as ``figures/``, 
 replaces each ``<!-- generated: NAME -->`` line of a page with the table ``NAME``.
 The same seeds give the same figures and tables on every build.
 
-It also holds the method pages to the code: every parameter that a method accepts
-(``iavoid.method_params``, from Rust) must be named on that method's page.
+It also holds the pages to the code: every parameter that a method accepts
+(``iavoid.method_params``, from Rust) must be named on that method's page, and every
+TOML block of a page must load as a scenario (``iavoid.scenarios.loads``).
 """
 
 from __future__ import annotations
@@ -21,11 +22,12 @@ from mkdocs.exceptions import PluginError
 from mkdocs.structure.files import File, Files
 
 import iavoid
-from iavoid import plots, report
+from iavoid import plots, report, scenarios
 
 _OUT = Path(tempfile.mkdtemp(prefix="iavoid-docs-"))
 _TABLES: Dict[str, str] = {}
 _MARK = re.compile(r"^<!-- generated: ([a-z0-9_-]+) -->$", re.MULTILINE)
+_TOML = re.compile(r"^```toml\n(.*?)^```$", re.MULTILINE | re.DOTALL)
 
 #: The reproduction page's sample report: one thesis table, these runs, no sweeps or reruns.
 REPORT_TABLE = "6.4"
@@ -156,4 +158,9 @@ def on_page_markdown(markdown: str, page: Any, config: Any, files: Files) -> str
         missing = [n for n in iavoid.method_params(method) if f"`{n}`" not in markdown]
         if missing:
             raise PluginError(f"{src}: parameters of {method} not documented: {missing}")
+    for block in _TOML.findall(markdown):
+        try:
+            scenarios.loads(block)
+        except ValueError as e:
+            raise PluginError(f"{src}: a TOML block is not a valid scenario: {e}") from None
     return _MARK.sub(fill, markdown)
