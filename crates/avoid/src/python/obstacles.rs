@@ -31,18 +31,24 @@ pub fn convex_hull<'py>(py: Python<'py>, points: &Bound<'py, PyAny>) -> PyResult
         ));
     }
     let pts: Vec<[f64; 3]> = a.data.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
-    let body = ConvexBody::hull(&pts).map_err(|e| to_py(py, &e))?;
-    let vertices: Vec<f64> = (0..body.vertex_count())
-        .filter_map(|i| body.vertex(i))
-        .flatten()
-        .collect();
-    let triangles: Vec<i64> = body
-        .triangles()
-        .iter()
-        .flat_map(|t| t.map(i64::from))
-        .collect();
-    let v = PyArray1::from_vec(py, vertices).reshape([body.vertex_count(), 3])?;
-    let t = PyArray1::from_vec(py, triangles).reshape([body.triangles().len(), 3])?;
+    let hull = catch_panic("convex_hull", || {
+        ConvexBody::hull(&pts).map(|body| {
+            let vertices: Vec<f64> = (0..body.vertex_count())
+                .filter_map(|i| body.vertex(i))
+                .flatten()
+                .collect();
+            let triangles: Vec<i64> = body
+                .triangles()
+                .iter()
+                .flat_map(|t| t.map(i64::from))
+                .collect();
+            (vertices, triangles)
+        })
+    })?;
+    let (vertices, triangles) = hull.map_err(|e| to_py(py, &e))?;
+    let (nv, nt) = (vertices.len() / 3, triangles.len() / 3);
+    let v = PyArray1::from_vec(py, vertices).reshape([nv, 3])?;
+    let t = PyArray1::from_vec(py, triangles).reshape([nt, 3])?;
     Ok((v, t))
 }
 
