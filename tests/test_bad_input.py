@@ -1215,3 +1215,56 @@ def test_run_seed_out_of_range_is_a_value_error(seed: Any, shown: str) -> None:
     # Not numpy's OverflowError from an int64 conversion.
     with pytest.raises(ValueError, match=shown):
         iavoid.run("direct2d", "orca", seed=seed, steps=1)
+
+
+# --- issue 18 -------------------------------------------------------------------------
+
+
+def _misaligned(shape: tuple) -> np.ndarray:
+    n = int(np.prod(shape))
+    a = np.frombuffer(bytearray(8 * n + 1), "f8", count=n, offset=1).reshape(shape)
+    assert not a.flags.aligned
+    return a
+
+
+def test_misaligned_float64_inputs_are_copied() -> None:
+    p = np.array([[0.0, 0.0], [1.0, 0.0], [5.0, 0.0]])
+    q = _misaligned(p.shape)
+    q[...] = p
+    np.testing.assert_array_equal(iavoid.neighbors(q, 3.0, 2), iavoid.neighbors(p, 3.0, 2))
+    args = world()
+    ref = call_world("orca", args)
+    args["positions"] = _misaligned(args["positions"].shape)
+    args["positions"][...] = world()["positions"]
+    np.testing.assert_array_equal(call_world("orca", args), ref)
+
+
+def test_misaligned_out_is_rejected_by_name_before_computing() -> None:
+    args = world()
+    out = _misaligned(args["positions"].shape)
+    with pytest.raises(iavoid.InvalidArgumentError, match="out: must be aligned") as e:
+        call_world("orca", args, out=out)
+    assert e.value.argument == "out"
+
+
+@pytest.mark.parametrize(
+    "value, shown",
+    [
+        (2**32, "4294967296"),
+        (2**62, "4611686018427387904"),
+        (-(2**70), "-1180591620717411303424"),
+        (np.int64(-3), "-3"),
+        (1.5, "1.5"),
+    ],
+)
+def test_max_neighbors_message_states_the_limit_and_the_exact_value(value: Any, shown: str) -> None:
+    p = np.zeros((2, 2))
+    with pytest.raises(iavoid.InvalidArgumentError) as e:
+        iavoid.neighbors(p, 1.0, value)
+    assert str(e.value) == f"max_neighbors: must be an integer in [0, 4294967295], got {shown}"
+
+
+def test_max_neighbors_accepts_numpy_and_python_integers_up_to_the_limit() -> None:
+    p = np.array([[0.0, 0.0], [1.0, 0.0]])
+    for k in (np.uint8(3), np.int64(1), 1, np.array(2), 2.0):
+        assert iavoid.neighbors(p, 5.0, k).shape == (2, int(k))

@@ -71,3 +71,68 @@ def test_max_neighbors_is_clamped_to_the_other_agents() -> None:
         """
     )
     assert out.strip() == "same"
+
+
+# --- issue 18: allocations sized by the caller fail cleanly, panics are InternalError ------
+
+
+def test_neighbors_with_a_huge_k_is_a_clean_error() -> None:
+    out = run_limited(
+        """
+        for k in (2**32 - 1, 2**28):
+            try:
+                iavoid.neighbors(np.zeros((2, 2)), 1.0, k)
+            except (MemoryError, iavoid.InvalidArgumentError) as e:
+                print(type(e).__name__, e)
+        """
+    )
+    lines = out.splitlines()
+    assert len(lines) == 2, out
+    assert all(line.startswith("InvalidArgumentError max_neighbors: a table of") for line in lines)
+
+
+def test_observations_with_a_huge_k_are_a_clean_error() -> None:
+    # The caller's arrays fit in the limit; iavoid's copies of them (and its results)
+    # do not: a MemoryError naming what it was for, not an abort.
+    out = run_limited(
+        """
+        from iavoid import _native
+        n, k = 1, 12_500_000
+        v, pv = np.zeros((n, 2, 2)), np.zeros((n, 2))
+        rp = np.zeros((n, k, 2, 2))
+        nr = np.broadcast_to(np.ones((1, 1, 2)), (n, k, 2))
+        m = np.broadcast_to(np.zeros((1, 1), bool), (n, k))
+        calls = {
+            "avoid": lambda: _native.avoid("vo", v, pv, rp, rp, nr, m, 0.5, 1.0, 0.1),
+            "ia_explain": lambda: _native.ia_explain(v, pv, rp, rp, nr, m, 0.5, 1.0, 0.1),
+        }
+        for name, call in calls.items():
+            try:
+                call()
+                print(name, "ok")
+            except MemoryError as e:
+                print(name, str(e).split(":")[0].replace(" ", "_"))
+        """
+    )
+    got = dict(line.split() for line in out.splitlines())
+    assert set(got) == {"avoid", "ia_explain"}, out
+    assert got["avoid"] in ("rel_position", "rel_velocity", "neighbor_radius"), out
+    assert got["ia_explain"] in ("rel_position", "rel_velocity", "neighbor_radius") or got[
+        "ia_explain"
+    ].startswith("ia_explain"), out
+
+
+@pytest.mark.parametrize("length", ["10**9", "2**62"])
+def test_obstacles_claiming_a_huge_length_are_not_presized(length: str) -> None:
+    out = run_limited(
+        f"""
+        z = np.zeros((2, 2))
+        try:
+            iavoid.orca(np.array([[0.0, 0], [3, 0]]), z, z, radius=0.5, max_speed=1.0,
+                        neighbor_dist=10.0, max_neighbors=5, time_horizon=2.0, dt=0.1,
+                        obstacles=range({length}))
+        except iavoid.InvalidArgumentError as e:
+            print(e.argument, e.index)
+        """
+    )
+    assert out.strip() == "obstacles [0]"

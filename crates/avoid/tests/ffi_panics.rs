@@ -1,6 +1,7 @@
 //! No panic may cross the FFI boundary: every Python entry point in
 //! `src/python/` runs its work inside `errors::catch_panic` (directly or via
-//! `compute`, which releases the GIL and calls it), so a residual panic
+//! `compute`, which releases the GIL and calls it, or `guard`, which runs a
+//! whole body with the GIL held), so a residual panic
 //! becomes `iavoid.InternalError` with context. `catch_panic` itself is tested
 //! in `iavoid::error`; this test checks, by reading the binding's source, that
 //! every `#[pyfunction]` and every method of a `#[pymethods]` block uses it.
@@ -41,7 +42,10 @@ fn matching_brace(src: &str, open: usize) -> Option<usize> {
 }
 
 fn guarded(body: &str) -> bool {
-    body.contains("compute(") || body.contains("catch_panic(") || body.contains("// no-panic:")
+    body.contains("compute(")
+        || body.contains("catch_panic(")
+        || body.contains("guard(")
+        || body.contains("// no-panic:")
 }
 
 #[test]

@@ -75,7 +75,21 @@ pub fn neighbors_masked(
     if let Some(m) = mask {
         check_len("mask", m.len(), worlds * agents)?;
     }
-    let mut out = vec![-1i64; worlds * agents * max_neighbors];
+    // B·N·K is sized by the caller: an error, not an abort, when it cannot
+    // be allocated.
+    let len = (worlds * agents).checked_mul(max_neighbors);
+    let mut out = Vec::new();
+    if len.is_none_or(|len| out.try_reserve_exact(len).is_err()) {
+        return Err(InvalidArgument::new(
+            "max_neighbors",
+            format!(
+                "a table of B·N·K = {worlds}·{agents}·{max_neighbors} entries does not fit in memory \
+                 (at most N - 1 = {} neighbours can be listed)",
+                agents.saturating_sub(1)
+            ),
+        ));
+    }
+    out.resize(worlds * agents * max_neighbors, -1i64);
     match dim {
         2 => neighbor_table::<2>(positions, dims, neighbor_dist, mask, &mut out),
         _ => neighbor_table::<3>(positions, dims, neighbor_dist, mask, &mut out),

@@ -12,7 +12,7 @@
 //! aligned float64 ndarray, the common case, is read without calling numpy
 //! at all (numpy's round trip is a large share of a small world's call).
 
-use super::errors::to_py;
+use super::errors::{out_of_memory, to_py};
 use super::pool::{Pooled, BOOLS, FLOATS};
 use crate::error::InvalidArgument;
 use numpy::{
@@ -32,6 +32,16 @@ pub struct FloatArray {
 
 fn bad(py: Python<'_>, name: &str, reason: String) -> PyErr {
     to_py(py, &InvalidArgument::new(name, reason))
+}
+
+/// A pooled copy of `values`, or a `MemoryError` naming the argument.
+fn copy<T: Copy + 'static>(
+    pool: &'static super::pool::Pool<T>,
+    values: &[T],
+    name: &str,
+) -> PyResult<Pooled<T>> {
+    pool.try_copy_of(values)
+        .ok_or_else(|| out_of_memory(name, values.len(), std::mem::size_of::<T>()))
 }
 
 /// The `numpy` module, imported once (an import per call goes through
@@ -63,7 +73,7 @@ pub fn float_array(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<FloatArray> {
             let ro = f.readonly();
             if let Ok(values) = ro.as_slice() {
                 return Ok(FloatArray {
-                    data: FLOATS.copy_of(values),
+                    data: copy(&FLOATS, values, name)?,
                     shape: f.shape().to_vec(),
                 });
             }
@@ -83,13 +93,22 @@ pub fn float_array(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<FloatArray> {
         ));
     }
     let np = numpy_module(py)?;
-    let f = np.call_method1("ascontiguousarray", (&arr, "float64"))?;
+    // C order and aligned (a float64 view of a byte buffer at an odd offset
+    // is contiguous but misaligned): numpy copies whatever is not.
+    let f = np.call_method1("require", (&arr, "float64", ("C", "A")))?;
     let f = f
         .cast::<PyArrayDyn<f64>>()
         .map_err(|_| bad(py, name, "could not convert to float64".to_string()))?;
     let ro = f.readonly();
+    let values = ro.as_slice().map_err(|e| {
+        bad(
+            py,
+            name,
+            format!("could not be read as a C-ordered array: {e}"),
+        )
+    })?;
     Ok(FloatArray {
-        data: FLOATS.copy_of(ro.as_slice()?),
+        data: copy(&FLOATS, values, name)?,
         shape: arr.shape().to_vec(),
     })
 }
@@ -107,7 +126,14 @@ pub fn bool_array(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Pooled<bool>,
             .cast::<PyArrayDyn<bool>>()
             .map_err(|_| bad(py, name, "could not convert to bool".to_string()))?;
         let ro = b.readonly();
-        return Ok((BOOLS.copy_of(ro.as_slice()?), arr.shape().to_vec()));
+        let values = ro.as_slice().map_err(|e| {
+            bad(
+                py,
+                name,
+                format!("could not be read as a C-ordered array: {e}"),
+            )
+        })?;
+        return Ok((copy(&BOOLS, values, name)?, arr.shape().to_vec()));
     }
     if matches!(kind, b'i' | b'u') {
         let f = float_array(obj, name)?;
@@ -117,7 +143,9 @@ pub fn bool_array(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Pooled<bool>,
                     .at(crate::batch::unravel(i, &f.shape));
             return Err(to_py(py, &e));
         }
-        let mut b = BOOLS.take(f.data.len());
+        let mut b = BOOLS
+            .try_take(f.data.len())
+            .ok_or_else(|| out_of_memory(name, f.data.len(), 1))?;
         b.extend(f.data.iter().map(|&x| x == 1.0));
         return Ok((b, f.shape));
     }
@@ -152,15 +180,34 @@ pub fn scalar(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
     Ok(a.data[0])
 }
 
-/// A non-negative integer count argument.
+/// A non-negative integer count argument, at most `u32::MAX`; the error
+/// prints the caller's value as Python does (an integer exactly).
 pub fn count(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<usize> {
-    let x = scalar(obj, name)?;
-    if !(x >= 0.0 && x.fract() == 0.0 && x <= u32::MAX as f64) {
-        return Err(bad(
+    let fail = || {
+        let shown = obj
+            .str()
+            .map(|s| s.to_string())
+            .unwrap_or_else(|_| "?".to_string());
+        bad(
             obj.py(),
             name,
-            format!("must be an integer >= 0, got {x}"),
-        ));
+            format!("must be an integer in [0, {}], got {shown}", u32::MAX),
+        )
+    };
+    // Integers (Python's, numpy's) exactly, however large; others as a float.
+    let is_int = obj.is_instance_of::<PyInt>()
+        || (obj.hasattr("__index__").unwrap_or(false) && !obj.is_instance_of::<PyFloat>());
+    if is_int && !obj.is_instance_of::<pyo3::types::PyBool>() {
+        if let Ok(i) = obj.extract::<i128>() {
+            return u32::try_from(i).map(|k| k as usize).map_err(|_| fail());
+        }
+        if obj.call_method0("__index__").is_ok() {
+            return Err(fail());
+        }
+    }
+    let x = scalar(obj, name)?;
+    if !(x >= 0.0 && x.fract() == 0.0 && x <= u32::MAX as f64) {
+        return Err(fail());
     }
     Ok(x as usize)
 }
@@ -192,18 +239,25 @@ pub fn per_agent(
     batched: bool,
 ) -> PyResult<PerAgent> {
     let total = worlds * agents;
+    let fill = |x: f64| {
+        FLOATS
+            .try_filled(x, total)
+            .ok_or_else(|| out_of_memory(name, total, 8))
+    };
     if let Some(x) = plain_number(obj) {
         return Ok(PerAgent {
-            values: FLOATS.filled(x, total),
+            values: fill(x)?,
             ndim: 0,
         });
     }
     let a = float_array(obj, name)?;
     let ndim = a.shape.len();
     let values = match a.shape.as_slice() {
-        [] => FLOATS.filled(a.data[0], total),
+        [] => fill(a.data[0])?,
         [n] if *n == agents => {
-            let mut v = FLOATS.take(total);
+            let mut v = FLOATS
+                .try_take(total)
+                .ok_or_else(|| out_of_memory(name, total, 8))?;
             for _ in 0..worlds {
                 v.extend_from_slice(&a.data);
             }

@@ -5,10 +5,12 @@
 //!   bad element, or `None`).
 //! * A panic caught at the boundary → `iavoid.InternalError` (a
 //!   `RuntimeError` subclass), never an abort.
+//! * A buffer sized by the input that cannot be allocated → `MemoryError`
+//!   naming what it was for ([`out_of_memory`]), never an abort.
 
 use crate::error::InvalidArgument;
 use pyo3::create_exception;
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 
 create_exception!(
@@ -46,6 +48,32 @@ pub fn to_py(py: Python<'_>, e: &InvalidArgument) -> PyErr {
     err
 }
 
+/// A buffer sized by the caller's input that cannot be allocated: a
+/// `MemoryError` naming what it was for (never an abort).
+pub fn out_of_memory(what: &str, elements: usize, size: usize) -> PyErr {
+    let bytes = (elements as u128) * (size as u128);
+    PyMemoryError::new_err(format!(
+        "{what}: cannot allocate {elements} elements ({bytes} bytes)"
+    ))
+}
+
+/// `Vec::with_capacity(len)`, or a `MemoryError` naming `what` when it
+/// cannot be allocated.
+pub fn try_capacity<T>(what: &str, len: usize) -> PyResult<Vec<T>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(len)
+        .map_err(|_| out_of_memory(what, len, std::mem::size_of::<T>()))?;
+    Ok(v)
+}
+
+/// `vec![value; len]`, or a `MemoryError` naming `what` when it cannot be
+/// allocated.
+pub fn try_vec<T: Clone>(what: &str, value: T, len: usize) -> PyResult<Vec<T>> {
+    let mut v = try_capacity(what, len)?;
+    v.resize(len, value);
+    Ok(v)
+}
+
 /// Run `f`, turning a panic into `InternalError` with its message
 /// ([`crate::error::catch_panic`], tested there).
 pub fn catch_panic<T>(
@@ -53,4 +81,11 @@ pub fn catch_panic<T>(
     f: impl FnOnce() -> T + std::panic::UnwindSafe,
 ) -> PyResult<T> {
     crate::error::catch_panic(context, f).map_err(InternalError::new_err)
+}
+
+/// The body of a Python entry point, with the GIL held: a panic anywhere in
+/// it (argument conversion included) becomes `InternalError`, never pyo3's
+/// `PanicException` (a `BaseException`).
+pub fn guard<T>(context: &str, f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+    catch_panic(context, std::panic::AssertUnwindSafe(f))?
 }

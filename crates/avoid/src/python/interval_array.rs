@@ -8,7 +8,7 @@
 //! other pair with NaN, `lo > hi`, `lo = +inf` or `hi = -inf` is rejected.
 
 use super::arrays::float_array;
-use super::errors::{catch_panic, to_py};
+use super::errors::{catch_panic, to_py, try_capacity, try_vec};
 use super::interval::PyInterval;
 use super::pool::{Pooled, FLOATS};
 use super::solvers::{out_array, result};
@@ -350,13 +350,13 @@ pub fn interval_binary<'py>(
     let mut shape = cast.shape.clone();
     shape.push(2);
     let out = out_array(py, out, &shape, &[(na, a), (nb, b)])?;
+    let mut o = try_vec("interval_binary result", 0.0, 2 * cast.len())?;
     let values = py
         .detach(|| {
-            catch_panic("interval_binary", || {
+            catch_panic("interval_binary", move || {
                 check(&x, na)?;
                 check(&y, nb)?;
                 let (u, v) = (&x.bounds[..], &y.bounds[..]);
-                let mut o = vec![0.0; 2 * cast.len()];
                 let (nu, nv) = (u.len() / 2, v.len() / 2);
                 if nu == cast.len() && nv == cast.len() {
                     // Same shapes, or a scalar operand: no index arithmetic.
@@ -383,7 +383,7 @@ pub fn interval_binary<'py>(
 }
 
 fn broadcast(py: Python<'_>, x: &Operand, y: &Operand, name: &str) -> PyResult<Broadcast> {
-    Broadcast::new(&x.shape, &y.shape).ok_or_else(|| {
+    let cast = Broadcast::new(&x.shape, &y.shape).ok_or_else(|| {
         to_py(
             py,
             &bad(
@@ -394,7 +394,22 @@ fn broadcast(py: Python<'_>, x: &Operand, y: &Operand, name: &str) -> PyResult<B
                 ),
             ),
         )
-    })
+    })?;
+    // Two arrays numpy holds can broadcast to more elements than any memory.
+    let elements = cast.shape.iter().try_fold(1usize, |n, &m| n.checked_mul(m));
+    if elements.and_then(|n| n.checked_mul(32)).is_none() {
+        return Err(to_py(
+            py,
+            &bad(
+                name,
+                format!(
+                    "shapes {:?} and {:?} broadcast to {:?}: too many elements",
+                    x.shape, y.shape, cast.shape
+                ),
+            ),
+        ));
+    }
+    Ok(cast)
 }
 
 /// `_native.interval_vector(op, a, b=None, out=None)`: `norm` of the vectors
@@ -440,23 +455,26 @@ pub fn interval_vector<'py>(
         inputs.push(("b", b));
     }
     let out = out_array(py, out, &shape, &inputs)?;
+    // Both operands expanded to the broadcast shape, then reduced.
+    let mut ue = try_capacity("interval_vector a", cast.len())?;
+    let mut ve = try_capacity(
+        "interval_vector b",
+        if y.is_some() { cast.len() } else { 0 },
+    )?;
+    let mut o = try_capacity("interval_vector result", 2 * cast.len() / d)?;
     let values = py
         .detach(|| {
-            catch_panic("interval_vector", || {
+            catch_panic("interval_vector", move || {
                 check(&x, "a")?;
                 if let Some(y) = &y {
                     check(y, "b")?;
                 }
-                // Both operands expanded to the broadcast shape, then reduced.
-                let mut ue = Vec::with_capacity(cast.len());
-                let mut ve = Vec::with_capacity(if y.is_some() { cast.len() } else { 0 });
                 cast.for_each(|i, j| {
                     ue.push(at(&x.bounds, i));
                     if let Some(y) = &y {
                         ve.push(at(&y.bounds, j));
                     }
                 });
-                let mut o = Vec::with_capacity(2 * cast.len() / d);
                 reduce(&ue, y.as_ref().map(|_| ve.as_slice()), d, &mut o);
                 Ok::<_, InvalidArgument>(o)
             })

@@ -43,6 +43,35 @@ impl<T: Copy + 'static> Pool<T> {
     /// An empty buffer with room for at least `len` elements: the smallest
     /// idle one that fits, else the largest idle one (grown), else a new one.
     pub fn take(&'static self, len: usize) -> Pooled<T> {
+        let mut p = self.pick(len);
+        p.buf.reserve(len);
+        p
+    }
+
+    /// [`Pool::take`], or `None` when the memory cannot be allocated (sizes
+    /// that come from the caller's input: never an abort).
+    pub fn try_take(&'static self, len: usize) -> Option<Pooled<T>> {
+        let mut p = self.pick(len);
+        p.buf.try_reserve(len).ok()?;
+        Some(p)
+    }
+
+    /// [`Pool::copy_of`], or `None` when the memory cannot be allocated.
+    pub fn try_copy_of(&'static self, values: &[T]) -> Option<Pooled<T>> {
+        let mut p = self.try_take(values.len())?;
+        p.buf.extend_from_slice(values);
+        Some(p)
+    }
+
+    /// A pooled buffer of `len` copies of `value`, or `None` when the memory
+    /// cannot be allocated.
+    pub fn try_filled(&'static self, value: T, len: usize) -> Option<Pooled<T>> {
+        let mut p = self.try_take(len)?;
+        p.buf.resize(len, value);
+        Some(p)
+    }
+
+    fn pick(&'static self, len: usize) -> Pooled<T> {
         let mut idle = self.lock();
         let fits = idle
             .iter()
@@ -59,7 +88,6 @@ impl<T: Copy + 'static> Pool<T> {
         let mut buf = pick.map_or_else(Vec::new, |i| idle.swap_remove(i));
         drop(idle);
         buf.clear();
-        buf.reserve(len);
         Pooled {
             buf,
             pool: Some(self),
@@ -70,13 +98,6 @@ impl<T: Copy + 'static> Pool<T> {
     pub fn copy_of(&'static self, values: &[T]) -> Pooled<T> {
         let mut p = self.take(values.len());
         p.buf.extend_from_slice(values);
-        p
-    }
-
-    /// A pooled buffer of `len` copies of `value`.
-    pub fn filled(&'static self, value: T, len: usize) -> Pooled<T> {
-        let mut p = self.take(len);
-        p.buf.resize(len, value);
         p
     }
 
@@ -155,17 +176,25 @@ mod tests {
         let ptr = a.as_ptr();
         drop(a);
         assert_eq!(TEST.idle(), 1);
-        let b = TEST.filled(7, 2);
+        let b = TEST.try_filled(7, 2).unwrap();
         assert_eq!(&b[..], &[7, 7]);
         assert_eq!(b.as_ptr(), ptr, "the idle buffer is reused");
         assert_eq!(TEST.idle(), 0, "a buffer in use is not idle");
     }
 
     #[test]
+    fn impossible_sizes_are_none_not_an_abort() {
+        static HUGE: Pool<u64> = Pool::new();
+        assert!(HUGE.try_take(usize::MAX / 8).is_none());
+        assert!(HUGE.try_filled(0, usize::MAX / 16).is_none());
+        assert_eq!(&HUGE.try_copy_of(&[4, 5]).unwrap()[..], &[4, 5]);
+    }
+
+    #[test]
     fn retention_is_bounded() {
         static BOUNDED: Pool<u16> = Pool::new();
         let many: Vec<_> = (0..MAX_BUFFERS + 5)
-            .map(|i| BOUNDED.filled(0, i + 1))
+            .map(|i| BOUNDED.try_filled(0, i + 1).unwrap())
             .collect();
         drop(many);
         assert_eq!(BOUNDED.idle(), MAX_BUFFERS);

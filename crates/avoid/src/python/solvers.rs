@@ -7,7 +7,7 @@
 use super::arrays::{
     bool_array, caller_index, count, expect_shape, float_array, per_agent, scalar, FloatArray,
 };
-use super::errors::{catch_panic, to_py};
+use super::errors::{catch_panic, guard, to_py, try_vec};
 use super::pool::Pooled;
 use crate::batch::{self, DecisionBatch, Dims, ObservationBuffers, WorldBatch};
 use crate::error::InvalidArgument;
@@ -98,6 +98,12 @@ pub(super) fn out_array<'py>(
     }
     if arr.try_readwrite().is_err() {
         return Err(bad("must be writeable, got a read-only array".to_string()));
+    }
+    // Checked now, not when the result is written after the compute.
+    if arr.try_readonly().is_ok_and(|r| r.as_slice().is_err()) {
+        return Err(bad(
+            "must be aligned for float64 (numpy.empty gives such an array)".to_string(),
+        ));
     }
     let (lo, hi) = byte_bounds(arr.as_untyped());
     for (name, input) in inputs {
@@ -216,7 +222,8 @@ pub(crate) fn obstacles(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyRes
         return Err(not_a_sequence());
     }
     let list = obj.cast::<PySequence>().map_err(|_| not_a_sequence())?;
-    let mut polygons = Vec::with_capacity(list.len().unwrap_or(0));
+    // Not pre-sized from `len()`: a sequence may claim any length.
+    let mut polygons = Vec::new();
     let mut bodies: Vec<Vec<[f64; 3]>> = Vec::new();
     for (p, poly) in list.try_iter()?.enumerate() {
         let a = float_array(&poly?, "obstacles")?;
@@ -301,12 +308,8 @@ fn check_dim(py: Python<'_>, name: &str, d: usize) -> PyResult<()> {
     }
 }
 
-/// `_native.neighbors(positions, neighbor_dist, max_neighbors, mask=None)`;
-/// `mask` (the shape of `positions` without its last axis, bool): only the
-/// agents it marks true are listed.
-#[pyfunction]
-#[pyo3(signature = (positions, neighbor_dist, max_neighbors, mask=None))]
-pub fn neighbors<'py>(
+/// The body of [`neighbors`].
+fn neighbors_impl<'py>(
     py: Python<'py>,
     positions: &Bound<'py, PyAny>,
     neighbor_dist: &Bound<'py, PyAny>,
@@ -343,17 +346,9 @@ pub fn neighbors<'py>(
     array(py, table, &shape)
 }
 
-/// `_native.avoid_world(method, positions, velocities, pref_velocities, radius,
-/// max_speed, neighbor_dist, max_neighbors, dt, time_horizon, time_horizon_obst,
-/// obstacles, params, with_info=True, out=None)` → `(v_new, info)`; `info` is
-/// empty without `with_info` (callers that drop it skip building three
-/// arrays); with `out`, `v_new` is written there and `out` itself returned.
-#[pyfunction]
-#[pyo3(signature = (method, positions, velocities, pref_velocities, radius, max_speed,
-    neighbor_dist, max_neighbors, dt, time_horizon=None, time_horizon_obst=None,
-    obstacles=None, params=None, with_info=true, out=None))]
+/// The body of [`avoid_world`].
 #[allow(clippy::too_many_arguments)]
-pub fn avoid_world<'py>(
+fn avoid_world_impl<'py>(
     py: Python<'py>,
     method: &str,
     positions: &Bound<'py, PyAny>,
@@ -611,15 +606,9 @@ impl Observed {
     }
 }
 
-/// `_native.avoid(method, velocity, pref_velocity, rel_position, rel_velocity,
-/// neighbor_radius, mask, radius, max_speed, dt, position, obstacles, params,
-/// out=None)`; with `out`, `v_new` is written there and `out` itself returned.
-#[pyfunction]
-#[pyo3(signature = (method, velocity, pref_velocity, rel_position, rel_velocity,
-    neighbor_radius, mask, radius, max_speed, dt, position=None, obstacles=None, params=None,
-    out=None))]
+/// The body of [`avoid`].
 #[allow(clippy::too_many_arguments)]
-pub fn avoid<'py>(
+fn avoid_impl<'py>(
     py: Python<'py>,
     method: &str,
     velocity: &Bound<'py, PyAny>,
@@ -683,15 +672,17 @@ fn explanation_arrays<'py, const D: usize>(
     let k = o.dims().slots;
     let total = rows.len();
     let nan = f64::NAN;
-    let mut tau = vec![nan; total * k * 2];
-    let mut resolution = vec![nan; total * k * 2];
-    let mut miss = vec![nan; total * k * D * 2];
-    let mut region = vec![nan; total * k * D * 2];
-    let mut correction = vec![nan; total * k * D * 2];
-    let mut threat = vec![false; total * k];
-    let mut held = vec![false; total * k];
-    let mut skipped = vec![false; total * k];
-    let mut priority = vec![-1i64; total * k];
+    // Sized by the caller's K: a MemoryError, not an abort, when too large.
+    let slots = total.saturating_mul(k);
+    let mut tau = try_vec("ia_explain tau", nan, slots.saturating_mul(2))?;
+    let mut resolution = try_vec("ia_explain resolution", nan, slots.saturating_mul(2))?;
+    let mut miss = try_vec("ia_explain miss", nan, slots.saturating_mul(D * 2))?;
+    let mut region = try_vec("ia_explain region", nan, slots.saturating_mul(D * 2))?;
+    let mut correction = try_vec("ia_explain correction", nan, slots.saturating_mul(D * 2))?;
+    let mut threat = try_vec("ia_explain threat", false, slots)?;
+    let mut held = try_vec("ia_explain held", false, slots)?;
+    let mut skipped = try_vec("ia_explain skipped", false, slots)?;
+    let mut priority = try_vec("ia_explain priority", -1i64, slots)?;
     let mut final_region = vec![nan; total * D * 2];
     let mut feasible_region = vec![nan; total * D * 2];
     let mut selected = vec![nan; total * D];
@@ -753,12 +744,9 @@ fn explanation_arrays<'py, const D: usize>(
     Ok(d)
 }
 
-/// `_native.ia_explain(velocity, …, radius, max_speed, dt, params)` → dict.
-#[pyfunction]
-#[pyo3(signature = (velocity, pref_velocity, rel_position, rel_velocity, neighbor_radius,
-    mask, radius, max_speed, dt, params=None))]
+/// The body of [`ia_explain`].
 #[allow(clippy::too_many_arguments)]
-pub fn ia_explain<'py>(
+fn ia_explain_impl<'py>(
     py: Python<'py>,
     velocity: &Bound<'py, PyAny>,
     pref_velocity: &Bound<'py, PyAny>,
@@ -801,6 +789,157 @@ pub fn ia_explain<'py>(
         .map_err(|e| core_err(py, e, o.batched, o.per_agent()))?;
         explanation_arrays::<3>(py, &o, rows)
     }
+}
+
+// The entry points: any panic in a body (argument conversion included) is
+// `InternalError`, not pyo3's `PanicException`.
+
+/// `_native.neighbors(positions, neighbor_dist, max_neighbors, mask=None)`;
+/// `mask` (the shape of `positions` without its last axis, bool): only the
+/// agents it marks true are listed.
+#[pyfunction]
+#[pyo3(signature = (positions, neighbor_dist, max_neighbors, mask=None))]
+pub fn neighbors<'py>(
+    py: Python<'py>,
+    positions: &Bound<'py, PyAny>,
+    neighbor_dist: &Bound<'py, PyAny>,
+    max_neighbors: &Bound<'py, PyAny>,
+    mask: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    guard("neighbors", || {
+        neighbors_impl(py, positions, neighbor_dist, max_neighbors, mask)
+    })
+}
+
+/// `_native.avoid_world(method, positions, velocities, pref_velocities, radius,
+/// max_speed, neighbor_dist, max_neighbors, dt, time_horizon, time_horizon_obst,
+/// obstacles, params, with_info=True, out=None)` → `(v_new, info)`; `info` is
+/// empty without `with_info` (callers that drop it skip building three
+/// arrays); with `out`, `v_new` is written there and `out` itself returned.
+#[pyfunction]
+#[pyo3(signature = (method, positions, velocities, pref_velocities, radius, max_speed,
+    neighbor_dist, max_neighbors, dt, time_horizon=None, time_horizon_obst=None,
+    obstacles=None, params=None, with_info=true, out=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn avoid_world<'py>(
+    py: Python<'py>,
+    method: &str,
+    positions: &Bound<'py, PyAny>,
+    velocities: &Bound<'py, PyAny>,
+    pref_velocities: &Bound<'py, PyAny>,
+    radius: &Bound<'py, PyAny>,
+    max_speed: &Bound<'py, PyAny>,
+    neighbor_dist: &Bound<'py, PyAny>,
+    max_neighbors: &Bound<'py, PyAny>,
+    dt: &Bound<'py, PyAny>,
+    time_horizon: Option<&Bound<'py, PyAny>>,
+    time_horizon_obst: Option<&Bound<'py, PyAny>>,
+    obstacles: Option<&Bound<'py, PyAny>>,
+    params: Option<&Bound<'py, PyDict>>,
+    with_info: bool,
+    out: Option<&Bound<'py, PyAny>>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
+    guard("avoid_world", || {
+        avoid_world_impl(
+            py,
+            method,
+            positions,
+            velocities,
+            pref_velocities,
+            radius,
+            max_speed,
+            neighbor_dist,
+            max_neighbors,
+            dt,
+            time_horizon,
+            time_horizon_obst,
+            obstacles,
+            params,
+            with_info,
+            out,
+        )
+    })
+}
+
+/// `_native.avoid(method, velocity, pref_velocity, rel_position, rel_velocity,
+/// neighbor_radius, mask, radius, max_speed, dt, position, obstacles, params,
+/// out=None)`; with `out`, `v_new` is written there and `out` itself returned.
+#[pyfunction]
+#[pyo3(signature = (method, velocity, pref_velocity, rel_position, rel_velocity,
+    neighbor_radius, mask, radius, max_speed, dt, position=None, obstacles=None, params=None,
+    out=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn avoid<'py>(
+    py: Python<'py>,
+    method: &str,
+    velocity: &Bound<'py, PyAny>,
+    pref_velocity: &Bound<'py, PyAny>,
+    rel_position: &Bound<'py, PyAny>,
+    rel_velocity: &Bound<'py, PyAny>,
+    neighbor_radius: &Bound<'py, PyAny>,
+    mask: &Bound<'py, PyAny>,
+    radius: &Bound<'py, PyAny>,
+    max_speed: &Bound<'py, PyAny>,
+    dt: &Bound<'py, PyAny>,
+    position: Option<&Bound<'py, PyAny>>,
+    obstacles: Option<&Bound<'py, PyAny>>,
+    params: Option<&Bound<'py, PyDict>>,
+    out: Option<&Bound<'py, PyAny>>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
+    guard("avoid", || {
+        avoid_impl(
+            py,
+            method,
+            velocity,
+            pref_velocity,
+            rel_position,
+            rel_velocity,
+            neighbor_radius,
+            mask,
+            radius,
+            max_speed,
+            dt,
+            position,
+            obstacles,
+            params,
+            out,
+        )
+    })
+}
+
+/// `_native.ia_explain(velocity, …, radius, max_speed, dt, params)` → dict.
+#[pyfunction]
+#[pyo3(signature = (velocity, pref_velocity, rel_position, rel_velocity, neighbor_radius,
+    mask, radius, max_speed, dt, params=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn ia_explain<'py>(
+    py: Python<'py>,
+    velocity: &Bound<'py, PyAny>,
+    pref_velocity: &Bound<'py, PyAny>,
+    rel_position: &Bound<'py, PyAny>,
+    rel_velocity: &Bound<'py, PyAny>,
+    neighbor_radius: &Bound<'py, PyAny>,
+    mask: &Bound<'py, PyAny>,
+    radius: &Bound<'py, PyAny>,
+    max_speed: &Bound<'py, PyAny>,
+    dt: &Bound<'py, PyAny>,
+    params: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    guard("ia_explain", || {
+        ia_explain_impl(
+            py,
+            velocity,
+            pref_velocity,
+            rel_position,
+            rel_velocity,
+            neighbor_radius,
+            mask,
+            radius,
+            max_speed,
+            dt,
+            params,
+        )
+    })
 }
 
 /// Add the functions to the module.
