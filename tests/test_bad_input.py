@@ -1268,3 +1268,59 @@ def test_max_neighbors_accepts_numpy_and_python_integers_up_to_the_limit() -> No
     p = np.array([[0.0, 0.0], [1.0, 0.0]])
     for k in (np.uint8(3), np.int64(1), 1, np.array(2), 2.0):
         assert iavoid.neighbors(p, 5.0, k).shape == (2, int(k))
+
+
+@pytest.mark.parametrize(
+    "text, field",
+    [
+        # Values that loaded, then failed deep inside with internal array names.
+        (
+            edit("position = [-5.0, 0.0]", "position = [-1e308, 0.0]").replace(
+                "[[5.0, 0.0]]", "[[1e308, 0.0]]"
+            ),
+            "agents[0].position[0]",
+        ),
+        (
+            edit("waypoints = [[5.0, 0.0]]", "waypoints = [[1e301, 0.0]]"),
+            "agents[0].waypoints[0][0]",
+        ),
+        (edit("dt = 0.25", "dt = 1e308"), "dt"),
+        (edit("dt = 0.25", "dt = 5e299"), "dt"),  # dt x max_speed 4 is over the limit
+        (edit("radius = 0.5", "radius = 1e308"), "radius"),
+        (edit("neighbor_dist = 15.0", "neighbor_dist = 1e308"), "neighbor_dist"),
+        (
+            edit("tolerance = 1e-3", "tolerance = 1e-3\n[sensing.representative]\nrange = 1e308"),
+            "sensing.representative.range",
+        ),
+        (
+            edit("tolerance = 1e-3", "tolerance = 1e-3\n[perturbation]\nposition = 1e308"),
+            "perturbation.position",
+        ),
+    ],
+)
+def test_scenario_values_that_overflow_a_step_are_rejected_at_load(text: str, field: str) -> None:
+    with pytest.raises(scenarios.ScenarioError, match=r"at most 1e\+300") as info:
+        scenarios.loads(text, source="big.toml")
+    assert info.value.argument == field and "big.toml" in str(info.value)
+
+
+@pytest.mark.parametrize("method", ["vo", "vs", "orca", "ia"])
+def test_scenario_values_at_the_limit_simulate_finitely(method: str) -> None:
+    text = (
+        edit("position = [-5.0, 0.0]", "position = [-1e300, 0.0]")
+        .replace("[[5.0, 0.0]]", "[[1e300, 0.0]]", 1)
+        .replace("dt = 0.25", "dt = 2e299")
+    )
+    sc = scenarios.loads(text + "\n[sensing.representative]\nrange = 1e300\n", "limit.toml")
+    res = iavoid.run(sc, method, "representative", steps=3, seed=1)
+    assert all(np.isfinite(v).all() for k, v in res.metrics.items() if k == "waypoints")
+
+
+def test_deeply_nested_toml_is_a_scenario_error_naming_the_file(tmp_path: Any) -> None:
+    path = tmp_path / "deep.toml"
+    path.write_text("x = " + "[" * 1000 + "]" * 1000 + "\n")
+    with pytest.raises(scenarios.ScenarioError, match="deep.toml: <toml>: .*nested too deeply"):
+        scenarios.load(path)
+    path.write_bytes(b'name = "\xff"\n')
+    with pytest.raises(scenarios.ScenarioError, match="deep.toml: <file>: not UTF-8"):
+        scenarios.load(path)

@@ -253,6 +253,16 @@ def _is_number(x: Any) -> bool:
     return isinstance(x, (int, float)) and not isinstance(x, bool)
 
 
+#: The largest magnitude a scenario's coordinates, lengths, speeds, times and noise levels
+#: may have (and ``dt`` times the fastest speed): beyond it, the differences and products
+#: of a simulation step overflow to inf and NaN. Loading rejects larger values, naming them.
+MAX_MAGNITUDE = 1e300
+
+
+def _too_large(value: float) -> bool:
+    return abs(value) > MAX_MAGNITUDE
+
+
 def _check_scalar(key: str, value: Any, source: str = "") -> None:
     """Validate one scalar parameter; raise ScenarioError naming it."""
     if key in ("max_steps", "max_neighbors"):
@@ -273,6 +283,8 @@ def _check_scalar(key: str, value: Any, source: str = "") -> None:
         return
     if not math.isfinite(value):
         raise ScenarioError(key, f"must be finite, got {value!r}", source)
+    if _too_large(value):
+        raise ScenarioError(key, f"must be at most {MAX_MAGNITUDE:g}, got {value!r}", source)
     if key in ("dt", "neighbor_dist", "arrival_time") and not value > 0:
         raise ScenarioError(key, f"must be > 0, got {value!r}", source)
     if value < 0:
@@ -336,6 +348,10 @@ def _vector(value: Any, dim: int, path: str, src: str) -> List[float]:
     for i, x in enumerate(value):
         if not _is_number(x) or not math.isfinite(x):
             raise ScenarioError(f"{path}[{i}]", f"expected a finite number, got {x!r}", src)
+        if _too_large(float(x)):
+            raise ScenarioError(
+                f"{path}[{i}]", f"must be at most {MAX_MAGNITUDE:g} in magnitude, got {x!r}", src
+            )
     return [float(x) for x in value]
 
 
@@ -348,6 +364,8 @@ def _positive(value: Any, path: str, src: str, allow_zero: bool = False) -> floa
     ):
         bound = ">= 0" if allow_zero else "> 0"
         raise ScenarioError(path, f"must be a finite number {bound}, got {value!r}", src)
+    if _too_large(float(value)):
+        raise ScenarioError(path, f"must be at most {MAX_MAGNITUDE:g}, got {value!r}", src)
     return float(value)
 
 
@@ -504,6 +522,15 @@ def from_dict(data: Mapping[str, Any], source: str = "") -> Scenario:
         from_table(t, int(dim), f"obstacles[{i}]", src) for i, t in enumerate(raw_obstacles)
     )
 
+    dt = float(scalars.get("dt", Scenario.__dataclass_fields__["dt"].default))
+    fastest = max(max(per["max_speed"]), max(per["pref_speed"]))
+    if _too_large(dt * fastest):
+        raise ScenarioError(
+            "dt",
+            f"dt x the fastest speed must be at most {MAX_MAGNITUDE:g} "
+            f"(a step's displacement), got {dt!r} x {fastest!r}",
+            src,
+        )
     scenario = _assemble(
         name=name,
         description=str(data.get("description", "")),
@@ -574,7 +601,12 @@ def loads(text: str, source: str = "") -> Scenario:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError("<toml>", f"not valid TOML: {exc}", source) from None
-    return from_dict(data, source)
+    except RecursionError:
+        raise ScenarioError("<toml>", "not valid TOML: nested too deeply", source) from None
+    try:
+        return from_dict(data, source)
+    except RecursionError:  # pragma: no cover - parsed data is checked level by level
+        raise ScenarioError("<toml>", "nested too deeply", source) from None
 
 
 def load(path: Union[str, Path]) -> Scenario:
@@ -592,7 +624,11 @@ def load(path: Union[str, Path]) -> Scenario:
     >>> os.unlink(f.name)
     """
     p = Path(path)
-    return loads(p.read_text(encoding="utf-8"), source=str(p))
+    try:
+        text = p.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError("<file>", f"not UTF-8 text: {exc}", str(p)) from None
+    return loads(text, source=str(p))
 
 
 # ---------------------------------------------------------------------------------------
