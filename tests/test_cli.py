@@ -145,3 +145,41 @@ def test_python_dash_m() -> None:
         [sys.executable, "-m", "iavoid", "scenarios"], capture_output=True, text=True, check=True
     )
     assert "direct2d" in out.stdout
+
+
+# --- issue 18: outputs checked before any work -------------------------------------------
+
+
+def _no_simulation(monkeypatch: pytest.MonkeyPatch) -> None:
+    def boom(*a: Any, **k: Any) -> None:
+        raise AssertionError("the simulation ran before the outputs were checked")
+
+    monkeypatch.setattr(iavoid, "run", boom)
+
+
+@pytest.mark.parametrize(
+    "flags, message",
+    [
+        (["--plot", "{d}/x.png", "--csv", "{d}/x.png"], "--csv and --plot name the same file"),
+        (["--csv", "{d}/no/such/dir/x.csv"], "--csv {d}/no/such/dir/x.csv: no folder"),
+        (["--plot", "{d}/no/x.png"], "--plot {d}/no/x.png: no folder"),
+        (["--csv", "{d}"], "is a folder, not a file"),
+        (["--plot", "{d}/x.nope"], "unknown figure format '.nope'"),
+        (["--animate", "{d}/a.gif", "--plot", "{d}/a.gif"], "--animate and --plot name the same"),
+    ],
+)
+def test_run_outputs_are_checked_before_the_simulation(
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+    flags: List[str],
+    message: str,
+) -> None:
+    pytest.importorskip("matplotlib")
+    _no_simulation(monkeypatch)
+    args = ["run", "direct2d", "--method", "orca", *[f.format(d=tmp_path) for f in flags]]
+    with pytest.raises(SystemExit) as e:
+        main(args)
+    assert e.value.code == 2
+    assert message.format(d=tmp_path) in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []

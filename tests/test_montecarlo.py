@@ -574,3 +574,26 @@ def test_unreachable_scheduler_fails_before_anything_is_written(tmp_path: Path) 
     with dask.config.set({"distributed.comm.timeouts.connect": "2s"}), pytest.raises(OSError):
         _mc(tmp_path / "x", scheduler="tcp://127.0.0.1:1")
     assert not (tmp_path / "x").exists()
+
+
+@needs_run
+def test_cli_scenario_paths_with_commas_and_spaces_are_one_scenario(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from iavoid import scenarios
+    from iavoid.cli import main
+
+    text = (Path(scenarios.__file__).parent / "four_agent.toml").read_text()
+    monkeypatch.chdir(tmp_path)
+    for name in ("my,scen.toml", " lead.toml"):
+        (tmp_path / name).write_text(text)
+        args = ["mc", name, "--methods", "vo", "--sensing", "ideal", "--runs", "2"]
+        assert main([*args, "--steps", "5", "--out", "o", "--quiet"]) == 0, name
+        assert set(mc.load(tmp_path / "o")["scenario"]) == {name}
+        assert main(["run", name, "--method", "vo", "--steps", "5"]) == 0
+    capsys.readouterr()
+    # A comma-separated list of names still splits.
+    assert [c.scenario for c in mc.cells_of("four_agent, direct2d", "vo", "ideal")] == [
+        "four_agent",
+        "direct2d",
+    ]

@@ -13,8 +13,10 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import time
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any, Dict, List, Optional
 
 import numpy as np
@@ -140,6 +142,40 @@ def _sensing(scenario: _scenarios.Scenario, args: argparse.Namespace) -> Any:
     return model.replace(**changes)
 
 
+def check_outputs(outputs: Dict[str, Optional[str]], formats: Sequence[str] = ()) -> None:
+    """Output files, checked before any work: each names a file (not a folder) in an
+    existing, writable folder, no two the same file; ``formats`` are the file suffixes
+    the ``--plot`` writer accepts (none: not checked).
+
+    >>> check_outputs({"--plot": "x.png", "--csv": "./x.png"})
+    Traceback (most recent call last):
+    ...
+    ValueError: --csv and --plot name the same file x.png
+    """
+    seen: Dict[str, str] = {}
+    for flag, name in outputs.items():
+        if name is None:
+            continue
+        path = Path(name)
+        if path.is_dir():
+            raise ValueError(f"{flag} {name}: is a folder, not a file")
+        folder = path.parent if str(path.parent) else Path(".")
+        if not folder.is_dir():
+            raise ValueError(f"{flag} {name}: no folder {folder}")
+        if not os.access(folder, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
+            raise ValueError(f"{flag} {name}: not writable")
+        if flag == "--plot" and formats and path.suffix.lower().lstrip(".") not in formats:
+            raise ValueError(
+                f"--plot {name}: unknown figure format {path.suffix!r} "
+                f"(known: {', '.join('.' + f for f in sorted(formats))})"
+            )
+        key = os.path.normcase(os.path.realpath(path))
+        if key in seen:
+            first, second = sorted((seen[key], flag))
+            raise ValueError(f"{first} and {second} name the same file {name}")
+        seen[key] = flag
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     # Everything that can be checked is checked before the simulation runs.
     if args.plot is not None and args.runs >= 1 and not 0 <= args.plot_run < args.runs:
@@ -150,6 +186,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
         raise ValueError(f"--animate must name a .gif or .mp4 file, got {args.animate}")
     if args.csv is not None:
         _montecarlo.require("pandas", "sim")
+    formats: Sequence[str] = ()
+    if args.plot is not None:
+        from matplotlib.figure import Figure
+
+        formats = list(Figure().canvas.get_supported_filetypes())
+    check_outputs({"--plot": args.plot, "--animate": args.animate, "--csv": args.csv}, formats)
     scenario = _scenarios.get(args.scenario)
     params: Dict[str, Any] = {}
     guidance = args.guidance

@@ -341,10 +341,16 @@ class Plan:
         return out
 
 
-def _as_list(value: Union[str, Sequence[str]]) -> List[str]:
+def _as_list(value: Union[str, Sequence[str]], keep_files: bool = False) -> List[str]:
+    """Names from a name, a comma-separated string or a sequence of them; with
+    ``keep_files`` an item naming an existing file is one name, as written (a path may
+    hold commas or spaces, as ``iavoid run`` accepts)."""
     items = [value] if isinstance(value, str) else list(value)
     out: List[str] = []
     for item in items:
+        if keep_files and (isinstance(item, Path) or Path(str(item)).is_file()):
+            out.append(str(item))
+            continue
         out.extend(s.strip() for s in str(item).split(",") if s.strip())
     if not out:
         raise ValueError("an empty list")
@@ -364,7 +370,7 @@ def cells_of(
     """
     return [
         Cell(s, m, g)
-        for s in _as_list(scenarios)
+        for s in _as_list(scenarios, keep_files=True)
         for m in _as_list(methods)
         for g in _as_list(sensing)
     ]
