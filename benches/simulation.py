@@ -24,8 +24,8 @@ Times are wall clock (``time.perf_counter``), or with ``--clock cpu`` the proces
 time (``time.process_time``: on one thread the same as wall clock on an idle machine,
 and far less disturbed on a shared one; not meaningful for several threads).  The
 simulation cases also print the share of their time spent in the solver call itself
-(``solver`` x: the solver's time over the peer's), which bounds what the Python layer
-can reach.
+(``solver`` x: the solver's time over the peer's; wall clock only), which bounds what
+the Python layer can reach.
 
 Usage: RAYON_NUM_THREADS=1 python benches/simulation.py [--steps 200] [--rounds 3]
        [--crowd 100000] [--scale 1000,10000,100000] [--only circle,crowd,scale]
@@ -122,9 +122,12 @@ def report(
 ) -> None:
     ratio = t_sim / t_peer
     verdict = "ok" if ratio <= target else "over"
+    # The solver's share is timed by the simulation's wall clock: shown against a
+    # wall-clock peer only.
+    share = f"; solver {solver / t_peer:.2f}x" if clock is time.perf_counter else ""
     print(
         f"{case:28s} peer {peer} {t_peer * 1e3:9.1f} ms  simulation {t_sim * 1e3:9.1f} ms  "
-        f"ratio {ratio:6.2f}x  (target <= {target:g}x: {verdict}; solver {solver / t_peer:.2f}x)",
+        f"ratio {ratio:6.2f}x  (target <= {target:g}x: {verdict}{share})",
         flush=True,
     )
 
