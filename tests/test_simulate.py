@@ -480,3 +480,36 @@ def test_simulated_kinematics_never_exceed_speed_or_turn_limits(
         pitch = np.abs(np.diff(h[..., 1], axis=1))
         limit = turn_rate * sc.dt * (1 + 1e-9) + 1e-12
         assert np.all(turn <= limit) and np.all(pitch <= limit)
+
+
+@pytest.mark.parametrize(
+    "scenario, method, sensing",
+    [
+        ("ten_agent", "ia", "representative"),
+        ("ten_agent", "orca", "ideal"),  # hidden idle agents: the observation path
+        ("four_agent", "vs", "representative"),
+        ("three_agent3d", "vo", "representative"),
+    ],
+)
+def test_idle_agents_skipped_change_nothing(
+    monkeypatch: pytest.MonkeyPatch, scenario: str, method: str, sensing: str
+) -> None:
+    """Idle agents left out of the observations and decisions: the same bits as when
+    they observe and decide (and are frozen after), differenced velocities too."""
+    model = get(scenario).sensor(sensing)
+    if sensing != "ideal":
+        model = model.replace(velocity_model="differenced")
+
+    def go() -> simulate.Result:
+        return run(scenario, method, sensing=model, seed=9, runs=3, steps=120)
+
+    skipped = go()
+    monkeypatch.setattr(simulate, "_SKIP_IDLE", False)
+    everyone = go()
+    assert skipped.trajectories is not None and everyone.trajectories is not None
+    assert skipped.done is not None and skipped.done[:, -1].any()  # some agents went idle
+    assert np.array_equal(skipped.trajectories, everyone.trajectories)
+    assert np.array_equal(skipped.velocities, everyone.velocities)
+    for key in METRICS:
+        if not key.startswith("solver_ms"):
+            np.testing.assert_array_equal(skipped.metrics[key], everyone.metrics[key], err_msg=key)

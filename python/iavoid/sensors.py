@@ -48,7 +48,7 @@ import dataclasses
 import math
 import numbers
 from dataclasses import dataclass
-from typing import Literal, Optional, Tuple
+from typing import Literal, Optional, Tuple, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -281,11 +281,12 @@ def _observe_reference_code(
     radii: FloatArray,
     neighbor_idx: IntArray,
     z_v: FloatArray,
-    observers: slice = slice(None),
+    own_p: FloatArray,
+    own_v: FloatArray,
+    world: IntArray,
 ) -> Observation:
     """:func:`observe` under the ``"reference_code"`` noise model (see :class:`SensorModel`)."""
     dim = positions.shape[-1]
-    own_p, own_v = positions[:, observers], velocities[:, observers]
     u = 0.5 * (1.0 + _erf(z_v / math.sqrt(2.0)))  # U[0, 1) from the standard normal
     offset = model.sigma_velocity * u
     if dim == 2:
@@ -295,11 +296,11 @@ def _observe_reference_code(
         offset = offset[..., :1] * h + offset[..., 1:] * left
     v_read = own_v + offset
     half = model.confidence * model.sigma_velocity
-    apart = own_p.shape[1] < positions.shape[1]
-    p_j, v_j, r_j = _gather_states(positions, velocities, radii, neighbor_idx, apart)
+    apart = own_p.size < positions.size
+    p_j, v_j, r_j = _gather_states(positions, velocities, radii, neighbor_idx, world, apart)
     mask = neighbor_idx >= 0
-    rel_p = np.where(mask[..., None], p_j - own_p[:, :, None, :], 0.0)
-    rel_v = np.where(mask[..., None], v_j - own_v[:, :, None, :], 0.0)
+    rel_p = np.where(mask[..., None], p_j - own_p[..., None, :], 0.0)
+    rel_v = np.where(mask[..., None], v_j - own_v[..., None, :], 0.0)
     r_j = np.where(mask, r_j, 0.0)
     return Observation(
         velocity=np.stack([v_read - half, v_read + half], axis=-1),
@@ -375,29 +376,23 @@ def _half_width(confidence: float, sigma: float) -> float:
     return float(_iv.mul(confidence, sigma)[1])
 
 
-def _gather(values: FloatArray, idx: IntArray) -> FloatArray:
-    """values (B, N, ...) gathered at neighbour indices idx (B, N, K) -> (B, N, K, ...)."""
-    b = np.arange(values.shape[0])[:, None, None]
-    return values[b, np.where(idx < 0, 0, idx)]
-
-
 def _gather_states(
     positions: FloatArray,
     velocities: FloatArray,
     radii: FloatArray,
     idx: IntArray,
+    world: IntArray,
     apart: bool,
 ) -> Tuple[FloatArray, FloatArray, FloatArray]:
-    """Positions (B, M, K, D), velocities and radii (B, M, K) of the agents ``idx``
-    (B, M, K) lists (slot -1: agent 0's, to be masked): one gather of the three side by
-    side, or (``apart``, when few agents observe: the table would cost more than the
-    gathers) three."""
+    """Positions (..., K, D), velocities and radii (..., K) of the agents ``idx`` (..., K)
+    lists in the worlds ``world`` (broadcast against ``idx``; slot -1: agent 0's, to be
+    masked): one gather of the three side by side, or (``apart``, when few agents
+    observe: the table would cost more than the gathers) three."""
     dim = positions.shape[-1]
+    j = np.where(idx < 0, 0, idx)
     if apart:
-        b = np.arange(positions.shape[0])[:, None, None]
-        j = np.where(idx < 0, 0, idx)
-        return positions[b, j], velocities[b, j], radii[b, j]
-    seen = _gather(np.concatenate([positions, velocities, radii[..., None]], axis=-1), idx)
+        return positions[world, j], velocities[world, j], radii[world, j]
+    seen = np.concatenate([positions, velocities, radii[..., None]], axis=-1)[world, j]
     return seen[..., :dim], seen[..., dim : 2 * dim], seen[..., 2 * dim]
 
 
@@ -412,7 +407,7 @@ def observe(
     dt: float,
     max_speed: FloatArray,
     memory: Optional[SensorMemory] = None,
-    observers: slice = slice(None),
+    observers: Union[slice, Tuple[IntArray, IntArray]] = slice(None),
 ) -> Observation:
     """Every agent's observation of itself and of the neighbours listed in ``neighbor_idx``.
 
@@ -426,30 +421,38 @@ def observe(
         dt: the step, for the ``"differenced"`` model.
         max_speed: (B, N) observers' top speeds (first-sighting box of ``"differenced"``).
         memory: the previous step's :class:`SensorMemory` (``"differenced"``), or None.
-        observers: the observing agents, a slice of the N (default: all). ``neighbor_idx``,
-            ``noise``, ``max_speed``, ``memory`` and the result are then theirs alone
-            (M rows for N); each agent's observation is the same as in a call for all.
+        observers: the observing agents: a slice of the N (default: all), or a pair of
+            index arrays ``(worlds, agents)`` of P observers. ``neighbor_idx``, ``noise``,
+            ``max_speed``, ``memory`` and the result are then theirs alone, with leading
+            axes (B, M) for a slice of M agents, (P,) for a pair; each agent's observation
+            is the same as in a call for all.
 
     Returns:
         The :class:`Observation`; its ``memory`` is to be passed to the next call.
     """
     bsz, n, dim = positions.shape
-    own_p, own_v = positions[:, observers], velocities[:, observers]
-    m_rows = own_p.shape[1]
-    k = neighbor_idx.shape[2]
+    if isinstance(observers, tuple):
+        worlds, agents = (np.asarray(x, dtype=np.int64) for x in observers)
+        own_p, own_v = positions[worlds, agents], velocities[worlds, agents]
+        world = worlds[:, None]
+    else:
+        own_p, own_v = positions[:, observers], velocities[:, observers]
+        world = np.arange(bsz)[:, None, None]
+    lead = own_p.shape[:-1]
+    k = neighbor_idx.shape[-1]
     layout = noise_layout(dim, k)
-    if noise.shape != (bsz, m_rows, layout["total"].stop):
+    if noise.shape != lead + (layout["total"].stop,):
         raise ValueError(
-            f"noise must have shape {(bsz, m_rows, layout['total'].stop)}, got {noise.shape}"
+            f"noise must have shape {lead + (layout['total'].stop,)}, got {noise.shape}"
         )
     conf = model.confidence
     radii = np.broadcast_to(np.asarray(radii, dtype=np.float64), (bsz, n))
-    max_speed = np.broadcast_to(np.asarray(max_speed, dtype=np.float64), (bsz, m_rows))
+    max_speed = np.broadcast_to(np.asarray(max_speed, dtype=np.float64), lead)
     mask = neighbor_idx >= 0
     if model.noise_model == "reference_code":
         z_own = noise[..., layout["own_velocity"]]
         return _observe_reference_code(
-            model, positions, velocities, radii, neighbor_idx, z_own, observers
+            model, positions, velocities, radii, neighbor_idx, z_own, own_p, own_v, world
         )
 
     # Own state.
@@ -460,11 +463,12 @@ def observe(
     velocity = reading_box(v_read, _half_width(conf, model.sigma_velocity))
 
     # Neighbours: true relative geometry.
-    p_j, v_j, r_j = _gather_states(positions, velocities, radii, neighbor_idx, m_rows < n)
-    rel_p = p_j - own_p[:, :, None, :]
-    rel_v = v_j - own_v[:, :, None, :]
+    apart = own_p.size < positions.size
+    p_j, v_j, r_j = _gather_states(positions, velocities, radii, neighbor_idx, world, apart)
+    rel_p = p_j - own_p[..., None, :]
+    rel_v = v_j - own_v[..., None, :]
     per_slot = dim + (4 if dim == 3 else 3)
-    z_n = noise[..., layout["neighbors"]].reshape(bsz, m_rows, k, per_slot)
+    z_n = noise[..., layout["neighbors"]].reshape(lead + (k, per_slot))
     z_range, z_bearing = z_n[..., 0], z_n[..., 1]
     if dim == 3:
         z_elev, z_width, z_vel = z_n[..., 2], z_n[..., 3], z_n[..., 4:]
@@ -524,15 +528,15 @@ def _differenced(
     max_speed: FloatArray,
 ) -> FloatArray:
     """``([p]_k - [p]_{k-1}) / dt`` per neighbour, the feasible box on first sighting."""
-    bound = 2.0 * max_speed[:, :, None, None]  # (B, N, 1, 1)
+    bound = 2.0 * max_speed[..., None, None]  # (..., 1, 1)
     feasible = np.stack(np.broadcast_arrays(-bound, bound), axis=-1)  # (B, N, 1, 1, 2)
     feasible = np.broadcast_to(feasible, box.shape)
     if memory is None:
         return np.array(feasible)
     # Match each current slot to the slot of the same neighbour last step (K x K).
-    same = (ids[:, :, :, None] == memory.ids[:, :, None, :]) & (ids[:, :, :, None] >= 0)
+    same = (ids[..., :, None] == memory.ids[..., None, :]) & (ids[..., :, None] >= 0)
     seen = same.any(axis=-1)
     prev_slot = np.argmax(same, axis=-1)  # (B, N, K)
-    prev = np.take_along_axis(memory.box, prev_slot[..., None, None], axis=2)
+    prev = np.take_along_axis(memory.box, prev_slot[..., None, None], axis=-3)
     diff = _iv.div(_iv.sub(box, prev), dt)
     return np.where(seen[..., None, None], diff, feasible)

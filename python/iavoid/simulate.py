@@ -69,6 +69,8 @@ _NOISE_MAX_CHUNK = 64
 _BLOCK_ROWS = 8192
 #: ... but never fewer agents than this per block (many runs of a few agents: one call).
 _MIN_BLOCK = 1024
+#: Idle agents neither observe nor decide (False: they do, and are frozen after).
+_SKIP_IDLE = True
 
 
 def _native_solver(method: str) -> Solver:
@@ -605,6 +607,7 @@ class Simulation:
         idle = sub.done if sc.idle_at_goal else self._no_idle[rows]
         hide = ignore_idle and sc.idle_at_goal and bool(idle.any())
         goal = _agents.current_waypoint(wps, sub.waypoint_index, self._counts)
+        decided = a.size * n  # agents in the solver calls
         if self._world is not None and not hide:
             # Ideal sensing: the observations are the true state, so the native world
             # step (neighbour search and decisions in one call) decides exactly as the
@@ -631,9 +634,23 @@ class Simulation:
             if memory is not None and step > 1:
                 previous = memory if whole else _sensors.SensorMemory(memory.ids[a], memory.box[a])
             # Native solvers decide per agent: many agents observe and decide a block at
-            # a time, so the (.., K, D, 2) observation arrays stay a block's size.
+            # a time, so the (.., K, D, 2) observation arrays stay a block's size; and
+            # idle agents (frozen, whatever they would decide) neither observe nor decide.
             block = self._block if isinstance(self._method, str) else n
+            live = (
+                _SKIP_IDLE
+                and isinstance(self._method, str)
+                and sc.idle_at_goal
+                and bool(idle.any())
+            )
+            if live:
+                v_cmd, info, elapsed, decided = self._decide_live(
+                    sub, goal, idle, idx, zn, previous, radius, vmax, a
+                )
+                block = n  # (nothing left to do below)
             parts = [slice(s, min(s + block, n)) for s in range(0, n, block)] or [slice(None)]
+            if live:
+                parts = []
             v_all: Optional[FloatArray] = np.empty((a.size, n, dim)) if len(parts) > 1 else None
             infos: List[Mapping[str, Any]] = []
             elapsed = 0.0
@@ -689,20 +706,21 @@ class Simulation:
                 else:
                     v_all[:, part] = v_part
                 infos.append(info)
-            assert v_all is not None
-            v_cmd = v_all
-            info = (
-                infos[0]
-                if len(infos) == 1
-                else {key: np.concatenate([i[key] for i in infos], axis=1) for key in infos[0]}
-            )
+            if not live:
+                assert v_all is not None
+                v_cmd = v_all
+                info = (
+                    infos[0]
+                    if len(infos) == 1
+                    else {key: np.concatenate([i[key] for i in infos], axis=1) for key in infos[0]}
+                )
         v_cmd = np.asarray(v_cmd, dtype=np.float64)
         if v_cmd.shape != (a.size, n, dim) or not np.all(np.isfinite(v_cmd)):
             raise RuntimeError(
                 f"solver {method_name!r} returned velocities of shape {v_cmd.shape} "
                 f"(expected {(a.size, n, dim)}) or non-finite values"
             )
-        acc.record_solver(elapsed / (a.size * n), runs, dict(info), ~idle)
+        acc.record_solver(elapsed / max(decided, 1), runs, dict(info), ~idle)
         before = sub
         sub = _agents.step(
             sub, v_cmd, max_speed=vmax, turn_rate=sc.turn_rate, dt=sc.dt, frozen=idle
@@ -747,6 +765,87 @@ class Simulation:
         if self._t >= self.limit:
             self._over = True
         return True
+
+    def _decide_live(
+        self,
+        sub: _agents.AgentState,
+        goal: FloatArray,
+        idle: BoolArray,
+        idx: IntArray,
+        zn: FloatArray,
+        previous: Optional[_sensors.SensorMemory],
+        radius: FloatArray,
+        vmax: FloatArray,
+        a: IntArray,
+    ) -> Tuple[FloatArray, Dict[str, Any], float, int]:
+        """Observations and decisions of the agents not idle alone (P of them, a block
+        of observer rows at a time, in one flat batch): ``(v_cmd, info, seconds, P)``
+        with zero commands and diagnostics for the idle ones. Each agent's observation
+        and decision is the one the whole batch would give it (idle agents are frozen,
+        and their sensor memory is never read again: an idle agent stays idle)."""
+        sc, memory = self._sc, self._memory
+        worlds, agents = np.nonzero(~idle)
+        total = worlds.size
+        block = max(_BLOCK_ROWS, _MIN_BLOCK)
+        v_cmd = np.zeros(sub.position.shape)
+        info: Dict[str, Any] = {}
+        elapsed = 0.0
+        vpref, reach = self._vpref[a], self._reach[a]
+        for start in range(0, total, block):
+            w, g = worlds[start : start + block], agents[start : start + block]
+            ob = _sensors.observe(
+                self._model,
+                sub.position,
+                sub.velocity,
+                radius,
+                idx[w, g],
+                zn[w, g],
+                dt=sc.dt,
+                max_speed=vmax[w, g],
+                memory=None
+                if previous is None
+                else _sensors.SensorMemory(previous.ids[w, g], previous.box[w, g]),
+                observers=(w, g),
+            )
+            if memory is not None and ob.memory is not None:
+                memory.ids[a[w], g] = ob.memory.ids
+                memory.box[a[w], g] = ob.memory.box
+            pref = self._preferred(
+                sub.yaw[w, g],
+                sub.pitch[w, g],
+                goal[w, g],
+                ob.position_estimate,
+                vpref[w, g],
+                reach[w, g],
+                idle[w, g],
+            )
+            obs = {
+                "velocity": ob.velocity[None],
+                "pref_velocity": pref[None],
+                "rel_position": ob.rel_position[None],
+                "rel_velocity": ob.rel_velocity[None],
+                "neighbor_radius": ob.neighbor_radius[None],
+                "mask": ob.mask[None],
+            }
+            if self._obstacle_args:
+                obs["position"] = ob.position_estimate[None]
+            t0 = time.perf_counter()
+            v_part, part_info = self._solver(
+                obs,
+                radius=radius[w, g][None],
+                max_speed=vmax[w, g][None],
+                dt=sc.dt,
+                **self._solver_params,
+                **self._obstacle_args,
+            )
+            elapsed += time.perf_counter() - t0
+            v_cmd[w, g] = np.asarray(v_part)[0]
+            for key, values in part_info.items():
+                values = np.asarray(values)
+                if key not in info:
+                    info[key] = np.zeros(idle.shape, dtype=values.dtype)
+                info[key][w, g] = values[0]
+        return v_cmd, info, elapsed, total
 
     def _preferred(
         self,
