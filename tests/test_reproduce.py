@@ -366,6 +366,9 @@ def test_scalability_section_shows_the_thesis_points(small_report: Path) -> None
 
 def test_thesis_ia_rows_use_the_thesis_parameters() -> None:
     assert reproduce.cell_options("orca") == {}
+    from iavoid import presets
+
+    assert reproduce.IA_PARAMS == ("thesis" if "thesis" in presets.PRESETS else None)
     if reproduce.IA_PARAMS is None:
         assert reproduce.cell_options("ia") == {}
     else:

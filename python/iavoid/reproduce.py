@@ -30,6 +30,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 from iavoid import causes, verdicts
 from iavoid import montecarlo as mc
+from iavoid import presets as _presets
 from iavoid import simulate as _simulate
 from iavoid.montecarlo import Cell
 
@@ -47,9 +48,11 @@ OUR_COLUMNS = (
 #: The collision boundary r_i + r_j of every thesis scenario (r = 0.5 m), for the figures.
 COLLISION_DISTANCE = 1.0
 
-#: The IA parameters of the thesis's IA rows (tables and sweeps): None runs iavoid's IA
-#: defaults; a preset name of ``iavoid.presets`` (e.g. ``"thesis"``) runs that preset.
-IA_PARAMS: Optional[str] = None
+#: The IA parameters of the thesis's IA rows (tables and sweeps): the ``"thesis"`` preset
+#: of :mod:`iavoid.presets` (the thesis's method as printed) where the package has it,
+#: else None (iavoid's IA defaults). Verdicts apply to these rows only; the
+#: :data:`DEFAULT_IA_LABEL` rows run ``params=None``.
+IA_PARAMS: Optional[str] = "thesis" if "thesis" in _presets.PRESETS else None
 
 
 #: The label of the extra rows and curves run with iavoid's default IA (``params=None``):
