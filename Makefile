@@ -60,7 +60,7 @@ wheel-test: wheel
 	IAVOID_WHEEL="$$(ls $(WHEELS)/iavoid-*.whl)" IAVOID_SDIST="$$(ls $(WHEELS)/iavoid-*.tar.gz)" \
 		$(PY) -m pytest -q tests/test_wheel.py
 
-test: lint rust-test py-test wheel-test docs
+test: lint rust-test py-test docs wheel-test
 
 # The documentation site, into target/site: its figures and tables come from running
 # the code (docs/hooks/generate.py); --strict fails on any warning or broken link.
