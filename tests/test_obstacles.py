@@ -187,9 +187,10 @@ def test_toml_obstacles_load_and_bad_ones_name_their_field() -> None:
 # ---- simulation --------------------------------------------------------------------
 
 
-def test_only_orca_takes_obstacles_for_now() -> None:
-    with pytest.raises(iavoid.InvalidArgumentError, match="only ORCA"):
-        iavoid.run("doorway", "vo", "ideal", steps=1)
+@pytest.mark.parametrize("method", ["vs", "ia"])
+def test_methods_without_obstacle_avoidance_refuse_obstacles(method: str) -> None:
+    with pytest.raises(iavoid.InvalidArgumentError, match="avoid static obstacles"):
+        iavoid.run("doorway", method, "ideal", steps=1)
 
 
 def test_contacts_count_an_agent_driven_into_a_wall() -> None:
@@ -231,6 +232,39 @@ def test_orca_never_touches_an_obstacle_under_ideal_sensing(name: str, steps: in
     r = iavoid.run(name, "orca", "ideal", seed=3, runs=2, steps=steps, record=False)
     assert r.metrics["obstacle_contacts"].tolist() == [0.0, 0.0]
     assert np.all(r.metrics["min_obstacle_distance"] >= -r.scenario.tolerance)
+
+
+@pytest.mark.parametrize("method", ["vo", "rvo", "hrvo"])
+@pytest.mark.parametrize("name", ["doorway", "corridor"])
+def test_vo_family_never_touches_a_wall_under_ideal_sensing(method: str, name: str) -> None:
+    r = iavoid.run(name, method, "ideal", seed=3, runs=2, steps=400, record=False)
+    assert r.metrics["obstacle_contacts"].tolist() == [0.0, 0.0]
+
+
+@pytest.mark.parametrize("name", ["window3d", "pillars3d"])
+def test_vo_never_touches_a_body_under_ideal_sensing(name: str) -> None:
+    r = iavoid.run(name, "vo", "ideal", seed=3, runs=2, steps=400, record=False)
+    assert r.metrics["obstacle_contacts"].tolist() == [0.0, 0.0]
+
+
+def test_vo_family_world_functions_take_obstacles() -> None:
+    wall = [np.array([[1.0, -2.0], [1.0, 2.0]])]
+    p = np.array([[0.0, 0.0]])
+    v = np.array([[1.0, 0.0]])
+    for f in (iavoid.vo, iavoid.rvo, iavoid.hrvo):
+        free = f(p, v, v, radius=0.5, max_speed=2.0, neighbor_dist=10.0, max_neighbors=5, dt=0.25)
+        walled = f(
+            p,
+            v,
+            v,
+            radius=0.5,
+            max_speed=2.0,
+            neighbor_dist=10.0,
+            max_neighbors=5,
+            dt=0.25,
+            obstacles=wall,
+        )
+        assert free.tolist() == [[1.0, 0.0]] and walled[0, 0] < 1.0
 
 
 def test_obstacle_scenarios_are_listed_with_their_source() -> None:

@@ -193,6 +193,7 @@ def _vo_family(method: str, doc: str) -> Any:
         time_horizon: Optional[float] = None,
         time_horizon_obst: Optional[float] = None,
         dt: float,
+        obstacles: Optional[Sequence[ArrayLike]] = None,
         out: Optional[np.ndarray] = None,
         **params: Param,
     ) -> np.ndarray:
@@ -208,7 +209,7 @@ def _vo_family(method: str, doc: str) -> Any:
             dt,
             time_horizon,
             time_horizon_obst,
-            None,
+            obstacles,
             params,
             with_info=False,
             out=out,
@@ -222,7 +223,10 @@ def _vo_family(method: str, doc: str) -> Any:
 
 _VO_DOC = """{title}: new velocities for every agent, same shape as ``positions``.
 
-Same arguments as :func:`orca` (``out`` included) but no obstacles; {dims}.
+Same arguments as :func:`orca` (``obstacles`` and ``out`` included); {dims}.
+A static obstacle is an untruncated velocity obstacle with apex 0 (one cone per
+polygon edge in 2D, a conservative circular cone per convex body in 3D) when it
+is nearer than 5 s at the speed limit (``OBSTACLE_HORIZON`` in the Rust crate).
 The time horizons and ``dt`` are passed on when the method has such
 parameters and ignored otherwise; further keyword arguments are the method's
 own parameters.

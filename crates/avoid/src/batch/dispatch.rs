@@ -65,7 +65,7 @@ impl Dispatch<2> for Dim {
         s: &mut Scratch<2>,
     ) -> Decision<2> {
         match solver {
-            Solver::Vo(p) => vo::vo2(agent, &s.points, p, &mut s.vo),
+            Solver::Vo(p) => vo::vo2_among(agent, &s.points, obstacles, p, &mut s.vo),
             Solver::Orca(p) => orca::orca2(agent, &s.points, obstacles, p, &mut s.orca),
             Solver::Vs(p) => vs::vs(agent, &s.points, p, &mut s.vs),
             Solver::Ia(p) => ia_on_points(agent, p, s),
@@ -94,7 +94,7 @@ impl Dispatch<3> for Dim {
         s: &mut Scratch<3>,
     ) -> Decision<3> {
         match solver {
-            Solver::Vo(p) => vo::vo3(agent, &s.points, p, &mut s.vo),
+            Solver::Vo(p) => vo::vo3_among(agent, &s.points, obstacles.bodies(), p, &mut s.vo),
             Solver::Orca(p) => {
                 orca::orca3_among(agent, &s.points, obstacles.bodies(), p, &mut s.orca)
             }

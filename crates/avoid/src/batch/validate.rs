@@ -28,17 +28,18 @@ pub(super) fn check_dims(dims: Dims) -> Result<(), InvalidArgument> {
 }
 
 /// Polygons belong to 2D batches, convex bodies to 3D ones, and only ORCA
-/// avoids static obstacles so far (the other methods refuse them rather than
-/// ignore them).
+/// and the VO family avoid static obstacles so far (VS and IA refuse them
+/// rather than ignore them).
 pub(super) fn obstacles_fit(
     solver: &Solver,
     obstacles: &Obstacles,
     dim: usize,
 ) -> Result<(), InvalidArgument> {
-    if !obstacles.is_empty() && !matches!(solver, Solver::Orca(_)) {
+    if !obstacles.is_empty() && !matches!(solver, Solver::Orca(_) | Solver::Vo(_)) {
         return Err(InvalidArgument::new(
             "obstacles",
-            "only ORCA avoids static obstacles so far; this method would ignore them",
+            "only ORCA, VO, RVO and HRVO avoid static obstacles so far; this method would \
+             ignore them",
         ));
     }
     if obstacles.has_polygons() && dim != 2 {

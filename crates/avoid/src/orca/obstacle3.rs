@@ -247,6 +247,12 @@ impl ConvexBody {
         &self.triangles
     }
 
+    /// True when the body is certainly at least `range` away from `p` (its
+    /// bounding sphere is): a cheap test before the exact distance.
+    pub(crate) fn beyond(&self, p: V3, range: f64) -> bool {
+        (self.centre - p).norm() - self.bound >= range
+    }
+
     /// The point of the body nearest to `p` and whether `p` is inside (then
     /// the point is `p` itself).
     pub fn nearest(&self, p: [f64; 3]) -> ([f64; 3], bool) {
@@ -431,7 +437,7 @@ impl Bodies {
         let range = time_horizon * max_speed + radius;
         let (inv_tau, inv_dt) = (1.0 / time_horizon, 1.0 / dt);
         for body in &self.bodies {
-            if (body.centre - position).norm() - body.bound >= range {
+            if body.beyond(position, range) {
                 continue;
             }
             let plane = body.plane(position, radius, inv_tau, inv_dt);

@@ -64,14 +64,17 @@ mod apex;
 mod candidates2;
 mod candidates3;
 mod cone;
+mod obstacle_cones;
 mod select;
 
 pub use apex::COINCIDENT_DISTANCE;
 pub use candidates3::RING;
 pub use cone::INSIDE_TOLERANCE;
+pub use obstacle_cones::OBSTACLE_HORIZON;
 
 use crate::agent::{Decision, PointAgent, PointNeighbor, Vector};
 use crate::error::InvalidArgument;
+use crate::orca::{Bodies, Obstacles};
 use crate::params::{ParamValue, Params};
 use apex::Base;
 use cone::Cone;
@@ -185,6 +188,8 @@ pub struct VoScratch {
     candidates2: Vec<Vector<2>>,
     cones3: Vec<Cone<3>>,
     candidates3: Vec<Vector<3>>,
+    edges: Vec<(f64, u32)>,
+    stack: Vec<(u32, bool)>,
 }
 
 /// VO / RVO / HRVO in 2D: the new velocity for `agent` given its neighbours.
@@ -221,6 +226,37 @@ pub fn vo2(
     params: &VoParams,
     scratch: &mut VoScratch,
 ) -> Decision<2> {
+    vo2_among(agent, neighbors, &Obstacles::empty(), params, scratch)
+}
+
+/// [`vo2`] among static polygon obstacles: one cone per edge in range that
+/// faces the agent, apex at the zero velocity for every kind (module
+/// `obstacle_cones`).
+///
+/// ```
+/// use iavoid::agent::{PointAgent, Vector};
+/// use iavoid::orca::Obstacles;
+/// use iavoid::vo::{vo2_among, VoParams, VoScratch};
+/// // A wall 3 m ahead across the path: the agent turns along it.
+/// let wall = Obstacles::new(&[vec![[3.0, -2.0], [3.0, 2.0]]]).unwrap();
+/// let agent = PointAgent::<2> {
+///     position: Vector::<2>::zeros(),
+///     velocity: Vector::<2>::new(1.0, 0.0),
+///     pref_velocity: Vector::<2>::new(1.0, 0.0),
+///     radius: 0.5,
+///     max_speed: 2.0,
+/// };
+/// let d = vo2_among(&agent, &[], &wall, &VoParams::default(), &mut VoScratch::default());
+/// assert_eq!((d.threats, d.region_empty), (1, false));
+/// assert!(d.velocity.y.abs() > 0.0);
+/// ```
+pub fn vo2_among(
+    agent: &PointAgent<2>,
+    neighbors: &[PointNeighbor<2>],
+    obstacles: &Obstacles,
+    params: &VoParams,
+    scratch: &mut VoScratch,
+) -> Decision<2> {
     let base = base(params.kind);
     let dt = usable_dt(params.dt);
     scratch.cones2.clear();
@@ -233,13 +269,29 @@ pub fn vo2(
         };
         scratch.cones2.push(c);
     }
-    solve(
+    let n_agent_cones = scratch.cones2.len();
+    obstacle_cones::push_edges(
+        agent,
+        obstacles,
+        dt,
+        &mut scratch.edges,
+        &mut scratch.stack,
+        &mut scratch.cones2,
+    );
+    let d = solve(
         &scratch.cones2,
         agent,
         params.fallback,
         &mut scratch.candidates2,
         candidates2::collect,
         |pref, c| -apex::det(pref, c),
+    );
+    obstacle_cones::keep_clear(
+        d,
+        &scratch.cones2,
+        n_agent_cones,
+        &scratch.candidates2,
+        &agent.pref_velocity,
     )
 }
 
@@ -277,6 +329,18 @@ pub fn vo3(
     params: &VoParams,
     scratch: &mut VoScratch,
 ) -> Decision<3> {
+    vo3_among(agent, neighbors, &Bodies::default(), params, scratch)
+}
+
+/// [`vo3`] among static convex bodies: one conservative circular cone per
+/// body in range, apex at the zero velocity (module `obstacle_cones`).
+pub fn vo3_among(
+    agent: &PointAgent<3>,
+    neighbors: &[PointNeighbor<3>],
+    bodies: &Bodies,
+    params: &VoParams,
+    scratch: &mut VoScratch,
+) -> Decision<3> {
     let base = base(params.kind);
     let dt = usable_dt(params.dt);
     scratch.cones3.clear();
@@ -285,13 +349,22 @@ pub fn vo3(
             .cones3
             .push(apex::cone(&agent.velocity, agent.radius, nb, base, dt));
     }
-    solve(
+    let n_agent_cones = scratch.cones3.len();
+    obstacle_cones::push_bodies(agent, bodies, dt, &mut scratch.cones3);
+    let d = solve(
         &scratch.cones3,
         agent,
         params.fallback,
         &mut scratch.candidates3,
         candidates3::collect,
         |pref, c| -(pref.x * c.y - pref.y * c.x),
+    );
+    obstacle_cones::keep_clear(
+        d,
+        &scratch.cones3,
+        n_agent_cones,
+        &scratch.candidates3,
+        &agent.pref_velocity,
     )
 }
 
