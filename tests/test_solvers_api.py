@@ -258,6 +258,59 @@ def test_unknown_method_and_parameter() -> None:
     assert e.value.argument == "horizon"
 
 
+_SQUARE = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+_TETRA = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+
+
+@pytest.mark.parametrize(
+    ("method", "dim", "obstacles"),
+    [
+        ("vs", 2, [_SQUARE]),  # VS does not avoid obstacles
+        ("ia", 3, [_TETRA]),  # nor does IA
+        ("orca", 3, [_SQUARE]),  # a polygon in 3D
+        ("vo", 2, [_TETRA]),  # a convex body in 2D
+        ("orca", 2, [[0.0, 1.0, 2.0]]),  # not (M, 2)
+        ("orca", 2, "square"),  # not a sequence
+    ],
+)
+def test_check_params_refuses_obstacles_as_a_solver_call_does(
+    method: str, dim: int, obstacles: Any
+) -> None:
+    """check_params raises for the obstacles a solver call refuses, with its message."""
+    with pytest.raises(iavoid.InvalidArgumentError) as checked:
+        iavoid.check_params(method, dim, obstacles=obstacles)
+    assert checked.value.argument == "obstacles"
+    n = 2
+    obs = iavoid.Observations.exact(
+        velocity=np.zeros((n, dim)),
+        pref_velocity=np.ones((n, dim)),
+        rel_position=np.zeros((n, 0, dim)),
+        rel_velocity=np.zeros((n, 0, dim)),
+        neighbor_radius=np.zeros((n, 0)),
+        mask=np.zeros((n, 0), dtype=bool),
+        position=np.zeros((n, dim)),
+    )
+    with pytest.raises(iavoid.InvalidArgumentError) as called:
+        iavoid.avoid(method, obs, radius=0.5, max_speed=1.0, dt=0.25, obstacles=obstacles)
+    assert str(checked.value) == str(called.value)
+
+
+@pytest.mark.parametrize(
+    ("method", "dim", "obstacles"),
+    [
+        ("orca", 2, [_SQUARE]),
+        ("hrvo", 2, [_SQUARE]),
+        ("orca", 3, [_TETRA]),
+        ("vo", 3, [_TETRA]),
+        ("ia", 2, []),
+    ],
+)
+def test_check_params_accepts_obstacles_a_solver_avoids(
+    method: str, dim: int, obstacles: Any
+) -> None:
+    iavoid.check_params(method, dim, {}, dt=0.25, obstacles=obstacles)
+
+
 def test_ia_explain_shapes() -> None:
     ex = iavoid.ia_explain(_obs(), radius=0.5, max_speed=1.0, dt=0.25)
     assert ex["tau"].shape == (1, 2, 1, 2)

@@ -25,9 +25,13 @@ def method_params(method: str) -> tuple[str, ...]:
     """The parameter names ``method`` accepts."""
 
 def check_params(
-    method: str, dim: int, params: Optional[dict[str, _Param]] = None, dt: Optional[float] = None
+    method: str,
+    dim: int,
+    params: Optional[dict[str, _Param]] = None,
+    dt: Optional[float] = None,
+    obstacles: Optional[Sequence[ArrayLike]] = None,
 ) -> None:
-    """Check a method's parameters as a solver call would, without solving."""
+    """Check a method's parameters and obstacles as a solver call would, without solving."""
 
 def neighbors(
     positions: ArrayLike,

@@ -67,12 +67,16 @@ def check_params(
     params: Optional[Mapping[str, Param]] = None,
     *,
     dt: Optional[float] = None,
+    obstacles: Optional[Sequence[ArrayLike]] = None,
 ) -> None:
     """Check ``method``'s parameters in dimension ``dim`` as a solver call would (names,
     types and ranges; ``dt`` is passed on to methods that have one), without solving.
+    ``obstacles`` (the solver's argument: ``(M, 2)`` polygons or ``(M, 3)`` convex-body
+    points) are checked too: their shapes, and that the method avoids them in ``dim``.
 
     Raises:
-        iavoid.InvalidArgumentError: naming the parameter (``.argument``).
+        iavoid.InvalidArgumentError: naming the parameter (``.argument``), or
+            ``obstacles``.
 
     >>> check_params("orca", 2, {"time_horizon": 5.0})
     >>> try:
@@ -80,8 +84,15 @@ def check_params(
     ... except ValueError as e:
     ...     print(e.argument)
     horizon
+    >>> square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+    >>> check_params("orca", 2, obstacles=[square])
+    >>> try:
+    ...     check_params("vs", 2, obstacles=[square])
+    ... except ValueError as e:
+    ...     print(e.argument)
+    obstacles
     """
-    _check_params(method, dim, dict(params or {}), dt)
+    _check_params(method, dim, dict(params or {}), dt, obstacles)
 
 
 def neighbors(

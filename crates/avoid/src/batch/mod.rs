@@ -29,6 +29,8 @@ pub use decisions::DecisionBatch;
 pub use inputs::{Dims, ObservationBatch, ObservationBuffers, WorldBatch};
 pub use neighbor_table::{neighbors, neighbors_masked};
 pub use observations::{avoid_observations, explain_observations};
+#[cfg(feature = "python")]
+pub(crate) use validate::obstacles_fit;
 pub use validate::unravel;
 pub use world::avoid_world;
 

@@ -30,7 +30,7 @@ pub(super) fn check_dims(dims: Dims) -> Result<(), InvalidArgument> {
 /// Polygons belong to 2D batches, convex bodies to 3D ones, and only ORCA
 /// and the VO family avoid static obstacles so far (VS and IA refuse them
 /// rather than ignore them).
-pub(super) fn obstacles_fit(
+pub(crate) fn obstacles_fit(
     solver: &Solver,
     obstacles: &Obstacles,
     dim: usize,
