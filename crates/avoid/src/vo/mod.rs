@@ -258,9 +258,11 @@ pub fn vo2_among(
     scratch: &mut VoScratch,
 ) -> Decision<2> {
     let base = base(params.kind);
-    let dt = usable_dt(params.dt);
+    let u = Units::of(agent, obstacles.is_empty());
+    let (agent, dt) = (&u.agent(agent), usable_dt(u.dt(params.dt)));
     scratch.cones2.clear();
     for nb in neighbors.iter().filter(|nb| is_finite(nb)) {
+        let nb = &u.neighbor(nb);
         let c = apex::cone(&agent.velocity, agent.radius, nb, base, dt);
         let c = if params.kind == ConeKind::Hrvo {
             apex::hrvo(&c, &agent.velocity, &(agent.velocity + nb.rel_velocity))
@@ -286,13 +288,13 @@ pub fn vo2_among(
         candidates2::collect,
         |pref, c| -apex::det(pref, c),
     );
-    obstacle_cones::keep_clear(
+    u.back(obstacle_cones::keep_clear(
         d,
         &scratch.cones2,
         n_agent_cones,
         &scratch.candidates2,
         &agent.pref_velocity,
-    )
+    ))
 }
 
 /// VO in 3D: the new velocity for `agent` given its neighbours.
@@ -342,9 +344,11 @@ pub fn vo3_among(
     scratch: &mut VoScratch,
 ) -> Decision<3> {
     let base = base(params.kind);
-    let dt = usable_dt(params.dt);
+    let u = Units::of(agent, bodies.is_empty());
+    let (agent, dt) = (&u.agent(agent), usable_dt(u.dt(params.dt)));
     scratch.cones3.clear();
     for nb in neighbors.iter().filter(|nb| is_finite(nb)) {
+        let nb = &u.neighbor(nb);
         scratch
             .cones3
             .push(apex::cone(&agent.velocity, agent.radius, nb, base, dt));
@@ -359,13 +363,92 @@ pub fn vo3_among(
         candidates3::collect,
         |pref, c| -(pref.x * c.y - pref.y * c.x),
     );
-    obstacle_cones::keep_clear(
+    u.back(obstacle_cones::keep_clear(
         d,
         &scratch.cones3,
         n_agent_cones,
         &scratch.candidates3,
         &agent.pref_velocity,
-    )
+    ))
+}
+
+/// Lengths and speeds of one agent's problem outside `2^±UNIT_WINDOW` of
+/// 1 m and 1 m/s are solved in units of its radius and speed limit (powers
+/// of two, so the change of units is exact): the fixed tolerances
+/// ([`INSIDE_TOLERANCE`]'s `1 +`, [`COINCIDENT_DISTANCE`], the tie window)
+/// are then relative to the problem's scale, and a world scaled by any factor
+/// gets the scaled velocities. Ordinary problems keep units of 1 (unchanged),
+/// and so do problems with static obstacles (not rescaled so far).
+const UNIT_WINDOW: i32 = 8;
+
+#[derive(Clone, Copy)]
+struct Units {
+    /// Metres per unit of length.
+    length: f64,
+    /// Metres per second per unit of speed.
+    speed: f64,
+}
+
+impl Units {
+    /// The units of `agent`'s problem; 1 with `scalable` false (static
+    /// obstacles are in metres, kept as they are).
+    fn of<const D: usize>(agent: &PointAgent<D>, scalable: bool) -> Units {
+        if !scalable {
+            return Units {
+                length: 1.0,
+                speed: 1.0,
+            };
+        }
+        Units {
+            length: unit(agent.radius),
+            speed: unit(agent.max_speed),
+        }
+    }
+
+    fn agent<const D: usize>(&self, a: &PointAgent<D>) -> PointAgent<D> {
+        let (l, v) = (1.0 / self.length, 1.0 / self.speed);
+        PointAgent {
+            position: a.position * l,
+            velocity: a.velocity * v,
+            pref_velocity: a.pref_velocity * v,
+            radius: a.radius * l,
+            max_speed: a.max_speed * v,
+        }
+    }
+
+    fn neighbor<const D: usize>(&self, nb: &PointNeighbor<D>) -> PointNeighbor<D> {
+        let (l, v) = (1.0 / self.length, 1.0 / self.speed);
+        PointNeighbor {
+            rel_position: nb.rel_position * l,
+            rel_velocity: nb.rel_velocity * v,
+            radius: nb.radius * l,
+        }
+    }
+
+    /// A time step in units of length / speed.
+    fn dt(&self, dt: f64) -> f64 {
+        dt * self.speed / self.length
+    }
+
+    fn back<const D: usize>(&self, mut d: Decision<D>) -> Decision<D> {
+        d.velocity *= self.speed;
+        d
+    }
+}
+
+/// The power of two nearest below `x` when `x` is outside `2^±UNIT_WINDOW`,
+/// else 1 (and 1 for a zero, negative or non-finite `x`).
+fn unit(x: f64) -> f64 {
+    if !(x.is_finite() && x > 0.0) {
+        return 1.0;
+    }
+    let e = x.log2().floor() as i32;
+    if (-UNIT_WINDOW..=UNIT_WINDOW).contains(&e) {
+        1.0
+    } else {
+        let e = e.clamp(-1022, 1022);
+        f64::from_bits(((e + 1023) as u64) << 52)
+    }
 }
 
 fn base(kind: ConeKind) -> Base {

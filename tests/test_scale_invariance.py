@@ -1,0 +1,56 @@
+"""Issue 18, item 6: the VO family is scale-invariant. A world whose lengths and speeds
+are all multiplied by one factor (time unchanged) gets the velocities multiplied by it:
+the solvers' tolerances are relative to the problem's scale, not absolute."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+
+import iavoid
+
+SCALES = [1e-150, 1e-30, 1e-9, 1.0, 1e9, 1e150]
+METHODS = {"vo": iavoid.vo, "rvo": iavoid.rvo, "hrvo": iavoid.hrvo, "orca": iavoid.orca}
+
+
+def _head_on(scale: float, steps: int, method: str) -> tuple[float, np.ndarray]:
+    """A head-on pair flown for ``steps`` steps: (minimum separation / combined radius,
+    the first step's new velocities / scale)."""
+    pos = np.array([[-5.0, 0.0], [5.0, 0.0]]) * scale
+    goal = -pos
+    vel = np.array([[2.0, 0.0], [-2.0, 0.0]]) * scale
+    kw: dict[str, Any] = dict(
+        radius=0.5 * scale,
+        max_speed=2.0 * scale,
+        neighbor_dist=15.0 * scale,
+        max_neighbors=1,
+        dt=0.25,
+    )
+    if method == "orca":
+        kw["time_horizon"] = 2.0
+    first = None
+    worst = np.inf
+    for _ in range(steps):
+        to_goal = goal - pos
+        dist = np.linalg.norm(to_goal / scale, axis=1, keepdims=True) * scale
+        pref = np.where(dist > 0, to_goal / np.where(dist > 0, dist, 1) * 2.0 * scale, 0.0)
+        vel = METHODS[method](pos, vel, pref, **kw)
+        if first is None:
+            first = vel / scale
+        pos = pos + vel * 0.25
+        worst = min(worst, float(np.linalg.norm((pos[0] - pos[1]) / scale)) / 1.0)
+    assert first is not None
+    return worst, first
+
+
+@pytest.mark.parametrize("method", list(METHODS))
+@pytest.mark.parametrize("scale", SCALES)
+def test_a_scaled_head_on_pair_avoids_as_at_unit_scale(method: str, scale: float) -> None:
+    ref_sep, ref_first = _head_on(1.0, 40, method)
+    sep, first = _head_on(scale, 40, method)
+    assert sep >= 0.99 * ref_sep and ref_sep > 0.95, (sep, ref_sep)
+    if method != "orca":  # ORCA's first step is checked by its own tests
+        np.testing.assert_allclose(first, ref_first, rtol=1e-9, atol=1e-12)
+        assert abs(first[0, 1]) > 0.1  # it turned: not the preferred velocity
