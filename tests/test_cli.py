@@ -183,3 +183,16 @@ def test_run_outputs_are_checked_before_the_simulation(
     assert e.value.code == 2
     assert message.format(d=tmp_path) in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("command", [["run", "direct2d"], ["mc", "direct2d", "--out", "{d}/o"]])
+def test_a_seed_out_of_range_is_a_clear_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], command: List[str]
+) -> None:
+    args = [c.format(d=tmp_path) for c in command] + ["--seed", str(2**63)]
+    with pytest.raises(SystemExit) as e:
+        main(args)
+    assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert "seed must be an integer in [0, 2**63), got 9223372036854775808" in err
+    assert "Traceback" not in err and not (tmp_path / "o").exists()

@@ -136,3 +136,27 @@ def test_obstacles_claiming_a_huge_length_are_not_presized(length: str) -> None:
         """
     )
     assert out.strip() == "obstacles [0]"
+
+
+def test_a_large_convex_obstacle_is_built_once_not_per_call() -> None:
+    import time
+
+    import numpy as np
+
+    import iavoid
+
+    t = np.linspace(0.0, 2.0 * np.pi, 600, endpoint=False)
+    poly = np.stack([np.cos(t), np.sin(t)], axis=1) * 3.0  # counter-clockwise, convex
+    p = np.array([[-10.0, 0.0], [10.0, 0.0]])
+    v = np.array([[1.0, 0.0], [-1.0, 0.0]])
+    kw = dict(radius=0.5, max_speed=2.0, neighbor_dist=5.0, max_neighbors=1)
+    kw.update(time_horizon=2.0, dt=0.25)
+    t0 = time.perf_counter()
+    first = iavoid.orca(p, v, v, obstacles=[poly], **kw)
+    built = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    for _ in range(5):
+        again = iavoid.orca(p, v, v, obstacles=[poly.copy()], **kw)
+    reused = (time.perf_counter() - t0) / 5
+    np.testing.assert_array_equal(first, again)
+    assert reused < built / 5, (built, reused)

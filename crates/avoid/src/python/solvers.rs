@@ -223,7 +223,7 @@ pub(crate) fn obstacles(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyRes
     }
     let list = obj.cast::<PySequence>().map_err(|_| not_a_sequence())?;
     // Not pre-sized from `len()`: a sequence may claim any length.
-    let mut polygons = Vec::new();
+    let mut polygons: Vec<Vec<[f64; 2]>> = Vec::new();
     let mut bodies: Vec<Vec<[f64; 3]>> = Vec::new();
     for (p, poly) in list.try_iter()?.enumerate() {
         let a = float_array(&poly?, "obstacles")?;
@@ -258,7 +258,24 @@ pub(crate) fn obstacles(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyRes
             .map(Obstacles::from_bodies)
             .map_err(|e| err(py, e));
     }
-    Obstacles::new(&polygons).map_err(|e| err(py, e))
+    // The build (RVO2's BSP tree, up to cubic in the vertex count for a
+    // convex polygon) is done once for a given set of polygons, not per
+    // call: the last one built is kept and reused when the vertices are
+    // bit for bit the same (a simulation passes the same obstacles each step).
+    type Built = Option<(Vec<Vec<[u64; 2]>>, Obstacles)>;
+    static LAST: std::sync::Mutex<Built> = std::sync::Mutex::new(None);
+    let key: Vec<Vec<[u64; 2]>> = polygons
+        .iter()
+        .map(|p| p.iter().map(|v| [v[0].to_bits(), v[1].to_bits()]).collect())
+        .collect();
+    if let Some((k, built)) = LAST.lock().unwrap_or_else(|e| e.into_inner()).as_ref() {
+        if *k == key {
+            return Ok(built.clone());
+        }
+    }
+    let built = compute(py, "obstacles", || Obstacles::new(&polygons))?.map_err(|e| err(py, e))?;
+    *LAST.lock().unwrap_or_else(|e| e.into_inner()) = Some((key, built.clone()));
+    Ok(built)
 }
 
 /// Run `f` without the GIL, turning a panic into `InternalError`.
