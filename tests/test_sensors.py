@@ -276,3 +276,55 @@ def test_noise_shape_checked() -> None:
             dt=0.25,
             max_speed=np.full((1, 2), 4.0),
         )
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("velocity_model", ["measured", "differenced"])
+@pytest.mark.parametrize("observers", ["all", "slice", "pairs"])
+def test_occupied_slots_alone_give_the_same_observation(
+    monkeypatch: pytest.MonkeyPatch, dim: int, velocity_model: str, observers: str
+) -> None:
+    """The boxes of a sparse neighbour table computed on its occupied slots alone
+    (gathered, then scattered into zeros) are the full computation's, bit for bit."""
+    rng = np.random.default_rng(7 + dim)
+    bsz, n, k = 3, 12, 5
+    model = (REPRESENTATIVE_2D if dim == 2 else REPRESENTATIVE_3D).replace(
+        velocity_model=velocity_model
+    )
+    pos = rng.uniform(-8, 8, (bsz, n, dim))
+    pos[0, 3] = pos[0, 4]  # coincident agents: a zero range
+    vel = rng.uniform(-2, 2, (bsz, n, dim))
+    radii = rng.uniform(0.2, 0.6, (bsz, n))
+    idx = rng.integers(0, n, (bsz, n, k))
+    idx[rng.random((bsz, n, k)) < 0.5] = -1  # about half the slots empty
+    vmax = np.full((bsz, n), 3.0)
+    pick: object = slice(None)
+    rows: object = (slice(None), slice(None))
+    if observers == "slice":
+        pick, rows = slice(2, 9), (slice(None), slice(2, 9))
+    elif observers == "pairs":
+        w, g = np.array([0, 2, 2, 1, 0]), np.array([3, 0, 11, 5, 4])
+        pick, rows = (w, g), (w, g)
+    z = rng.standard_normal(idx[rows].shape[:-1] + (noise_size(dim, k),))
+    memory = SensorMemory(
+        ids=idx[rows][..., ::-1].copy(), box=rng.uniform(-5, 5, idx[rows].shape + (dim, 2))
+    )
+    memory.box.sort(axis=-1)
+    out = {}
+    for name, threshold in (("full", 0.0), ("compact", 2.0)):
+        monkeypatch.setattr(sensors, "_COMPACT_BELOW", threshold)
+        out[name] = observe(
+            model,
+            pos,
+            vel,
+            radii,
+            idx[rows],
+            z,
+            dt=0.25,
+            max_speed=vmax[rows],
+            memory=memory,
+            observers=pick,  # type: ignore[arg-type]
+        )
+    for field in ("velocity", "rel_position", "rel_velocity", "neighbor_radius", "mask"):
+        a, b = getattr(out["full"], field), getattr(out["compact"], field)
+        assert a.shape == b.shape and a.tobytes() == b.tobytes(), field

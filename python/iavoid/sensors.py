@@ -462,19 +462,90 @@ def observe(
     v_read = own_v + model.sigma_velocity * z_v
     velocity = reading_box(v_read, _half_width(conf, model.sigma_velocity))
 
-    # Neighbours: true relative geometry.
-    apart = own_p.size < positions.size
-    p_j, v_j, r_j = _gather_states(positions, velocities, radii, neighbor_idx, world, apart)
-    rel_p = p_j - own_p[..., None, :]
-    rel_v = v_j - own_v[..., None, :]
+    # Neighbours: the boxes of the occupied slots alone when many are empty (each
+    # slot's box is computed by the same element-wise operations either way).
     per_slot = dim + (4 if dim == 3 else 3)
     z_n = noise[..., layout["neighbors"]].reshape(lead + (k, per_slot))
+    occupied = int(np.count_nonzero(mask))
+    compact = occupied < _COMPACT_BELOW * mask.size
+    rel_velocity: Optional[FloatArray]
+    if compact:
+        flat = np.flatnonzero(mask)
+        row = flat // k  # the observer of each occupied slot
+        j = neighbor_idx.reshape(-1)[flat]
+        w = np.broadcast_to(world, lead + (1,)).reshape(-1)[row]
+        o_p, o_v = own_p.reshape(-1, dim)[row], own_v.reshape(-1, dim)[row]
+        boxes = _neighbour_boxes(
+            model,
+            positions[w, j] - o_p,
+            velocities[w, j] - o_v,
+            radii[w, j],
+            z_n.reshape(-1, per_slot)[flat],
+        )
+        rel_position = _scatter(boxes[0], flat, lead + (k, dim, 2))
+        neighbor_radius = _scatter(boxes[1], flat, lead + (k, 2))
+        rel_velocity = None if boxes[2] is None else _scatter(boxes[2], flat, lead + (k, dim, 2))
+    else:
+        apart = own_p.size < positions.size
+        p_j, v_j, r_j = _gather_states(positions, velocities, radii, neighbor_idx, world, apart)
+        rel_position, neighbor_radius, rel_velocity = _neighbour_boxes(
+            model, p_j - own_p[..., None, :], v_j - own_v[..., None, :], r_j, z_n
+        )
+
+    new_memory: Optional[SensorMemory] = None
+    if rel_velocity is None:  # the "differenced" model
+        rel_velocity = _differenced(rel_position, neighbor_idx, memory, dt, max_speed)
+        new_memory = SensorMemory(ids=neighbor_idx.copy(), box=rel_position.copy())
+        if occupied < mask.size:
+            rel_velocity = np.where(mask[..., None, None], rel_velocity, 0.0)
+    elif occupied < mask.size and not compact:
+        rel_velocity = np.where(mask[..., None, None], rel_velocity, 0.0)
+
+    # Empty slots: zero (degenerate) boxes, never NaN (scattered boxes already are).
+    if occupied < mask.size and not compact:
+        rel_position = np.where(mask[..., None, None], rel_position, 0.0)
+        neighbor_radius = np.where(mask[..., None], neighbor_radius, 0.0)
+    return Observation(
+        velocity=velocity,
+        rel_position=rel_position,
+        rel_velocity=rel_velocity,
+        neighbor_radius=neighbor_radius,
+        mask=mask,
+        position_estimate=position_estimate,
+        memory=new_memory,
+    )
+
+
+#: Below this fraction of occupied neighbour slots, :func:`observe` computes the boxes
+#: of the occupied slots alone (a gather and a scatter instead of the empty slots' work).
+_COMPACT_BELOW = 0.6
+
+
+def _scatter(values: FloatArray, flat: IntArray, shape: Tuple[int, ...]) -> FloatArray:
+    """Zeros of ``shape`` with ``values`` (M, ...) at the flat slot indices ``flat`` (M,)."""
+    out = np.zeros(shape)
+    out.reshape((-1,) + values.shape[1:])[flat] = values
+    return out
+
+
+def _neighbour_boxes(
+    model: SensorModel,
+    rel_p: FloatArray,
+    rel_v: FloatArray,
+    r_j: FloatArray,
+    z_n: FloatArray,
+) -> Tuple[FloatArray, FloatArray, Optional[FloatArray]]:
+    """The relative-position (..., D, 2) and radius (..., 2) boxes of neighbour slots
+    from their true relative positions (..., D), velocities and radii (...) and their
+    deviates (..., per-slot layout of :func:`noise_layout`); and the measured relative
+    velocity box (None under the ``"differenced"`` model)."""
+    dim = rel_p.shape[-1]
+    conf = model.confidence
     z_range, z_bearing = z_n[..., 0], z_n[..., 1]
     if dim == 3:
         z_elev, z_width, z_vel = z_n[..., 2], z_n[..., 3], z_n[..., 4:]
     else:
         z_elev, z_width, z_vel = None, z_n[..., 2], z_n[..., 3:]
-
     if model.sigma_range == 0.0 and model.sigma_angle == 0.0:
         # Nothing uncertain about position and size: the truth, exactly.
         rel_position = np.stack([rel_p, rel_p], axis=-1)
@@ -494,30 +565,11 @@ def observe(
         rel_position = position_box(d, psi, theta)
         alpha = reading_box(m["width"] + model.sigma_angle * z_width, a_half)
         neighbor_radius = radius_box(d, alpha)
-
-    new_memory: Optional[SensorMemory] = None
+    rel_velocity = None
     if model.velocity_model == "measured":
         v_read_rel = rel_v + model.sigma_velocity * z_vel
         rel_velocity = reading_box(v_read_rel, _half_width(conf, model.sigma_velocity))
-    else:
-        rel_velocity = _differenced(rel_position, neighbor_idx, memory, dt, max_speed)
-        new_memory = SensorMemory(ids=neighbor_idx.copy(), box=rel_position.copy())
-
-    # Empty slots: zero (degenerate) boxes, never NaN.
-    if not mask.all():
-        m5 = mask[..., None, None]
-        rel_position = np.where(m5, rel_position, 0.0)
-        rel_velocity = np.where(m5, rel_velocity, 0.0)
-        neighbor_radius = np.where(mask[..., None], neighbor_radius, 0.0)
-    return Observation(
-        velocity=velocity,
-        rel_position=rel_position,
-        rel_velocity=rel_velocity,
-        neighbor_radius=neighbor_radius,
-        mask=mask,
-        position_estimate=position_estimate,
-        memory=new_memory,
-    )
+    return rel_position, neighbor_radius, rel_velocity
 
 
 def _differenced(
