@@ -71,6 +71,28 @@ def test_noise_chunk_size_does_not_change_numbers(monkeypatch: pytest.MonkeyPatc
     assert np.array_equal(ref.trajectories, other.trajectories)
 
 
+@pytest.mark.parametrize("chunk", [1, 3, 64])
+def test_noise_drawn_ahead_in_a_thread_gives_the_same_numbers(
+    monkeypatch: pytest.MonkeyPatch, chunk: int
+) -> None:
+    """Chunks drawn ahead by the background thread (runs finishing at different steps
+    in between) replay the numbers drawn in place, chunk by chunk."""
+    monkeypatch.setattr(simulate, "_NOISE_MAX_CHUNK", chunk)
+    results = []
+    for threads in ("1", "2"):
+        monkeypatch.setenv("RAYON_NUM_THREADS", threads)
+        sim = iavoid.Simulation("four_agent", "ia", "representative", seed=[4, 1, 7, 2])
+        assert sim._noise.prefetch == (threads == "2" and chunk > 1)
+        sim.step(sim.limit)
+        results.append(sim.result())
+    a, b = results
+    assert a.trajectories is not None and b.trajectories is not None
+    assert len(set(a.metrics["time_to_goal"].tolist())) > 1  # runs ended apart
+    assert a.trajectories.tobytes() == b.trajectories.tobytes()
+    assert a.velocities is not None and b.velocities is not None
+    assert a.velocities.tobytes() == b.velocities.tobytes()
+
+
 @pytest.mark.parametrize("name", ["four_agent", "three_agent3d"])
 def test_kinematic_limits_hold_along_trajectories(name: str) -> None:
     sc = get(name)

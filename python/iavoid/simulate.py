@@ -33,6 +33,7 @@ from __future__ import annotations
 import importlib
 import os
 import time
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
@@ -142,11 +143,51 @@ def _generators(
     return gens, np.array(seeds, dtype=np.int64)
 
 
+def _threads() -> int:
+    """The threads this process may use: ``RAYON_NUM_THREADS`` when set (as the
+    solvers' pool), else the CPUs it may run on."""
+    try:
+        n = int(os.environ.get("RAYON_NUM_THREADS", "0"))
+    except ValueError:
+        n = 0
+    if n > 0:
+        return n
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):  # pragma: no cover - non-Linux
+        return os.cpu_count() or 1
+
+
+#: The one background thread that draws sensor noise ahead (created on first use).
+_DRAWER: Optional[ThreadPoolExecutor] = None
+
+
+def _drawer() -> ThreadPoolExecutor:
+    global _DRAWER
+    if _DRAWER is None:
+        _DRAWER = ThreadPoolExecutor(max_workers=1, thread_name_prefix="iavoid-noise")
+    return _DRAWER
+
+
+def _forget_drawer() -> None:
+    """A forked child has no copy of the parent's thread: it starts its own."""
+    global _DRAWER
+    _DRAWER = None
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_drawer)
+
+
 class _NoiseStream:
     """Per-run standard normal deviates, drawn a chunk of steps at a time.
 
     Drawing (c1, ...) then (c2, ...) from a generator yields the same numbers as
-    (c1 + c2, ...), so the chunk size never changes a run's numbers.
+    (c1 + c2, ...), so the chunk size never changes a run's numbers.  With a second
+    thread to use and chunks of several steps, the next chunk is drawn by a background
+    thread while the current one is consumed (numpy releases the GIL while it
+    fills an array): each generator still draws its own numbers in order, so the
+    numbers are the same.
     """
 
     def __init__(self, gens: List[np.random.Generator], shape: Tuple[int, ...]) -> None:
@@ -154,23 +195,46 @@ class _NoiseStream:
         self.shape = shape
         per_step = len(gens) * int(np.prod(shape))
         self.chunk = int(max(1, min(_NOISE_MAX_CHUNK, _NOISE_BUDGET // max(per_step, 1))))
-        self.buffer = np.empty((0, len(gens)) + shape)
+        #: (B, chunk, ...) so that each run's block is contiguous (drawn in place).
+        self.buffer = np.empty((len(gens), 0) + shape)
+        self.spare: Optional[FloatArray] = None
+        self.ahead: Optional[Future[FloatArray]] = None
+        self.prefetch = self.chunk > 1 and _threads() > 1
         self.pos = 0
+
+    def _fill(self, buffer: FloatArray, runs: IntArray) -> FloatArray:
+        for r in runs:
+            self.gens[r].standard_normal(out=buffer[r])
+        return buffer
 
     def next(self, runs: IntArray) -> FloatArray:
         """The next step's deviates of the runs ``runs`` (A, ...).
 
         Runs only ever drop out (a finished run never resumes), so the runs asked for
         have all consumed the same number of steps and share one read position; a
-        refill draws for them alone.
+        refill draws for them alone (a chunk drawn ahead drew for the runs then going,
+        a superset: the numbers of runs that finished since are never read).
         """
-        if self.pos >= self.buffer.shape[0]:
-            if self.buffer.shape[0] == 0:
-                self.buffer = np.empty((self.chunk, len(self.gens)) + self.shape)
-            for r in runs:
-                self.buffer[:, r] = self.gens[r].standard_normal((self.chunk,) + self.shape)
+        if self.pos >= self.buffer.shape[1]:
+            if self.ahead is not None:
+                filled = self.ahead.result()
+                self.ahead = None
+                self.spare, self.buffer = (
+                    (self.buffer if self.buffer.shape[1] else None),
+                    filled,
+                )
+            else:
+                if self.buffer.shape[1] == 0:
+                    self.buffer = np.empty((len(self.gens), self.chunk) + self.shape)
+                self._fill(self.buffer, runs)
             self.pos = 0
-        out = self.buffer[self.pos, runs]
+            if self.prefetch:
+                spare = self.spare
+                if spare is None:
+                    spare = np.empty((len(self.gens), self.chunk) + self.shape)
+                self.spare = None
+                self.ahead = _drawer().submit(self._fill, spare, np.array(runs))
+        out = self.buffer[runs, self.pos]
         self.pos += 1
         return np.asarray(out)
 
