@@ -504,28 +504,10 @@ class Simulation:
             solver_params.update(params)
         obstacle_args = _contacts.solver_arguments(sc.obstacles)
         if isinstance(method, str):
-            # Bad solver parameters fail now, before any work.
-            _solvers.check_params(method_name, dim, solver_params, dt=sc.dt)
-            if obstacle_args:
-                # So do bad obstacles, or a method that does not avoid them: one
-                # empty batch (no agents) through the solver's validation.
-                empty: Dict[str, Any] = {
-                    "velocity": np.zeros((1, 0, dim, 2)),
-                    "pref_velocity": np.zeros((1, 0, dim)),
-                    "rel_position": np.zeros((1, 0, 0, dim, 2)),
-                    "rel_velocity": np.zeros((1, 0, 0, dim, 2)),
-                    "neighbor_radius": np.zeros((1, 0, 0, 2)),
-                    "mask": np.zeros((1, 0, 0), dtype=bool),
-                    "position": np.zeros((1, 0, dim)),
-                }
-                solver(
-                    empty,
-                    radius=sc.radius[:0][None],
-                    max_speed=sc.max_speed[:0][None],
-                    dt=sc.dt,
-                    **solver_params,
-                    **obstacle_args,
-                )
+            # Bad solver parameters or obstacles (or a method that does not avoid
+            # them) fail now, before any work, with the solver call's error.
+            obstacles = obstacle_args.get("obstacles")
+            _solvers.check_params(method_name, dim, solver_params, dt=sc.dt, obstacles=obstacles)
 
         # Initial conditions (perturbation drawn first from each run's generator).
         w = sc.waypoints.shape[1]
