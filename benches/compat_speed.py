@@ -13,7 +13,11 @@
    vector steps/s and agent-steps/s.
 
 Prints one ``ratio`` line per shim (shim agent-steps/s / pyrvo's).
+Times are wall clock, or with ``--clock cpu`` the process's CPU time (on a
+loaded machine the steadier figure; with several threads it sums them, so
+set RAYON_NUM_THREADS=1 to compare with single-threaded pyrvo).
 Usage: python benches/compat_speed.py [--steps 300] [--rounds 3] [--worlds 64]
+       [--clock wall|cpu]
 """
 
 from __future__ import annotations
@@ -25,6 +29,9 @@ from typing import Any, Callable
 import numpy as np
 
 N, DT = 250, 0.25
+
+#: The clock every case reads (``--clock``).
+clock: Callable[[], float] = time.perf_counter
 
 
 def goals_of(sim: Any, n: int) -> np.ndarray:
@@ -43,7 +50,7 @@ def per_agent(module: Any, steps: int) -> float:
     goals = goals_of(sim, N)
     gx, gy = goals[:, 0].tolist(), goals[:, 1].tolist()
     pos = [sim.get_agent_position(i) for i in range(N)]
-    t0 = time.perf_counter()
+    t0 = clock()
     for _ in range(steps):
         for i in range(N):
             p = pos[i]
@@ -54,7 +61,7 @@ def per_agent(module: Any, steps: int) -> float:
             sim.set_agent_pref_velocity(i, (dx, dy))
         sim.do_step()
         pos = [sim.get_agent_position(i) for i in range(N)]
-    return N * steps / (time.perf_counter() - t0)
+    return N * steps / (clock() - t0)
 
 
 def per_agent_rvo2(steps: int) -> float:
@@ -68,7 +75,7 @@ def per_agent_rvo2(steps: int) -> float:
         sim.addAgent(tuple(p))
     gx, gy = (-ring[:, 0]).tolist(), (-ring[:, 1]).tolist()
     pos = [sim.getAgentPosition(i) for i in range(N)]
-    t0 = time.perf_counter()
+    t0 = clock()
     for _ in range(steps):
         for i in range(N):
             x, y = pos[i]
@@ -79,7 +86,7 @@ def per_agent_rvo2(steps: int) -> float:
             sim.setAgentPrefVelocity(i, (dx, dy))
         sim.doStep()
         pos = [sim.getAgentPosition(i) for i in range(N)]
-    return N * steps / (time.perf_counter() - t0)
+    return N * steps / (clock() - t0)
 
 
 def batch(steps: int) -> float:
@@ -91,14 +98,14 @@ def batch(steps: int) -> float:
     sim.set_agent_defaults(15.0, 10, 10.0, 10.0, 1.5, 2.0)
     goals = goals_of(sim, N)
     pos = sim.positions
-    t0 = time.perf_counter()
+    t0 = clock()
     for _ in range(steps):
         g = goals - pos
         d = np.sqrt(np.einsum("ij,ij->i", g, g))[:, None]
         sim.set_agent_pref_velocities(np.where(d > 1.0, g / np.maximum(d, 1e-300), g))
         sim.do_step()
         pos = sim.positions
-    return N * steps / (time.perf_counter() - t0)
+    return N * steps / (clock() - t0)
 
 
 def vector_env(worlds: int, steps: int) -> tuple[float, float]:
@@ -108,10 +115,10 @@ def vector_env(worlds: int, steps: int) -> tuple[float, float]:
     env.reset(seed=0)
     env.action_space.seed(0)
     actions = [env.action_space.sample() for _ in range(steps)]
-    t0 = time.perf_counter()
+    t0 = clock()
     for a in actions:
         env.step(a)
-    rate = steps / (time.perf_counter() - t0)
+    rate = steps / (clock() - t0)
     return rate, rate * worlds * env.worlds.n
 
 
@@ -120,7 +127,10 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=300)
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--worlds", type=int, default=64)
+    ap.add_argument("--clock", choices=("wall", "cpu"), default="wall")
     args = ap.parse_args()
+    global clock
+    clock = time.process_time if args.clock == "cpu" else time.perf_counter
     import pyrvo
 
     import iavoid.compat.pyrvo as shim
@@ -135,7 +145,10 @@ def main() -> None:
     for _ in range(args.rounds):
         for name, fn in engines.items():
             best[name] = max(best[name], fn())
-    print(f"Circle {N} agents, {args.steps} steps, best of {args.rounds} rounds (agent-steps/s):")
+    print(
+        f"Circle {N} agents, {args.steps} steps, best of {args.rounds} rounds "
+        f"({args.clock} clock, agent-steps/s):"
+    )
     for name, rate in best.items():
         print(f"  {name:40s} {rate:12,.0f}")
     base = best["pyrvo 0.4.3 (per-agent calls)"]

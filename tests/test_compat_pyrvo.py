@@ -228,6 +228,59 @@ def test_batch_extras_and_defaults() -> None:
     assert sim.get_num_agents() == 0 and sim.get_global_time() == pytest.approx(0.1)
 
 
+def test_parameters_set_between_steps_agree_with_pyrvo() -> None:
+    """Per-agent parameters changed between steps (radius, speed, neighbour
+    range and count, horizons) take effect at the next step, in lockstep with
+    pyrvo; the queries about a step answer with the parameters it ran with,
+    whatever is set after it (the shim caches parameters between changes)."""
+    rng = np.random.default_rng(11)
+    theirs, goals = setup_circle(pyrvo, 40)
+    ours, _ = setup_circle(shim, 40)
+    for sim in (theirs, ours):
+        for i in range(40):  # a 30 m ring: the crowd meets within the run
+            sim.set_agent_position(i, tuple(0.15 * np.array(sim.get_agent_position(i).to_tuple())))
+    goals = 0.15 * goals
+    setters = [
+        ("set_agent_radius", lambda: float(rng.uniform(0.5, 2.0))),
+        ("set_agent_max_speed", lambda: float(rng.uniform(0.5, 3.0))),
+        ("set_agent_neighbor_dist", lambda: float(rng.uniform(2.0, 20.0))),
+        ("set_agent_max_neighbors", lambda: int(rng.integers(0, 12))),
+        ("set_agent_time_horizon", lambda: float(rng.uniform(1.0, 10.0))),
+    ]
+    over = changed = 0
+    for step in range(120):
+        if step % 10 == 5:
+            for name, draw in setters:
+                for i in rng.choice(40, 6, replace=False).tolist():
+                    x = draw()
+                    getattr(theirs, name)(i, x)
+                    getattr(ours, name)(i, x)
+                    changed += 1
+        p = pref(theirs, goals)
+        for i in range(40):
+            theirs.set_agent_pref_velocity(i, tuple(p[i]))
+            ours.set_agent_pref_velocity(i, [float(p[i, 0]), float(p[i, 1])])
+            ours.set_agent_position(i, theirs.get_agent_position(i).to_tuple())
+            ours.set_agent_velocity(i, theirs.get_agent_velocity(i).to_tuple())
+        theirs.do_step()
+        ours.do_step()
+        v_theirs = np.array([theirs.get_agent_velocity(i).to_tuple() for i in range(40)])
+        over += int((np.linalg.norm(ours.velocities - v_theirs, axis=1) > TOL).sum())
+        if step % 10 == 9:
+            counts = [theirs.get_agent_num_agent_neighbors(i) for i in range(40)]
+            for i in range(40):
+                theirs.set_agent_max_neighbors(i, 0)
+                ours.set_agent_max_neighbors(i, 0)
+            assert [ours.get_agent_num_agent_neighbors(i) for i in range(40)] == counts
+            assert [theirs.get_agent_num_agent_neighbors(i) for i in range(40)] == counts
+            assert sum(counts) > 0
+            for i in range(40):
+                theirs.set_agent_max_neighbors(i, 10)
+                ours.set_agent_max_neighbors(i, 10)
+    assert changed == 12 * 5 * 6
+    assert over <= 0.005 * 40 * 120
+
+
 @pytest.mark.parametrize(
     "call, argument",
     [
@@ -235,6 +288,10 @@ def test_batch_extras_and_defaults() -> None:
         (lambda s: s.set_agent_pref_velocity(-1, (0.0, 0.0)), "agent_no"),
         (lambda s: s.set_agent_pref_velocity(0, (1.0,)), "pref_velocity"),
         (lambda s: s.set_agent_position(0, (float("nan"), 0.0)), "position"),
+        (lambda s: s.set_agent_velocity(1, [0.0, float("inf")]), "velocity"),
+        (lambda s: s.set_agent_pref_velocity(1, [0.0, 1.0, 2.0]), "pref_velocity"),
+        (lambda s: s.set_agent_pref_velocity(2, (0.0, 1.0)), "agent_no"),
+        (lambda s: s.get_agent_velocity(np.int64(2)), "agent_no"),
         (lambda s: s.add_agent((1.0, 2.0, 3.0)), "position"),
         (lambda s: s.add_agent((0.0, 0.0), 1.0, 2, 1.0, 1.0, -1.0, 1.0), "radius"),
         (lambda s: s.add_obstacle([(0.0, 0.0)]), "vertices"),

@@ -99,9 +99,8 @@ class _Step:
         self.pos = core._pos[:n].copy()
         self.vel = core._vel[:n].copy()
         self.pref = core._pref[:n].copy()
-        self.radius = core._radius[:n].copy()
-        self.max_speed = core._max_speed[:n].copy()
-        self.params = {k: getattr(core, "_" + k)[:n].copy() for k in _PARAMS}
+        # The rarely set parameters: one copy shared by the steps until one changes.
+        self.radius, self.max_speed, self.params = core._parameter_copy()
         self.dt = core._time_step
         self.obstacles = obstacles
         self._neighbors: dict[tuple[float, int], np.ndarray] = {}
@@ -192,6 +191,10 @@ class OrcaCore:
         self._n_processed = 0
         self._vertices: Optional[tuple[np.ndarray, np.ndarray, np.ndarray]] = None
         self._last: Optional[_Step] = None
+        # Caches of the per-agent parameters (None: to be recomputed): a copy for
+        # _Step, and the search parameters when every agent has the same.
+        self._params_copy: Optional[tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]] = None
+        self._search: Optional[tuple[float, int, float, float]] = None
         given = [time_step, neighbor_dist, max_neighbors, time_horizon, time_horizon_obst,
                  radius, max_speed]  # fmt: skip
         if any(x is not None for x in given):
@@ -221,6 +224,7 @@ class OrcaCore:
             if old is not None:
                 new[:n] = getattr(self, name)[:n]
             setattr(self, name, new)
+        self._params_changed()
         # Flat views for fast scalar access from Python.
         self._pos_m = self._pos.reshape(-1).data
         self._vel_m = self._vel.reshape(-1).data
@@ -231,6 +235,22 @@ class OrcaCore:
         self._max_neighbors_m = self._max_neighbors.data
         self._time_horizon_m = self._time_horizon.data
         self._time_horizon_obst_m = self._time_horizon_obst.data
+
+    def _params_changed(self) -> None:
+        """Forget the parameter caches (an agent was added or a parameter set)."""
+        self._params_copy = None
+        self._search = None
+
+    def _parameter_copy(self) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        """Copies of every agent's radius, max speed and search parameters."""
+        if self._params_copy is None:
+            n = self._n
+            self._params_copy = (
+                self._radius[:n].copy(),
+                self._max_speed[:n].copy(),
+                {k: getattr(self, "_" + k)[:n].copy() for k in _PARAMS},
+            )
+        return self._params_copy
 
     def _agent(self, agent_no: Any) -> int:
         """``agent_no`` checked against the agents added so far."""
@@ -299,60 +319,115 @@ class OrcaCore:
         self._radius[i], self._max_speed[i] = r, vmax
         self._neighbor_dist[i], self._max_neighbors[i] = nd, k
         self._time_horizon[i], self._time_horizon_obst[i] = tau, tau_o
+        self._params_changed()
         return i
 
     def clear_agents(self) -> None:
         """Remove every agent (obstacles, time step and global time stay)."""
         self._n = 0
         self._last = None
+        self._params_changed()
 
     def get_num_agents(self) -> int:
         return self._n
 
+    # The per-agent calls programs make every step, written out in full: an
+    # int agent number in range and a tuple or list of two finite floats skip
+    # the general checks (x - x == 0 only for finite x); anything else takes
+    # them (and their named errors).
+
     def set_agent_position(self, agent_no: Any, position: Any) -> None:
-        i = 2 * self._agent(agent_no)
+        if agent_no.__class__ is int and 0 <= agent_no < self._n:
+            i = agent_no + agent_no
+        else:
+            i = 2 * self._agent(agent_no)
+        if (position.__class__ is tuple or position.__class__ is list) and len(position) == 2:
+            x, y = position
+            if x.__class__ is float and y.__class__ is float and x - x == 0.0 and y - y == 0.0:
+                m = self._pos_m
+                m[i] = x
+                m[i + 1] = y
+                return
         self._pos_m[i], self._pos_m[i + 1] = _pair(position, "position")
 
     def set_agent_velocity(self, agent_no: Any, velocity: Any) -> None:
-        i = 2 * self._agent(agent_no)
+        if agent_no.__class__ is int and 0 <= agent_no < self._n:
+            i = agent_no + agent_no
+        else:
+            i = 2 * self._agent(agent_no)
+        if (velocity.__class__ is tuple or velocity.__class__ is list) and len(velocity) == 2:
+            x, y = velocity
+            if x.__class__ is float and y.__class__ is float and x - x == 0.0 and y - y == 0.0:
+                m = self._vel_m
+                m[i] = x
+                m[i + 1] = y
+                return
         self._vel_m[i], self._vel_m[i + 1] = _pair(velocity, "velocity")
 
     def set_agent_pref_velocity(self, agent_no: Any, velocity: Any) -> None:
-        i = 2 * self._agent(agent_no)
+        if agent_no.__class__ is int and 0 <= agent_no < self._n:
+            i = agent_no + agent_no
+        else:
+            i = 2 * self._agent(agent_no)
+        if (velocity.__class__ is tuple or velocity.__class__ is list) and len(velocity) == 2:
+            x, y = velocity
+            if x.__class__ is float and y.__class__ is float and x - x == 0.0 and y - y == 0.0:
+                m = self._pref_m
+                m[i] = x
+                m[i + 1] = y
+                return
         self._pref_m[i], self._pref_m[i + 1] = _pair(velocity, "pref_velocity")
 
     def agent_position(self, agent_no: Any) -> tuple[float, float]:
-        i = 2 * self._agent(agent_no)
-        return self._pos_m[i], self._pos_m[i + 1]
+        if agent_no.__class__ is int and 0 <= agent_no < self._n:
+            i = agent_no + agent_no
+        else:
+            i = 2 * self._agent(agent_no)
+        m = self._pos_m
+        return m[i], m[i + 1]
 
     def agent_velocity(self, agent_no: Any) -> tuple[float, float]:
-        i = 2 * self._agent(agent_no)
-        return self._vel_m[i], self._vel_m[i + 1]
+        if agent_no.__class__ is int and 0 <= agent_no < self._n:
+            i = agent_no + agent_no
+        else:
+            i = 2 * self._agent(agent_no)
+        m = self._vel_m
+        return m[i], m[i + 1]
 
     def agent_pref_velocity(self, agent_no: Any) -> tuple[float, float]:
-        i = 2 * self._agent(agent_no)
-        return self._pref_m[i], self._pref_m[i + 1]
+        if agent_no.__class__ is int and 0 <= agent_no < self._n:
+            i = agent_no + agent_no
+        else:
+            i = 2 * self._agent(agent_no)
+        m = self._pref_m
+        return m[i], m[i + 1]
 
     def set_agent_radius(self, agent_no: Any, radius: Any) -> None:
         self._radius_m[self._agent(agent_no)] = _real(radius, "radius", positive=True)
+        self._params_changed()
 
     def set_agent_max_speed(self, agent_no: Any, max_speed: Any) -> None:
         self._max_speed_m[self._agent(agent_no)] = _real(max_speed, "max_speed", positive=False)
+        self._params_changed()
 
     def set_agent_neighbor_dist(self, agent_no: Any, neighbor_dist: Any) -> None:
         value = _real(neighbor_dist, "neighbor_dist", positive=False)
         self._neighbor_dist_m[self._agent(agent_no)] = value
+        self._params_changed()
 
     def set_agent_max_neighbors(self, agent_no: Any, max_neighbors: Any) -> None:
         self._max_neighbors_m[self._agent(agent_no)] = _count(max_neighbors, "max_neighbors")
+        self._params_changed()
 
     def set_agent_time_horizon(self, agent_no: Any, time_horizon: Any) -> None:
         value = _real(time_horizon, "time_horizon", positive=True)
         self._time_horizon_m[self._agent(agent_no)] = value
+        self._params_changed()
 
     def set_agent_time_horizon_obst(self, agent_no: Any, time_horizon_obst: Any) -> None:
         value = _real(time_horizon_obst, "time_horizon_obst", positive=True)
         self._time_horizon_obst_m[self._agent(agent_no)] = value
+        self._params_changed()
 
     def get_agent_radius(self, agent_no: Any) -> float:
         return float(self._radius_m[self._agent(agent_no)])
@@ -437,10 +512,15 @@ class OrcaCore:
 
     def _groups(self) -> Iterable[tuple[Optional[np.ndarray], tuple[float, int, float, float]]]:
         """Agents sharing their search parameters (rows None: all of them)."""
+        if self._search is not None:
+            yield None, self._search
+            return
         n = self._n
         cols = [getattr(self, "_" + k)[:n] for k in _PARAMS]
         if all(c.min() == c.max() for c in cols):
-            yield None, (float(cols[0][0]), int(cols[1][0]), float(cols[2][0]), float(cols[3][0]))
+            nd, k, tau, tau_o = (c[0] for c in cols)
+            self._search = (float(nd), int(k), float(tau), float(tau_o))
+            yield None, self._search
             return
         table = np.stack([c.astype(np.float64) for c in cols], axis=1)
         keys, inverse = np.unique(table, axis=0, return_inverse=True)

@@ -33,6 +33,8 @@ from iavoid.compat._core import OrcaCore, _pair
 
 __all__ = ["RVOSimulator", "Vector2"]
 
+_new = object.__new__
+
 
 class Vector2:
     """An immutable 2D vector: ``.x``, ``.y``, ``to_tuple()``, RVO2's operators.
@@ -136,11 +138,30 @@ class RVOSimulator(OrcaCore):
     Vector2(2.000000, -1.000000)
     """
 
+    # The getters programs call for every agent every step, written out (see
+    # OrcaCore's setters).
+
     def get_agent_position(self, agent_no: Any) -> Vector2:
-        return Vector2._of(*self.agent_position(agent_no))
+        if agent_no.__class__ is int and 0 <= agent_no < self._n:
+            i = agent_no + agent_no
+        else:
+            i = 2 * self._agent(agent_no)
+        m = self._pos_m
+        v = _new(Vector2)
+        v._x = m[i]
+        v._y = m[i + 1]
+        return v
 
     def get_agent_velocity(self, agent_no: Any) -> Vector2:
-        return Vector2._of(*self.agent_velocity(agent_no))
+        if agent_no.__class__ is int and 0 <= agent_no < self._n:
+            i = agent_no + agent_no
+        else:
+            i = 2 * self._agent(agent_no)
+        m = self._vel_m
+        v = _new(Vector2)
+        v._x = m[i]
+        v._y = m[i + 1]
+        return v
 
     def get_agent_pref_velocity(self, agent_no: Any) -> Vector2:
         return Vector2._of(*self.agent_pref_velocity(agent_no))

@@ -116,14 +116,11 @@ class PyRVOSimulator(OrcaCore):
         return px, py, dx, dy
 
     # Agent getters.
-    def getAgentPosition(self, agent_no: Any) -> tuple[float, float]:
-        return self.agent_position(agent_no)
-
-    def getAgentVelocity(self, agent_no: Any) -> tuple[float, float]:
-        return self.agent_velocity(agent_no)
-
-    def getAgentPrefVelocity(self, agent_no: Any) -> tuple[float, float]:
-        return self.agent_pref_velocity(agent_no)
+    # The calls programs make for every agent every step: OrcaCore's own
+    # (no second call).
+    getAgentPosition = OrcaCore.agent_position
+    getAgentVelocity = OrcaCore.agent_velocity
+    getAgentPrefVelocity = OrcaCore.agent_pref_velocity
 
     def getAgentMaxNeighbors(self, agent_no: Any) -> int:
         return self.get_agent_max_neighbors(agent_no)
@@ -179,11 +176,8 @@ class PyRVOSimulator(OrcaCore):
     def setAgentNeighborDist(self, agent_no: Any, neighbor_dist: Any) -> None:
         self.set_agent_neighbor_dist(agent_no, neighbor_dist)
 
-    def setAgentPosition(self, agent_no: Any, position: Any) -> None:
-        self.set_agent_position(agent_no, position)
-
-    def setAgentPrefVelocity(self, agent_no: Any, velocity: Any) -> None:
-        self.set_agent_pref_velocity(agent_no, velocity)
+    setAgentPosition = OrcaCore.set_agent_position
+    setAgentPrefVelocity = OrcaCore.set_agent_pref_velocity
 
     def setAgentRadius(self, agent_no: Any, radius: Any) -> None:
         self.set_agent_radius(agent_no, radius)
@@ -200,8 +194,7 @@ class PyRVOSimulator(OrcaCore):
         if _real(collab_coeff, "collab_coeff", positive=False) != 0.5:
             raise invalid("collab_coeff", "iavoid's ORCA is reciprocal: only 0.5 is supported")
 
-    def setAgentVelocity(self, agent_no: Any, velocity: Any) -> None:
-        self.set_agent_velocity(agent_no, velocity)
+    setAgentVelocity = OrcaCore.set_agent_velocity
 
     def setTimeStep(self, time_step: Any) -> None:
         self.set_time_step(time_step)
