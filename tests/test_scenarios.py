@@ -286,3 +286,20 @@ def test_toml_sensing_override_and_solver_params() -> None:
 def test_from_dict_rejects_non_tables() -> None:
     with pytest.raises(ScenarioError, match="agents\\[0\\]"):
         from_dict({"name": "t", "dim": 2, "agents": [3]})
+
+
+@pytest.mark.parametrize("name", ["sphere", "concentric"])
+def test_large_generated_scenarios_cost_arrays_not_python_objects(name: str) -> None:
+    # Issue 18, item 4's sibling: sphere:N built N per-agent waypoint lists of Python
+    # floats (~590 B an agent at its peak; sphere:10000000 ran out of 8 GB).
+    import tracemalloc
+
+    n = 50_000
+    tracemalloc.start()
+    s = scenarios.get(f"{name}:{n}")
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert s.n_agents == n and s.waypoints.shape == (n, 1, s.dim)
+    assert peak < 400 * n, peak / n
+    reach = 20.0 if name == "concentric" else 15.0  # antipodal, on the waypoint radius
+    np.testing.assert_allclose(s.waypoints[:, 0], -reach / 10.0 * s.positions, atol=1e-12)

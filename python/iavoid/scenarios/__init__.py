@@ -570,8 +570,9 @@ def _assemble(
     array of waypoints is taken as it is, every agent using all W)."""
     n = len(waypoints)
     dim = int(kwargs["dim"])
+    counts: Any
     if isinstance(waypoints, np.ndarray):
-        counts = [waypoints.shape[1]] * n
+        counts = np.full(n, waypoints.shape[1], dtype=np.int64)
         padded_array = np.asarray(waypoints, dtype=np.float64)
     else:
         counts = [len(w) for w in waypoints]
@@ -687,7 +688,7 @@ def concentric(
         dim=2,
         positions=radius * unit,
         velocities=-speed * unit,
-        waypoints=[[list(-waypoint_radius * u)] for u in unit],
+        waypoints=(-waypoint_radius * unit)[:, None, :],
         dt=0.25,
         max_neighbors=n - 1,
         perturb_velocity=0.0,
@@ -732,7 +733,7 @@ def sphere(
         dim=3,
         positions=radius * unit,
         velocities=-speed * unit,
-        waypoints=[[list(-waypoint_radius * u)] for u in unit],
+        waypoints=(-waypoint_radius * unit)[:, None, :],
         dt=0.2,
         max_neighbors=min(n - 1, 10),
         perturb_velocity=0.5,
