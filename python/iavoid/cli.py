@@ -29,7 +29,8 @@ from iavoid import scenarios as _scenarios
 from iavoid.agents import GUIDANCE
 from iavoid.metrics import METRICS
 from iavoid.sensors import VELOCITY_MODELS
-from iavoid.simulate import METHODS, Result
+from iavoid.simulate import Result
+from iavoid.solvers import METHODS
 
 #: Metric labels for the printed tables.
 LABELS = {

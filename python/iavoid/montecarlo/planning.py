@@ -38,6 +38,7 @@ import numpy as np
 
 from iavoid import scenarios as _scenarios
 from iavoid import simulate as _simulate
+from iavoid import solvers as _solvers
 from iavoid._native import __version__ as _VERSION
 from iavoid.montecarlo import chunk_store as _store
 
@@ -388,8 +389,8 @@ def _check_cells(cells: Sequence[Cell], options: Mapping[str, Any]) -> None:
             known = ", ".join(sorted(accepted - fixed))
             raise ValueError(f"options: unknown option {key!r} (known: {known})")
     for cell in cells:
-        if cell.method not in _simulate.METHODS:
-            known = ", ".join(_simulate.METHODS)
+        if cell.method not in _solvers.METHODS:
+            known = ", ".join(_solvers.METHODS)
             raise ValueError(f"unknown method {cell.method!r} (known: {known})")
         _scenarios.get(cell.scenario).sensor(cell.sensing)
         _simulate.run(
