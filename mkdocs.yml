@@ -85,6 +85,7 @@ nav:
   - Sensing models: sensing.md
   - Scenarios and the TOML format: scenarios.md
   - Monte-Carlo and reproduction: reproduction.md
+  - "Drop-in: pyrvo, Python-RVO2, Gymnasium": compat.md
   - Performance: performance.md
   - Architecture: architecture.md
   - API reference:

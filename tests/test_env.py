@@ -94,6 +94,33 @@ def test_vector_rollout_deterministic_per_seed() -> None:
     assert np.array_equal(first[0], a_obs[0, 2])
 
 
+def test_native_vector_env_is_gymnasiums_sync_vector_env() -> None:
+    """CrowdVectorEnv (one batched call per step) gives, bit for bit, what
+    Gymnasium's own SyncVectorEnv over B CrowdEnv copies gives (sub-env b
+    seeded with seed + b, next-step autoreset): observations, rewards,
+    terminations and truncations, through episodes ending both ways."""
+    from gymnasium.vector import AutoresetMode, SyncVectorEnv
+
+    kw: dict[str, Any] = dict(scenario="concentric:6", max_neighbors=3, max_steps=20)
+    native = CrowdVectorEnv(5, **kw)
+    sync = SyncVectorEnv(
+        [lambda: CrowdEnv(**kw) for _ in range(5)], autoreset_mode=AutoresetMode.NEXT_STEP
+    )
+    a, b = native.reset(seed=7)[0], sync.reset(seed=7)[0]
+    assert a.dtype == b.dtype == np.float32 and np.array_equal(a, b)
+    rng = np.random.default_rng(0)
+    ended = {"terminated": 0, "truncated": 0}
+    for _ in range(100):
+        action = rng.uniform(-2.0, 2.0, (5, 2)).astype(np.float32)
+        mine, theirs = native.step(action), sync.step(action)
+        for name, x, y in zip(("obs", "reward", "terminated", "truncated"), mine, theirs):
+            assert np.array_equal(np.asarray(x), np.asarray(y)), name
+        ended["terminated"] += int(mine[2].sum())
+        ended["truncated"] += int(mine[3].sum())
+    assert ended["terminated"] > 0 and ended["truncated"] > 0, ended
+    sync.close()
+
+
 def test_autoreset_next_step() -> None:
     env = CrowdVectorEnv(3, "concentric:4", max_neighbors=2, max_steps=3)
     env.reset(seed=0)
