@@ -63,9 +63,10 @@ wheel-test: wheel
 test: lint rust-test py-test docs wheel-test
 
 # The documentation site, into target/site: its figures and tables come from running
-# the code (docs/hooks/generate.py); --strict fails on any warning or broken link.
+# the code (docs/hooks/generate.py); --strict fails on any warning or broken link
+# (not with -q, which hides the warnings that --strict counts).
 docs: build
-	NO_MKDOCS_2_WARNING=1 $(PY) -m mkdocs build --strict -q
+	NO_MKDOCS_2_WARNING=1 $(PY) -m mkdocs build --strict
 
 bench: build
 	cargo bench -p iavoid-benches

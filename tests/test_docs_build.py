@@ -1,0 +1,58 @@
+"""``make docs`` fails on a broken link: the Makefile's own mkdocs command, run on a
+two-page site with the project's link validation (``mkdocs.yml``)."""
+
+from __future__ import annotations
+
+import os
+import re
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+from typing import List
+
+import pytest
+
+pytest.importorskip("mkdocs")
+yaml = pytest.importorskip("yaml")
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _docs_command() -> List[str]:
+    """The arguments after ``-m mkdocs`` in the Makefile's ``docs`` recipe."""
+    makefile = (ROOT / "Makefile").read_text(encoding="utf-8")
+    recipe = re.search(r"^docs:.*\n((?:\t.*\n)+)", makefile, re.MULTILINE)
+    assert recipe, "the Makefile has no docs recipe"
+    line = next(x for x in recipe.group(1).splitlines() if "mkdocs build" in x)
+    args = shlex.split(line)
+    return args[args.index("mkdocs") + 1 :]
+
+
+def _build(tmp_path: Path, link: str) -> subprocess.CompletedProcess[str]:
+    project = yaml.safe_load((ROOT / "mkdocs.yml").read_text(encoding="utf-8"))
+    config = {"site_name": "t", "validation": project["validation"]}
+    if "strict" in project:
+        config["strict"] = project["strict"]
+    (tmp_path / "mkdocs.yml").write_text(yaml.safe_dump(config), encoding="utf-8")
+    docs = tmp_path / "docs"
+    docs.mkdir()
+    (docs / "index.md").write_text(f"# Home\n\nSee [the other page]({link}).\n", "utf-8")
+    (docs / "other.md").write_text("# Other\n", encoding="utf-8")
+    env = {**os.environ, "NO_MKDOCS_2_WARNING": "1"}
+    command = [sys.executable, "-m", "mkdocs", *_docs_command(), "-d", str(tmp_path / "site")]
+    return subprocess.run(
+        command, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120
+    )
+
+
+def test_the_docs_command_builds_a_site_whose_links_hold(tmp_path: Path) -> None:
+    done = _build(tmp_path, "other.md")
+    assert done.returncode == 0, done.stderr
+
+
+def test_the_docs_command_fails_on_a_broken_link(tmp_path: Path) -> None:
+    """Not only ``--strict``: a ``-q`` beside it hides the warnings that strict counts."""
+    done = _build(tmp_path, "missing.md")
+    assert done.returncode != 0
+    assert "missing.md" in done.stderr + done.stdout
