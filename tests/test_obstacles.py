@@ -187,7 +187,7 @@ def test_toml_obstacles_load_and_bad_ones_name_their_field() -> None:
 # ---- simulation --------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("method", ["vs", "ia"])
+@pytest.mark.parametrize("method", ["ia"])
 def test_methods_without_obstacle_avoidance_refuse_obstacles(method: str) -> None:
     with pytest.raises(iavoid.InvalidArgumentError, match="avoid static obstacles"):
         iavoid.run("doorway", method, "ideal", steps=1)
@@ -245,6 +245,36 @@ def test_vo_family_never_touches_a_wall_under_ideal_sensing(method: str, name: s
 def test_vo_never_touches_a_body_under_ideal_sensing(name: str) -> None:
     r = iavoid.run(name, "vo", "ideal", seed=3, runs=2, steps=400, record=False)
     assert r.metrics["obstacle_contacts"].tolist() == [0.0, 0.0]
+
+
+def test_vo_flies_through_the_window() -> None:
+    # One cone per cell of each box, not one per box: the window stays open.
+    r = iavoid.run("window3d", "vo", "ideal", seed=3, runs=1, record=False)
+    assert r.metrics["agents_done"].tolist() == [8.0]
+
+
+@pytest.mark.parametrize("name", ["doorway", "corridor", "window3d", "pillars3d"])
+def test_vs_never_touches_an_obstacle_under_ideal_sensing(name: str) -> None:
+    r = iavoid.run(name, "vs", "ideal", seed=3, runs=2, steps=400, record=False)
+    assert r.metrics["obstacle_contacts"].tolist() == [0.0, 0.0]
+    assert r.metrics["threats"].sum() > 0
+
+
+def test_vs_world_step_takes_obstacles() -> None:
+    wall = [np.array([[1.0, -2.0], [1.0, 2.0]])]
+    obs = iavoid.Observations.exact(
+        velocity=[[1.0, 0.0]],
+        pref_velocity=[[1.0, 0.0]],
+        rel_position=np.zeros((1, 0, 2)),
+        rel_velocity=np.zeros((1, 0, 2)),
+        neighbor_radius=np.zeros((1, 0)),
+        mask=np.zeros((1, 0), bool),
+        position=[[0.0, 0.0]],
+    )
+    free, _ = iavoid.avoid("vs", obs, radius=0.5, max_speed=2.0, dt=0.25)
+    walled, info = iavoid.avoid("vs", obs, radius=0.5, max_speed=2.0, dt=0.25, obstacles=wall)
+    assert free.tolist() == [[1.0, 0.0]]
+    assert walled[0, 0] < 1.0 and info["threats"][0] >= 1
 
 
 def test_vo_family_world_functions_take_obstacles() -> None:

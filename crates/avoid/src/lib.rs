@@ -13,6 +13,7 @@ pub mod error;
 pub mod ia;
 pub mod method;
 pub mod neighbors;
+pub mod obstacle_features;
 pub mod orca;
 pub mod params;
 pub mod vo;

@@ -299,9 +299,55 @@ pub fn vs<const D: usize>(
     agent: &PointAgent<D>,
     neighbors: &[PointNeighbor<D>],
     params: &VsParams,
+    scratch: &mut VsScratch,
+) -> Decision<D> {
+    vs_among(agent, neighbors, &[], params, scratch)
+}
+
+/// [`vs`] with static obstacles: `statics` are neighbours at rest (the
+/// pieces of [`crate::obstacle_features`]) for which the agent takes the
+/// whole correction (share 1: an obstacle does not move aside); otherwise
+/// they are threats like any neighbour and compete for the decision by the
+/// same rule.
+///
+/// ```
+/// use iavoid::agent::{PointAgent, PointNeighbor, Vector};
+/// use iavoid::vs::{vs_among, VsParams, VsScratch};
+/// let agent = PointAgent::<2> {
+///     position: Vector::<2>::zeros(),
+///     velocity: Vector::<2>::new(1.0, 0.0),
+///     pref_velocity: Vector::<2>::new(1.0, 0.0),
+///     radius: 0.5,
+///     max_speed: 2.0,
+/// };
+/// // A point of a wall 3 m ahead, 0.2 m left of the path.
+/// let wall = PointNeighbor::<2> {
+///     rel_position: Vector::<2>::new(3.0, 0.2),
+///     rel_velocity: Vector::<2>::new(-1.0, 0.0),
+///     radius: 0.0,
+/// };
+/// let d = vs_among(&agent, &[], &[wall], &VsParams::default(), &mut VsScratch::default());
+/// assert_eq!(d.threats, 1);
+/// assert!(d.velocity.y < 0.0); // away from it
+/// ```
+pub fn vs_among<const D: usize>(
+    agent: &PointAgent<D>,
+    neighbors: &[PointNeighbor<D>],
+    statics: &[PointNeighbor<D>],
+    params: &VsParams,
     _scratch: &mut VsScratch,
 ) -> Decision<D> {
     const { assert!(D >= 2, "VS needs at least two dimensions") };
+    let fixed = IaParams {
+        share: Share::Full,
+        ..params.core.clone()
+    };
+    let all = || {
+        neighbors
+            .iter()
+            .map(|nb| (nb, &params.core))
+            .chain(statics.iter().map(|nb| (nb, &fixed)))
+    };
     let speed = agent.pref_velocity.norm();
     let point_of = |n: &VsNeighbor<D>| match params.core.region {
         Region::Position => unit(&n.region).map_or(Vector::<D>::zeros(), |u| u * speed),
@@ -312,8 +358,8 @@ pub fn vs<const D: usize>(
     // threat: real threats before held ones, then by key, then by index (IA's
     // order).
     let mut best: Option<((bool, f64), usize, Vector<D>, Vector<D>)> = None;
-    for (k, nb) in neighbors.iter().enumerate() {
-        let n = vs_neighbor(agent, nb, &params.core);
+    for (k, (nb, core)) in all().enumerate() {
+        let n = vs_neighbor(agent, nb, core);
         if !n.threat {
             continue;
         }
@@ -333,8 +379,8 @@ pub fn vs<const D: usize>(
     let mut honoured = u32::from(threats > 0);
     if let (Some((_, bi, br, _)), true) = (best, threats > 1) {
         let scale = 1.0 + br.norm();
-        for (k, nb) in neighbors.iter().enumerate() {
-            let n = vs_neighbor(agent, nb, &params.core);
+        for (k, (nb, core)) in all().enumerate() {
+            let n = vs_neighbor(agent, nb, core);
             if k != bi && n.threat && (n.region - br).norm() <= 1e-12 * scale {
                 honoured += 1;
             }

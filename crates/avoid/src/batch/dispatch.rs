@@ -4,6 +4,7 @@
 use crate::agent::{BoxAgent, BoxNeighbor, Decision, PointAgent, PointNeighbor};
 use crate::ia::{self, IaScratch};
 use crate::method::Solver;
+use crate::obstacle_features::{point_statics, FeatureScratch};
 use crate::orca::{self, Obstacles, OrcaScratch};
 use crate::vo::{self, VoScratch};
 use crate::vs::{self, VsScratch};
@@ -20,6 +21,7 @@ pub(super) struct Scratch<const D: usize> {
     pub(super) vo: VoScratch,
     pub(super) vs: VsScratch,
     pub(super) ia: IaScratch,
+    pub(super) features: FeatureScratch<D>,
 }
 
 /// The one dispatch from a configured solver to its core, per dimension.
@@ -67,7 +69,11 @@ impl Dispatch<2> for Dim {
         match solver {
             Solver::Vo(p) => vo::vo2_among(agent, &s.points, obstacles, p, &mut s.vo),
             Solver::Orca(p) => orca::orca2(agent, &s.points, obstacles, p, &mut s.orca),
-            Solver::Vs(p) => vs::vs(agent, &s.points, p, &mut s.vs),
+            Solver::Vs(p) => {
+                let statics = point_statics(obstacles, agent, &mut s.features);
+                let d = vs::vs_among(agent, &s.points, statics, p, &mut s.vs);
+                vo::clear_of_obstacles2(agent, d, obstacles, p.core.dt, &mut s.vo)
+            }
             Solver::Ia(p) => ia_on_points(agent, p, s),
         }
     }
@@ -98,7 +104,11 @@ impl Dispatch<3> for Dim {
             Solver::Orca(p) => {
                 orca::orca3_among(agent, &s.points, obstacles.bodies(), p, &mut s.orca)
             }
-            Solver::Vs(p) => vs::vs(agent, &s.points, p, &mut s.vs),
+            Solver::Vs(p) => {
+                let statics = point_statics(obstacles, agent, &mut s.features);
+                let d = vs::vs_among(agent, &s.points, statics, p, &mut s.vs);
+                vo::clear_of_obstacles3(agent, d, obstacles.bodies(), p.core.dt, &mut s.vo)
+            }
             Solver::Ia(p) => ia_on_points(agent, p, s),
         }
     }

@@ -27,19 +27,19 @@ pub(super) fn check_dims(dims: Dims) -> Result<(), InvalidArgument> {
     Ok(())
 }
 
-/// Polygons belong to 2D batches, convex bodies to 3D ones, and only ORCA
-/// and the VO family avoid static obstacles so far (VS and IA refuse them
+/// Polygons belong to 2D batches, convex bodies to 3D ones, and only ORCA,
+/// the VO family and VS avoid static obstacles so far (IA refuses them
 /// rather than ignore them).
 pub(crate) fn obstacles_fit(
     solver: &Solver,
     obstacles: &Obstacles,
     dim: usize,
 ) -> Result<(), InvalidArgument> {
-    if !obstacles.is_empty() && !matches!(solver, Solver::Orca(_) | Solver::Vo(_)) {
+    if !obstacles.is_empty() && !matches!(solver, Solver::Orca(_) | Solver::Vo(_) | Solver::Vs(_)) {
         return Err(InvalidArgument::new(
             "obstacles",
-            "only ORCA, VO, RVO and HRVO avoid static obstacles so far; this method would \
-             ignore them",
+            "only ORCA, VO, RVO, HRVO and VS avoid static obstacles so far; this method \
+             would ignore them",
         ));
     }
     if obstacles.has_polygons() && dim != 2 {

@@ -74,6 +74,7 @@ pub use obstacle_cones::OBSTACLE_HORIZON;
 
 use crate::agent::{Decision, PointAgent, PointNeighbor, Vector};
 use crate::error::InvalidArgument;
+use crate::obstacle_features::FeatureScratch;
 use crate::orca::{Bodies, Obstacles};
 use crate::params::{ParamValue, Params};
 use apex::Base;
@@ -190,6 +191,7 @@ pub struct VoScratch {
     candidates3: Vec<Vector<3>>,
     edges: Vec<(f64, u32)>,
     stack: Vec<(u32, bool)>,
+    cells: FeatureScratch<3>,
 }
 
 /// VO / RVO / HRVO in 2D: the new velocity for `agent` given its neighbours.
@@ -334,8 +336,8 @@ pub fn vo3(
     vo3_among(agent, neighbors, &Bodies::default(), params, scratch)
 }
 
-/// [`vo3`] among static convex bodies: one conservative circular cone per
-/// body in range, apex at the zero velocity (module `obstacle_cones`).
+/// [`vo3`] among static convex bodies: conservative circular cones, one per
+/// cell of each body's surface in range, apex at the zero velocity (module `obstacle_cones`).
 pub fn vo3_among(
     agent: &PointAgent<3>,
     neighbors: &[PointNeighbor<3>],
@@ -354,7 +356,7 @@ pub fn vo3_among(
             .push(apex::cone(&agent.velocity, agent.radius, nb, base, dt));
     }
     let n_agent_cones = scratch.cones3.len();
-    obstacle_cones::push_bodies(agent, bodies, dt, &mut scratch.cones3);
+    obstacle_cones::push_bodies(agent, bodies, dt, &mut scratch.cells, &mut scratch.cones3);
     let d = solve(
         &scratch.cones3,
         agent,
@@ -448,6 +450,81 @@ fn unit(x: f64) -> f64 {
     } else {
         let e = e.clamp(-1022, 1022);
         f64::from_bits(((e + 1023) as u64) << 52)
+    }
+}
+
+/// The velocity nearest `decision.velocity` outside every static obstacle's
+/// velocity obstacle (VO's clear path with no neighbours and the decision as
+/// the preferred velocity): how a method without cones of its own (VS)
+/// treats the obstacles as static velocity obstacles. The decision's counts
+/// gain the obstacles its velocity would have entered.
+///
+/// ```
+/// use iavoid::agent::{Decision, PointAgent, Vector};
+/// use iavoid::orca::Obstacles;
+/// use iavoid::vo::{clear_of_obstacles2, VoScratch};
+/// let wall = Obstacles::new(&[vec![[3.0, -2.0], [3.0, 2.0]]]).unwrap();
+/// let agent = PointAgent::<2> {
+///     position: Vector::<2>::zeros(),
+///     velocity: Vector::<2>::new(1.0, 0.0),
+///     pref_velocity: Vector::<2>::new(1.0, 0.0),
+///     radius: 0.5,
+///     max_speed: 2.0,
+/// };
+/// let into_it = Decision::free(Vector::<2>::new(1.0, 0.0));
+/// let d = clear_of_obstacles2(&agent, into_it, &wall, 0.25, &mut VoScratch::default());
+/// assert_eq!(d.threats, 1);
+/// assert!(d.velocity.y.abs() > 0.0);
+/// ```
+pub fn clear_of_obstacles2(
+    agent: &PointAgent<2>,
+    decision: Decision<2>,
+    obstacles: &Obstacles,
+    dt: f64,
+    scratch: &mut VoScratch,
+) -> Decision<2> {
+    if !obstacles.has_polygons() {
+        return decision;
+    }
+    let a = PointAgent {
+        pref_velocity: decision.velocity,
+        ..*agent
+    };
+    let params = VoParams {
+        dt,
+        ..VoParams::default()
+    };
+    merge(decision, vo2_among(&a, &[], obstacles, &params, scratch))
+}
+
+/// [`clear_of_obstacles2`] among 3D convex bodies.
+pub fn clear_of_obstacles3(
+    agent: &PointAgent<3>,
+    decision: Decision<3>,
+    bodies: &Bodies,
+    dt: f64,
+    scratch: &mut VoScratch,
+) -> Decision<3> {
+    if bodies.is_empty() {
+        return decision;
+    }
+    let a = PointAgent {
+        pref_velocity: decision.velocity,
+        ..*agent
+    };
+    let params = VoParams {
+        dt,
+        ..VoParams::default()
+    };
+    merge(decision, vo3_among(&a, &[], bodies, &params, scratch))
+}
+
+fn merge<const D: usize>(d: Decision<D>, clear: Decision<D>) -> Decision<D> {
+    Decision {
+        velocity: clear.velocity,
+        threats: d.threats + clear.threats,
+        threats_skipped: d.threats_skipped + clear.threats_skipped,
+        region_empty: d.region_empty || clear.region_empty,
     }
 }
 

@@ -11,11 +11,16 @@
 //!   the discs at the end points, so the cone is exactly the angular hull of
 //!   the two end points' cones — a velocity is inside it if and only if the
 //!   agent keeping it would touch the edge.
-//! * 3D, one cone per convex body in range: the circular cone about the
-//!   direction to the body's nearest point that holds every vertex's ball
-//!   `B(v, r)`, hence (being convex) their hull `O ⊕ B(r)`. It is
-//!   conservative: a velocity outside it never touches the body; one inside
-//!   may pass it. When that cone would be wider than a half-space, the
+//! * 3D, one cone per cell of a convex body's surface in range (the cells
+//!   of [`crate::obstacle_features`]: small where near, large where far):
+//!   the circular cone about the direction to the cell's centre that holds
+//!   every corner's ball `B(v, r)`, hence (being convex) their hull, the cell
+//!   swept by the ball; the cells cover the surface within reach, so the
+//!   cones together hold its velocity obstacle. It is conservative: a
+//!   velocity outside every cone never touches the body; one inside may pass
+//!   it. An agent within its radius of a cell gets one cone for the whole
+//!   body instead, about the direction to its nearest point and holding
+//!   every vertex's ball. When a cone would be wider than a half-space, the
 //!   half-space `n·v > 0` is used (it too holds the whole velocity obstacle).
 //! * An agent already touching an obstacle gets a half-space that takes it
 //!   out of contact within one time step, as overlapping agents do.
@@ -29,6 +34,7 @@
 use super::cone::Cone;
 use super::select::penetrated;
 use crate::agent::{Decision, PointAgent, Vector};
+use crate::obstacle_features::FeatureScratch;
 use crate::orca::{Bodies, ConvexBody, Obstacles};
 
 /// Obstacles nearer than this many seconds at the agent's speed limit (plus
@@ -176,11 +182,45 @@ pub(super) fn push_edges(
     }
 }
 
-/// Append the cones of the convex bodies in range of `agent`.
+/// The (conservative, circular) cone of the box `[lo, hi]` swept by a ball
+/// of radius `r`, seen from `p` (outside the box by more than `r`): about
+/// the direction to the box's centre, wide enough for every corner's ball.
+pub(super) fn cell_cone(lo: Vector<3>, hi: Vector<3>, p: Vector<3>, r: f64) -> Cone<3> {
+    let centre = (lo + hi) * 0.5 - p;
+    let axis = centre / centre.norm();
+    let mut half = 0.0f64;
+    for k in 0..8 {
+        let corner = Vector::<3>::new(
+            if k & 1 == 0 { lo.x } else { hi.x },
+            if k & 2 == 0 { lo.y } else { hi.y },
+            if k & 4 == 0 { lo.z } else { hi.z },
+        ) - p;
+        let dist = corner.norm();
+        let angle = (corner.dot(&axis) / dist).clamp(-1.0, 1.0).acos() + (r / dist).asin();
+        half = half.max(angle);
+    }
+    let (sin, cos) = if half >= std::f64::consts::FRAC_PI_2 {
+        (1.0, 0.0)
+    } else {
+        (half.sin(), half.cos())
+    };
+    Cone {
+        apex: Vector::<3>::zeros(),
+        axis,
+        sin,
+        cos,
+    }
+}
+
+/// Append the cones of the convex bodies in range of `agent`: one per cell
+/// of the body's surface (module [`crate::obstacle_features`]: fine where
+/// near, coarse where far), or one for the whole body when the agent is
+/// within its radius of a cell.
 pub(super) fn push_bodies(
     agent: &PointAgent<3>,
     bodies: &Bodies,
     dt: f64,
+    cells: &mut FeatureScratch<3>,
     cones: &mut Vec<Cone<3>>,
 ) {
     let range = reach(agent);
@@ -189,7 +229,16 @@ pub(super) fn push_bodies(
         if body.beyond(p, range) || body.signed_distance([p.x, p.y, p.z]) >= range {
             continue;
         }
-        cones.push(body_cone(body, p, agent.radius, dt));
+        let pieces = cells.pieces_of(body, p, agent.radius, agent.max_speed);
+        if pieces.iter().any(|c| (c.near - p).norm() <= agent.radius) {
+            cones.push(body_cone(body, p, agent.radius, dt));
+            continue;
+        }
+        cones.extend(
+            pieces
+                .iter()
+                .map(|c| cell_cone(c.lo, c.hi, p, agent.radius)),
+        );
     }
 }
 
@@ -320,6 +369,47 @@ mod tests {
             let cone = body_cone(&body, p, r, 0.25);
             let v = Vector::<3>::new(v.0, v.1, v.2);
             prop_assume!(cone.depth(&v) < -1e-9);
+            let dist = |t: f64| { let x = v * t; body.signed_distance([x.x, x.y, x.z]) };
+            let (mut lo, mut hi) = (0.0, 100.0);
+            for _ in 0..200 {
+                let (m1, m2) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
+                if dist(m1) < dist(m2) { hi = m2 } else { lo = m1 }
+            }
+            prop_assert!(dist(lo) >= r - 1e-9, "touches: {} < {r}", dist(lo));
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        /// A velocity outside every cell cone of a body never brings the
+        /// agent within its radius of the body (the body lies within reach,
+        /// so its cells cover it).
+        #[test]
+        fn outside_the_cell_cones_never_touches(
+            c in (-4.0..4.0f64, -4.0..4.0f64, -4.0..4.0f64),
+            h in (0.2..3.0f64, 0.2..3.0f64, 0.2..3.0f64),
+            v in (-3.0..3.0f64, -3.0..3.0f64, -3.0..3.0f64),
+            r in 0.1..1.0f64,
+        ) {
+            let body = ConvexBody::aabb(
+                [c.0 - h.0, c.1 - h.1, c.2 - h.2],
+                [c.0 + h.0, c.1 + h.1, c.2 + h.2],
+            ).unwrap();
+            prop_assume!(body.signed_distance([0.0; 3]) > r);
+            let agent = PointAgent::<3> {
+                position: Vector::<3>::zeros(),
+                velocity: Vector::<3>::zeros(),
+                pref_velocity: Vector::<3>::zeros(),
+                radius: r,
+                max_speed: 2.0,
+            };
+            let mut cones = Vec::new();
+            push_bodies(&agent, &Bodies::new(vec![body.clone()]), 0.25, &mut FeatureScratch::default(), &mut cones);
+            prop_assert!(!cones.is_empty());
+            let v = Vector::<3>::new(v.0, v.1, v.2);
+            prop_assume!(cones.iter().all(|k| k.depth(&v) < -1e-9));
+            // The path's distance to the box is convex in t: ternary search.
             let dist = |t: f64| { let x = v * t; body.signed_distance([x.x, x.y, x.z]) };
             let (mut lo, mut hi) = (0.0, 100.0);
             for _ in 0..200 {
