@@ -292,6 +292,48 @@ def test_dask_local_cluster_gives_the_same_table(tmp_path: Path) -> None:
     _same(local, resumed)
 
 
+def test_dask_worker_killed_mid_way_gives_the_same_table(tmp_path: Path) -> None:
+    """An existing cluster (``scheduler=ADDRESS``, worker processes under nannies): one
+    worker SIGKILLed while chunks are in flight; its chunks run again elsewhere and
+    the table is the one computed without dask."""
+    import functools
+    import threading
+
+    distributed = pytest.importorskip("dask.distributed", reason="dask[distributed] not installed")
+    runner = functools.partial(mc_standin.run, delay=0.05)
+    kw: dict[str, Any] = dict(runs=24, chunk_size=2, runner=runner)
+    local = _mc(tmp_path / "local", **kw)
+    chunks = tmp_path / "dask" / "chunks"
+    total = len(_chunk_files(tmp_path / "local"))
+    killed: list[tuple[int, int]] = []  # (pid, chunks written before the kill)
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
+        with distributed.Client(cluster) as client:
+            pids = list(client.run(os.getpid).values())
+
+        def kill_one() -> None:
+            deadline = time.monotonic() + 120
+            while time.monotonic() < deadline:
+                done = len(list(chunks.glob("*.parquet"))) if chunks.exists() else 0
+                if done >= 3:
+                    os.kill(pids[0], signal.SIGKILL)
+                    killed.append((pids[0], done))
+                    return
+                time.sleep(0.01)
+
+        # The run's own client is the only one in the process, as under the CLI.
+        killer = threading.Thread(target=kill_one)
+        killer.start()
+        remote = _mc(tmp_path / "dask", scheduler=cluster.scheduler_address, **kw)
+        killer.join()
+        with distributed.Client(cluster) as client:
+            after = set(client.run(os.getpid).values())
+    assert killed and killed[0][1] < total, (killed, total)  # killed mid-way
+    assert pids[0] not in after  # the nanny started a new worker process
+    _same(local, remote)
+
+
 # --- kill -9 and resume ----------------------------------------------------------------
 
 _KILL_SCRIPT = """
