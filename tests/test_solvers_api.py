@@ -265,8 +265,8 @@ _TETRA = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
 @pytest.mark.parametrize(
     ("method", "dim", "obstacles"),
     [
-        ("vs", 2, [_SQUARE]),  # VS does not avoid obstacles
-        ("ia", 3, [_TETRA]),  # nor does IA
+        ("ia", 2, [_SQUARE]),  # IA does not avoid obstacles
+        ("ia", 3, [_TETRA]),  # in 3D either
         ("orca", 3, [_SQUARE]),  # a polygon in 3D
         ("vo", 2, [_TETRA]),  # a convex body in 2D
         ("orca", 2, [[0.0, 1.0, 2.0]]),  # not (M, 2)
@@ -300,6 +300,8 @@ def test_check_params_refuses_obstacles_as_a_solver_call_does(
     [
         ("orca", 2, [_SQUARE]),
         ("hrvo", 2, [_SQUARE]),
+        ("vs", 2, [_SQUARE]),
+        ("vs", 3, [_TETRA]),
         ("orca", 3, [_TETRA]),
         ("vo", 3, [_TETRA]),
         ("ia", 2, []),

@@ -87,7 +87,7 @@ def check_params(
     >>> square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
     >>> check_params("orca", 2, obstacles=[square])
     >>> try:
-    ...     check_params("vs", 2, obstacles=[square])
+    ...     check_params("ia", 2, obstacles=[square])
     ... except ValueError as e:
     ...     print(e.argument)
     obstacles
