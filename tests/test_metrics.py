@@ -225,3 +225,32 @@ def test_metrics_are_scale_invariant(scale: float) -> None:
     assert got["path_ratio"][0] == pytest.approx(ref["path_ratio"][0], rel=1e-12)
     d = pair_distances(np.array([[[0.0, 0.0], [3.0, 4.0]]]) * scale)
     assert d[0, 0, 1] == pytest.approx(5.0 * scale, rel=1e-15)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_norm_exact_in_range_rescued_out_of_range(dim: int) -> None:
+    """``_norm`` is sqrt-of-squares bit for bit wherever no square leaves the normal
+    range, and the true norm (to rounding) where one over- or underflows; NaN and
+    infinite components give NaN and inf."""
+    import math
+
+    from iavoid._norm import norm
+
+    rng = np.random.default_rng(dim)
+    pool = np.array([0.0, -0.0, 1e-200, -3e-170, 5e-160, 1.5, -2.0, 1e160, -7e200, 1e308])
+    v = rng.choice(pool, (40, 9, dim)) * rng.uniform(0.5, 1.5, (40, 9, dim))
+    v[0, 0] = 0.0
+    v[1, 1, 0], v[2, 2, -1] = np.nan, np.inf
+    d = norm(v)
+    with np.errstate(over="ignore", under="ignore"):
+        plain = np.sqrt(np.sum(v * v, axis=-1))
+    for idx in np.ndindex(d.shape):
+        x = v[idx]
+        if np.isnan(x).any():
+            assert np.isnan(d[idx])
+        elif np.isinf(x).any():
+            assert d[idx] == np.inf
+        elif 1e-145 <= plain[idx] < np.inf:
+            assert d[idx] == plain[idx]
+        else:
+            assert d[idx] == pytest.approx(math.hypot(*x), rel=1e-15, abs=0.0)

@@ -21,13 +21,16 @@ def norm(v: NDArray[np.float64]) -> NDArray[np.float64]:
     """
     v = np.asarray(v, dtype=np.float64)
     with np.errstate(over="ignore", under="ignore"):
-        d = np.sqrt(np.sum(v * v, axis=-1))
+        d = np.sqrt((v * v).sum(axis=-1))
     if d.size == 0 or (_TINY <= d.min() and d.max() < np.inf):
         return np.asarray(d, dtype=np.float64)  # the common case: every square in range
-    redo = (np.isinf(d) | (d < _TINY)) & np.isfinite(v).all(axis=-1) & np.any(v != 0, axis=-1)
+    # Only a norm below _TINY or infinite can have lost bits: the rest stay as they are.
+    suspect = np.flatnonzero((d < _TINY) | (d == np.inf))
+    w = v.reshape(-1, v.shape[-1])[suspect]
+    redo = np.isfinite(w).all(axis=-1) & np.any(w != 0, axis=-1)
     if np.any(redo):
-        w = v[redo]
+        w, at = w[redo], suspect[redo]
         m = np.max(np.abs(w), axis=-1, keepdims=True)
         d = np.array(d, dtype=np.float64)
-        d[redo] = m[..., 0] * np.sqrt(np.sum((w / m) ** 2, axis=-1))
+        d.reshape(-1)[at] = m[..., 0] * np.sqrt(np.sum((w / m) ** 2, axis=-1))
     return np.asarray(d, dtype=np.float64)

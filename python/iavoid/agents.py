@@ -163,9 +163,11 @@ def guidance_speed(
     ...                2.0, 0.25, 0.6).tolist()
     [[0.5]]
     """
-    speed = np.broadcast_to(np.asarray(pref_speed, dtype=np.float64), position.shape[:-1])
+    speed = np.asarray(pref_speed, dtype=np.float64)
+    if speed.shape != position.shape[:-1]:
+        speed = np.broadcast_to(speed, position.shape[:-1])
     if guidance == "direct":
-        return np.asarray(speed)
+        return speed
     if guidance != "fit_turn":
         raise ValueError(f"guidance must be one of {', '.join(GUIDANCE)}, got {guidance!r}")
     if not np.isfinite(turn_rate):
@@ -192,7 +194,7 @@ def preferred_velocity(
     """
     delta = waypoint - position
     dist = _norm(delta)
-    speed = np.broadcast_to(np.asarray(pref_speed, dtype=np.float64), dist.shape)
+    speed = np.asarray(pref_speed, dtype=np.float64)  # (broadcast by the ufuncs)
     if arrival_time is not None:
         speed = np.minimum(speed, dist / arrival_time)
     scale = np.where(dist > 0.0, speed / np.where(dist > 0.0, dist, 1.0), 0.0)
@@ -350,10 +352,9 @@ def advance_waypoints(
     wp = current_waypoint(waypoints, state.waypoint_index, counts)
     delta = state.position - wp
     dist = _norm(delta)
-    reach = np.broadcast_to(np.asarray(reach_distance, dtype=np.float64), dist.shape)
-    hit = (dist < reach) & ~state.done
-    index = state.waypoint_index + hit.astype(np.int64)
-    done = state.done | (index >= np.broadcast_to(np.asarray(counts), index.shape))
+    hit = (dist < np.asarray(reach_distance, dtype=np.float64)) & ~state.done
+    index = state.waypoint_index + hit
+    done = state.done | (index >= np.asarray(counts))
     velocity = np.where(done[..., None], 0.0, state.velocity) if stop else state.velocity
     return (
         AgentState(

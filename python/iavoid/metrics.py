@@ -107,7 +107,7 @@ def proximity(
     """
     # The index works with squared distances, which overflow beyond ~1.3e154 and
     # underflow below ~1e-154: such worlds are scaled by a power of two (exact).
-    top = float(np.max(np.abs(positions), initial=0.0))
+    top = float(np.abs(positions).max(initial=0.0))
     scale = 1.0
     if np.isfinite(top) and (top > 2.0**500 or 0.0 < top < 2.0**-500):
         scale = math.ldexp(1.0, -math.frexp(top)[1])
@@ -210,6 +210,8 @@ class MetricsAccumulator:
         self.solver_max[r] = np.maximum(self.solver_max[r], ms)
         if info is None:
             return
+        # (Every agent active: the sums without the masking passes.)
+        every = active_agents is None or bool(np.all(active_agents))
         for key, total in (
             ("threats", self.threats),
             ("threats_skipped", self.threats_skipped),
@@ -217,9 +219,9 @@ class MetricsAccumulator:
         ):
             if key in info:
                 values = np.asarray(info[key])
-                if active_agents is not None:
+                if not every and active_agents is not None:
                     values = np.where(active_agents, values, 0)
-                total[r] += np.sum(values, axis=1, dtype=np.int64)
+                total[r] += values.sum(axis=1, dtype=np.int64)
 
     def update(
         self,
@@ -249,14 +251,20 @@ class MetricsAccumulator:
             self.min_sep[r] = np.minimum(self.min_sep[r], lo)
             self.max_sep[r] = np.maximum(self.max_sep[r], hi)
         # Progress toward the current waypoint (reset when a new waypoint is taken).
+        # (The where-passes only when some agent took a new waypoint or finished.)
         new_wp = waypoint_index != self.waypoints_reached[r]
-        best = np.where(new_wp, np.inf, self.best[r])
-        improved = (waypoint_distance < best - self.progress) | new_wp
+        taken = bool(new_wp.any())
+        best = np.where(new_wp, np.inf, self.best[r]) if taken else self.best[r]
+        improved = waypoint_distance < best - self.progress
+        if taken:
+            improved |= new_wp
         self.best[r] = np.where(improved, np.minimum(best, waypoint_distance), best)
         self.last_progress[r] = np.where(improved, self.time, self.last_progress[r])
-        self.waypoints_reached[r] = waypoint_index
+        if taken:
+            self.waypoints_reached[r] = waypoint_index
         newly_done = done & ~self.done[r]
-        self.done_time[r] = np.where(newly_done, self.time, self.done_time[r])
+        if newly_done.any():
+            self.done_time[r] = np.where(newly_done, self.time, self.done_time[r])
         self.done[r] = done
 
     def _add_pairs(self, pairs: IntArray, runs: Optional[IntArray]) -> None:
