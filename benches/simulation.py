@@ -17,7 +17,8 @@ the ratio ``simulation / peer`` with the issue's target:
   (``--scale 1000,10000,100000,1000000``), with the resident memory the simulation
   added per agent (unrecorded state: the target is <= 1 kB per agent, and a step of
   10^6 agents <= 2 s on 2 cores) and the peak of one step's numpy temporaries per agent
-  (tracemalloc).
+  (tracemalloc); each row also gives the step's process CPU time and the calling
+  thread's (the Python layer and numpy run on it alone, the solvers on the pool).
 
 The thread count is RAYON_NUM_THREADS (the issue's first two targets are for 1 thread).
 Times are wall clock (``time.perf_counter``), or with ``--clock cpu`` the process's CPU
@@ -218,11 +219,13 @@ def main() -> None:
             sc = scenarios.get(f"crowd:{n}")
             sim = iavoid.Simulation(sc, "orca", "representative", seed=0, record=False)
             sim.step()
-            times = []
+            times, cpu, main = [], [], []
             for _ in range(args.rounds):
-                t0 = clock()
+                t0, c0, m0 = clock(), time.process_time(), time.thread_time()
                 sim.step()
                 times.append(clock() - t0)
+                cpu.append(time.process_time() - c0)
+                main.append(time.thread_time() - m0)
             per_agent = (rss_kib() - before) * 1024 / n
             # The peak of one step's numpy temporaries (traced apart from the timing).
             tracemalloc.start()
@@ -231,8 +234,12 @@ def main() -> None:
             peak = (tracemalloc.get_traced_memory()[1] - base) / n
             tracemalloc.stop()
             step = min(times)
+            # On a shared machine the CPU times bound what the step costs on idle cores:
+            # the calling thread's (numpy, the Python layer) runs alone, the solver
+            # pool's (the rest of the process) is spread over the threads.
             rows.append(
                 f"crowd:{n:<8d} step {step * 1e3:9.1f} ms  {step / n * 1e9:7.0f} ns/agent  "
+                f"cpu {min(cpu) * 1e3:9.1f} ms (calling thread {min(main) * 1e3:9.1f} ms)  "
                 f"resident {per_agent:7.0f} B/agent  step peak {peak:7.0f} B/agent"
             )
             print(rows[-1], flush=True)
