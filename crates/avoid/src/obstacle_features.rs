@@ -55,7 +55,6 @@
 
 use crate::agent::{BoxAgent, BoxNeighbor, PointAgent, PointNeighbor, Vector};
 use crate::orca::{Bodies, ConvexBody, Obstacles};
-use crate::vo::OBSTACLE_HORIZON;
 use iavoid_interval::{IVec, Interval};
 
 /// A piece's largest extent, as a fraction of its distance from the agent
@@ -233,6 +232,10 @@ where
     );
     boxes
 }
+
+/// Obstacles nearer than this many seconds at the agent's speed limit (plus
+/// its radius) are avoided (s), by every method that avoids them.
+pub const OBSTACLE_HORIZON: f64 = 5.0;
 
 /// How far obstacles count: [`OBSTACLE_HORIZON`] seconds at `max_speed`,
 /// plus `radius` and the position box's half-diagonal `spread`.

@@ -67,10 +67,10 @@ mod cone;
 mod obstacle_cones;
 mod select;
 
+pub use crate::obstacle_features::OBSTACLE_HORIZON;
 pub use apex::COINCIDENT_DISTANCE;
 pub use candidates3::RING;
 pub use cone::INSIDE_TOLERANCE;
-pub use obstacle_cones::OBSTACLE_HORIZON;
 
 use crate::agent::{Decision, PointAgent, PointNeighbor, Vector};
 use crate::error::InvalidArgument;

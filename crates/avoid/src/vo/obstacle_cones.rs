@@ -34,12 +34,8 @@
 use super::cone::Cone;
 use super::select::penetrated;
 use crate::agent::{Decision, PointAgent, Vector};
-use crate::obstacle_features::FeatureScratch;
+use crate::obstacle_features::{FeatureScratch, OBSTACLE_HORIZON};
 use crate::orca::{Bodies, ConvexBody, Obstacles};
-
-/// Obstacles nearer than this many seconds at the agent's speed limit (plus
-/// its radius) are avoided (s).
-pub const OBSTACLE_HORIZON: f64 = 5.0;
 
 fn reach<const D: usize>(agent: &PointAgent<D>) -> f64 {
     let speed = if agent.max_speed > 0.0 {
