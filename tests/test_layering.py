@@ -33,6 +33,7 @@ LAYERS: Dict[str, int] = {
     "iavoid.presets": 3,
     "iavoid.obstacles": 3,
     "iavoid.obstacle_contacts": 3,
+    "iavoid.obstacle_sensing": 3,
     "iavoid.scenarios": 4,
     "iavoid.simulate": 4,
     "iavoid.montecarlo": 5,

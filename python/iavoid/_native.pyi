@@ -74,7 +74,7 @@ def avoid(
     radius: ArrayLike,
     max_speed: ArrayLike,
     dt: Any,
-    position: Optional[ArrayLike] = None,
+    position: Optional[ArrayLike] = None,  # (B, N, D) or sensed boxes (B, N, D, 2)
     obstacles: Optional[Sequence[ArrayLike]] = None,
     params: Optional[dict[str, _Param]] = None,
     out: Optional[np.ndarray] = None,

@@ -42,6 +42,7 @@ from numpy.typing import NDArray
 
 from iavoid import agents as _agents
 from iavoid import obstacle_contacts as _contacts
+from iavoid import obstacle_sensing as _obstacle_sensing
 from iavoid import presets as _presets
 from iavoid import sensors as _sensors
 from iavoid import solvers as _solvers
@@ -564,6 +565,12 @@ class Simulation:
         self._radius, self._vmax, self._vpref, self._reach = radius, vmax, vpref, reach
         self._noise, self._state, self._acc, self._memory = noise, state, acc, memory
         self._contacts, self._obstacle_args = contacts, obstacle_args
+        #: Sensed obstacles: the range/bearing deviates of each run (representative).
+        self._obstacle_noise = (
+            _obstacle_sensing.ObstacleNoise(gens, n, dim)
+            if obstacle_args and not model.is_ideal
+            else None
+        )
         self._native_neighbors = native_neighbors
         self._no_idle = np.zeros((bsz, n), dtype=bool)
         self._method = method
@@ -667,6 +674,7 @@ class Simulation:
         else:
             # Ideal sensing reads no noise: nothing is drawn (the numbers could not matter).
             zn = noise.next(a) if not model.is_ideal else np.zeros((a.size, n, noise.shape[1]))
+            zo = None if self._obstacle_noise is None else self._obstacle_noise.next(a)
             # Hidden (idle) agents are left out by the native search itself.
             idx = np.asarray(
                 self._native_neighbors(
@@ -691,7 +699,7 @@ class Simulation:
             )
             if live:
                 v_cmd, info, elapsed, decided = self._decide_live(
-                    sub, goal, idle, idx, zn, previous, radius, vmax, a
+                    sub, goal, idle, idx, zn, previous, radius, vmax, a, zo
                 )
                 block = n  # (nothing left to do below)
             parts = [slice(s, min(s + block, n)) for s in range(0, n, block)] or [slice(None)]
@@ -736,7 +744,9 @@ class Simulation:
                     "mask": ob.mask,
                 }
                 if self._obstacle_args:
-                    obs["position"] = ob.position_estimate
+                    obs["position"] = self._sensed_position(
+                        sub.position[:, part], ob.position_estimate, zo, part
+                    )
                 t0 = time.perf_counter()
                 v_part, info = solver(
                     obs,
@@ -823,6 +833,7 @@ class Simulation:
         radius: FloatArray,
         vmax: FloatArray,
         a: IntArray,
+        zo: Optional[FloatArray] = None,
     ) -> Tuple[FloatArray, Dict[str, Any], float, int]:
         """Observations and decisions of the agents not idle alone (P of them, a block
         of observer rows at a time, in one flat batch): ``(v_cmd, info, seconds, P)``
@@ -874,7 +885,9 @@ class Simulation:
                 "mask": ob.mask[None],
             }
             if self._obstacle_args:
-                obs["position"] = ob.position_estimate[None]
+                obs["position"] = self._sensed_position(
+                    sub.position[w, g], ob.position_estimate, zo, (w, g)
+                )[None]
             t0 = time.perf_counter()
             v_part, part_info = self._solver(
                 obs,
@@ -892,6 +905,22 @@ class Simulation:
                     info[key] = np.zeros(idle.shape, dtype=values.dtype)
                 info[key][w, g] = values[0]
         return v_cmd, info, elapsed, total
+
+    def _sensed_position(
+        self,
+        positions: FloatArray,
+        estimate: FloatArray,
+        zo: Optional[FloatArray],
+        rows: Union[slice, Tuple[IntArray, IntArray]],
+    ) -> FloatArray:
+        """The obstacle part of the observation (``iavoid.obstacle_sensing``): the
+        position estimate under ideal sensing, else the sensed position box."""
+        if zo is None:
+            return estimate
+        z = zo[:, rows] if isinstance(rows, slice) else zo[rows]
+        return _obstacle_sensing.position_box(
+            self._model, self._sc.obstacles, positions, estimate, z
+        )
 
     def _preferred(
         self,

@@ -237,7 +237,8 @@ _VO_DOC = """{title}: new velocities for every agent, same shape as ``positions`
 Same arguments as :func:`orca` (``obstacles`` and ``out`` included); {dims}.
 A static obstacle is an untruncated velocity obstacle with apex 0 (one cone per
 polygon edge in 2D, a conservative circular cone per cell of a convex body's
-surface in 3D) when it is nearer than 5 s at the speed limit (``OBSTACLE_HORIZON`` in the Rust crate).
+surface in 3D) when it is nearer than 5 s at the speed limit
+(``OBSTACLE_HORIZON`` in the Rust crate).
 The time horizons and ``dt`` are passed on when the method has such
 parameters and ignored otherwise; further keyword arguments are the method's
 own parameters.

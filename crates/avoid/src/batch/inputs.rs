@@ -36,7 +36,10 @@ pub struct ObservationBatch<'a> {
     pub neighbor_radius: &'a [f64],
     /// Which slots hold a neighbour, `B·N·K`. Unmasked slots are never read.
     pub mask: &'a [bool],
-    /// Own absolute position `B·N·D`, needed only with static obstacles.
+    /// Own absolute position, needed only with static obstacles: `B·N·D`
+    /// points, or `B·N·D·2` boxes that hold the agent's true position in
+    /// the obstacles' frame (sensed obstacles; point methods use the box
+    /// midpoints, IA the boxes).
     pub position: Option<&'a [f64]>,
     /// Own radius, `B·N` (> 0).
     pub radius: &'a [f64],
@@ -147,4 +150,17 @@ pub(super) fn world_points<const D: usize>(
     w: usize,
 ) -> &[Vector<D>] {
     bytemuck::cast_slice(&positions[w * agents * D..(w + 1) * agents * D])
+}
+
+impl ObservationBatch<'_> {
+    /// Agent `i`'s position box (a point box from points; zero without
+    /// positions).
+    pub(super) fn position_box<const D: usize>(&self, i: usize) -> IVec<D> {
+        let total = self.dims.worlds * self.dims.agents * D;
+        match self.position {
+            Some(p) if p.len() == 2 * total => ibox::<D>(p, i),
+            Some(p) => vector::<D>(p, i).map(Interval::point),
+            None => IVec::<D>::from_element(Interval::point(0.0)),
+        }
+    }
 }

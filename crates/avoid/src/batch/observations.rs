@@ -6,7 +6,7 @@ use super::dispatch::{Dim, Dispatch, Scratch};
 use super::inputs::{ibox, interval, vector, Dims, ObservationBatch};
 use super::schedule::for_each_agent;
 use super::warm_pool::pool_call_begins;
-use crate::agent::{BoxAgent, BoxNeighbor, Decision, PointAgent, Vector};
+use crate::agent::{BoxAgent, BoxNeighbor, Decision, PointAgent};
 use crate::error::InvalidArgument;
 use crate::ia::{self, Explanation};
 use crate::method::Solver;
@@ -109,9 +109,7 @@ where
     }
     gather::<D>(obs, i, false, s);
     let agent = PointAgent {
-        position: obs
-            .position
-            .map_or_else(Vector::<D>::zeros, |p| vector::<D>(p, i)),
+        position: obs.position_box::<D>(i).map(|x| x.mid()),
         ..box_agent::<D>(obs, i).midpoint()
     };
     <Dim as Dispatch<D>>::point(solver, &agent, obstacles, s)

@@ -206,8 +206,12 @@ impl ObservationBatch<'_> {
             }
         }
         if let Some(p) = self.position {
-            check_len("position", p.len(), b * n * d)?;
-            first_non_finite("position", p, &[b, n, d])?;
+            if p.len() == b * n * d * 2 && d > 0 {
+                check_boxes("position", p, &[b, n, d, 2], |_| true, 1)?;
+            } else {
+                check_len("position", p.len(), b * n * d)?;
+                first_non_finite("position", p, &[b, n, d])?;
+            }
         }
         check_agent_params(self.radius, self.max_speed, &[b, n])
     }

@@ -562,12 +562,17 @@ impl Observed {
         let position = match position.filter(|p| !p.is_none()) {
             Some(p) => {
                 let a = float_array(p, "position")?;
+                let tail: &[Option<usize>] = if a.shape.len() == lead.len() + 2 {
+                    &[Some(d), Some(2)]
+                } else {
+                    &[Some(d)]
+                };
                 expect_shape(
                     py,
                     "position",
                     &a.shape,
-                    &with(&[Some(d)]),
-                    &format!("{pre}, D)"),
+                    &with(tail),
+                    &format!("{pre}, D) or {pre}, D, 2)"),
                 )?;
                 Some(a.data)
             }
