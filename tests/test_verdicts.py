@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import math
+from dataclasses import replace
 from pathlib import Path
 from typing import List
 
@@ -138,7 +139,9 @@ def test_experiment_options_are_never_the_defaults() -> None:
         assert e.options or e.method or e.sensing, e.name
         assert e.options.get("turn_rate", 0.5) != 0.25
         assert e.options.get("ignore_idle", False) is False
-        assert e.section.startswith("Cause: ") and e.anchor.startswith("#cause-")
+        kind = "sensitivity" if e.sensitivity else "cause"
+        assert e.section.startswith(kind.capitalize() + ": ")
+        assert e.anchor.startswith(f"#{kind}-")
     assert len({e.name for e in causes.EXPERIMENTS}) == len(causes.EXPERIMENTS)
     # The reference code's Monte-Carlo spread is not the text's sigma_p.
     assert scenarios.get("ten_agent").perturb_position == 0.5
@@ -301,3 +304,80 @@ def test_an_experiment_explains_a_row_only_if_it_reproduces_all_of_it() -> None:
     other = Evidence("6.6", "vo", "representative", "four_agent", "min_separation",
                      0.1, 0.0, 0.2, "lag", "lag")  # fmt: skip
     assert run(whole + [other]).verdict == "explained"
+
+
+def test_a_sensitivity_test_never_explains_a_row() -> None:
+    """A rerun under a setting the thesis's text and code contradict (the small time
+    step) may match the thesis's number, but the row stays ``differs``."""
+    ex = causes.experiment("small-step")
+    assert ex.sensitivity and ex.section.startswith("Sensitivity: ")
+    assert ex.options["turn_rate"] == math.inf and ex.options["scenario_params"]["dt"] == 0.05
+    assert ex.applies("6.2", "orca", "ideal") and not ex.applies("6.2", "orca", "representative")
+    key = ("6.2", "orca", "ideal", "ten_agent", "collisions")
+    hit = Evidence(*key, 0.04, 0.02, 0.06, f"{ex.title} (section '{ex.section}')", ex.name,
+                   explains=False)  # fmt: skip
+    r = verdicts.classify("6.2", "ORCA", "orca", "ten_agent", "ideal", "collisions", 0.038,
+                          np.full(100, 2.0), decimals=3, evidence=[hit])  # fmt: skip
+    assert r.verdict == "differs" and "sensitivity test" in r.reason
+    counted = verdicts.classify("6.2", "ORCA", "orca", "ten_agent", "ideal", "collisions",
+                                0.038, np.full(100, 2.0), decimals=3,
+                                evidence=[replace(hit, explains=True)])  # fmt: skip
+    assert counted.verdict == "explained"
+    text = causes.markdown([causes.ExperimentResult(ex, [])], {}, experiments=[ex])
+    assert "### Sensitivity: " in text and "never an explanation" in text
+
+
+def _rvo2_run(start: np.ndarray, velocity: np.ndarray, goal: np.ndarray, reach: float,
+              dt: float = 0.25) -> np.ndarray:  # fmt: skip
+    """The authors' RVO2 (pyrvo) on one start of the ten-agent ring with the scenario's
+    parameters (neighbour distance 15 m, 9 neighbours, tau 10 s, r 0.5 m, top speed
+    4 m/s, preferred speed 2 m/s toward the waypoint, stopped within ``reach``): the
+    pairwise minimum distances."""
+    import pyrvo
+
+    sim = pyrvo.RVOSimulator()
+    sim.set_time_step(dt)
+    sim.set_agent_defaults(15.0, 9, 10.0, 10.0, 0.5, 4.0, (0.0, 0.0))
+    for p, v in zip(start, velocity):
+        a = sim.add_agent((float(p[0]), float(p[1])))
+        sim.set_agent_velocity(a, (float(v[0]), float(v[1])))
+    n = len(start)
+    low = np.full((n, n), np.inf)
+    done = np.zeros(n, dtype=bool)
+    for _ in range(1000):
+        x = np.array([[sim.get_agent_position(i).x, sim.get_agent_position(i).y]
+                      for i in range(n)])  # fmt: skip
+        d = np.linalg.norm(x[:, None] - x[None], axis=-1)
+        d[range(n), range(n)] = np.inf
+        low = np.minimum(low, d)
+        for i in range(n):
+            g = goal[i] - x[i]
+            dist = float(np.linalg.norm(g))
+            done[i] |= dist <= reach
+            pref = np.zeros(2) if done[i] else 2.0 * g / dist
+            sim.set_agent_pref_velocity(i, (float(pref[0]), float(pref[1])))
+        if done.all():
+            break
+        sim.do_step()
+    return low
+
+
+def test_orca_collides_on_the_ten_agent_ring_as_rvo2_itself_does() -> None:
+    """Table 6.2 A's ORCA (0.038 collisions per run) differs, and not because ours is not
+    RVO2: on the same perturbed starts, without a turn limit, the authors' library gives
+    the same minimum separation in every run (to its single precision) and the same
+    collisions, about two per run."""
+    pytest.importorskip("pyrvo")
+    sc = scenarios.get("ten_agent")
+    res = iavoid.run("ten_agent", "orca", "ideal", seed=[0, 1, 2, 3], turn_rate=math.inf)
+    assert res.trajectories is not None and res.velocities is not None
+    goals = np.asarray(res.waypoints)[:, :, -1]
+    ours = np.asarray(res.metrics["min_separation"])
+    theirs_coll = []
+    for b in range(4):
+        low = _rvo2_run(res.trajectories[b, 0], res.velocities[b, 0], goals[b],
+                        float(sc.reach_distance[0]))  # fmt: skip
+        assert abs(low.min() - ours[b]) < 1e-5, (b, low.min(), ours[b])
+        theirs_coll.append(int((low < 2 * sc.radius - sc.tolerance).any(axis=1).sum()))
+    np.testing.assert_array_equal(theirs_coll, res.metrics["collisions"])
+    assert np.mean(theirs_coll) >= 1.0  # the thesis's 0.038 is out of RVO2's reach here

@@ -62,6 +62,9 @@ class Experiment:
         sensing: run the rows under this sensing condition instead, if set.
         refuted: why the thesis itself rules the hypothesis out, if it does: a refuted
             experiment is not run and explains nothing; the report lists it.
+        sensitivity: if set, why the setting cannot be the thesis's (its text and code
+            both say otherwise): the experiment is run and reported, as a measure of
+            what the row is sensitive to, but its reruns never explain a row.
     """
 
     name: str
@@ -72,11 +75,12 @@ class Experiment:
     method: Optional[str] = None
     sensing: Optional[str] = None
     refuted: str = ""
+    sensitivity: str = ""
 
     @property
     def section(self) -> str:
         """The report's section heading of this experiment."""
-        return f"Cause: {self.title}"
+        return f"{'Sensitivity' if self.sensitivity else 'Cause'}: {self.title}"
 
     @property
     def anchor(self) -> str:
@@ -108,6 +112,21 @@ CODE_MC_SIGMA = (0.1**2 + 0.2**2) ** 0.5
 _MC = {"scenario_params": {"perturb_position": CODE_MC_SIGMA}}
 #: The ten-agent tables (the concentric scenario).
 TEN_AGENT_TABLES = ("6.2", "6.8")
+
+#: The time step of the small-step sensitivity test (s) and its cycle limit, which keeps
+#: the scenarios' 250 s of simulated time.
+SMALL_DT = 0.05
+_SMALL_STEP = {
+    **_UNLIMITED,
+    "scenario_params": {"dt": SMALL_DT, "max_steps": round(1000 * 0.25 / SMALL_DT)},
+}
+#: Why the small time step is not the thesis's setting.
+SMALL_STEP_NOT_THESIS = (
+    "Table 6.1 gives a sampling rate of 0.25 s and every Monte-Carlo script of the "
+    "reference code (setup_monteCarlo_example.m of March 2019, example_setup_montecarlo.m "
+    "of October 2019 to 2020) runs OpenMAS with dt = 0.25 s, so this shows what the row "
+    "is sensitive to, not the thesis's setup."
+)
 
 #: The hypotheses tested, in report order.
 EXPERIMENTS: Tuple[Experiment, ...] = (
@@ -257,6 +276,22 @@ EXPERIMENTS: Tuple[Experiment, ...] = (
         sensing="code",
         refuted=HRVO_AS_VO_REFUTED,
     ),
+    Experiment(
+        "small-step",
+        "time step 0.05 s without a turn-rate limit",
+        "Under ideal sensing ORCA collides about twice per ten-agent run where the thesis "
+        "has 0.038, and so does RVO2 itself: the authors' library (pyrvo), run on the same "
+        "perturbed starts with the same parameters and no turn limit, gives the same "
+        "minimum separation in every run to 1e-6 m (tests/test_verdicts.py). Its pairs "
+        "close to within a few millimetres of r_i + r_j, less the smaller the time step "
+        "(RVO2's no-collision guarantee holds only while every agent's linear program is "
+        "feasible, and the penetration where it is not shrinks with the step). Rerun the "
+        "VO family's condition-A rows with dt = 0.05 s (250 s of simulated time, as by "
+        "default) and no turn-rate limit.",
+        _SMALL_STEP,
+        _rows(methods=VO_FAMILY, sensing=("ideal",)),
+        sensitivity=SMALL_STEP_NOT_THESIS,
+    ),
 )
 
 
@@ -347,6 +382,7 @@ def run_experiments(
                             hi,
                             f"{ex.title} (section '{ex.section}')",
                             ex.name,
+                            explains=not ex.sensitivity,
                         )
                     )
             rows.append((t, r, stats))
@@ -380,6 +416,8 @@ def markdown(
     for d in done:
         ex = d.experiment
         lines += [f"### {ex.section}", "", ex.hypothesis, ""]
+        if ex.sensitivity:
+            lines += [f"**A sensitivity test, never an explanation:** {ex.sensitivity}", ""]
         opts = ", ".join(f"{k}={v!r}" for k, v in ex.options.items())
         extra = [f"method {ex.method}"] if ex.method else []
         extra += [f"sensing {ex.sensing}"] if ex.sensing else []

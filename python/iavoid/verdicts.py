@@ -148,6 +148,9 @@ class Evidence:
     #: the row's metrics: one setting explains a row only if it reproduces all of it
     #: (:func:`whole_rows`).
     whole_row: bool = True
+    #: False for a sensitivity experiment (:attr:`iavoid.causes.Experiment.sensitivity`):
+    #: a setting the thesis's text and code both contradict, shown but never a cause.
+    explains: bool = True
 
 
 @dataclass(frozen=True)
@@ -180,8 +183,9 @@ def classify(
 
     Computation times are ``explained`` (:data:`TIME_REASON`). Otherwise a match is
     ``match``; a mismatch is ``explained`` by the first piece of ``evidence`` for the
-    same (table, method, sensing, scenario, metric) whose rerun matches the thesis and
-    reproduces the whole row (``Evidence.whole_row``), or by an :class:`Inconsistency`
+    same (table, method, sensing, scenario, metric) whose rerun matches the thesis,
+    reproduces the whole row (``Evidence.whole_row``) and may explain
+    (``Evidence.explains``: not a sensitivity test), or by an :class:`Inconsistency`
     of the thesis; else ``differs`` (its reason lists the experiments tried and where
     they moved the number).
 
@@ -208,9 +212,15 @@ def classify(
             continue
         moved = f"{e.ours:.{decimals}f} [{e.ci_low:.{decimals}f}, {e.ci_high:.{decimals}f}]"
         hit = verdict(thesis, e.ours, e.ci_low, e.ci_high, decimals=decimals) == "match"
-        if hit and e.whole_row:
+        if hit and e.whole_row and e.explains:
             return row("explained", f"{e.reason}: the rerun gives {moved}")
-        note = " (misses another metric of the row)" if hit else ""
+        note = ""
+        if hit:
+            note = (
+                " (misses another metric of the row)"
+                if not e.whole_row
+                else " (matches, but a sensitivity test, not the thesis's setting)"
+            )
         tried.append(f"{e.name or e.reason} {e.ours:.{decimals}f}{note}")
     for c in inconsistencies:
         if (c.table, c.method, c.sensing, c.scenario, c.metric) == key:
