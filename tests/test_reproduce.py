@@ -376,3 +376,27 @@ def test_thesis_ia_rows_use_the_thesis_parameters() -> None:
     sweeps = reproduce.default_sweeps()
     assert {s.figure for s in sweeps if s.default_ia} == {"6.8", "6.23", "7.13"}
     assert all(s.method == "ia" for s in sweeps if s.default_ia)
+
+
+def test_twin_tables_say_which_ten_agent_table_ours_are_closer_to() -> None:
+    """Tables 6.2 B and 6.8 disagree on the same cells; the report says, number by
+    number, which one our runs are closer to (both when both are inside our interval)."""
+    import pandas as pd
+
+    from iavoid import report
+
+    t62, t68 = reproduce.thesis_table("6.2"), reproduce.thesis_table("6.8")
+    rows = []
+    for m, coll in (("orca", 6.5), ("vo", 3.4), ("rvo", 8.0)):
+        for k in range(200):
+            rows.append(dict(scenario="ten_agent", method=m, sensing="representative",
+                             collisions=coll + (k % 2) * 0.01, min_separation=0.7983))  # fmt: skip
+    frame = pd.DataFrame(rows)
+    res = [reproduce.TableResult(t, frame, {}, {}, 0.0) for t in (t62, t68)]
+    got = {(r[0], r[1]): r[-1] for r in report.twin_tables(res)}
+    assert got[("ORCA", "collisions")] == "6.2"  # 6.5 is nearer 6.881 than 1.98
+    assert got[("VO", "collisions")] == "6.8"  # 3.4 against 7.749 / 3.409
+    assert got[("ORCA", "min_separation")] == "6.8"  # exactly 6.8's 0.7983
+    assert got[("RVO", "collisions")] == "6.2"  # 8.0 against 9.38 / 1.996
+    assert ("HRVO", "collisions") not in got  # no runs of HRVO: not listed
+    assert report.twin_tables(res[:1]) == []

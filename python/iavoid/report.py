@@ -293,6 +293,65 @@ def thesis_inconsistencies(table: ThesisTable, others: Sequence[ThesisTable]) ->
     return notes
 
 
+#: What the thesis says about the setups of its two ten-agent tables.
+TWIN_TEXT = (
+    "Tables 6.2 (condition B) and 6.8 report different numbers for the same scenario, "
+    "method and sensing (ORCA: 6.881 and 1.980 collisions per run). The thesis describes "
+    "one setup for both: ten agents on the 10 m ring flying to antipodal waypoints on the "
+    "20 m ring with Table 6.1's parameters and noise (section 6.4.1 for Table 6.2; section "
+    "6.6.3, for Table 6.8, gives Table 6.7's initial conditions, that ring, and says it is "
+    "'similar to Section 6.4.2'). No difference between the two is stated, so iavoid runs "
+    "that setup once (`ten_agent`) and compares the same runs with both tables; each "
+    "number gets its own verdict, and when one of the twins matches (or an experiment "
+    "explains it) the other is explained by the contradiction. Which of the two our runs "
+    "are closer to, number by number (thesis 6.2 B / thesis 6.8 / ours):"
+)
+
+
+def twin_tables(results: Sequence[TableResult]) -> List[List[str]]:
+    """For every (method, metric) that Tables 6.2 B and 6.8 both give: the row's label,
+    the metric, the two thesis values, our mean and 95 % interval, and the table ours is
+    closer to (``"6.2"``, ``"6.8"``; ``"both"`` when both lie inside our interval).
+    Empty unless both tables were run.
+
+    >>> twin_tables([])
+    []
+    """
+    by = {r.table.number: r for r in results}
+    if "6.2" not in by or "6.8" not in by:
+        return []
+    out: List[List[str]] = []
+    a, b = by["6.2"], by["6.8"]
+    for ra in a.table.rows:
+        for rb in b.table.rows:
+            if rb.cell != ra.cell:
+                continue
+            sub = row_frame(b.frame, rb)
+            for col in ("collisions", "min_separation"):
+                if col not in ra.values or col not in rb.values or col not in sub:
+                    continue
+                if not len(sub):
+                    continue
+                mean, lo, hi = verdicts.interval(sub[col].to_numpy())
+                ta, tb = ra.values[col], rb.values[col]
+                inside = [lo <= t <= hi for t in (ta, tb)]
+                if all(inside):
+                    closer = "both"
+                else:
+                    closer = "6.2" if abs(mean - ta) < abs(mean - tb) else "6.8"
+                out.append(
+                    [
+                        rb.label,
+                        col,
+                        f"{ta:g}",
+                        f"{tb:g}",
+                        f"{mean:.3f} [{lo:.3f}, {hi:.3f}]",
+                        closer,
+                    ]
+                )
+    return out
+
+
 def _headline(results: List[TableResult]) -> str:
     rows: List[List[str]] = []
     for res in results:
@@ -373,6 +432,20 @@ def render(
             "*differs* = not understood.",
             "",
             verdicts.markdown(verdict_rows),
+            "",
+        ]
+    twins = twin_tables(results)
+    if twins:
+        closer = [r[-1] for r in twins]
+        lines += [
+            "## Tables 6.2 B and 6.8: which one our setup is",
+            "",
+            TWIN_TEXT,
+            "",
+            _md_table(["Row", "Metric", "Table 6.2 B", "Table 6.8", "Ours", "Closer to"], twins),
+            "",
+            f"Ours are closer to Table 6.2 B in {closer.count('6.2')} of these {len(twins)} "
+            f"numbers and to Table 6.8 in {closer.count('6.8')}.",
             "",
         ]
     for res in results:
