@@ -5,7 +5,8 @@ so ``pytest`` alone does not build anything).
 The wheel is abi3 (one for every CPython >= 3.9) and manylinux (maturin
 checks its glibc symbols against the policy in its tag); installed into a
 fresh venv with pip, as a user would, it runs the README example verbatim
-from outside the source tree.
+from outside the source tree, and the pyrvo / Python-RVO2 shims step there
+with nothing beyond the base install.
 """
 
 from __future__ import annotations
@@ -50,6 +51,30 @@ def test_wheel_installs_and_runs_the_readme_example(tmp_path: pathlib.Path) -> N
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout.startswith("[-2, 6]") and "collisions" in done.stdout
+    # The drop-in shims need nothing beyond the base install; the environments
+    # say which extra they need.
+    shims = subprocess.run(
+        [str(py), "-c", SHIMS], capture_output=True, text=True, cwd=tmp_path, timeout=600
+    )
+    assert shims.returncode == 0, shims.stderr
+    assert shims.stdout.split() == ["2", "2", "pip", "install", "'iavoid[env]'"], shims.stdout
+
+
+SHIMS = """
+import iavoid.compat.pyrvo as pyrvo, iavoid.compat.rvo2 as rvo2
+a = pyrvo.RVOSimulator(0.25, 15.0, 10, 10.0, 10.0, 0.5, 2.0)
+b = rvo2.PyRVOSimulator(0.25, 15.0, 10, 10.0, 10.0, 0.5, 2.0)
+for x in (-5.0, 5.0):
+    a.add_agent((x, 0.0))
+    b.addAgent((x, 0.0))
+a.do_step()
+b.doStep()
+print(a.get_num_agents(), b.getNumAgents())
+try:
+    import iavoid.env
+except ImportError as e:
+    print(str(e).split(": ", 1)[1])
+"""
 
 
 @pytest.mark.skipif(not SDIST, reason="run by `make wheel-test` (part of `make test`)")
