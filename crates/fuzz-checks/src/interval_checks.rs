@@ -834,3 +834,87 @@ pub fn check_vector(data: &[u8]) {
         check_box::<2>(&mut r);
     }
 }
+
+/// An argument anywhere in the double range: raw bits; a uniform binary
+/// exponent (subnormals included) with random mantissa bits; the double
+/// nearest `j·π/2` for a random `j` of any size, a few ulps moved (where
+/// sin, cos, tan lose the most to a reduction); or a few ulps from 0 or ±1.
+fn any_exponent_argument(r: &mut Bytes<'_>) -> f64 {
+    let x = match r.below(4) {
+        0 => r.raw_f64(),
+        1 => {
+            let biased = u64::from(u16::from_le_bytes([r.u8(), r.u8()])) % 2047;
+            let mut m = 0u64;
+            for _ in 0..7 {
+                m = (m << 8) | u64::from(r.u8());
+            }
+            let sign = u64::from(r.flag()) << 63;
+            f64::from_bits(sign | (biased << 52) | (m & ((1 << 52) - 1)))
+        }
+        2 => {
+            let scale = 1 + r.below(256) as i32 * 4; // 2^1 ... 2^1021
+            let y = (1.0 + f64::from(r.u8()) / 256.0) * 2f64.powi(scale.min(1021));
+            let x = crate::reference::quarter_turn_near(y);
+            if r.flag() {
+                -x
+            } else {
+                x
+            }
+        }
+        _ => [0.0, 1.0, -1.0][r.below(3)],
+    };
+    let x = if x.is_finite() { x } else { 1.0 };
+    let steps = r.below(5) as i32 - 2;
+    let mut x = x;
+    for _ in 0..steps.abs() {
+        x = if steps > 0 { next_up(x) } else { next_down(x) };
+    }
+    x
+}
+
+/// The elementary functions at points anywhere in the double range against
+/// the high-precision [`reference`](crate::reference): `f([x, x])` and
+/// `f([x, x'])` (`x'` a few ulps above) must contain `f(x)` and `f(x')`
+/// exactly: the whole reference bracket, or (when a double lies in the
+/// bracket, e.g. `exp 0 = 1`) a point of it.
+pub fn check_elementary_reference(data: &[u8]) {
+    use crate::reference::{reference, Function};
+    let mut r = Bytes::new(data);
+    let x = any_exponent_argument(&mut r);
+    let mut x2 = x;
+    for _ in 0..r.below(4) {
+        x2 = next_up(x2);
+    }
+    let x2 = if x2.is_finite() { x2 } else { x };
+    for func in Function::ALL {
+        let f: Unary = match func {
+            Function::Exp => Interval::exp,
+            Function::Ln => Interval::ln,
+            Function::Sin => Interval::sin,
+            Function::Cos => Interval::cos,
+            Function::Tan => Interval::tan,
+            Function::Asin => Interval::asin,
+            Function::Acos => Interval::acos,
+            Function::Atan => Interval::atan,
+        };
+        let point = f(Interval::point(x));
+        let wide = f(Interval::new(x, x2).expect("x <= x2"));
+        for (got, at, what) in [(point, x, "point"), (wide, x, "lo"), (wide, x2, "hi")] {
+            let Some(want) = reference(func, at) else {
+                continue;
+            };
+            let ok = if want.contains_a_double() {
+                want.meets(got.inf(), got.sup())
+            } else {
+                want.inside(got.inf(), got.sup())
+            };
+            assert!(
+                ok,
+                "{func:?}([{x:e}, {x2:e}]) ({what}) = {got:?} misses the exact value at {at:e}: \
+                 [{:e}, {:e}]",
+                want.lo_f64(),
+                want.hi_f64()
+            );
+        }
+    }
+}

@@ -20,3 +20,27 @@ fn corpus_interval_elementary() {
 fn corpus_interval_vector() {
     assert!(replay("interval_vector", check_vector) > 0);
 }
+
+#[test]
+fn corpus_interval_reference() {
+    use iavoid_fuzz_checks::interval_checks::check_elementary_reference;
+    assert!(replay("interval_reference", check_elementary_reference) > 0);
+}
+
+/// The reference check on seeded pseudo-random inputs (a stable stand-in for
+/// the fuzzer between its runs): every mode of argument, the whole exponent range.
+#[test]
+fn seeded_interval_reference() {
+    use iavoid_fuzz_checks::interval_checks::check_elementary_reference;
+    let mut state = 0x9E37_79B9_7F4A_7C15u64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    for _ in 0..150 {
+        let data: Vec<u8> = (0..3).flat_map(|_| next().to_le_bytes()).collect();
+        check_elementary_reference(&data);
+    }
+}
