@@ -9,7 +9,7 @@
 //! * [`interval_checks`]: `+ − × ÷ sqr sqrt` against exact rational
 //!   arithmetic (enclosure and tightness), the elementary functions against
 //!   libm at sample points (widened by 1 ulp for libm's own error) and
-//!   against the high-precision [`reference`] over the whole double range, the set
+//!   against the high-precision [`reference`](mod@reference) over the whole double range, the set
 //!   and numeric functions against their definitions, the box functions
 //!   against exact values at sample points; never a NaN bound.
 //! * [`solver_checks`]: every solver through the public batch API
