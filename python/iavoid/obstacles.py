@@ -38,7 +38,7 @@ from typing import Any, List, Sequence, Tuple, Union
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from iavoid import _native
+import iavoid._native as _native
 from iavoid._errors import ScenarioError
 
 FloatArray = NDArray[np.float64]

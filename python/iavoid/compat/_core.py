@@ -18,7 +18,7 @@ from typing import Any, Iterable, Optional, Sequence
 
 import numpy as np
 
-from iavoid import _native
+import iavoid._native as _native
 from iavoid._native import InvalidArgumentError
 from iavoid.solvers import neighbors, orca
 
