@@ -160,3 +160,24 @@ def test_a_large_convex_obstacle_is_built_once_not_per_call() -> None:
     reused = (time.perf_counter() - t0) / 5
     np.testing.assert_array_equal(first, again)
     assert reused < built / 5, (built, reused)
+
+
+def test_a_convex_obstacle_of_4000_vertices_builds_in_quadratic_time() -> None:
+    # Issue 18, item 3: RVO2's BSP build is a chain of lopsided nodes for a convex
+    # polygon; searched afresh at every node it was cubic (76 s for m = 4000).
+    out = run_limited(
+        """
+        import time
+        t = np.linspace(0.0, 2.0 * np.pi, 4000, endpoint=False)
+        poly = np.stack([np.cos(t), np.sin(t)], axis=1) * 3.0
+        p = np.array([[-10.0, 0.0], [10.0, 0.0]])
+        v = np.array([[1.0, 0.0], [-1.0, 0.0]])
+        t0 = time.process_time()
+        new = iavoid.orca(p, v, v, obstacles=[poly], radius=0.5, max_speed=2.0,
+                          neighbor_dist=5.0, max_neighbors=1, time_horizon=2.0, dt=0.25)
+        print(time.process_time() - t0, bool(np.isfinite(new).all()))
+        """,
+        timeout=60.0,
+    )
+    seconds, finite = out.split()
+    assert finite == "True" and float(seconds) < 10.0, out

@@ -23,6 +23,33 @@ const EPS: f64 = 1e-5;
 /// No node / no vertex.
 const NONE: u32 = u32::MAX;
 
+/// An edge's (left, right) count in RVO2's split search.
+type Count = (u32, u32);
+
+/// A node being split, as its children's counts need it.
+struct Parent<'a> {
+    edges: &'a [u32],
+    /// Its edges' full counts, when known.
+    counts: Option<&'a [Count]>,
+    /// Edges split at this node, with the end each had before.
+    changed: &'a [(u32, V2)],
+    /// The first vertex made by this node's splits.
+    first_new: u32,
+}
+
+/// Index of the first edge with the least (max side, min side) key.
+fn best_of(counts: &[Count]) -> usize {
+    let key = |&(l, r): &Count| (l.max(r), l.min(r));
+    let n = counts.len() as u32;
+    let mut best = (0, key(&(n, n)));
+    for (k, c) in counts.iter().enumerate() {
+        if key(c) < best.1 {
+            best = (k, key(c));
+        }
+    }
+    best.0
+}
+
 /// One obstacle vertex; the edge from it to `next` is an obstacle edge.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Vertex {
@@ -134,6 +161,13 @@ impl Obstacles {
     /// 2 vertices, non-finite coordinates, and consecutive vertices that
     /// coincide (a zero-length edge has no direction).
     pub fn new(polygons: &[Vec<[f64; 2]>]) -> Result<Self, InvalidArgument> {
+        let mut obstacles = Obstacles::unbuilt(polygons)?;
+        obstacles.build_tree();
+        Ok(obstacles)
+    }
+
+    /// The polygons' vertices, checked and linked, without the tree.
+    fn unbuilt(polygons: &[Vec<[f64; 2]>]) -> Result<Self, InvalidArgument> {
         let mut vertices = Vec::new();
         for (p, polygon) in polygons.iter().enumerate() {
             let n = polygon.len();
@@ -179,14 +213,12 @@ impl Obstacles {
         if vertices.len() >= (NONE as usize) / 4 {
             return Err(InvalidArgument::new("obstacles", "too many vertices"));
         }
-        let mut obstacles = Obstacles {
+        Ok(Obstacles {
             vertices,
             nodes: Vec::new(),
             root: NONE,
             bodies: Bodies::default(),
-        };
-        obstacles.build_tree();
-        Ok(obstacles)
+        })
     }
 
     /// True when there are no obstacles (neither polygons nor bodies).
@@ -271,15 +303,33 @@ impl Obstacles {
     /// the others most evenly (minimise (max side, min side)), split edges
     /// crossing that line, recurse. Iterative (an explicit work list), so a
     /// deep tree cannot overflow the stack.
+    ///
+    /// RVO2's search is quadratic in a node's edges, so a chain of lopsided
+    /// nodes (every convex polygon: each edge has all the others on one side)
+    /// made the build cubic. A big child that keeps most of its parent's
+    /// edges therefore carries every edge's full (left, right) count, updated
+    /// from the parent's for the few edges that left, were split or are new:
+    /// the same choice as RVO2's search (whose early exit only skips edges
+    /// that cannot win), in linear time per node.
     fn build_tree(&mut self) {
+        self.build_tree_with(true);
+    }
+
+    fn build_tree_with(&mut self, carry_counts: bool) {
         let all: Vec<u32> = (0..self.vertices.len() as u32).collect();
-        let mut work: Vec<(Vec<u32>, Slot)> = vec![(all, Slot::Root)];
-        while let Some((edges, slot)) = work.pop() {
+        let mut work: Vec<(Vec<u32>, Option<Vec<Count>>, Slot)> = vec![(all, None, Slot::Root)];
+        let mut changed = Vec::new();
+        while let Some((edges, counts, slot)) = work.pop() {
             if edges.is_empty() {
                 continue;
             }
-            let split = self.best_split(&edges);
-            let (left, right) = self.partition(&edges, split);
+            let split = match &counts {
+                Some(c) => best_of(c),
+                None => self.best_split(&edges),
+            };
+            let first_new = self.vertices.len() as u32;
+            changed.clear();
+            let (left, right) = self.partition(&edges, split, &mut changed);
             let id = self.nodes.len() as u32;
             self.nodes.push(Node {
                 vertex: edges[split],
@@ -291,9 +341,126 @@ impl Obstacles {
                 Slot::Left(parent) => self.nodes[parent as usize].left = id,
                 Slot::Right(parent) => self.nodes[parent as usize].right = id,
             }
-            work.push((right, Slot::Right(id)));
-            work.push((left, Slot::Left(id)));
+            let (cl, cr) = if carry_counts {
+                let parent = Parent {
+                    edges: &edges,
+                    counts: counts.as_deref(),
+                    changed: &changed,
+                    first_new,
+                };
+                (
+                    self.child_counts(&parent, &left),
+                    self.child_counts(&parent, &right),
+                )
+            } else {
+                (None, None)
+            };
+            work.push((right, cr, Slot::Right(id)));
+            work.push((left, cl, Slot::Left(id)));
         }
+    }
+
+    /// What RVO2's search counts for edge `i` against the segment `p`–`q`:
+    /// (1, 0) left of `i`'s line, (0, 1) right, (1, 1) straddling.
+    fn class(&self, i: u32, p: V2, q: V2) -> Count {
+        let a = self.vertices[i as usize].point;
+        let b = self.vertices[self.vertices[i as usize].next as usize].point;
+        let (s1, s2) = (left_of(a, b, p), left_of(a, b, q));
+        if s1 >= -EPS && s2 >= -EPS {
+            (1, 0)
+        } else if s1 <= EPS && s2 <= EPS {
+            (0, 1)
+        } else {
+            (1, 1)
+        }
+    }
+
+    /// Edge `j` as a segment (its current end points).
+    fn segment(&self, j: u32) -> (V2, V2) {
+        let v = &self.vertices[j as usize];
+        (v.point, self.vertices[v.next as usize].point)
+    }
+
+    /// Every edge's (left, right) count against the other edges of `child`,
+    /// when `child` keeps most of its parent's edges (`None` otherwise: the
+    /// child then runs RVO2's search itself).
+    fn child_counts(&self, parent: &Parent<'_>, child: &[u32]) -> Option<Vec<Count>> {
+        const SMALL: usize = 32;
+        let n = child.len();
+        if n < SMALL || 4 * n < 3 * parent.edges.len() {
+            return None;
+        }
+        let full = |i: u32| {
+            let mut c = (0, 0);
+            for &j in child.iter().filter(|&&j| j != i) {
+                let (a, b) = self.segment(j);
+                let (l, r) = self.class(i, a, b);
+                c = (c.0 + l, c.1 + r);
+            }
+            c
+        };
+        let Some(counts) = parent.counts else {
+            return Some(child.iter().map(|&i| full(i)).collect());
+        };
+        // Edges split here, looked up by id.
+        let mut changed: Vec<(u32, V2)> = parent.changed.to_vec();
+        changed.sort_unstable_by_key(|c| c.0);
+        let old_end = |j: u32| {
+            changed
+                .binary_search_by_key(&j, |c| c.0)
+                .ok()
+                .map(|k| changed[k].1)
+        };
+        let fresh = |j: u32| j >= parent.first_new || old_end(j).is_some();
+        // The child's other edges keep the parent's order: walk both at once.
+        // Parent edges the child lacks, or has with another end (split here),
+        // are `removed` (as they were); child edges new or split here, `added`.
+        let mut removed = Vec::new();
+        let mut at = vec![usize::MAX; n];
+        let mut k = 0;
+        let remove = |j: u32, removed: &mut Vec<(V2, V2)>| match old_end(j) {
+            Some(end) => removed.push((self.vertices[j as usize].point, end)),
+            None => removed.push(self.segment(j)),
+        };
+        for (c, &i) in child.iter().enumerate() {
+            if fresh(i) {
+                continue;
+            }
+            while parent.edges[k] != i {
+                remove(parent.edges[k], &mut removed);
+                k += 1;
+            }
+            at[c] = k;
+            k += 1;
+        }
+        for &j in &parent.edges[k..] {
+            remove(j, &mut removed);
+        }
+        let added: Vec<u32> = child.iter().copied().filter(|&j| fresh(j)).collect();
+        if 4 * (removed.len() + 2 * added.len()) > n {
+            return Some(child.iter().map(|&i| full(i)).collect());
+        }
+        let out = child
+            .iter()
+            .zip(&at)
+            .map(|(&i, &k)| {
+                if k == usize::MAX {
+                    return full(i);
+                }
+                let (mut l, mut r) = counts[k];
+                for &(a, b) in &removed {
+                    let (dl, dr) = self.class(i, a, b);
+                    (l, r) = (l - dl, r - dr);
+                }
+                for &j in added.iter().filter(|&&j| j != i) {
+                    let (a, b) = self.segment(j);
+                    let (dl, dr) = self.class(i, a, b);
+                    (l, r) = (l + dl, r + dr);
+                }
+                (l, r)
+            })
+            .collect();
+        Some(out)
     }
 
     /// Which side of the line of edge `i` edge `j` lies: (left?, right?);
@@ -309,24 +476,19 @@ impl Obstacles {
     /// Index into `edges` of the most balanced splitting edge (RVO2's
     /// search, including its early exit, so ties resolve the same way).
     fn best_split(&self, edges: &[u32]) -> usize {
-        let key = |l: usize, r: usize| (l.max(r), l.min(r));
+        let key = |l: u32, r: u32| (l.max(r), l.min(r));
         let mut best = 0;
-        let mut best_key = key(edges.len(), edges.len());
+        let n = edges.len() as u32;
+        let mut best_key = key(n, n);
         for (ii, &i) in edges.iter().enumerate() {
             let (mut l, mut r) = (0, 0);
             for (jj, &j) in edges.iter().enumerate() {
                 if ii == jj {
                     continue;
                 }
-                let (s1, s2) = self.sides(i, j);
-                if s1 >= -EPS && s2 >= -EPS {
-                    l += 1;
-                } else if s1 <= EPS && s2 <= EPS {
-                    r += 1;
-                } else {
-                    l += 1;
-                    r += 1;
-                }
+                let (a, b) = self.segment(j);
+                let (dl, dr) = self.class(i, a, b);
+                (l, r) = (l + dl, r + dr);
                 if key(l, r) >= best_key {
                     break;
                 }
@@ -340,8 +502,14 @@ impl Obstacles {
     }
 
     /// Sort `edges` (except the splitter) to the left/right of the splitter's
-    /// line, splitting straddling edges at the line.
-    fn partition(&mut self, edges: &[u32], split: usize) -> (Vec<u32>, Vec<u32>) {
+    /// line, splitting straddling edges at the line; each edge split is
+    /// listed in `changed` with the end it had before.
+    fn partition(
+        &mut self,
+        edges: &[u32],
+        split: usize,
+        changed: &mut Vec<(u32, V2)>,
+    ) -> (Vec<u32>, Vec<u32>) {
         let i = edges[split];
         let (mut left, mut right) = (Vec::new(), Vec::new());
         for (jj, &j) in edges.iter().enumerate() {
@@ -354,12 +522,15 @@ impl Obstacles {
             } else if s1 <= EPS && s2 <= EPS {
                 right.push(j);
             } else {
+                let end = self.segment(j).1;
                 match self.split_edge(i, j) {
                     Some(new) if s1 > 0.0 => {
+                        changed.push((j, end));
                         left.push(j);
                         right.push(new);
                     }
                     Some(new) => {
+                        changed.push((j, end));
                         right.push(j);
                         left.push(new);
                     }
@@ -663,6 +834,68 @@ impl Obstacles {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The tree built with counts carried to lopsided children and by RVO2's
+    /// search alone at every node: the same vertices (splits) and nodes.
+    fn same_tree_both_ways(polygons: &[Vec<[f64; 2]>]) -> usize {
+        let mut fast = Obstacles::unbuilt(polygons).unwrap();
+        fast.build_tree_with(true);
+        let mut plain = Obstacles::unbuilt(polygons).unwrap();
+        plain.build_tree_with(false);
+        assert_eq!(fast, plain);
+        fast.nodes.len()
+    }
+
+    fn regular(m: usize, cx: f64, cy: f64, r: f64, ccw: bool) -> Vec<[f64; 2]> {
+        let mut p: Vec<[f64; 2]> = (0..m)
+            .map(|k| {
+                let t = std::f64::consts::TAU * k as f64 / m as f64;
+                [cx + r * t.cos(), cy + r * t.sin()]
+            })
+            .collect();
+        if !ccw {
+            p.reverse();
+        }
+        p
+    }
+
+    #[test]
+    fn counts_carried_down_the_tree_choose_as_rvo2s_search() {
+        let mut seed = 0x2545_F491_4F6C_DD1Du64;
+        let mut uniform = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        // Convex polygons (the lopsided chain), both orientations, with
+        // other obstacles around and inside; random segments (many splits).
+        assert_eq!(
+            same_tree_both_ways(&[regular(200, 0.0, 0.0, 5.0, true)]),
+            200
+        );
+        same_tree_both_ways(&[regular(120, 0.0, 0.0, 5.0, false), square(-1.0, -1.0, 2.0)]);
+        same_tree_both_ways(&[
+            regular(90, 0.0, 0.0, 3.0, true),
+            regular(70, 10.0, 0.0, 3.0, true),
+            regular(40, 0.0, 10.0, 2.0, false),
+        ]);
+        for _ in 0..6 {
+            let segments: Vec<Vec<[f64; 2]>> = (0..60)
+                .map(|_| {
+                    let (x, y) = (uniform() * 20.0, uniform() * 20.0);
+                    vec![
+                        [x, y],
+                        [x + uniform() * 6.0 - 3.0, y + uniform() * 6.0 - 3.0],
+                    ]
+                })
+                .collect();
+            same_tree_both_ways(&segments);
+            let mut mixed = segments[..20].to_vec();
+            mixed.push(regular(80, 10.0, 10.0, 4.0, true));
+            same_tree_both_ways(&mixed);
+        }
+    }
 
     fn square(x0: f64, y0: f64, side: f64) -> Vec<[f64; 2]> {
         vec![
