@@ -84,6 +84,7 @@ nav:
       - IA options: ia-options.md
   - Sensing models: sensing.md
   - Scenarios and the TOML format: scenarios.md
+  - Static obstacles: obstacles.md
   - Monte-Carlo and reproduction: reproduction.md
   - "Drop-in: pyrvo, Python-RVO2, Gymnasium": compat.md
   - Performance: performance.md

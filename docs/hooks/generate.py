@@ -22,7 +22,7 @@ from mkdocs.exceptions import PluginError
 from mkdocs.structure.files import File, Files
 
 import iavoid
-from iavoid import plots, report, scenarios
+from iavoid import obstacle_plots, plots, report, scenarios
 
 _OUT = Path(tempfile.mkdtemp(prefix="iavoid-docs-"))
 _TABLES: Dict[str, str] = {}
@@ -131,7 +131,22 @@ def _report() -> None:
     shutil.rmtree(out, ignore_errors=True)
 
 
-_STEPS: List[Callable[[], None]] = [_first_run, _tutorial, _parameters, _report]
+#: The obstacles page's figures: one ideal-sensing run (seed 0) of each, per method.
+OBSTACLE_FIGURES = (
+    ("doorway", "orca"),
+    ("doorway", "vs"),
+    ("window3d", "orca"),
+    ("window3d", "vs"),
+)
+
+
+def _obstacles() -> None:
+    for name, method in OBSTACLE_FIGURES:
+        one = iavoid.run(name, method, sensing="ideal", seed=0, runs=1, record=True)
+        obstacle_plots.obstacle_figure(one, path=_OUT / f"obstacles-{name}-{method}.png")
+
+
+_STEPS: List[Callable[[], None]] = [_first_run, _tutorial, _parameters, _report, _obstacles]
 
 
 def on_pre_build(config: Any) -> None:
