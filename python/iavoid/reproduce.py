@@ -192,8 +192,9 @@ DEVIATIONS: Dict[str, List[str]] = {
         "Collisions count distinct agents that ever came closer than r_i + r_j - iota "
         "(iota = 1e-3 m), centre to centre, as the thesis does (3.94 of ten agents = its "
         "39.4 %).",
-        "Agents at their goal go idle and are no longer seen by the others (the thesis's "
-        "agents go idle); collisions with them still count.",
+        "Agents at their goal go idle and, in the thesis's rows, are no longer seen by the "
+        "others (the thesis's agents go idle); collisions with them still count. The IA "
+        "(iavoid default) rows fly as iavoid's default IA configuration does.",
     ],
     "6.2": [
         "Condition B for VO/RVO/HRVO: the thesis's code (OpenMAS) gives the VO family "
