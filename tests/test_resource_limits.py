@@ -181,3 +181,38 @@ def test_a_convex_obstacle_of_4000_vertices_builds_in_quadratic_time() -> None:
     )
     seconds, finite = out.split()
     assert finite == "True" and float(seconds) < 10.0, out
+
+
+def test_ctrl_c_stops_a_long_obstacle_build() -> None:
+    # Issue 18, item 3: the build runs without the GIL; it asks for pending signals
+    # now and then, so Ctrl-C stops it (before, only after it returned: minutes here).
+    import signal
+    import time
+
+    code = textwrap.dedent(
+        """
+        import numpy as np, iavoid
+        t = np.linspace(0.0, 2.0 * np.pi, 60000, endpoint=False)
+        poly = np.stack([np.cos(t), np.sin(t)], axis=1) * 3.0
+        p = np.array([[-10.0, 0.0], [10.0, 0.0]])
+        v = np.array([[1.0, 0.0], [-1.0, 0.0]])
+        print("start", flush=True)
+        try:
+            iavoid.orca(p, v, v, obstacles=[poly], radius=0.5, max_speed=2.0,
+                        neighbor_dist=5.0, max_neighbors=1, time_horizon=2.0, dt=0.25)
+            print("finished")
+        except KeyboardInterrupt:
+            print("interrupted")
+        """
+    )
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout is not None and proc.stdout.readline().strip() == "start"
+        time.sleep(1.0)
+        sent = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        out, _ = proc.communicate(timeout=60)
+        assert out.strip() == "interrupted" and time.monotonic() - sent < 20.0, out
+    finally:
+        proc.kill()
+        proc.wait()

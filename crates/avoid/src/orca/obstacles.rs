@@ -37,6 +37,39 @@ struct Parent<'a> {
     first_new: u32,
 }
 
+/// Asks an interruption callback after about every [`Ticker::EVERY`] edge
+/// visits of the tree build; remembers a `true`.
+struct Ticker<'a> {
+    spent: std::cell::Cell<usize>,
+    stopped: std::cell::Cell<bool>,
+    ask: std::cell::RefCell<&'a mut dyn FnMut() -> bool>,
+}
+
+impl<'a> Ticker<'a> {
+    const EVERY: usize = 1 << 16;
+
+    fn new(ask: &'a mut dyn FnMut() -> bool) -> Self {
+        Ticker {
+            spent: std::cell::Cell::new(0),
+            stopped: std::cell::Cell::new(false),
+            ask: std::cell::RefCell::new(ask),
+        }
+    }
+
+    /// Count `cost` visits; whether the build is to stop.
+    fn tick(&self, cost: usize) -> bool {
+        let spent = self.spent.get().saturating_add(cost);
+        if spent >= Self::EVERY && !self.stopped.get() {
+            self.spent.set(0);
+            let stop = (self.ask.borrow_mut())();
+            self.stopped.set(stop);
+        } else {
+            self.spent.set(spent);
+        }
+        self.stopped.get()
+    }
+}
+
 /// Index of the first edge with the least (max side, min side) key.
 fn best_of(counts: &[Count]) -> usize {
     let key = |&(l, r): &Count| (l.max(r), l.min(r));
@@ -164,6 +197,27 @@ impl Obstacles {
         let mut obstacles = Obstacles::unbuilt(polygons)?;
         obstacles.build_tree();
         Ok(obstacles)
+    }
+
+    /// [`Obstacles::new`] for a caller that may be interrupted (Ctrl-C):
+    /// `interrupted` is asked after about every 2^16 edge visits of the tree
+    /// build (well under a millisecond), which gives up with `Ok(None)`
+    /// when it says `true`.
+    ///
+    /// ```
+    /// use iavoid::orca::Obstacles;
+    /// let square = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+    /// let built = Obstacles::new_interruptible(&[square.clone()], &mut || false).unwrap();
+    /// assert_eq!(built, Some(Obstacles::new(&[square]).unwrap()));
+    /// ```
+    pub fn new_interruptible(
+        polygons: &[Vec<[f64; 2]>],
+        interrupted: &mut dyn FnMut() -> bool,
+    ) -> Result<Option<Self>, InvalidArgument> {
+        let mut obstacles = Obstacles::unbuilt(polygons)?;
+        Ok(obstacles
+            .build_tree_with(true, interrupted)
+            .then_some(obstacles))
     }
 
     /// The polygons' vertices, checked and linked, without the tree.
@@ -312,10 +366,16 @@ impl Obstacles {
     /// the same choice as RVO2's search (whose early exit only skips edges
     /// that cannot win), in linear time per node.
     fn build_tree(&mut self) {
-        self.build_tree_with(true);
+        self.build_tree_with(true, &mut || false);
     }
 
-    fn build_tree_with(&mut self, carry_counts: bool) {
+    /// The build; `false` if `interrupted` stopped it.
+    fn build_tree_with(
+        &mut self,
+        carry_counts: bool,
+        interrupted: &mut dyn FnMut() -> bool,
+    ) -> bool {
+        let ticker = Ticker::new(interrupted);
         let all: Vec<u32> = (0..self.vertices.len() as u32).collect();
         let mut work: Vec<(Vec<u32>, Option<Vec<Count>>, Slot)> = vec![(all, None, Slot::Root)];
         let mut changed = Vec::new();
@@ -323,9 +383,12 @@ impl Obstacles {
             if edges.is_empty() {
                 continue;
             }
+            if ticker.tick(edges.len()) {
+                return false;
+            }
             let split = match &counts {
                 Some(c) => best_of(c),
-                None => self.best_split(&edges),
+                None => self.best_split(&edges, &ticker),
             };
             let first_new = self.vertices.len() as u32;
             changed.clear();
@@ -349,15 +412,19 @@ impl Obstacles {
                     first_new,
                 };
                 (
-                    self.child_counts(&parent, &left),
-                    self.child_counts(&parent, &right),
+                    self.child_counts(&parent, &left, &ticker),
+                    self.child_counts(&parent, &right, &ticker),
                 )
             } else {
                 (None, None)
             };
+            if ticker.stopped.get() {
+                return false;
+            }
             work.push((right, cr, Slot::Right(id)));
             work.push((left, cl, Slot::Left(id)));
         }
+        true
     }
 
     /// What RVO2's search counts for edge `i` against the segment `p`–`q`:
@@ -384,7 +451,12 @@ impl Obstacles {
     /// Every edge's (left, right) count against the other edges of `child`,
     /// when `child` keeps most of its parent's edges (`None` otherwise: the
     /// child then runs RVO2's search itself).
-    fn child_counts(&self, parent: &Parent<'_>, child: &[u32]) -> Option<Vec<Count>> {
+    fn child_counts(
+        &self,
+        parent: &Parent<'_>,
+        child: &[u32],
+        ticker: &Ticker<'_>,
+    ) -> Option<Vec<Count>> {
         const SMALL: usize = 32;
         let n = child.len();
         if n < SMALL || 4 * n < 3 * parent.edges.len() {
@@ -392,6 +464,9 @@ impl Obstacles {
         }
         let full = |i: u32| {
             let mut c = (0, 0);
+            if ticker.tick(n) {
+                return c; // the build stops: the counts are not used
+            }
             for &j in child.iter().filter(|&&j| j != i) {
                 let (a, b) = self.segment(j);
                 let (l, r) = self.class(i, a, b);
@@ -475,12 +550,15 @@ impl Obstacles {
 
     /// Index into `edges` of the most balanced splitting edge (RVO2's
     /// search, including its early exit, so ties resolve the same way).
-    fn best_split(&self, edges: &[u32]) -> usize {
+    fn best_split(&self, edges: &[u32], ticker: &Ticker<'_>) -> usize {
         let key = |l: u32, r: u32| (l.max(r), l.min(r));
         let mut best = 0;
         let n = edges.len() as u32;
         let mut best_key = key(n, n);
         for (ii, &i) in edges.iter().enumerate() {
+            if ticker.tick(edges.len()) {
+                return best; // the build stops: the split is not used
+            }
             let (mut l, mut r) = (0, 0);
             for (jj, &j) in edges.iter().enumerate() {
                 if ii == jj {
@@ -839,9 +917,9 @@ mod tests {
     /// search alone at every node: the same vertices (splits) and nodes.
     fn same_tree_both_ways(polygons: &[Vec<[f64; 2]>]) -> usize {
         let mut fast = Obstacles::unbuilt(polygons).unwrap();
-        fast.build_tree_with(true);
+        assert!(fast.build_tree_with(true, &mut || false));
         let mut plain = Obstacles::unbuilt(polygons).unwrap();
-        plain.build_tree_with(false);
+        assert!(plain.build_tree_with(false, &mut || false));
         assert_eq!(fast, plain);
         fast.nodes.len()
     }

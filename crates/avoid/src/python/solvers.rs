@@ -7,7 +7,7 @@
 use super::arrays::{
     bool_array, caller_index, count, expect_shape, float_array, per_agent, scalar, FloatArray,
 };
-use super::errors::{catch_panic, guard, to_py, try_vec};
+use super::errors::{catch_panic, guard, to_py, try_vec, InternalError};
 use super::pool::Pooled;
 use crate::batch::{self, DecisionBatch, Dims, ObservationBuffers, WorldBatch};
 use crate::error::InvalidArgument;
@@ -258,7 +258,7 @@ pub(crate) fn obstacles(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyRes
             .map(Obstacles::from_bodies)
             .map_err(|e| err(py, e));
     }
-    // The build (RVO2's BSP tree, up to cubic in the vertex count for a
+    // The build (RVO2's BSP tree, quadratic in the vertex count for a
     // convex polygon) is done once for a given set of polygons, not per
     // call: the last one built is kept and reused when the vertices are
     // bit for bit the same (a simulation passes the same obstacles each step).
@@ -273,7 +273,22 @@ pub(crate) fn obstacles(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyRes
             return Ok(built.clone());
         }
     }
-    let built = compute(py, "obstacles", || Obstacles::new(&polygons))?.map_err(|e| err(py, e))?;
+    // Without the GIL, but Ctrl-C still stops a long build: the build asks
+    // for pending signals now and then (with the GIL, briefly).
+    let mut pending: Option<PyErr> = None;
+    let build = std::panic::AssertUnwindSafe(|| {
+        Obstacles::new_interruptible(&polygons, &mut || {
+            Python::attach(|py| py.check_signals())
+                .map_err(|e| pending = Some(e))
+                .is_err()
+        })
+    });
+    let built = compute(py, "obstacles", build)?.map_err(|e| err(py, e))?;
+    let Some(built) = built else {
+        return Err(pending.unwrap_or_else(|| {
+            InternalError::new_err("obstacles: the build stopped for no signal")
+        }));
+    };
     *LAST.lock().unwrap_or_else(|e| e.into_inner()) = Some((key, built.clone()));
     Ok(built)
 }
