@@ -14,10 +14,12 @@ from __future__ import annotations
 import os
 import pathlib
 import re
+import shutil
 import subprocess
 import sys
 import tarfile
 import zipfile
+from typing import Optional
 
 import pytest
 
@@ -58,6 +60,46 @@ def test_wheel_installs_and_runs_the_readme_example(tmp_path: pathlib.Path) -> N
     )
     assert shims.returncode == 0, shims.stderr
     assert shims.stdout.split() == ["2", "2", "pip", "install", "'iavoid[env]'"], shims.stdout
+
+
+def _interpreter(version: str) -> Optional[str]:
+    """A CPython ``version`` on this machine (on the PATH, or a pyenv build), or None."""
+    pyenv = pathlib.Path(os.environ.get("PYENV_ROOT", pathlib.Path.home() / ".pyenv"))
+    candidates = [shutil.which(f"python{version}")]
+    candidates += [str(p) for p in sorted(pyenv.glob(f"versions/{version}.*/bin/python{version}"))]
+    for exe in candidates:
+        if exe is None:
+            continue
+        found = subprocess.run(
+            [exe, "-c", "import sys; print('%d.%d' % sys.version_info[:2])"],
+            capture_output=True, text=True,
+        )  # fmt: skip
+        if found.returncode == 0 and found.stdout.strip() == version:
+            return exe
+    return None
+
+
+@pytest.mark.skipif(not WHEEL, reason="run by `make wheel-test` (part of `make test`)")
+@pytest.mark.parametrize("version", ["3.9", "3.13"])
+def test_one_wheel_for_every_cpython(version: str, tmp_path: pathlib.Path) -> None:
+    """abi3: the same wheel installs on the oldest CPython it claims (3.9) and a
+    newer one than the build's, and runs the README example and the shims there
+    (skipped where the machine has no such interpreter)."""
+    assert WHEEL is not None
+    exe = _interpreter(version)
+    if exe is None:
+        pytest.skip(f"no python{version} on this machine")
+    venv = tmp_path / "venv"
+    subprocess.run([exe, "-m", "venv", str(venv)], check=True)
+    py = venv / "bin" / "python"
+    subprocess.run([str(py), "-m", "pip", "install", "-q", WHEEL], check=True, timeout=900)
+    blocks = re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), flags=re.S)
+    for code, start in ((blocks[0], "[-2, 6]"), (SHIMS, "2 2")):
+        done = subprocess.run(
+            [str(py), "-c", code], capture_output=True, text=True, cwd=tmp_path, timeout=600
+        )
+        assert done.returncode == 0, done.stderr
+        assert done.stdout.startswith(start), done.stdout
 
 
 SHIMS = """
