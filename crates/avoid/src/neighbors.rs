@@ -13,6 +13,7 @@
 //! result does not depend on the tree's traversal order.
 
 use crate::agent::Vector;
+use rayon::prelude::*;
 
 /// Leaves hold at most this many points: the tree serves crowded worlds,
 /// where 12 measured best (docs/performance.md, "Tuning notes").
@@ -652,15 +653,17 @@ pub fn table<const D: usize>(
         return;
     }
     let range_sq = range * range;
-    let mut found = Vec::with_capacity(k);
     let Some(visible) = visible.filter(|v| !v.iter().all(|&x| x)) else {
         let index = NeighborIndex::build(points, range);
-        for (i, row) in out.chunks_mut(k).enumerate() {
-            index.nearest(points, i, range_sq, k, &mut found);
-            for (cell, &(_, j)) in row.iter_mut().zip(&found) {
-                *cell = j as i64;
+        for_row_blocks(out, k, |first, rows| {
+            let mut found = Vec::with_capacity(k);
+            for (r, row) in rows.chunks_mut(k).enumerate() {
+                index.nearest(points, first + r, range_sq, k, &mut found);
+                for (cell, &(_, j)) in row.iter_mut().zip(&found) {
+                    *cell = j as i64;
+                }
             }
-        }
+        });
         return;
     };
     // An index over the visible agents only (in index order, so ties still
@@ -670,19 +673,47 @@ pub fn table<const D: usize>(
         .collect();
     let subset: Vec<Vector<D>> = seen.iter().map(|&j| points[j as usize]).collect();
     let index = NeighborIndex::build(&subset, range);
-    let mut at = 0usize; // the next visible agent's place in `seen`
-    for (i, row) in out.chunks_mut(k).enumerate() {
-        let me = if seen.get(at) == Some(&(i as u32)) {
-            at += 1;
-            (at - 1) as u32
-        } else {
-            u32::MAX
-        };
-        index.nearest_to(&points[i], me, range_sq, k, &mut found);
-        for (cell, &(_, j)) in row.iter_mut().zip(&found) {
-            *cell = i64::from(seen[j as usize]);
+    for_row_blocks(out, k, |first, rows| {
+        let mut found = Vec::with_capacity(k);
+        // The next visible agent's place in `seen`.
+        let mut at = seen.partition_point(|&j| (j as usize) < first);
+        for (r, row) in rows.chunks_mut(k).enumerate() {
+            let i = first + r;
+            let me = if seen.get(at) == Some(&(i as u32)) {
+                at += 1;
+                (at - 1) as u32
+            } else {
+                u32::MAX
+            };
+            index.nearest_to(&points[i], me, range_sq, k, &mut found);
+            for (cell, &(_, j)) in row.iter_mut().zip(&found) {
+                *cell = i64::from(seen[j as usize]);
+            }
         }
+    });
+}
+
+/// Rows (agents) per task when one world's queries are split over the
+/// thread pool: each query is independent, so the split changes no result
+/// (the unit tests split their small worlds into many blocks).
+#[cfg(not(test))]
+const ROW_BLOCK: usize = 4096;
+#[cfg(test)]
+const ROW_BLOCK: usize = 7;
+
+/// `f(first_row, rows)` over `out`'s rows of `k` entries, in blocks of
+/// [`ROW_BLOCK`] rows on the thread pool (one block: on this thread).
+fn for_row_blocks<F>(out: &mut [i64], k: usize, f: F)
+where
+    F: Fn(usize, &mut [i64]) + Sync,
+{
+    if out.len() <= ROW_BLOCK * k {
+        f(0, out);
+        return;
     }
+    out.par_chunks_mut(ROW_BLOCK * k)
+        .enumerate()
+        .for_each(|(b, rows)| f(b * ROW_BLOCK, rows));
 }
 
 /// What the metrics need of one world's positions, from one k-d tree.
@@ -722,27 +753,52 @@ pub fn proximity<const D: usize>(
     }
     let tree = KdTree::build(points);
     let r_max = radius.iter().fold(f64::NEG_INFINITY, |m, &r| m.max(r));
-    let mut nearest = Vec::with_capacity(1);
-    let mut min_sq = f64::INFINITY;
-    for (i, q) in points.iter().enumerate() {
-        // Only a pair closer than the closest so far matters: the search
-        // prunes by it.
-        tree.nearest_to(q, i as u32, min_sq, 1, &mut nearest);
-        if let Some(&(d, _)) = nearest.first() {
-            min_sq = min_sq.min(d);
+    // Each block of agents finds its own pairs and closest distance (both
+    // exact whatever the blocks: the pairs are sorted below, and a nearest
+    // search pruned by a block's closest so far still finds every closer pair).
+    let block = |range: std::ops::Range<usize>| {
+        let mut pairs = Vec::new();
+        let mut nearest = Vec::with_capacity(1);
+        let mut min_sq = f64::INFINITY;
+        for i in range {
+            let q = &points[i];
+            // Only a pair closer than the closest so far matters: the search
+            // prunes by it.
+            tree.nearest_to(q, i as u32, min_sq, 1, &mut nearest);
+            if let Some(&(d, _)) = nearest.first() {
+                min_sq = min_sq.min(d);
+            }
+            // Every pair's threshold is at most r_i + r_max − tolerance
+            // (rounding is monotone); the exact test follows.
+            let reach = (radius[i] + r_max) - tolerance;
+            if reach > 0.0 {
+                let reach_sq = (reach * reach).next_up();
+                tree.within(q, i as u32, reach_sq, |d, j| {
+                    if (j as usize) > i && d.sqrt() < (radius[i] + radius[j as usize]) - tolerance {
+                        pairs.push((i as u32, j));
+                    }
+                });
+            }
         }
-        // Every pair's threshold is at most r_i + r_max − tolerance
-        // (rounding is monotone); the exact test follows.
-        let reach = (radius[i] + r_max) - tolerance;
-        if reach > 0.0 {
-            let reach_sq = (reach * reach).next_up();
-            tree.within(q, i as u32, reach_sq, |d, j| {
-                if (j as usize) > i && d.sqrt() < (radius[i] + radius[j as usize]) - tolerance {
-                    out.pairs.push((i as u32, j));
-                }
-            });
+        (pairs, min_sq)
+    };
+    let n = points.len();
+    let min_sq = if n <= ROW_BLOCK {
+        let (pairs, min_sq) = block(0..n);
+        out.pairs = pairs;
+        min_sq
+    } else {
+        let parts: Vec<_> = (0..n.div_ceil(ROW_BLOCK))
+            .into_par_iter()
+            .map(|b| block(b * ROW_BLOCK..((b + 1) * ROW_BLOCK).min(n)))
+            .collect();
+        let mut min_sq = f64::INFINITY;
+        for (pairs, m) in parts {
+            out.pairs.extend(pairs);
+            min_sq = min_sq.min(m);
         }
-    }
+        min_sq
+    };
     out.pairs.sort_unstable();
     out.min_separation = min_sq.sqrt();
     out.max_separation = tree.diameter_sq().sqrt();
