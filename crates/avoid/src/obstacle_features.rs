@@ -20,8 +20,9 @@
 //! Far pieces are coarse and near ones fine, so an agent sees a few dozen
 //! pieces at most ([`MAX_PIECES`]: past it, pieces are kept unsplit).
 //!
-//! **Point form (VS).** The piece's point nearest the agent's position
-//! estimate, as a neighbour at rest: `p = q − p_i`, `v = −v_i`, radius 0.
+//! **Point form (VS).** The point nearest the agent's position estimate of
+//! each facing edge or body (one unsplit piece each), as a neighbour at
+//! rest: `p = q − p_i`, `v = −v_i`, radius 0.
 //!
 //! **Interval form (IA).** With the agent's position box `[p_i]` (which
 //! holds its true position in the obstacles' frame: the own-position
@@ -63,6 +64,10 @@ pub const KAPPA: f64 = 0.5;
 
 /// Pieces per agent beyond which no piece is split further.
 pub const MAX_PIECES: usize = 48;
+
+/// Cells per body beyond which none is split further, for the VO family's
+/// 3D cones (each cone costs candidates against every other).
+pub const CONE_CELLS: usize = 16;
 
 /// One piece of an obstacle's surface, in the obstacles' (world) frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -111,6 +116,8 @@ pub struct FeatureScratch<const D: usize> {
     pieces: Vec<Piece<D>>,
     points: Vec<PointNeighbor<D>>,
     boxes: Vec<BoxNeighbor<D>>,
+    /// Pieces beyond which none is split further (this call's).
+    cap: usize,
 }
 
 impl<const D: usize> Default for FeatureScratch<D> {
@@ -122,6 +129,7 @@ impl<const D: usize> Default for FeatureScratch<D> {
             pieces: Vec::new(),
             points: Vec::new(),
             boxes: Vec::new(),
+            cap: MAX_PIECES,
         }
     }
 }
@@ -137,7 +145,9 @@ impl FeatureScratch<3> {
         max_speed: f64,
     ) -> &[Piece<3>] {
         self.pieces.clear();
+        self.cap = CONE_CELLS;
         body_pieces(body, position, 0.0, radius, max_speed, self);
+        self.cap = MAX_PIECES;
         &self.pieces
     }
 }
@@ -197,7 +207,11 @@ where
     if obstacles.is_empty() {
         return &s.points;
     }
+    // One piece per facing edge or per body: its nearest point steers VS
+    // (the velocity obstacles keep it clear, vo::clear_of_obstacles2/3).
+    s.cap = 0;
     obstacles.pieces(agent.position, 0.0, agent.radius, agent.max_speed, s);
+    s.cap = MAX_PIECES;
     let FeatureScratch { pieces, points, .. } = s;
     points.extend(
         pieces
@@ -289,7 +303,7 @@ pub fn pieces2<'s>(
             if d > range {
                 continue;
             }
-            let full = s.pieces.len() + s.work.len() + 2 > MAX_PIECES;
+            let full = s.pieces.len() + s.work.len() + 2 > s.cap;
             if !full && len_sq.sqrt() > limit(radius, d) {
                 let m = a + ab * 0.5;
                 // The far half first, so the near one is split first.
@@ -363,7 +377,7 @@ pub(crate) fn body_pieces(
             }
             let ext = hi - lo;
             let axis = ext.imax();
-            let full = s.pieces.len() + s.work.len() + 2 > MAX_PIECES;
+            let full = s.pieces.len() + s.work.len() + 2 > s.cap;
             if !full && ext[axis] > limit(radius, d) {
                 let m = 0.5 * (lo[axis] + hi[axis]);
                 let (mut hi_a, mut lo_b) = (hi, lo);
