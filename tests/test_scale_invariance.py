@@ -54,3 +54,42 @@ def test_a_scaled_head_on_pair_avoids_as_at_unit_scale(method: str, scale: float
     if method != "orca":  # ORCA's first step is checked by its own tests
         np.testing.assert_allclose(first, ref_first, rtol=1e-9, atol=1e-12)
         assert abs(first[0, 1]) > 0.1  # it turned: not the preferred velocity
+
+
+def _at_a_wall(scale: float, method: str) -> tuple[float, np.ndarray]:
+    """An agent flying at a wall, beside a second agent, among static obstacles:
+    (closest approach to the wall's line / radius, the first step's velocities / scale)."""
+    pos = np.array([[-4.0, 0.0], [-4.0, 3.0]]) * scale
+    vel = np.array([[2.0, 0.0], [2.0, 0.0]]) * scale
+    wall = np.array([[0.0, -2.0], [0.0, 1.5]]) * scale
+    kw: dict[str, Any] = dict(
+        radius=0.5 * scale,
+        max_speed=2.0 * scale,
+        neighbor_dist=15.0 * scale,
+        max_neighbors=1,
+        dt=0.25,
+        obstacles=[wall],
+    )
+    first = None
+    closest = np.inf
+    for _ in range(30):
+        vel = METHODS[method](pos, vel, vel, **kw)
+        if first is None:
+            first = vel / scale
+        pos = pos + vel * 0.25
+        if abs(pos[0, 1] / scale) < 1.5:  # level with the wall
+            closest = min(closest, abs(pos[0, 0] / scale) / 0.5)
+    assert first is not None
+    return closest, first
+
+
+@pytest.mark.parametrize("method", ["vo", "rvo", "hrvo"])
+@pytest.mark.parametrize("scale", [1e-150, 1e-9, 1e9, 1e60])
+def test_a_scaled_world_with_a_wall_avoids_as_at_unit_scale(method: str, scale: float) -> None:
+    # The obstacles' cones are built in metres and only their apexes change units.
+    # (Beyond ~1e77 m the obstacle tree's query squares an area and overflows, for
+    # ORCA too: a limit of the obstacle code, not of the VO family's units.)
+    ref_close, ref_first = _at_a_wall(1.0, method)
+    close, first = _at_a_wall(scale, method)
+    np.testing.assert_allclose(first, ref_first, rtol=1e-9, atol=1e-12)
+    assert close >= 0.99 * ref_close and ref_close > 0.9, (close, ref_close)

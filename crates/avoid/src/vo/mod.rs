@@ -260,7 +260,8 @@ pub fn vo2_among(
     scratch: &mut VoScratch,
 ) -> Decision<2> {
     let base = base(params.kind);
-    let u = Units::of(agent, obstacles.is_empty());
+    let (metres, dt_seconds) = (agent, usable_dt(params.dt));
+    let u = Units::of(agent);
     let (agent, dt) = (&u.agent(agent), usable_dt(u.dt(params.dt)));
     scratch.cones2.clear();
     for nb in neighbors.iter().filter(|nb| is_finite(nb)) {
@@ -274,14 +275,17 @@ pub fn vo2_among(
         scratch.cones2.push(c);
     }
     let n_agent_cones = scratch.cones2.len();
+    // Obstacles are in metres: their cones are found there, then only the
+    // apex (a velocity) changes units.
     obstacle_cones::push_edges(
-        agent,
+        metres,
         obstacles,
-        dt,
+        dt_seconds,
         &mut scratch.edges,
         &mut scratch.stack,
         &mut scratch.cones2,
     );
+    u.cones(&mut scratch.cones2[n_agent_cones..]);
     let d = solve(
         &scratch.cones2,
         agent,
@@ -346,7 +350,8 @@ pub fn vo3_among(
     scratch: &mut VoScratch,
 ) -> Decision<3> {
     let base = base(params.kind);
-    let u = Units::of(agent, bodies.is_empty());
+    let (metres, dt_seconds) = (agent, usable_dt(params.dt));
+    let u = Units::of(agent);
     let (agent, dt) = (&u.agent(agent), usable_dt(u.dt(params.dt)));
     scratch.cones3.clear();
     for nb in neighbors.iter().filter(|nb| is_finite(nb)) {
@@ -356,7 +361,14 @@ pub fn vo3_among(
             .push(apex::cone(&agent.velocity, agent.radius, nb, base, dt));
     }
     let n_agent_cones = scratch.cones3.len();
-    obstacle_cones::push_bodies(agent, bodies, dt, &mut scratch.cells, &mut scratch.cones3);
+    obstacle_cones::push_bodies(
+        metres,
+        bodies,
+        dt_seconds,
+        &mut scratch.cells,
+        &mut scratch.cones3,
+    );
+    u.cones(&mut scratch.cones3[n_agent_cones..]);
     let d = solve(
         &scratch.cones3,
         agent,
@@ -379,8 +391,9 @@ pub fn vo3_among(
 /// of two, so the change of units is exact): the fixed tolerances
 /// ([`INSIDE_TOLERANCE`]'s `1 +`, [`COINCIDENT_DISTANCE`], the tie window)
 /// are then relative to the problem's scale, and a world scaled by any factor
-/// gets the scaled velocities. Ordinary problems keep units of 1 (unchanged),
-/// and so do problems with static obstacles (not rescaled so far).
+/// gets the scaled velocities. Ordinary problems keep units of 1 (unchanged).
+/// Static obstacles stay in metres: their cones (apex, axis, half-angle) are
+/// built there and only the apex, a velocity, is converted.
 const UNIT_WINDOW: i32 = 8;
 
 #[derive(Clone, Copy)]
@@ -392,15 +405,8 @@ struct Units {
 }
 
 impl Units {
-    /// The units of `agent`'s problem; 1 with `scalable` false (static
-    /// obstacles are in metres, kept as they are).
-    fn of<const D: usize>(agent: &PointAgent<D>, scalable: bool) -> Units {
-        if !scalable {
-            return Units {
-                length: 1.0,
-                speed: 1.0,
-            };
-        }
+    /// The units of `agent`'s problem.
+    fn of<const D: usize>(agent: &PointAgent<D>) -> Units {
         Units {
             length: unit(agent.radius),
             speed: unit(agent.max_speed),
@@ -430,6 +436,15 @@ impl Units {
     /// A time step in units of length / speed.
     fn dt(&self, dt: f64) -> f64 {
         dt * self.speed / self.length
+    }
+
+    /// Cones built in metres (obstacles'), in these units: the apex is a
+    /// velocity; axis and half-angle have no unit.
+    fn cones<const D: usize>(&self, cones: &mut [cone::Cone<D>]) {
+        let v = 1.0 / self.speed;
+        for c in cones {
+            c.apex *= v;
+        }
     }
 
     fn back<const D: usize>(&self, mut d: Decision<D>) -> Decision<D> {
