@@ -90,7 +90,10 @@ def points(x: ArrayLike) -> FloatArray:
     [[1.0, 1.0], [2.5, 2.5]]
     """
     a = np.asarray(x, dtype=np.float64)
-    return np.stack([a, a], axis=-1)
+    out = np.empty(a.shape + (2,))
+    out[..., 0] = a
+    out[..., 1] = a
+    return out
 
 
 def add(a: IntervalLike, b: IntervalLike, out: Optional[FloatArray] = None) -> FloatArray:
