@@ -865,11 +865,20 @@ fn any_exponent_argument(r: &mut Bytes<'_>) -> f64 {
     };
     let x = if x.is_finite() { x } else { 1.0 };
     let steps = r.below(5) as i32 - 2;
-    let mut x = x;
+    let mut moved = x;
     for _ in 0..steps.abs() {
-        x = if steps > 0 { next_up(x) } else { next_down(x) };
+        moved = if steps > 0 {
+            next_up(moved)
+        } else {
+            next_down(moved)
+        };
     }
-    x
+    // A step past ±MAX is ±inf: keep the finite argument.
+    if moved.is_finite() {
+        moved
+    } else {
+        x
+    }
 }
 
 /// The elementary functions at points anywhere in the double range against
