@@ -56,3 +56,26 @@ def test_the_docs_command_fails_on_a_broken_link(tmp_path: Path) -> None:
     done = _build(tmp_path, "missing.md")
     assert done.returncode != 0
     assert "missing.md" in done.stderr + done.stdout
+
+
+def _public_modules() -> List[str]:
+    package = ROOT / "python" / "iavoid"
+    names = []
+    for path in sorted(package.rglob("*.py")):
+        parts = list(path.relative_to(package.parent).with_suffix("").parts)
+        if parts[-1] == "__init__":
+            parts.pop()
+        if any(p.startswith("_") for p in parts[1:]):
+            continue
+        names.append(".".join(parts))
+    return names
+
+
+def test_every_public_module_has_an_api_page() -> None:
+    """docs/api documents each public module by name (``::: iavoid.x``; a package's
+    entry renders no submodule). The package root only hands names on."""
+    documented = set()
+    for page in (ROOT / "docs" / "api").glob("*.md"):
+        documented |= set(re.findall(r"^::: (iavoid[\w.]*)", page.read_text("utf-8"), re.M))
+    missing = [m for m in _public_modules() if m != "iavoid" and m not in documented]
+    assert not missing, f"no API page documents {missing} (docs/api/*.md)"
