@@ -99,6 +99,7 @@ fn scene<const D: usize>(rng: &mut SplitMix, k: usize) -> (BoxAgent<D>, Vec<BoxN
         pref_velocity: heading,
         radius: 0.5,
         max_speed: 4.0,
+        heading: None,
     };
     let neighbors = (0..k)
         .map(|_| {

@@ -78,8 +78,10 @@ def avoid(
     obstacles: Optional[Sequence[ArrayLike]] = None,
     params: Optional[dict[str, _Param]] = None,
     out: Optional[np.ndarray] = None,
+    heading: Optional[ArrayLike] = None,
 ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """Decide from per-agent observations; ``out`` as for ``avoid_world``."""
+    """Decide from per-agent observations; ``out`` as for ``avoid_world``; ``heading``
+    ``(B, N, D)`` feeds IA's turn-limited guard."""
 
 def ia_explain(
     velocity: ArrayLike,
@@ -92,6 +94,7 @@ def ia_explain(
     max_speed: ArrayLike,
     dt: Any,
     params: Optional[dict[str, _Param]] = None,
+    heading: Optional[ArrayLike] = None,
 ) -> dict[str, np.ndarray]:
     """Interval Avoidance's working per agent and neighbour."""
 

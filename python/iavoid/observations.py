@@ -30,6 +30,10 @@ class Observations:
             contents of unmasked slots are never read (they may be NaN).
         position: optional ``(B, N, D)`` absolute positions, needed only by ORCA
             with static obstacles.
+        heading: optional ``(B, N, D)`` own heading (any nonzero length; zero:
+            unknown). With IA's ``turn_rate`` parameter its guard then flies only
+            the directions reachable within ``turn_rate * dt`` of it (the agent
+            knows its attitude; see ``docs/ia-options.md``).
 
     Validation (shapes against each other, finiteness, ``lower <= upper``)
     happens in ``avoid``, which names the argument and the first bad index.
@@ -50,6 +54,7 @@ class Observations:
     neighbor_radius: ArrayLike
     mask: ArrayLike
     position: Optional[ArrayLike] = None
+    heading: Optional[ArrayLike] = None
 
     @classmethod
     def exact(
@@ -62,6 +67,7 @@ class Observations:
         neighbor_radius: ArrayLike,
         mask: ArrayLike,
         position: Optional[ArrayLike] = None,
+        heading: Optional[ArrayLike] = None,
     ) -> Observations:
         """Observations from point values: degenerate boxes (lower = upper)."""
 
@@ -77,4 +83,5 @@ class Observations:
             neighbor_radius=box(neighbor_radius),
             mask=mask,
             position=position,
+            heading=heading,
         )

@@ -317,6 +317,7 @@ def avoid(
         obstacles,
         dict(params),
         out=out,
+        heading=obs.heading,
     )
 
 
@@ -360,4 +361,5 @@ def ia_explain(
         max_speed,
         dt,
         dict(params),
+        heading=obs.heading,
     )

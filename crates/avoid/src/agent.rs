@@ -60,6 +60,10 @@ pub struct BoxAgent<const D: usize> {
     pub radius: f64,
     /// Speed limit (≥ 0).
     pub max_speed: f64,
+    /// Unit heading (the agent knows its attitude), when its heading rate is
+    /// limited: IA's guard then flies only what the turn limit reaches.
+    /// `None`: every direction can be flown.
+    pub heading: Option<Vector<D>>,
 }
 
 impl<const D: usize> BoxNeighbor<D> {
@@ -103,6 +107,7 @@ impl<const D: usize> BoxAgent<D> {
     ///     pref_velocity: Vector::<2>::new(2.0, 0.0),
     ///     radius: 0.5,
     ///     max_speed: 4.0,
+    ///     heading: None,
     /// };
     /// let a = agent.midpoint();
     /// assert_eq!(a.velocity, Vector::<2>::new(2.0, 0.0));

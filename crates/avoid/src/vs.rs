@@ -28,7 +28,7 @@
 use crate::agent::{Decision, PointAgent, PointNeighbor, Vector};
 use crate::error::InvalidArgument;
 use crate::ia::geom::{actuate, heading, left_of, unit};
-use crate::ia::options::IA_NAMES;
+use crate::ia::options::{GUARD_NAMES, IA_NAMES};
 use crate::ia::{IaParams, Region, Share, Side};
 use crate::params::{ParamValue, Params};
 
@@ -65,7 +65,7 @@ pub struct VsParams {
 
 impl Default for VsParams {
     fn default() -> Self {
-        VsParams::from_ia(&IaParams::default())
+        VsParams::from_ia(&IaParams::thesis())
     }
 }
 
@@ -82,6 +82,12 @@ impl VsParams {
 impl Params for VsParams {
     fn set(&mut self, name: &str, value: &ParamValue) -> Result<(), InvalidArgument> {
         if name != "combine" {
+            if GUARD_NAMES.contains(&name) {
+                return Err(InvalidArgument::new(
+                    name,
+                    format!("unknown parameter (known: {})", Self::names().join(", ")),
+                ));
+            }
             return self.core.set(name, value);
         }
         self.combine = match value.choice(name)? {

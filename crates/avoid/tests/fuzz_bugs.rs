@@ -37,6 +37,7 @@ fn lone_agent(method: Method, pref: [f64; 2], max_speed: f64) -> Vec<f64> {
         neighbor_radius: &[],
         mask: &[],
         position: None,
+        heading: None,
         radius: &[0.5],
         max_speed: &[max_speed],
     };
@@ -111,6 +112,7 @@ fn orca2_overflowed_line_does_not_panic() {
         neighbor_radius: &[1e150, 1e150, 6.125, 6.125],
         mask: &[true, true],
         position: Some(&[1e150, -2.455050682611885e-205]),
+        heading: None,
         radius: &[2.0],
         max_speed: &[3.0],
     };

@@ -17,6 +17,7 @@ fn agent<const D: usize>(v: Vector<D>) -> BoxAgent<D> {
         pref_velocity: v,
         radius: 0.5,
         max_speed: 4.0,
+        heading: None,
     }
 }
 
@@ -55,7 +56,7 @@ fn v3(x: f64, y: f64, z: f64) -> Vector<3> {
 fn direct_2d_first_decision() {
     let (p1, v1, p2, v2_) = (v2(-10.0, 0.0), v2(2.0, 0.0), v2(10.0, 0.0), v2(-2.0, 0.0));
     let mut s = IaScratch::default();
-    let params = IaParams::default();
+    let params = IaParams::thesis();
     let (d, e) = ia_explain(&agent(v1), &[nb(p1, v1, p2, v2_)], &params, &mut s);
     let n = &e.neighbors[0];
     assert!(n.threat && !n.held && !n.skipped && n.priority == Some(0));
@@ -84,7 +85,7 @@ fn direct_2d_regions_and_sides() {
     for region in [Region::Heading, Region::Position] {
         let params = IaParams {
             region,
-            ..IaParams::default()
+            ..IaParams::thesis()
         };
         let d = ia(
             &agent(v1),
@@ -96,7 +97,7 @@ fn direct_2d_regions_and_sides() {
     }
     let left = IaParams {
         selection: Selection::PassLeft,
-        ..IaParams::default()
+        ..IaParams::thesis()
     };
     let d = ia(
         &agent(v1),
@@ -139,7 +140,7 @@ fn four_agent_2d_first_decision() {
     let (d, e) = ia_explain(
         &agent(v[0]),
         &nbs,
-        &IaParams::default(),
+        &IaParams::thesis(),
         &mut IaScratch::default(),
     );
     let h = 0.5f64.sqrt() / 2.0 / 5.0; // |r_vsi component| / τ = 0.0707107
@@ -169,7 +170,7 @@ fn overlapping_3d_first_decision() {
     let (d, e) = ia_explain(
         &agent(v1),
         &[nb(p1, v1, p2, v2_)],
-        &IaParams::default(),
+        &IaParams::thesis(),
         &mut IaScratch::default(),
     );
     let n = &e.neighbors[0];
@@ -195,7 +196,7 @@ fn direct_3d_first_decision() {
     let d = ia(
         &agent(v1),
         &[nb(p1, v1, p2, v2_)],
-        &IaParams::default(),
+        &IaParams::thesis(),
         &mut IaScratch::default(),
     );
     close(d.velocity, v3(2.0, -0.1, 0.0));
@@ -221,7 +222,7 @@ fn concentric_3d_first_decision() {
     let (d, e) = ia_explain(
         &agent(v1),
         &nbs,
-        &IaParams::default(),
+        &IaParams::thesis(),
         &mut IaScratch::default(),
     );
     close(d.velocity, v3(2.0494866, -0.0858148, 0.0));
@@ -243,13 +244,14 @@ fn boxes_enclose_the_exact_head_on() {
         pref_velocity: v2(2.0, 0.0),
         radius: 0.5,
         max_speed: 4.0,
+        heading: None,
     };
     let n = BoxNeighbor::<2> {
         rel_position: IVec::<2>::new(i(20.0, 0.05), i(0.0, 0.05)),
         rel_velocity: IVec::<2>::new(i(-4.0, 0.02), i(0.0, 0.02)),
         radius: i(0.5, 0.01),
     };
-    let (d, e) = ia_explain(&a, &[n], &IaParams::default(), &mut IaScratch::default());
+    let (d, e) = ia_explain(&a, &[n], &IaParams::thesis(), &mut IaScratch::default());
     let r = &e.neighbors[0].region;
     assert!(r[0].contains(2.0) && r[1].contains(-0.1));
     assert!(r[1].wid() > 0.0 && r[1].wid() < 0.1);
@@ -280,13 +282,13 @@ fn no_threat_gives_preferred_velocity() {
     let d = ia(
         &a,
         &[behind, wide],
-        &IaParams::default(),
+        &IaParams::thesis(),
         &mut IaScratch::default(),
     );
     assert_eq!(d.threats, 0);
     assert_eq!(d.velocity, v2(2.0, 0.0));
     a.pref_velocity = v2(30.0, 40.0);
-    let d = ia(&a, &[], &IaParams::default(), &mut IaScratch::default());
+    let d = ia(&a, &[], &IaParams::thesis(), &mut IaScratch::default());
     assert!((d.velocity - v2(2.4, 3.2)).norm() < 1e-12 && d.velocity.norm() <= 4.0);
 }
 
@@ -309,7 +311,7 @@ fn degenerate_geometry_is_finite() {
     for region in [Region::Heading, Region::Position, Region::Velocity] {
         let params = IaParams {
             region,
-            ..IaParams::default()
+            ..IaParams::thesis()
         };
         for n in [coincident, alongside] {
             let d = ia(&a, &[n], &params, &mut IaScratch::default());
@@ -325,7 +327,7 @@ fn degenerate_geometry_is_finite() {
     let d = ia(
         &a,
         &[alongside],
-        &IaParams::default(),
+        &IaParams::thesis(),
         &mut IaScratch::default(),
     );
     assert!(d.velocity[1] < 0.0);
@@ -335,7 +337,7 @@ fn degenerate_geometry_is_finite() {
     let d = ia(
         &still,
         &[coincident],
-        &IaParams::default(),
+        &IaParams::thesis(),
         &mut IaScratch::default(),
     );
     assert!(d.velocity.iter().all(|x| x.is_finite()));
@@ -352,6 +354,7 @@ fn unbounded_and_empty_boxes_are_finite() {
         pref_velocity: v3(1.0, 2.0, 0.0),
         radius: 0.5,
         max_speed: 3.0,
+        heading: None,
     };
     let cases = [
         (entire, entire, Interval::ENTIRE),
@@ -369,7 +372,7 @@ fn unbounded_and_empty_boxes_are_finite() {
                 region,
                 selection,
                 max_accel: Some(1.0),
-                ..IaParams::default()
+                ..IaParams::thesis()
             };
             for a in [wild, agent(v3(2.0, 0.0, 0.0))] {
                 for (p, v, r) in cases {
@@ -410,9 +413,9 @@ fn closing_bound_releases_receding_neighbours() {
     let mut s = IaScratch::default();
     let off = IaParams {
         closing_bound: false,
-        ..IaParams::default()
+        ..IaParams::thesis()
     };
-    let on = IaParams::default();
+    let on = IaParams::thesis();
     assert!(on.closing_bound);
     assert_eq!(ia(&a, &[receding], &off, &mut s).threats, 1);
     assert_eq!(ia(&a, &[receding], &on, &mut s).threats, 0);
@@ -433,7 +436,7 @@ fn closing_bound_encloses_sampled_misses() {
         rel_velocity: IVec::<2>::new(i(-3.0, 0.5), i(-1.0, 0.2)),
         radius: Interval::point(0.5),
     };
-    let (_, e) = ia_explain(&a, &[n], &IaParams::default(), &mut IaScratch::default());
+    let (_, e) = ia_explain(&a, &[n], &IaParams::thesis(), &mut IaScratch::default());
     let bound = 1.0 - e.neighbors[0].resolution.sup();
     let steps = 12;
     for ix in 0..=steps {
@@ -467,18 +470,18 @@ fn keep_speed_and_tau_min() {
     let a = agent(v2(2.0, 0.0));
     let n = nb(v2(0.0, 0.0), v2(2.0, 0.0), v2(15.0, 0.3), v2(-2.0, 0.0));
     let mut s = IaScratch::default();
-    let mut p = IaParams::default();
+    let mut p = IaParams::thesis();
     p.set("keep_speed", &ParamValue::Bool(true)).unwrap();
     let d = ia(&a, &[n], &p, &mut s);
     assert_eq!(d.threats, 1);
     assert!((d.velocity.norm() - 2.0).abs() < 1e-12, "{d:?}");
-    let plain = ia(&a, &[n], &IaParams::default(), &mut s).velocity;
+    let plain = ia(&a, &[n], &IaParams::thesis(), &mut s).velocity;
     let cos = d.velocity.dot(&plain) / (d.velocity.norm() * plain.norm());
     assert!(cos > 1.0 - 1e-12, "same heading: {plain:?} {d:?}");
     let far = nb(v2(0.0, 0.0), v2(2.0, 0.0), v2(0.0, 14.0), v2(0.0, 2.0));
     close(ia(&a, &[far], &p, &mut s).velocity, v2(2.0, 0.0));
 
-    let mut q = IaParams::default();
+    let mut q = IaParams::thesis();
     q.set("tau_min", &ParamValue::Float(2.0)).unwrap();
     assert_eq!(q.tau_min, Some(2.0));
     q.set("tau_min", &ParamValue::Str("none".into())).unwrap();
@@ -489,7 +492,7 @@ fn keep_speed_and_tau_min() {
     let mut lateral = |t: Option<f64>| {
         let r = IaParams {
             tau_min: t,
-            ..IaParams::default()
+            ..IaParams::thesis()
         };
         ia(&a, &[near], &r, &mut s).velocity[1].abs()
     };
@@ -520,7 +523,7 @@ fn disjoint_threats_skip_or_add() {
     let mut s = IaScratch::default();
     let skip = IaParams {
         share: Share::Full,
-        ..IaParams::default()
+        ..IaParams::thesis()
     };
     assert_eq!(skip.disjoint, Disjoint::Skip);
     let mut add = skip.clone();

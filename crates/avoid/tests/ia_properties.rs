@@ -74,7 +74,7 @@ fn params_strategy(with_span: bool) -> impl Strategy<Value = IaParams> {
                 safety_factor,
                 hold,
                 clip_resolution: clip,
-                ..IaParams::default()
+                ..IaParams::thesis()
             },
         )
 }
@@ -94,6 +94,7 @@ fn check_inclusion<const D: usize>(
         pref_velocity: Vector::<D>::from(pref),
         radius: 0.5,
         max_speed: 4.0,
+        heading: None,
     };
     let nb = BoxNeighbor::<D> {
         rel_position: make_box(p),
@@ -240,6 +241,7 @@ fn check_equivalence<const D: usize>(
         pref_velocity: pa.pref_velocity,
         radius: pa.radius,
         max_speed: pa.max_speed,
+        heading: None,
     };
     let bn: Vec<_> = pn
         .iter()
@@ -317,6 +319,7 @@ fn check_limits<const D: usize>(
         pref_velocity: Vector::<D>::from(pref),
         radius: 0.5,
         max_speed,
+        heading: None,
     };
     let bn: Vec<_> = nbs
         .iter()

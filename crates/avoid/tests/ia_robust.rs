@@ -24,6 +24,7 @@ fn agent3(v: Vector<3>, w: f64) -> BoxAgent<3> {
         pref_velocity: v,
         radius: 0.5,
         max_speed: 4.0,
+        heading: None,
     }
 }
 
@@ -37,7 +38,7 @@ fn nb3(p: Vector<3>, v: Vector<3>, wp: f64, wv: f64) -> BoxNeighbor<3> {
 
 /// The defaults with one parameter set (as a user's keyword would).
 fn with(name: &str, value: ParamValue) -> IaParams {
-    let mut p = IaParams::default();
+    let mut p = IaParams::thesis();
     p.set(name, &value).unwrap();
     p
 }
@@ -93,7 +94,7 @@ fn altitude_separates_vertically_and_reciprocally() {
     );
     let right = IaParams {
         side: Side::Right,
-        ..IaParams::default()
+        ..IaParams::thesis()
     };
     assert_eq!(
         ia(&lower, &[level], &p, &mut s),
@@ -109,6 +110,7 @@ fn altitude_is_right_in_2d() {
         pref_velocity: Vector::<2>::new(2.0, 0.0),
         radius: 0.5,
         max_speed: 4.0,
+        heading: None,
     };
     let n = BoxNeighbor::<2> {
         rel_position: around(Vector::<2>::new(12.0, 0.1), 0.3),
@@ -117,7 +119,7 @@ fn altitude_is_right_in_2d() {
     };
     let right = IaParams {
         side: Side::Right,
-        ..IaParams::default()
+        ..IaParams::thesis()
     };
     let mut s = IaScratch::default();
     let d = ia(&a, &[n], &altitude(), &mut s);
@@ -131,8 +133,8 @@ fn altitude_is_right_in_2d() {
 fn cap_speed_only_slows() {
     let mut s = IaScratch::default();
     let capped = with("cap_speed", ParamValue::Bool(true));
-    assert!(capped.cap_speed && !IaParams::default().cap_speed);
-    assert!(IaParams::default()
+    assert!(capped.cap_speed && !IaParams::thesis().cap_speed);
+    assert!(IaParams::thesis()
         .set("cap_speed", &ParamValue::Float(1.0))
         .is_err());
     let mut geometries = Vec::new();
@@ -156,7 +158,7 @@ fn cap_speed_only_slows() {
     for (pos, vel) in geometries {
         let a = agent3(Vector::<3>::new(2.0, 0.0, 0.0), 0.4);
         let n = nb3(pos, vel, 0.2, 0.5);
-        let free = ia(&a, &[n], &IaParams::default(), &mut s);
+        let free = ia(&a, &[n], &IaParams::thesis(), &mut s);
         let d = ia(&a, &[n], &capped, &mut s);
         assert_eq!(d.threats, free.threats);
         if free.threats == 0 {
@@ -188,7 +190,7 @@ proptest! {
     ) {
         let p = Vector::<3>::new(p[0] as f64, p[1] as f64, p[2] as f64);
         prop_assume!(p.norm() > 2.0);
-        let params = IaParams { share, selection, side: Side::Altitude, ..IaParams::default() };
+        let params = IaParams { share, selection, side: Side::Altitude, ..IaParams::thesis() };
         let v_i = Vector::<3>::new(vi[0], vi[1], 0.0);
         let pa = PointAgent::<3> {
             position: Vector::<3>::zeros(),
@@ -203,6 +205,7 @@ proptest! {
             pref_velocity: v_i,
             radius: 0.5,
             max_speed: 4.0,
+            heading: None,
         };
         let bn = [BoxNeighbor::<3> {
             rel_position: from_point(&p),
@@ -229,6 +232,7 @@ fn agent2(v: Vector<2>, w: f64) -> BoxAgent<2> {
         pref_velocity: v,
         radius: 0.5,
         max_speed: 4.0,
+        heading: None,
     }
 }
 
@@ -252,6 +256,7 @@ fn exact_2d(
         pref_velocity: Vector::<2>::new(pref[0], pref[1]),
         radius: 0.5,
         max_speed: 4.0,
+        heading: None,
     };
     let nbs = p
         .iter()
@@ -290,7 +295,7 @@ fn tau_possible_defers_only_possible_threats() {
         0.01,
         0.01,
     );
-    let long = IaParams::default();
+    let long = IaParams::thesis();
     let short = possible(1.5);
     let (_, e) = ia_explain(&a, &[wide], &long, &mut s);
     let n = &e.neighbors[0];
@@ -328,12 +333,12 @@ fn tau_possible_defers_only_possible_threats() {
         ia(&a, &[wide], &long, &mut s)
     );
     // Parsing: "none" or a positive number.
-    let mut p = IaParams::default();
+    let mut p = IaParams::thesis();
     assert!(p.set("tau_possible", &ParamValue::Float(0.0)).is_err());
     assert!(p.set("tau_possible", &ParamValue::Bool(true)).is_err());
     p.set("tau_possible", &ParamValue::Str("none".into()))
         .unwrap();
-    assert_eq!(p, IaParams::default());
+    assert_eq!(p, IaParams::thesis());
 }
 
 proptest! {
@@ -353,7 +358,7 @@ proptest! {
             selection: Selection::PassRight,
             tau_max: 4.0,
             tau_possible,
-            ..IaParams::default()
+            ..IaParams::thesis()
         };
         let (a, nbs) = exact_2d(vi, vi, &p, &v);
         let mut s = IaScratch::default();
@@ -374,8 +379,8 @@ proptest! {
 fn hold_possible_off_holds_only_certain_threats() {
     let mut s = IaScratch::default();
     let certain_only = with("hold_possible", ParamValue::Bool(false));
-    assert!(IaParams::default().hold && IaParams::default().hold_possible);
-    assert!(IaParams::default()
+    assert!(IaParams::thesis().hold && IaParams::thesis().hold_possible);
+    assert!(IaParams::thesis()
         .set("hold_possible", &ParamValue::Float(0.0))
         .is_err());
     let deviated = |w: f64| BoxAgent::<2> {
@@ -383,6 +388,7 @@ fn hold_possible_off_holds_only_certain_threats() {
         pref_velocity: Vector::<2>::new(2.0, 0.0),
         radius: 0.5,
         max_speed: 4.0,
+        heading: None,
     };
     let ahead = |wp: f64, wv: f64| {
         nb2(
@@ -394,7 +400,7 @@ fn hold_possible_off_holds_only_certain_threats() {
     };
     // Exact: held either way, the same decision (the current course).
     let (a, n) = (deviated(0.0), ahead(0.0, 0.0));
-    let (d, e) = ia_explain(&a, &[n], &IaParams::default(), &mut s);
+    let (d, e) = ia_explain(&a, &[n], &IaParams::thesis(), &mut s);
     assert!(
         e.neighbors[0].held && d.threats == 1,
         "{:?}",
@@ -403,7 +409,7 @@ fn hold_possible_off_holds_only_certain_threats() {
     assert_eq!(ia(&a, &[n], &certain_only, &mut s), d);
     // Wide boxes: held only while possible threats may be held.
     let (a, n) = (deviated(0.5), ahead(0.3, 0.5));
-    let (_, e) = ia_explain(&a, &[n], &IaParams::default(), &mut s);
+    let (_, e) = ia_explain(&a, &[n], &IaParams::thesis(), &mut s);
     assert!(e.neighbors[0].held, "{:?}", e.neighbors[0]);
     let (d, e) = ia_explain(&a, &[n], &certain_only, &mut s);
     assert!(!e.neighbors[0].threat && !e.neighbors[0].held && d.threats == 0);
@@ -423,8 +429,8 @@ proptest! {
     ) {
         let (a, nbs) = exact_2d(vi, pref, &p, &v);
         let mut s = IaScratch::default();
-        let full = ia(&a, &nbs, &IaParams::default(), &mut s);
-        let certain = IaParams { hold_possible: false, ..IaParams::default() };
+        let full = ia(&a, &nbs, &IaParams::thesis(), &mut s);
+        let certain = IaParams { hold_possible: false, ..IaParams::thesis() };
         prop_assert_eq!(ia(&a, &nbs, &certain, &mut s), full);
     }
 }

@@ -43,7 +43,7 @@ fn assert_clean(name: &str, o: &Outcome) {
 #[test]
 fn default_ia_is_collision_free_in_2d_scenarios() {
     for s in [direct_2d(), four_2d()] {
-        let o = run_ia(&s, &IaParams::default());
+        let o = run_ia(&s, &IaParams::thesis());
         assert_clean(s.name, &o);
     }
 }
@@ -51,7 +51,7 @@ fn default_ia_is_collision_free_in_2d_scenarios() {
 #[test]
 fn default_ia_is_collision_free_in_3d_scenarios() {
     for s in [overlapping_3d(), direct_3d(), concentric_3d()] {
-        let o = run_ia(&s, &IaParams::default());
+        let o = run_ia(&s, &IaParams::thesis());
         assert_clean(s.name, &o);
     }
 }
@@ -79,7 +79,7 @@ fn ablation_table() {
     println!("| method | option | scenario | collisions | min sep (m) | waypoints | steps |");
     println!("|---|---|---|---|---|---|---|");
     for (name, value) in options {
-        let mut p = IaParams::default();
+        let mut p = IaParams::thesis();
         if *name != "default" {
             p.set(name, value).unwrap();
         }
@@ -197,7 +197,7 @@ fn ablation_table_monte_carlo() {
         );
         println!("|---|---|---|---|---|---|");
         for (name, value) in options {
-            let mut p = IaParams::default();
+            let mut p = IaParams::thesis();
             if *name != "default" {
                 match value {
                     ParamValue::Str(v) if name.contains('+') => {

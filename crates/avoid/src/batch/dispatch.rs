@@ -131,6 +131,7 @@ fn ia_on_points<const D: usize>(
         pref_velocity: agent.pref_velocity,
         radius: agent.radius,
         max_speed: agent.max_speed,
+        heading: None,
     };
     ia::ia(&agent, &s.boxes, p, &mut s.ia)
 }

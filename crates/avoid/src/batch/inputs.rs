@@ -41,6 +41,9 @@ pub struct ObservationBatch<'a> {
     /// the obstacles' frame (sensed obstacles; point methods use the box
     /// midpoints, IA the boxes).
     pub position: Option<&'a [f64]>,
+    /// Own heading `B·N·D` (any nonzero length; zero: unknown), read by IA's
+    /// turn-limited guard.
+    pub heading: Option<&'a [f64]>,
     /// Own radius, `B·N` (> 0).
     pub radius: &'a [f64],
     /// Own speed limit, `B·N` (≥ 0).
@@ -60,7 +63,7 @@ pub struct ObservationBatch<'a> {
 ///     velocity: vec![0.0; 4],
 ///     pref_velocity: vec![1.0, 0.0],
 ///     rel_position: vec![], rel_velocity: vec![], neighbor_radius: vec![], mask: vec![],
-///     position: None, radius: vec![0.5], max_speed: vec![2.0],
+///     position: None, heading: None, radius: vec![0.5], max_speed: vec![2.0],
 /// };
 /// let solver = Solver::new(Method::Vo, &[]).unwrap();
 /// let out = avoid_observations(&solver, &obs.batch(), &Obstacles::empty()).unwrap();
@@ -84,6 +87,8 @@ pub struct ObservationBuffers<F = Vec<f64>, M = Vec<bool>> {
     pub mask: M,
     /// See [`ObservationBatch::position`].
     pub position: Option<F>,
+    /// See [`ObservationBatch::heading`].
+    pub heading: Option<F>,
     /// See [`ObservationBatch::radius`].
     pub radius: F,
     /// See [`ObservationBatch::max_speed`].
@@ -102,6 +107,7 @@ impl<F: AsRef<[f64]>, M: AsRef<[bool]>> ObservationBuffers<F, M> {
             neighbor_radius: self.neighbor_radius.as_ref(),
             mask: self.mask.as_ref(),
             position: self.position.as_ref().map(AsRef::as_ref),
+            heading: self.heading.as_ref().map(AsRef::as_ref),
             radius: self.radius.as_ref(),
             max_speed: self.max_speed.as_ref(),
         }

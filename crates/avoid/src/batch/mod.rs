@@ -92,6 +92,7 @@ mod tests {
             neighbor_radius: &rr,
             mask: &mask,
             position: Some(&pos),
+            heading: None,
             radius: &[0.5; 3],
             max_speed: &[2.0; 3],
         };

@@ -25,7 +25,7 @@ use rayon::prelude::*;
 ///     velocity: &[0.0, 0.0, 0.0, 0.0],
 ///     pref_velocity: &[1.0, 0.0],
 ///     rel_position: &[], rel_velocity: &[], neighbor_radius: &[], mask: &[],
-///     position: None, radius: &[0.5], max_speed: &[2.0],
+///     position: None, heading: None, radius: &[0.5], max_speed: &[2.0],
 /// };
 /// let solver = Solver::new(Method::Orca, &[]).unwrap();
 /// let out = avoid_observations(&solver, &obs, &Obstacles::empty()).unwrap();
@@ -90,6 +90,9 @@ fn box_agent<const D: usize>(obs: &ObservationBatch<'_>, i: usize) -> BoxAgent<D
         pref_velocity: vector::<D>(obs.pref_velocity, i),
         radius: obs.radius[i],
         max_speed: obs.max_speed[i],
+        heading: obs
+            .heading
+            .and_then(|h| crate::ia::geom::unit(&vector::<D>(h, i))),
     }
 }
 

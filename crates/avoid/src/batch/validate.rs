@@ -213,6 +213,10 @@ impl ObservationBatch<'_> {
                 first_non_finite("position", p, &[b, n, d])?;
             }
         }
+        if let Some(h) = self.heading {
+            check_len("heading", h.len(), b * n * d)?;
+            first_non_finite("heading", h, &[b, n, d])?;
+        }
         check_agent_params(self.radius, self.max_speed, &[b, n])
     }
 }
@@ -275,6 +279,7 @@ mod tests {
             neighbor_radius: &[],
             mask: &[],
             position: None,
+            heading: None,
             radius: &[1.0],
             max_speed: &[1.0],
         };

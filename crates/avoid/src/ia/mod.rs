@@ -74,6 +74,7 @@
 //!     pref_velocity: Vector::<2>::new(2.0, 0.0),
 //!     radius: 0.5,
 //!     max_speed: 4.0,
+//!     heading: None,
 //! };
 //! let nb = BoxNeighbor::<2> {
 //!     rel_position: IVec::<2>::new(i(14.9, 15.1), i(-0.1, 0.1)),
@@ -86,6 +87,7 @@
 //! ```
 
 pub(crate) mod geom;
+mod guard;
 pub(crate) mod options;
 mod select;
 mod threat;
@@ -109,6 +111,8 @@ pub struct IaScratch {
     shifts: Vec<Interval>,
     /// Per neighbour, the norms the threat test starts from.
     norms: Vec<Norms>,
+    /// The guard's binding cells.
+    cells: Vec<guard::RawCell>,
 }
 
 /// What IA computed for one neighbour (the numbers the decision used).
@@ -175,6 +179,7 @@ pub fn ia<const D: usize>(
 ///     pref_velocity: Vector::<3>::new(2.0, 0.0, 0.0),
 ///     radius: 0.5,
 ///     max_speed: 4.0,
+///     heading: None,
 /// };
 /// let nb = BoxNeighbor::<3> {
 ///     rel_position: from_point(&Vector::<3>::new(10.0, 0.5, 0.0)),
@@ -322,6 +327,23 @@ fn solve<const D: usize>(
     };
     let reach = select::reach_bounds(agent, params.dt, params.max_accel);
     let velocity = actuate(picked, reach, agent.max_speed);
+    let velocity = if params.guard {
+        scratch.cells.clear();
+        scratch.cells.extend(
+            neighbors
+                .iter()
+                .zip(&scratch.norms)
+                .filter_map(|(nb, &n)| guard::cell(agent, nb, n, params))
+                .map(|c| c.raw()),
+        );
+        let motion = guard::Motion::new(agent, params);
+        geom::limit_speed(
+            guard::guard(velocity, &scratch.cells, &motion, params),
+            agent.max_speed,
+        )
+    } else {
+        velocity
+    };
     let decision = Decision {
         velocity,
         threats,

@@ -1,158 +1,12 @@
 //! IA's named parameters and the choices the thesis leaves open.
 //!
-//! Every choice is a named option whose default is the thesis's (Douthwaite
-//! 2020, §6.5, ch. 7, Algorithm 2) or, where the text says nothing, the one
-//! documented on the field. Vector Sharing ([`crate::vs`]) reuses the enums.
-//!
-//! The stepping-loop ablation (`crates/avoid/tests/ia_scenarios.rs`,
-//! `ablation_table_monte_carlo`: 100 perturbed runs per cell, ideal and
-//! representative sensing, heading-rate limits none / 0.25 / 0.5 rad/s)
-//! found the thesis defaults collision-free in the exact table starts but
-//! not with perturbed starts in the four-agent scenario under ideal sensing
-//! (≈ 0.8–1.1 collisions per run: zero-width regions never intersect, so all
-//! but the nearest threat are skipped).
-//!
-//! Through the real simulation (`tests/ia_ablation.py`: `iavoid.run`, the
-//! thesis scenarios, representative sensing, turn limit 0.25 rad/s, 1000
-//! runs) the defaults give 0.02 / 0.49 / 0.04 / 0.01 / 0.04 collisions per run
-//! (2D direct, four-agent, 3D overlapping, direct, concentric). `ia_explain`
-//! on the worst runs showed three causes, each now an option:
-//! - the side of passing flips with the noise when `[r_m]` straddles 0
-//!   (`mid` → [`Side::Estimate`]): fixed by `selection = "pass_right"` (or
-//!   `side = "right"`);
-//! - the velocity region is anchored on the noisy own-velocity box, whose
-//!   midpoint fed back every cycle makes the speed random-walk:
-//!   [`IaParams::keep_speed`];
-//! - a receding neighbour whose `[v]` contains 0 stays a threat:
-//!   [`IaParams::closing_bound`] (on by default; rigorous).
-//!
-//! `keep_speed = true, share = "span", selection = "pass_right"` gives 0 / 0 /
-//! 0.04 / 0 / 0.002 collisions per run (2D minimum separation ≥ 4.5 m in
-//! every run, all waypoints), but in 3D both agents turning right can
-//! circle each other (overlapping paths: 1.37 of 2 waypoints); the
-//! remaining 3D waypoint shortfall (default 1.79 / 1.96 / 2.53) is agents
-//! orbiting a waypoint inside their turning circle after the encounter
-//! (8 m at 2 m/s and 0.25 rad/s; at the code's 0.5 rad/s: 1.96 / 2.00 / 2.98).
-//!
-//! Under ideal sensing (`tests/ia_ablation.py` with `"_sensing": "ideal"`,
-//! 1000 runs) the defaults collide 2.12 times per run in the four-agent
-//! scenario (point regions never intersect: only the nearest threat is
-//! avoided). [`IaParams::disjoint`] `= "add"` (superpose the skipped
-//! threats' corrections) gives 0.004 there and 0 / 0.01 / 0 / 0 in the
-//! other four scenarios (defaults: 0 / 0.01 / 0 / 0.008); with
-//! `keep_speed, share = "span", selection = "pass_right"` it lowers the
-//! ideal four-agent figure from 1.80 to 0.53. Under representative sensing
-//! it changes nothing in either configuration (the boxes overlap).
-//!
-//! # The robust configuration (Python preset `"robust"`, `iavoid.IA_ROBUST`)
-//!
-//! `share = "span", selection = "pass_right", side = "altitude", disjoint =
-//! "add", tau_max = 6, tau_possible = 1.5, hold = true, hold_possible =
-//! false, closing_bound = false, cap_speed = true, safety_factor = 2`,
-//! flown with the simulation's `guidance = "fit_turn"` (the preferred speed
-//! capped so the waypoint lies outside the turning circle,
-//! `iavoid.agents.fit_turn_speed`). Through `tests/ia_ablation.py`, 1000 runs
-//! per cell, turn limit 0.25 rad/s: 0 collisions in all five scenarios under
-//! both representative and ideal sensing, every waypoint reached, worst
-//! minimum separation 1.26 m (representative) and 1.44 m (ideal). The
-//! causes `ia_explain` showed in the runs the earlier configurations lost:
-//! - two agents whose waypoints lie closer than ~20 m (overlap3d: 11.5 m)
-//!   repel each other for ever: with ±1.5 m/s relative-velocity boxes and a
-//!   10 s horizon every neighbour within ~20 m may close to a miss below
-//!   `r_safe`; `tau_max = 4` shrank that bubble (now `tau_possible` does,
-//!   and `tau_max = 6` applies to certain threats only), and `hold_possible =
-//!   false` (before it, `hold = false`) stops the hold rule from keeping
-//!   both on parallel courses away from their waypoints (1.53 / 1.92 of 2
-//!   waypoints without each);
-//! - in 3D both agents of a converging pair turning "right" of a noisy
-//!   relative velocity can swing the same way round and collide
-//!   ([`Side::Altitude`]: 0.016 / 0.004 collisions per run in overlap3d /
-//!   three_agent3d without it);
-//! - `keep_speed` cannot slow down, which is what clears the four-way
-//!   crossing under exact sensing (0.114 collisions per run), while flying
-//!   the selected velocity lets the noisy own-velocity feedback run agents
-//!   up to `v_max` ([`IaParams::cap_speed`]: neither);
-//! - under exact sensing a pass at exactly `r_i + r_j` grazes the collision
-//!   distance (0.45–1.6 per run at `safety_factor = 1`), and disjoint point
-//!   regions drop all but the nearest threat (0.90 in four_agent without
-//!   `disjoint = "add"`);
-//! - in the ten-agent crossing (Table 6.7) under representative sensing the
-//!   agents did not collide while crossing but afterwards: every neighbour
-//!   within `‖[v]‖·tau_max` was a *possible* threat (`[r_res]` straddling 0)
-//!   and got the full correction 4 s ahead, so all ten swung right together,
-//!   most far enough to need a full loop under the turn limit (a mean 152 s
-//!   to their waypoints instead of 15), and on the way back pairs of agents
-//!   both turning right at the limit met (no collision in the first 80 steps
-//!   of 50 runs, 122 later). [`IaParams::tau_possible`] `= 1.5` acts on a
-//!   possible threat only within 1.5 s and leaves certain ones (all of them
-//!   under exact sensing) at `tau_max`: ten_agent 3.69 → 1.09 collisions
-//!   per run (1000 runs);
-//! - under exact sensing the ten-agent collisions were in the crossing
-//!   itself: agents slowed close together see a miss flicker around
-//!   `r_safe`, and the step it is reached both turn back toward their
-//!   waypoints at full speed and meet (the dance the hold rule exists for).
-//!   [`IaParams::hold_possible`] `= false` with `hold = true` holds only
-//!   certain threats: the full rule under exact sensing, none under noisy
-//!   sensing (the representative runs are step for step those of
-//!   `hold = false`): ten_agent 0.63 → 0.059 collisions per run (1000 runs);
-//! - with `tau_possible` the reach bound `‖[p]‖ − ‖[v]‖·1.5` already
-//!   releases a receding noisy neighbour within metres, and the closing-speed
-//!   bound ([`IaParams::closing_bound`], needed at a 10 s horizon) releasing
-//!   it sooner let the ten-agent pairs that met near their waypoints turn
-//!   back into each other: `closing_bound = false` gives 1.09 → 0.55
-//!   collisions per run (1000 runs) and no change under exact sensing.
-//!
-//! Leave-one-out (1000 runs each; collisions per run, in brackets where not
-//! all waypoints were reached; all other cells 0 with every waypoint):
-//!
-//! | change from robust | representative | ideal |
-//! |---|---|---|
-//! | none | 0 everywhere | 0 everywhere |
-//! | guidance `direct` | overlap3d 0.108 (1.74 of 2 waypoints); the others 99.85–99.9 % of waypoints | unchanged |
-//! | side `selection` (right) | overlap3d 0.016, three_agent3d 0.004 | unchanged |
-//! | selection `mid` | four_agent 0.006, overlap3d 0.004 (1.978) | unchanged |
-//! | share `thesis` | overlap3d 0.002 | unchanged |
-//! | disjoint `skip` | unchanged | four_agent 0.901 |
-//! | tau_max 10 (before tau_possible) | overlap3d 0.006 (1.531) | unchanged |
-//! | tau_max 4 (robust before 2026-12-14) | unchanged | 0 everywhere (worst 1.41 m); ten_agent 0.059 |
-//! | tau_possible none (robust before 2026-12-14) | 0 everywhere (worst separation 1.84 m); ten_agent 3.69 (9.66 of 10) | unchanged |
-//! | tau_possible 1 | 0.008 / 0.008 / 0 / 0 / 0.010 | unchanged |
-//! | closing_bound `true` (robust before 2026-12-14) | 0 everywhere (worst 1.25 m); ten_agent 1.09 | unchanged |
-//! | tau_possible 1.25 | 0 everywhere over 10 000 runs, but worst separation 1.00 m (three_agent3d); ten_agent 0.595 (200 runs) | unchanged |
-//! | tau_possible 2 | 0 everywhere; ten_agent 1.51 (200 runs) | unchanged |
-//! | hold `true`, hold_possible `true` | overlap3d 0.016 (1.922); ten_agent 5.52 (0.06 of 10, 200 runs) | unchanged; ten_agent 0.135 (200 runs) |
-//! | hold `false` (robust before 2026-12-14) | unchanged | 0 everywhere (worst separation 1.31 m); ten_agent 0.63 |
-//! | cap_speed off | overlap3d 0.002 (1.993), three_agent3d 0.004 | unchanged |
-//! | keep_speed instead of cap_speed | overlap3d (1.998) | four_agent 0.114 |
-//! | safety_factor 1 | overlap3d (1.995) | 0.45–1.6 everywhere |
-//! | thesis defaults | 0.020 / 0.485 / 0.038 / 0.008 / 0.042 | 0 / 2.12 / 0.010 / 0 / 0.008 |
-//!
-//! Over 10 000 runs (seeds 0–9999) the robust configuration gives 0
-//! collisions in all five scenarios under representative sensing, every
-//! waypoint reached, worst minimum separation 2.00 / 1.80 / 1.48 / 2.12 /
-//! 1.06 m (1.25 m in three_agent3d with `closing_bound`, mean 4.00 against
-//! 3.90 m); under ideal sensing 0 everywhere (worst 1.50 / 1.43 / 1.44 /
-//! 1.50 / 1.50 m; 1.41 m at `tau_max = 4`, 1.22 m with `hold = false`).
-//! Without
-//! `tau_possible` it gave 0 / 0.0002 / 0.0010 / 0 / 0 and 99.75 % of the
-//! overlap3d waypoints: five of the six events (all in overlap3d) an agent
-//! flying into one parked, and hidden by `iavoid.run(ignore_idle=True)`,
-//! at its last waypoint, the sixth a four-agent run (seed 2560) whose
-//! roundabout carried two agents 30 m off course; with `tau_possible = 2`
-//! one overlap3d run (seed 3405) still collides.
-//!
-//! Ten agents (Table 6.7; the thesis's IA collided 3.94 times per run,
-//! Table 6.8), 1000 runs: 0.55 collisions per run, 99.96 % of waypoints
-//! under representative sensing (1.09 with `closing_bound`; 3.69 and 96.6 %
-//! without `tau_possible` either; thesis defaults 8.35, 200 runs), 0.008
-//! under ideal sensing (0.059 at `tau_max = 4`, 0.63 with `hold = false`;
-//! defaults 9.97, 200 runs) — far fewer than the thesis's,
-//! not yet none. The representative residue: agents still scattered by the
-//! crossing meet on the way back to their waypoints (and some fly into an
-//! agent parked, and hidden, at its waypoint). With `hold = false`,
-//! `max_accel = 1` lowered the ideal figure 0.71 → 0.025 but the
-//! representative one rose 1.04 → 1.93 (200 runs; the acceleration box is
-//! anchored on the noisy own-velocity box).
+//! [`IaParams::default`] is iavoid's tested configuration (the thesis's
+//! regions and priorities, made robust and followed by the interval cell
+//! guard, [`super::guard`]); [`IaParams::thesis`] is the thesis's method as
+//! printed (Douthwaite 2020, §6.5, ch. 7, Algorithm 2), with the choices the
+//! text leaves open documented on each field. Vector Sharing ([`crate::vs`])
+//! reuses the enums. Why each default is what it is, and the Monte-Carlo
+//! ablations behind it: `docs/ia-options.md`.
 
 use crate::error::InvalidArgument;
 use crate::params::{ParamValue, Params};
@@ -396,6 +250,27 @@ pub struct IaParams {
     /// parallel courses away from their waypoints (what `hold = false`
     /// avoids).
     pub hold_possible: bool,
+    /// Follow the selection with the interval cell guard ([`super::guard`]):
+    /// a step never closes a gap below `r_i + sup[r_j] + guard_margin` for
+    /// any relative position in the boxes, provided the neighbour runs the
+    /// guard too. Off in [`IaParams::thesis`].
+    pub guard: bool,
+    /// The guard's buffer on top of the two radii (m, ≥ 0).
+    pub guard_margin: f64,
+    /// The share of a close gap an agent may close when it does not have
+    /// right of way (in `[0, ½]`; the agent with right of way takes the
+    /// rest; `½` is an even split).
+    pub yield_share: f64,
+    /// Weight of the rightward bias when the guard blocks the proposal
+    /// (≥ 0; a heuristic that turns a jam into a roundabout).
+    pub escape_right: f64,
+    /// The proposal counts as blocked when the guard allows less than this
+    /// fraction of its speed (in `[0, 1]`).
+    pub blocked_fraction: f64,
+    /// The agent's heading-rate limit (rad/s, > 0; `inf`: none): with a
+    /// heading in the observation the guard flies only the directions
+    /// reachable within `turn_rate·dt` of it.
+    pub turn_rate: f64,
 }
 
 impl IaParams {
@@ -406,8 +281,16 @@ impl IaParams {
     }
 }
 
-impl Default for IaParams {
-    fn default() -> Self {
+impl IaParams {
+    /// The thesis's method as printed: no guard, regions and priorities of
+    /// Algorithm 2 with the text's choices (`params="thesis"` in Python).
+    ///
+    /// ```
+    /// use iavoid::ia::{IaParams, Share};
+    /// let t = IaParams::thesis();
+    /// assert!(!t.guard && t.share == Share::Thesis && t.tau_max == 10.0);
+    /// ```
+    pub fn thesis() -> Self {
         IaParams {
             safety_factor: 1.0,
             share: Share::Thesis,
@@ -426,6 +309,39 @@ impl Default for IaParams {
             disjoint: Disjoint::Skip,
             tau_possible: None,
             hold_possible: true,
+            guard: false,
+            guard_margin: 0.1,
+            yield_share: 0.1,
+            escape_right: 0.5,
+            blocked_fraction: 0.5,
+            turn_rate: f64::INFINITY,
+        }
+    }
+}
+
+impl Default for IaParams {
+    /// iavoid's tested configuration: see `docs/ia-options.md`.
+    ///
+    /// ```
+    /// use iavoid::ia::{IaParams, Selection};
+    /// let d = IaParams::default();
+    /// assert!(d.guard && d.selection == Selection::PassRight);
+    /// assert_eq!(d.tau_possible, Some(0.5));
+    /// ```
+    fn default() -> Self {
+        IaParams {
+            safety_factor: 2.0,
+            share: Share::Span,
+            selection: Selection::PassRight,
+            side: Side::Altitude,
+            tau_max: 6.0,
+            closing_bound: false,
+            cap_speed: true,
+            disjoint: Disjoint::Add,
+            tau_possible: Some(0.5),
+            hold_possible: false,
+            guard: true,
+            ..IaParams::thesis()
         }
     }
 }
@@ -449,6 +365,16 @@ pub(crate) const IA_NAMES: &[&str] = &[
     "disjoint",
     "tau_possible",
     "hold_possible",
+];
+
+/// The guard's names: IA's own (VS has no guard).
+pub(crate) const GUARD_NAMES: &[&str] = &[
+    "guard",
+    "guard_margin",
+    "yield_share",
+    "escape_right",
+    "blocked_fraction",
+    "turn_rate",
 ];
 
 fn bool_value(name: &str, value: &ParamValue) -> Result<bool, InvalidArgument> {
@@ -541,6 +467,27 @@ fn parse_optional_positive(name: &str, value: &ParamValue) -> Result<Option<f64>
     }
 }
 
+/// A number in `[0, top]`.
+fn fraction(name: &str, value: &ParamValue, top: f64) -> Result<f64, InvalidArgument> {
+    let x = value.positive(name, true)?;
+    if x <= top {
+        Ok(x)
+    } else {
+        Err(InvalidArgument::new(
+            name,
+            format!("must be in [0, {top}], got {x}"),
+        ))
+    }
+}
+
+/// A rate `> 0`, `inf` allowed (no limit).
+fn rate(name: &str, value: &ParamValue) -> Result<f64, InvalidArgument> {
+    match value {
+        ParamValue::Float(x) if *x == f64::INFINITY => Ok(*x),
+        v => v.positive(name, false),
+    }
+}
+
 impl Params for IaParams {
     fn set(&mut self, name: &str, value: &ParamValue) -> Result<(), InvalidArgument> {
         match name {
@@ -561,6 +508,12 @@ impl Params for IaParams {
             "disjoint" => self.disjoint = parse_disjoint(name, value)?,
             "tau_possible" => self.tau_possible = parse_optional_positive(name, value)?,
             "hold_possible" => self.hold_possible = bool_value(name, value)?,
+            "guard" => self.guard = bool_value(name, value)?,
+            "guard_margin" => self.guard_margin = value.positive(name, true)?,
+            "yield_share" => self.yield_share = fraction(name, value, 0.5)?,
+            "escape_right" => self.escape_right = value.positive(name, true)?,
+            "blocked_fraction" => self.blocked_fraction = fraction(name, value, 1.0)?,
+            "turn_rate" => self.turn_rate = rate(name, value)?,
             _ => {
                 return Err(InvalidArgument::new(
                     name,
@@ -572,6 +525,7 @@ impl Params for IaParams {
     }
 
     fn names() -> &'static [&'static str] {
-        IA_NAMES
+        static NAMES: std::sync::OnceLock<Vec<&'static str>> = std::sync::OnceLock::new();
+        NAMES.get_or_init(|| [IA_NAMES, GUARD_NAMES].concat())
     }
 }

@@ -733,6 +733,7 @@ mod tests {
             pref_velocity: Vector::<2>::new(1.5, 0.0),
             radius: 0.5,
             max_speed: 4.0,
+            heading: None,
         };
         let mut state = 0x2545_F491_4F6C_DD1Du64;
         let mut seen = 0;

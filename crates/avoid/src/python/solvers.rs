@@ -507,6 +507,7 @@ impl Observed {
         neighbor_radius: &Bound<'_, PyAny>,
         mask: &Bound<'_, PyAny>,
         position: Option<&Bound<'_, PyAny>>,
+        heading: Option<&Bound<'_, PyAny>>,
         radius: &Bound<'_, PyAny>,
         max_speed: &Bound<'_, PyAny>,
     ) -> PyResult<Observed> {
@@ -574,25 +575,30 @@ impl Observed {
             &with(&[Some(k), Some(2)]),
             &format!("{pre}, K, 2)"),
         )?;
-        let position = match position.filter(|p| !p.is_none()) {
+        let per_agent_vector = |value: Option<&Bound<'_, PyAny>>, name: &'static str| match value
+            .filter(|p| !p.is_none())
+        {
             Some(p) => {
-                let a = float_array(p, "position")?;
-                let tail: &[Option<usize>] = if a.shape.len() == lead.len() + 2 {
+                let a = float_array(p, name)?;
+                // A position may be a box (sensed obstacles); a heading is a point.
+                let boxed = name == "position" && a.shape.len() == lead.len() + 2;
+                let tail: &[Option<usize>] = if boxed {
                     &[Some(d), Some(2)]
                 } else {
                     &[Some(d)]
                 };
-                expect_shape(
-                    py,
-                    "position",
-                    &a.shape,
-                    &with(tail),
-                    &format!("{pre}, D) or {pre}, D, 2)"),
-                )?;
-                Some(a.data)
+                let expected = if name == "position" {
+                    format!("{pre}, D) or {pre}, D, 2)")
+                } else {
+                    format!("{pre}, D)")
+                };
+                expect_shape(py, name, &a.shape, &with(tail), &expected)?;
+                Ok::<_, PyErr>(Some(a.data))
             }
-            None => None,
+            None => Ok(None),
         };
+        let position = per_agent_vector(position, "position")?;
+        let heading = per_agent_vector(heading, "heading")?;
         let radius = per_agent(radius, "radius", b, n, batched)?;
         let max_speed = per_agent(max_speed, "max_speed", b, n, batched)?;
         Ok(Observed {
@@ -610,6 +616,7 @@ impl Observed {
                 neighbor_radius: nr.data,
                 mask: m,
                 position,
+                heading,
                 radius: radius.values,
                 max_speed: max_speed.values,
             },
@@ -661,6 +668,7 @@ fn avoid_impl<'py>(
     obstacles: Option<&Bound<'py, PyAny>>,
     params: Option<&Bound<'py, PyDict>>,
     out: Option<&Bound<'py, PyAny>>,
+    heading: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
     let o = Observed::read(
         py,
@@ -671,6 +679,7 @@ fn avoid_impl<'py>(
         neighbor_radius,
         mask,
         position,
+        heading,
         radius,
         max_speed,
     )?;
@@ -689,6 +698,7 @@ fn avoid_impl<'py>(
         ("max_speed", max_speed),
     ];
     inputs.extend(position.map(|p| ("position", p)));
+    inputs.extend(heading.map(|h| ("heading", h)));
     let out_array = out_array(py, out, &shape, &inputs)?;
     let obs = o.buffers.batch();
     let mut decided = compute(py, method, || {
@@ -795,6 +805,7 @@ fn ia_explain_impl<'py>(
     max_speed: &Bound<'py, PyAny>,
     dt: &Bound<'py, PyAny>,
     params: Option<&Bound<'py, PyDict>>,
+    heading: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let o = Observed::read(
         py,
@@ -805,6 +816,7 @@ fn ia_explain_impl<'py>(
         neighbor_radius,
         mask,
         None,
+        heading,
         radius,
         max_speed,
     )?;
@@ -900,11 +912,12 @@ pub fn avoid_world<'py>(
 
 /// `_native.avoid(method, velocity, pref_velocity, rel_position, rel_velocity,
 /// neighbor_radius, mask, radius, max_speed, dt, position, obstacles, params,
-/// out=None)`; with `out`, `v_new` is written there and `out` itself returned.
+/// out=None, heading=None)`; with `out`, `v_new` is written there and `out`
+/// itself returned.
 #[pyfunction]
 #[pyo3(signature = (method, velocity, pref_velocity, rel_position, rel_velocity,
     neighbor_radius, mask, radius, max_speed, dt, position=None, obstacles=None, params=None,
-    out=None))]
+    out=None, heading=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn avoid<'py>(
     py: Python<'py>,
@@ -922,6 +935,7 @@ pub fn avoid<'py>(
     obstacles: Option<&Bound<'py, PyAny>>,
     params: Option<&Bound<'py, PyDict>>,
     out: Option<&Bound<'py, PyAny>>,
+    heading: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
     guard("avoid", || {
         avoid_impl(
@@ -940,14 +954,15 @@ pub fn avoid<'py>(
             obstacles,
             params,
             out,
+            heading,
         )
     })
 }
 
-/// `_native.ia_explain(velocity, …, radius, max_speed, dt, params)` → dict.
+/// `_native.ia_explain(velocity, …, radius, max_speed, dt, params, heading)` → dict.
 #[pyfunction]
 #[pyo3(signature = (velocity, pref_velocity, rel_position, rel_velocity, neighbor_radius,
-    mask, radius, max_speed, dt, params=None))]
+    mask, radius, max_speed, dt, params=None, heading=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn ia_explain<'py>(
     py: Python<'py>,
@@ -961,6 +976,7 @@ pub fn ia_explain<'py>(
     max_speed: &Bound<'py, PyAny>,
     dt: &Bound<'py, PyAny>,
     params: Option<&Bound<'py, PyDict>>,
+    heading: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard("ia_explain", || {
         ia_explain_impl(
@@ -975,6 +991,7 @@ pub fn ia_explain<'py>(
             max_speed,
             dt,
             params,
+            heading,
         )
     })
 }

@@ -263,6 +263,7 @@ pub fn run_with<const D: usize>(
                         pref_velocity: pref,
                         radius: RADIUS,
                         max_speed: MAX_SPEED,
+                        heading: None,
                     },
                     neighbors: near
                         .iter()
@@ -286,6 +287,7 @@ pub fn run_with<const D: usize>(
                         pref_velocity: pref,
                         radius: RADIUS,
                         max_speed: MAX_SPEED,
+                        heading: None,
                     },
                     neighbors: near
                         .iter()
