@@ -8,6 +8,9 @@ import pytest
 
 import iavoid
 
+#: The thesis's options: the cases below are derived for them.
+THESIS = dict(iavoid.IA_THESIS)
+
 
 def head_on(rel_y: float = 0.3) -> iavoid.Observations:
     """Two agents 15 m apart, closing at 4 m/s, exact sensing."""
@@ -45,12 +48,12 @@ def test_closing_bound_releases_a_receding_box() -> None:
         neighbor_radius=np.array([[[[0.5, 0.5]]]]),
         mask=np.array([[[True]]]),
     )
-    kw = dict(radius=0.5, max_speed=4.0, dt=0.2)
+    kw = {**THESIS, "radius": 0.5, "max_speed": 4.0, "dt": 0.2}
     _, on = iavoid.avoid("ia", obs, **kw)
-    _, off = iavoid.avoid("ia", obs, closing_bound=False, **kw)
+    _, off = iavoid.avoid("ia", obs, **{**kw, "closing_bound": False})
     assert on["threats"].tolist() == [[0]]
     assert off["threats"].tolist() == [[1]]
-    explained = iavoid.ia_explain(obs, closing_bound=False, **kw)
+    explained = iavoid.ia_explain(obs, **{**kw, "closing_bound": False})
     assert bool(explained["threat"][0, 0, 0])
 
 
@@ -95,10 +98,10 @@ def test_disjoint_add_flies_both_corrections() -> None:
             neighbor_radius=[[0.5, 0.5]],
             mask=[[True, True]],
         )
-        kw = dict(radius=0.5, max_speed=4.0, dt=0.25, share="full")
+        kw = {**THESIS, "radius": 0.5, "max_speed": 4.0, "dt": 0.25, "share": "full"}
         skip, info = iavoid.avoid("ia", obs, **kw)
-        add, info_add = iavoid.avoid("ia", obs, disjoint="add", **kw)
-        default, _ = iavoid.avoid("ia", obs, disjoint="skip", **kw)
+        add, info_add = iavoid.avoid("ia", obs, **{**kw, "disjoint": "add"})
+        default, _ = iavoid.avoid("ia", obs, **{**kw, "disjoint": "skip"})
         np.testing.assert_array_equal(skip, default)
         np.testing.assert_allclose(skip, [[2.0, -0.2]], atol=1e-9)
         np.testing.assert_allclose(add, [[2.0, want]], atol=1e-9)

@@ -1,13 +1,88 @@
-"""The ``robust`` IA preset: picked by name, the thesis defaults untouched."""
+"""IA's presets: the default configuration, ``"thesis"`` (the previous defaults, bit
+for bit) and ``"robust"``; picked by name, with their guidance and idle rule."""
 
 from __future__ import annotations
+
+import hashlib
+from typing import Any, Iterator
 
 import numpy as np
 import pytest
 
 import iavoid
-from iavoid.presets import IA_ROBUST, PRESETS, preset
+from iavoid.presets import IA_ROBUST, IA_THESIS, PRESETS, preset
 from iavoid.scenarios import get
+
+
+def _scenes() -> Iterator[iavoid.Observations]:
+    """Seeded random box observations, 2D and 3D (the decisions' fingerprint)."""
+    rng = np.random.default_rng(1788)
+    for dim in (2, 3):
+        for _ in range(40):
+            b, n, k = 3, 6, 5
+            c = rng.normal(0, 6, (b, n, k, dim))
+            w = rng.uniform(0, 1.5, (b, n, k, dim))
+            cv = rng.normal(0, 2, (b, n, k, dim))
+            wv = rng.uniform(0, 1.5, (b, n, k, dim))
+            vi = rng.normal(0, 1.5, (b, n, dim))
+            wi = rng.uniform(0, 1.0, (b, n, dim))
+            yield iavoid.Observations(
+                velocity=np.stack([vi - wi, vi + wi], -1),
+                pref_velocity=rng.normal(0, 1.5, (b, n, dim)),
+                rel_position=np.stack([c - w, c + w], -1),
+                rel_velocity=np.stack([cv - wv, cv + wv], -1),
+                neighbor_radius=np.stack([np.full((b, n, k), 0.45), np.full((b, n, k), 0.55)], -1),
+                mask=rng.uniform(size=(b, n, k)) < 0.8,
+            )
+
+
+def _fingerprint(**params: Any) -> str:
+    h = hashlib.sha256()
+    for obs in _scenes():
+        v, info = iavoid.avoid("ia", obs, radius=0.5, max_speed=4.0, dt=0.25, **params)
+        h.update(np.ascontiguousarray(v).tobytes())
+        for key in sorted(info):
+            h.update(np.ascontiguousarray(info[key]).tobytes())
+    return h.hexdigest()
+
+
+def test_thesis_and_robust_reproduce_the_previous_decisions_bit_for_bit() -> None:
+    # Digests of the same scenes taken with the previous build, whose defaults were
+    # the thesis's (commit 90184d0): "thesis" and "robust" still decide exactly so.
+    assert _fingerprint(**IA_THESIS) == (
+        "4df05657a7f348824ac949cce949970ef8420bb11c37d7723e81762db3105d54"
+    )
+    assert _fingerprint(**IA_ROBUST) == (
+        "c0c5c2e36f3559eb364ad6ef56f04764815f143c283a85a968c9f75731786516"
+    )
+    assert _fingerprint() != _fingerprint(**IA_THESIS)
+
+
+def test_the_default_is_the_default_preset() -> None:
+    seeds = [3, 4]
+    kw: dict[str, Any] = {"seed": seeds, "steps": 120}
+    plain = iavoid.run("four_agent", "ia", **kw)
+    named = iavoid.run("four_agent", "ia", params="default", **kw)
+    spelled = iavoid.run(
+        "four_agent", "ia", params={}, guidance="fit_turn", ignore_idle=False, **kw
+    )
+    for other in (named, spelled):
+        assert other.trajectories is not None and plain.trajectories is not None
+        assert np.array_equal(plain.trajectories, other.trajectories)
+    assert PRESETS["default"].resolve(None) == ({}, "fit_turn", False)
+    # The scenario's turn limit reaches the guard.
+    assert plain.params["turn_rate"] == get("four_agent").turn_rate
+
+
+def test_thesis_preset_flies_as_the_thesis() -> None:
+    kw: dict[str, Any] = {"seed": [0, 1], "steps": 120}
+    named = iavoid.run("direct2d", "ia", params="thesis", **kw)
+    spelled = iavoid.run(
+        "direct2d", "ia", params=dict(IA_THESIS), guidance="direct", ignore_idle=True, **kw
+    )
+    assert named.trajectories is not None and spelled.trajectories is not None
+    assert np.array_equal(named.trajectories, spelled.trajectories)
+    assert get("direct2d").guidance == "direct"
 
 
 def test_preset_by_name_is_its_params_and_guidance() -> None:
@@ -18,7 +93,7 @@ def test_preset_by_name_is_its_params_and_guidance() -> None:
     )
     assert named.trajectories is not None and spelled.trajectories is not None
     assert np.array_equal(named.trajectories, spelled.trajectories)
-    assert named.params == dict(IA_ROBUST)
+    assert named.params == {**IA_ROBUST, "turn_rate": get("overlap3d").turn_rate}
     # An explicit guidance wins over the preset's.
     direct = iavoid.run(
         "overlap3d", "ia", seed=seeds, steps=200, params="robust", guidance="direct"
@@ -26,27 +101,6 @@ def test_preset_by_name_is_its_params_and_guidance() -> None:
     plain = iavoid.run("overlap3d", "ia", seed=seeds, steps=200, params=dict(IA_ROBUST))
     assert direct.trajectories is not None and plain.trajectories is not None
     assert np.array_equal(direct.trajectories, plain.trajectories)
-
-
-def test_thesis_defaults_are_not_the_preset() -> None:
-    # The defaults stay the thesis's: no preset parameter is a default value.
-    obs = iavoid.Observations.exact(
-        velocity=[[2.0, 0.0, 0.0]],
-        pref_velocity=[[2.0, 0.0, 0.0]],
-        rel_position=[[[9.0, 0.2, 0.4]]],
-        rel_velocity=[[[-4.0, 0.0, 0.0]]],
-        neighbor_radius=[[0.5]],
-        mask=[[True]],
-    )
-    kw = {"radius": 0.5, "max_speed": 4.0, "dt": 0.2}
-    default, _ = iavoid.avoid("ia", obs, **kw)
-    robust, _ = iavoid.avoid("ia", obs, **kw, **IA_ROBUST)
-    assert not np.allclose(default, robust)
-    assert get("overlap3d").guidance == "direct"
-    base = iavoid.run("direct2d", "ia", seed=[0], steps=120)
-    empty = iavoid.run("direct2d", "ia", seed=[0], steps=120, params={})
-    assert base.trajectories is not None and empty.trajectories is not None
-    assert np.array_equal(base.trajectories, empty.trajectories)
 
 
 def test_preset_is_read_only_and_validated() -> None:
@@ -74,7 +128,7 @@ def test_robust_runs_are_collision_free_and_complete(name: str, sensing: str) ->
 
 def test_tau_possible_is_inert_under_exact_sensing() -> None:
     # Exact boxes make every threat certain: the short horizon never applies.
-    single = {k: v for k, v in IA_ROBUST.items() if k != "tau_possible"}
+    single = {**IA_ROBUST, "tau_possible": "none"}
     assert IA_ROBUST["hold"] and not IA_ROBUST["hold_possible"]
     assert IA_ROBUST["closing_bound"] is False
     assert IA_ROBUST["tau_possible"] < IA_ROBUST["tau_max"]
@@ -89,7 +143,7 @@ def test_tau_possible_is_inert_under_exact_sensing() -> None:
 def test_tau_possible_thins_the_ten_agent_collisions() -> None:
     # Representative sensing, the first 20 seeds (the 200-run figures in the
     # module docs: 1.04 against 3.53 collisions per run).
-    single = {k: v for k, v in IA_ROBUST.items() if k != "tau_possible"}
+    single = {**IA_ROBUST, "tau_possible": "none"}
     kw = {"seed": list(range(20)), "record": False, "guidance": "fit_turn"}
     robust = iavoid.run("ten_agent", "ia", params=dict(IA_ROBUST), **kw).metrics
     before = iavoid.run("ten_agent", "ia", params=single, **kw).metrics
@@ -101,7 +155,7 @@ def test_certain_hold_is_the_full_rule_exactly_and_none_under_noise() -> None:
     # hold_possible=False: exact sensing holds as hold=True does, representative
     # sensing (wide boxes: no certain threat) flies as hold=False does.
     def params(**kw: object) -> dict[str, object]:
-        p = {k: v for k, v in IA_ROBUST.items() if k != "hold_possible"}
+        p = {**IA_ROBUST, "hold_possible": True}
         p.update(kw)
         return p
 

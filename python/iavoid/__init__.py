@@ -12,7 +12,7 @@ True
 from iavoid import _cpu, scenarios  # noqa: F401
 from iavoid._native import InternalError, InvalidArgumentError, __version__
 from iavoid.observations import Observations
-from iavoid.presets import IA_ROBUST
+from iavoid.presets import IA_ROBUST, IA_THESIS
 from iavoid.scenarios import Scenario, ScenarioError
 from iavoid.sensors import SensorModel
 from iavoid.simulate import Result, Simulation, run
@@ -31,6 +31,7 @@ from iavoid.solvers import (
 
 __all__ = [
     "IA_ROBUST",
+    "IA_THESIS",
     "METHODS",
     "InternalError",
     "InvalidArgumentError",

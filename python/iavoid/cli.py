@@ -196,10 +196,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
     scenario = _scenarios.get(args.scenario)
     params: Dict[str, Any] = {}
     guidance = args.guidance
-    if args.preset is not None:
-        if args.method != "ia":
-            raise ValueError(f"--preset {args.preset} is for --method ia, got {args.method}")
-        params, guidance = _presets.preset(args.preset).resolve(guidance)
+    hidden = True
+    if args.preset is not None and args.method != "ia":
+        raise ValueError(f"--preset {args.preset} is for --method ia, got {args.method}")
+    if args.method == "ia":
+        chosen = _presets.preset(args.preset or "default")
+        params, guidance, hidden = chosen.resolve(guidance)
     params.update(dict(args.param))  # --param entries override the preset's
     result = iavoid.run(
         scenario,
@@ -210,7 +212,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         steps=args.steps,
         record=args.plot is not None or args.animate is not None,
         perturb=not args.no_perturb,
-        ignore_idle=not args.keep_idle,
+        ignore_idle=hidden and not args.keep_idle,
         turn_rate=args.turn_rate,
         params=params,
         guidance=guidance,

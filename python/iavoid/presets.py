@@ -1,58 +1,29 @@
-"""Named IA configurations: ``iavoid.run(scenario, "ia", params="robust")``.
+"""Named IA configurations: ``iavoid.run(scenario, "ia", params="thesis")``.
 
-The thesis's defaults (``params=None`` / ``{}``) reproduce its method; a preset is a
-tested alternative picked by name.  A preset is a set of IA keyword parameters (also
-usable directly: ``iavoid.avoid("ia", obs, ..., **iavoid.IA_ROBUST)``) plus the
-waypoint guidance the simulation should fly with it.
+A preset is a set of IA keyword parameters (also usable directly:
+``iavoid.avoid("ia", obs, ..., **iavoid.IA_THESIS)``) plus how the simulation flies
+them: the waypoint guidance and whether agents that are done stay visible.
 
-``"robust"`` (:data:`IA_ROBUST`, guidance ``"fit_turn"``): 0 collisions in 1000
-Monte-Carlo runs of each of the thesis's 2D direct, four-agent and three 3D scenarios,
-under both representative and ideal sensing, every waypoint reached (turn limit
-0.25 rad/s; ``tests/ia_ablation.py``, the table in the docs of
-``crates/avoid/src/ia/options.rs``); over 10 000 runs too, every waypoint reached.  The
-thesis's ten-agent crossing (Table 6.7, where its IA collided 3.94 times per run): 0.55
-collisions per run under representative sensing and 0.008 under ideal sensing (1000
-runs; the thesis defaults: 8.35 and 9.97).  Each entry fixes a cause found with
-``iavoid.ia_explain``:
+``"default"``
+    iavoid's tested configuration, what ``method="ia"`` runs without parameters:
+    the native defaults (IA's regions made robust, then the interval cell guard, which
+    bounds every step so that no two agents close below the sum of their radii plus a
+    margin for any state in the sensor boxes), flown with guidance ``"fit_turn"`` and
+    with finished agents staying visible (they stay where they landed, so the others
+    must see them to avoid them).
+``"thesis"`` (:data:`IA_THESIS`)
+    the thesis's method as printed (Douthwaite 2020, section 6.5, Algorithm 2), flown
+    as the thesis does: guidance ``"direct"``, finished agents hidden.
+``"robust"`` (:data:`IA_ROBUST`)
+    the previous tested configuration: the robust regions without the guard.
 
-========================  ===========================================================
-``share="span"``          regions are segments, so several threats' regions intersect
-``selection="pass_right"`` one passing side for everyone (the 2D roundabout)
-``side="altitude"``       3D: separate vertically by the sign of ``[p_z]`` (relative
-                          position is measured far better than relative velocity); with
-                          ``right`` two converging agents can circle each other
-``disjoint="add"``        a disjoint threat's correction is added, not dropped
-``tau_max=6``             the horizon of a *certain* threat (exact sensing: ten-agent
-                          crossing 0.059 -> 0.008 collisions per run against 4 s); noisy
-                          boxes make every neighbour within ~20 m a possible threat at a
-                          10 s horizon (two agents whose waypoints lie 11.5 m apart in
-                          overlap3d repel each other for ever): ``tau_possible``
-``tau_possible=1.5``      a *possible* threat (its box also holds safe misses: every
-                          threat under noisy sensing) counts only within 1.5 s; acting
-                          on all of them 4 s ahead drives the ten-agent crossing apart
-                          into minutes-long loops under the turn limit, and the agents
-                          collide on the way back (exact sensing: no effect)
-``hold_possible=False``   the hold rule (``hold=True``) keeps only *certain* threats:
-                          with wide boxes it would keep two agents on parallel courses
-                          away from their waypoints for as long as they see each other;
-                          under exact sensing it stops two agents slowed close together
-                          in the ten-agent crossing from turning back into each other
-``closing_bound=False``   with ``tau_possible`` the 1.5 s reach bound already ends the
-                          bubble; keeping a receding noisy neighbour a possible threat
-                          a little longer keeps the ten-agent pairs that met near their
-                          waypoints apart (1.09 -> 0.55 collisions per run)
-``cap_speed=True``        may slow down (what clears a turn-limited four-way crossing)
-                          but never speed up on the noisy own-velocity reading
-``safety_factor=2``       ``r_safe = r_i + 2 r_j``: under exact sensing a pass at exactly
-                          ``r_i + r_j`` grazes the collision distance
-guidance ``"fit_turn"``   a waypoint inside the turning circle after the encounter is
-                          reached instead of orbited (``iavoid.agents.fit_turn_speed``)
-========================  ===========================================================
+What each parameter does, why the default is what it is, and the Monte-Carlo figures:
+``docs/ia-options.md``.
 
 >>> sorted(PRESETS)
-['robust']
->>> IA_ROBUST["side"], PRESETS["robust"].guidance
-('altitude', 'fit_turn')
+['default', 'robust', 'thesis']
+>>> PRESETS["thesis"].guidance, PRESETS["default"].ignore_idle
+('direct', False)
 """
 
 from __future__ import annotations
@@ -61,11 +32,36 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any, Dict, Mapping, Optional, Tuple
 
-__all__ = ["IA_ROBUST", "PRESETS", "Preset", "preset"]
+__all__ = ["IA_ROBUST", "IA_THESIS", "PRESETS", "Preset", "preset"]
 
-#: The robust IA parameters (read-only; ``dict(IA_ROBUST)`` for a copy to edit).
+#: The thesis's IA parameters, every one spelled out (read-only).
+IA_THESIS: Mapping[str, Any] = MappingProxyType(
+    {
+        "safety_factor": 1.0,
+        "share": "thesis",
+        "selection": "mid",
+        "region": "velocity",
+        "side": "selection",
+        "tau_max": 10.0,
+        "max_accel": "none",
+        "clip_resolution": True,
+        "hold": True,
+        "closing_bound": True,
+        "tau_min": "none",
+        "keep_speed": False,
+        "cap_speed": False,
+        "disjoint": "skip",
+        "tau_possible": "none",
+        "hold_possible": True,
+        "guard": False,
+    }
+)
+
+#: The robust IA parameters without the guard (read-only; ``dict(IA_ROBUST)`` for a
+#: copy to edit).
 IA_ROBUST: Mapping[str, Any] = MappingProxyType(
     {
+        **IA_THESIS,
         "share": "span",
         "selection": "pass_right",
         "side": "altitude",
@@ -83,27 +79,33 @@ IA_ROBUST: Mapping[str, Any] = MappingProxyType(
 
 @dataclass(frozen=True)
 class Preset:
-    """A named configuration: IA keyword parameters and the waypoint guidance."""
+    """A named configuration: IA keyword parameters, the waypoint guidance and whether
+    agents that are done are hidden from the others (``iavoid.run``'s ``ignore_idle``)."""
 
     params: Mapping[str, Any]
     guidance: str
+    ignore_idle: bool
 
-    def resolve(self, guidance: Optional[str]) -> Tuple[Dict[str, Any], str]:
-        """The parameters to run (a new dict, free to extend) and the guidance to fly:
-        the caller's ``guidance`` when given, else the preset's.
+    def resolve(self, guidance: Optional[str]) -> Tuple[Dict[str, Any], str, bool]:
+        """The parameters to run (a new dict, free to extend), the guidance to fly (the
+        caller's ``guidance`` when given, else the preset's) and ``ignore_idle``.
 
-        >>> params, guidance = PRESETS["robust"].resolve(None)
-        >>> params["tau_max"], guidance
-        (6.0, 'fit_turn')
+        >>> params, guidance, hidden = PRESETS["robust"].resolve(None)
+        >>> params["tau_max"], guidance, hidden
+        (6.0, 'fit_turn', True)
         >>> PRESETS["robust"].resolve("direct")[1]
         'direct'
         """
-        return dict(self.params), self.guidance if guidance is None else guidance
+        return dict(self.params), self.guidance if guidance is None else guidance, self.ignore_idle
 
 
 #: Presets by name, for ``iavoid.run(..., params=<name>)``.
 PRESETS: Mapping[str, Preset] = MappingProxyType(
-    {"robust": Preset(params=IA_ROBUST, guidance="fit_turn")}
+    {
+        "default": Preset(params=MappingProxyType({}), guidance="fit_turn", ignore_idle=False),
+        "thesis": Preset(params=IA_THESIS, guidance="direct", ignore_idle=True),
+        "robust": Preset(params=IA_ROBUST, guidance="fit_turn", ignore_idle=True),
+    }
 )
 
 

@@ -347,7 +347,7 @@ def run(
     record: bool = True,
     *,
     perturb: bool = True,
-    ignore_idle: bool = True,
+    ignore_idle: Optional[bool] = None,
     turn_rate: Optional[float] = None,
     scenario_params: Optional[Mapping[str, Any]] = None,
     code_position_lag: bool = False,
@@ -372,7 +372,9 @@ def run(
         record: keep the trajectories (B, T + 1, N, D); metrics are always computed.
         perturb: apply the scenario's Monte-Carlo perturbation of the initial
             conditions (the thesis's runs all do); False gives the table's exact start.
-        ignore_idle: agents that are done are invisible to the others (see above).
+        ignore_idle: agents that are done are invisible to the others (see above);
+            default: the preset's for IA (``False`` for its default configuration,
+            ``True`` for ``"thesis"``), ``True`` for the other methods.
         turn_rate: override the scenario's heading-rate limit (rad/s; ``inf``: none).
         scenario_params: other scalar scenario parameters to override, as
             :meth:`~iavoid.scenarios.Scenario.with_params` (e.g. ``{"neighbor_dist": 10.0}``,
@@ -382,8 +384,10 @@ def run(
             the new command): a one-step actuation delay (``Result.velocities`` keep
             the commanded velocities). Off by default.
         params: keyword parameters for the solver, over the scenario's defaults; or the
-            name of a preset (``iavoid.presets.PRESETS``, e.g. ``"robust"``, IA only),
-            whose guidance is then flown unless ``guidance`` says otherwise.
+            name of a preset (``iavoid.presets.PRESETS``, e.g. ``"thesis"``, IA only),
+            whose guidance and ``ignore_idle`` then apply unless given here. For IA a
+            mapping changes the preset ``"default"`` (what IA runs without parameters):
+            its guidance and idle rule still apply.
         guidance: override the scenario's waypoint guidance (``iavoid.agents.GUIDANCE``):
             ``"direct"`` (the thesis's, eq. 6.4, the default of every built-in scenario)
             or ``"fit_turn"``, which caps the preferred speed so that the waypoint lies
@@ -458,18 +462,25 @@ class Simulation:
         steps: Optional[int] = None,
         record: bool = True,
         perturb: bool = True,
-        ignore_idle: bool = True,
+        ignore_idle: Optional[bool] = None,
         turn_rate: Optional[float] = None,
         scenario_params: Optional[Mapping[str, Any]] = None,
         code_position_lag: bool = False,
         deadlock_time: float = 20.0,
         stop_when_stuck: bool = False,
     ) -> None:
-        if isinstance(params, str):
-            chosen = _presets.preset(params)
-            if method != "ia" and getattr(method, "__name__", None) != "ia":
-                raise ValueError(f"params: preset {params!r} is for method 'ia', got {method!r}")
-            params, guidance = chosen.resolve(guidance)
+        is_ia = method == "ia" or getattr(method, "__name__", None) == "ia"
+        hidden = True
+        if isinstance(params, str) and not is_ia:
+            raise ValueError(f"params: preset {params!r} is for method 'ia', got {method!r}")
+        if is_ia:
+            chosen = _presets.preset(params if isinstance(params, str) else "default")
+            base, guidance, hidden = chosen.resolve(guidance)
+            if params is not None and not isinstance(params, str):
+                base.update(params)
+            params = base
+        if ignore_idle is None:
+            ignore_idle = hidden
         sc = get(scenario)
         if turn_rate is not None:
             sc = sc.with_params(turn_rate=turn_rate)
@@ -504,6 +515,9 @@ class Simulation:
         if params:
             solver_params.update(params)
         obstacle_args = _contacts.solver_arguments(sc.obstacles)
+        if method_name == "ia" and isinstance(method, str):
+            # IA's guard flies only what the agent's turn limit reaches.
+            solver_params.setdefault("turn_rate", sc.turn_rate)
         if isinstance(method, str):
             # Bad solver parameters or obstacles (or a method that does not avoid
             # them) fail now, before any work, with the solver call's error.
@@ -742,6 +756,9 @@ class Simulation:
                     "rel_velocity": ob.rel_velocity,
                     "neighbor_radius": ob.neighbor_radius,
                     "mask": ob.mask,
+                    "heading": _agents.direction_of(
+                        sub.yaw[:, part], sub.pitch[:, part], sc.dim
+                    ),
                 }
                 if self._obstacle_args:
                     obs["position"] = self._sensed_position(
