@@ -63,9 +63,7 @@ def test_the_default_is_the_default_preset() -> None:
     kw: dict[str, Any] = {"seed": seeds, "steps": 120}
     plain = iavoid.run("four_agent", "ia", **kw)
     named = iavoid.run("four_agent", "ia", params="default", **kw)
-    spelled = iavoid.run(
-        "four_agent", "ia", params={}, guidance="fit_turn", ignore_idle=False, **kw
-    )
+    spelled = iavoid.run("four_agent", "ia", params={}, **kw)
     for other in (named, spelled):
         assert other.trajectories is not None and plain.trajectories is not None
         assert np.array_equal(plain.trajectories, other.trajectories)
@@ -89,7 +87,7 @@ def test_preset_by_name_is_its_params_and_guidance() -> None:
     seeds = [3, 4]
     named = iavoid.run("overlap3d", "ia", seed=seeds, steps=200, params="robust")
     spelled = iavoid.run(
-        "overlap3d", "ia", seed=seeds, steps=200, params=dict(IA_ROBUST), guidance="fit_turn"
+        "overlap3d", "ia", seed=seeds, steps=200, params=dict(IA_ROBUST), ignore_idle=True
     )
     assert named.trajectories is not None and spelled.trajectories is not None
     assert np.array_equal(named.trajectories, spelled.trajectories)
@@ -98,7 +96,15 @@ def test_preset_by_name_is_its_params_and_guidance() -> None:
     direct = iavoid.run(
         "overlap3d", "ia", seed=seeds, steps=200, params="robust", guidance="direct"
     )
-    plain = iavoid.run("overlap3d", "ia", seed=seeds, steps=200, params=dict(IA_ROBUST))
+    plain = iavoid.run(
+        "overlap3d",
+        "ia",
+        seed=seeds,
+        steps=200,
+        params=dict(IA_ROBUST),
+        guidance="direct",
+        ignore_idle=True,
+    )
     assert direct.trajectories is not None and plain.trajectories is not None
     assert np.array_equal(direct.trajectories, plain.trajectories)
 
