@@ -142,22 +142,25 @@ def test_holonomic_agents_are_not_slowed() -> None:
 def test_direct_is_the_default_and_unchanged(name: str) -> None:
     assert get(name).guidance == "direct"
     seeds = [0, 1, 2]
-    base = iavoid.run(name, "ia", seed=seeds, steps=150)
-    same = iavoid.run(name, "ia", seed=seeds, steps=150, guidance="direct")
+    base = iavoid.run(name, "ia", seed=seeds, steps=150, params="thesis")
+    same = iavoid.run(name, "ia", seed=seeds, steps=150, params="thesis", guidance="direct")
     assert base.trajectories is not None and same.trajectories is not None
     assert np.array_equal(base.trajectories, same.trajectories)
     # Holonomic: fit_turn has nothing to fit, the same trajectories again.
-    free = iavoid.run(name, "ia", seed=seeds, steps=150, turn_rate=math.inf)
-    fit = iavoid.run(name, "ia", seed=seeds, steps=150, turn_rate=math.inf, guidance="fit_turn")
+    kw = {"seed": seeds, "steps": 150, "turn_rate": math.inf, "params": "thesis"}
+    free = iavoid.run(name, "ia", **kw)
+    fit = iavoid.run(name, "ia", guidance="fit_turn", **kw)
     assert free.trajectories is not None and fit.trajectories is not None
     assert np.array_equal(free.trajectories, fit.trajectories)
 
 
 def test_fit_turn_changes_trajectories_and_reaches_every_waypoint() -> None:
-    # One overlap3d run whose agents orbit under the default guidance.
+    # One overlap3d run whose agents orbit under the thesis's guidance.
     seeds = list(range(40))
-    base = iavoid.run("overlap3d", "ia", seed=seeds, record=False)
-    fit = iavoid.run("overlap3d", "ia", seed=seeds, record=False, guidance="fit_turn")
+    base = iavoid.run("overlap3d", "ia", seed=seeds, record=False, params="thesis")
+    fit = iavoid.run(
+        "overlap3d", "ia", seed=seeds, record=False, params="thesis", guidance="fit_turn"
+    )
     assert base.metrics["waypoints"].mean() < 2.0
     assert fit.metrics["waypoints"].mean() > base.metrics["waypoints"].mean()
 

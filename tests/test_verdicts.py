@@ -125,13 +125,15 @@ def test_counts_and_markdown() -> None:
 
 def test_experiment_options_are_never_the_defaults() -> None:
     """Every experiment changes something from what ``iavoid.run`` does by default, and
-    the defaults are the thesis's text: turn rate 0.25, horizon 15 m, idle agents hidden,
-    VO fallback least penetration."""
+    the defaults are the thesis's text: turn rate 0.25, horizon 15 m, idle agents hidden
+    (but for IA's default configuration, whose guard must see them), VO fallback least
+    penetration."""
     import inspect
 
     sig = inspect.signature(iavoid.run).parameters
     assert sig["turn_rate"].default is None and sig["scenario_params"].default is None
-    assert sig["ignore_idle"].default is True
+    assert sig["ignore_idle"].default is None
+    assert iavoid.presets.PRESETS["thesis"].ignore_idle is True
     for name in ("direct2d", "four_agent", "ten_agent"):
         sc = scenarios.get(name)
         assert (sc.turn_rate, sc.neighbor_dist) == (0.25, 15.0)

@@ -326,7 +326,7 @@ impl Default for IaParams {
     /// use iavoid::ia::{IaParams, Selection};
     /// let d = IaParams::default();
     /// assert!(d.guard && d.selection == Selection::PassRight);
-    /// assert_eq!(d.tau_possible, Some(0.5));
+    /// assert_eq!(d.tau_possible, Some(0.1));
     /// ```
     fn default() -> Self {
         IaParams {
@@ -338,7 +338,7 @@ impl Default for IaParams {
             closing_bound: false,
             cap_speed: true,
             disjoint: Disjoint::Add,
-            tau_possible: Some(0.5),
+            tau_possible: Some(0.1),
             hold_possible: false,
             guard: true,
             ..IaParams::thesis()
