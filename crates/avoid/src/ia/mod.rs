@@ -87,7 +87,7 @@
 //! ```
 
 pub(crate) mod geom;
-mod guard;
+pub mod guard;
 pub(crate) mod options;
 mod select;
 mod threat;
