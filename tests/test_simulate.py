@@ -341,7 +341,9 @@ def test_new_path_replays_the_old_loop_bit_for_bit(case: tuple) -> None:
     import hashlib
 
     sc, method, runs, steps = case
-    r = run(sc, method, sensing="ideal", seed=11, runs=runs, steps=steps)
+    # IA's defaults then were the thesis's.
+    params = "thesis" if method == "ia" else None
+    r = run(sc, method, sensing="ideal", seed=11, runs=runs, steps=steps, params=params)
     assert r.trajectories is not None and r.velocities is not None
     digest = hashlib.sha256(
         np.ascontiguousarray(r.trajectories).tobytes()
