@@ -67,6 +67,7 @@ def test_closing_bound_releases_a_receding_box() -> None:
         ("tau_possible", 0.0),
         ("tau_possible", "soon"),
         ("hold_possible", 1.0),
+        ("hold_at_rest", "no"),
         ("disjoint", "sum"),
         ("disjoint", True),
     ],

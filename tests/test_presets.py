@@ -132,6 +132,22 @@ def test_robust_runs_are_collision_free_and_complete(name: str, sensing: str) ->
     assert m["min_separation"].min() > 1.0
 
 
+SMALL_SCENARIOS = ["direct2d", "four_agent", "overlap3d", "direct3d", "three_agent3d"]
+
+
+@pytest.mark.parametrize("name", SMALL_SCENARIOS)
+@pytest.mark.parametrize("sensing", ["representative", "ideal"])
+def test_default_ia_is_collision_free_and_complete_over_200_runs(name: str, sensing: str) -> None:
+    # Issue 14's evidence: the default configuration, 200 runs per sensing
+    # condition on seeds the defaults were not tuned on (benches/ia_scale.py
+    # has the 1000-run table).
+    res = iavoid.run(name, "ia", sensing=sensing, seed=list(range(5000, 5200)), record=False)
+    m = res.metrics
+    assert m["collisions"].sum() == 0
+    assert np.all(m["agents_done"] == res.scenario.n_agents)
+    assert m["min_separation"].min() > 1.0
+
+
 def test_tau_possible_is_inert_under_exact_sensing() -> None:
     # Exact boxes make every threat certain: the short horizon never applies.
     single = {**IA_ROBUST, "tau_possible": "none"}

@@ -53,6 +53,7 @@ IA_THESIS: Mapping[str, Any] = MappingProxyType(
         "disjoint": "skip",
         "tau_possible": "none",
         "hold_possible": True,
+        "hold_at_rest": True,
         "guard": False,
     }
 )

@@ -512,7 +512,7 @@ class Simulation:
             method_name = getattr(method, "__name__", "custom")
             solver = method
         solver_params: Dict[str, Any] = dict(sc.solver_params.get(method_name, {}))
-        if params:
+        if params and not isinstance(params, str):
             solver_params.update(params)
         obstacle_args = _contacts.solver_arguments(sc.obstacles)
         if method_name == "ia" and isinstance(method, str):

@@ -250,6 +250,13 @@ pub struct IaParams {
     /// parallel courses away from their waypoints (what `hold = false`
     /// avoids).
     pub hold_possible: bool,
+    /// Let the hold rule keep an agent whose velocity box may be zero on
+    /// that course (default in [`IaParams::thesis`]). With `false` a threat
+    /// is held only while `inf‖[v_i]‖ > 0`: holding a standstill holds it
+    /// for ever (two stopped agents inside each other's `r_safe`, each
+    /// holding because turning back would close the pair: a dead-lock seen
+    /// under exact sensing in the four-agent crossing).
+    pub hold_at_rest: bool,
     /// Follow the selection with the interval cell guard ([`super::guard`]):
     /// a step never closes a gap below `r_i + sup[r_j] + guard_margin` for
     /// any relative position in the boxes, provided the neighbour runs the
@@ -309,6 +316,7 @@ impl IaParams {
             disjoint: Disjoint::Skip,
             tau_possible: None,
             hold_possible: true,
+            hold_at_rest: true,
             guard: false,
             guard_margin: 0.1,
             yield_share: 0.1,
@@ -340,6 +348,7 @@ impl Default for IaParams {
             disjoint: Disjoint::Add,
             tau_possible: Some(0.1),
             hold_possible: false,
+            hold_at_rest: false,
             guard: true,
             ..IaParams::thesis()
         }
@@ -365,6 +374,7 @@ pub(crate) const IA_NAMES: &[&str] = &[
     "disjoint",
     "tau_possible",
     "hold_possible",
+    "hold_at_rest",
 ];
 
 /// The guard's names: IA's own (VS has no guard).
@@ -508,6 +518,7 @@ impl Params for IaParams {
             "disjoint" => self.disjoint = parse_disjoint(name, value)?,
             "tau_possible" => self.tau_possible = parse_optional_positive(name, value)?,
             "hold_possible" => self.hold_possible = bool_value(name, value)?,
+            "hold_at_rest" => self.hold_at_rest = bool_value(name, value)?,
             "guard" => self.guard = bool_value(name, value)?,
             "guard_margin" => self.guard_margin = value.positive(name, true)?,
             "yield_share" => self.yield_share = fraction(name, value, 0.5)?,

@@ -558,12 +558,15 @@ pub(crate) fn neighbor_work<const D: usize>(
     // Hold course when turning back to the preferred velocity would bring the
     // conflict back, assuming the neighbour (running the same rule) turns back
     // by as much: relative velocity [v] + 2([v_i] − v_pref).
-    let held = !t.threat && params.hold && t.tau.sup() >= 0.0 && t.tau.inf() <= horizon && {
-        let vp =
-            IVec::<D>::from_fn(|k, _| v[k] + (agent.velocity[k] - agent.pref_velocity[k]) * 2.0);
-        let back = test(p, &vp, norms(p, &vp), r_safe, horizon, closing, false);
-        back.threat && (params.hold_possible || back.resolution.inf() > 0.0)
-    };
+    let moving = || params.hold_at_rest || norm(&agent.velocity).inf() > 0.0;
+    let held =
+        !t.threat && params.hold && t.tau.sup() >= 0.0 && t.tau.inf() <= horizon && moving() && {
+            let vp = IVec::<D>::from_fn(|k, _| {
+                v[k] + (agent.velocity[k] - agent.pref_velocity[k]) * 2.0
+            });
+            let back = test(p, &vp, norms(p, &vp), r_safe, horizon, closing, false);
+            back.threat && (params.hold_possible || back.resolution.inf() > 0.0)
+        };
     let threat = t.threat || held;
     let mut work = Work {
         tau: t.tau,
