@@ -1,7 +1,7 @@
 """The `iavoid` command line.
 
 ``iavoid run SCENARIO --method ia --sensing representative --seed 3 --plot out.png``
-simulates and prints the metrics (``--preset robust`` flies IA's robust preset,
+simulates and prints the metrics (``--preset thesis`` flies IA exactly as the thesis has it,
 ``iavoid.presets``); ``iavoid scenarios`` lists the scenarios;
 ``iavoid demo`` runs the 2D direct collision with every method under representative
 sensing and prints them side by side; ``iavoid mc`` runs Monte-Carlo experiments
