@@ -99,7 +99,9 @@ fn scene<const D: usize>(rng: &mut SplitMix, k: usize) -> (BoxAgent<D>, Vec<BoxN
         pref_velocity: heading,
         radius: 0.5,
         max_speed: 4.0,
-        heading: None,
+        // The simulation passes the heading: the guard then searches the
+        // turn fan as well (the costlier case).
+        heading: Some(heading / 2.0),
     };
     let neighbors = (0..k)
         .map(|_| {
@@ -133,7 +135,11 @@ fn point_scenes<const D: usize>(
 }
 
 fn bench_ia<const D: usize>(c: &mut Criterion<CpuTime>, group: &str, cases: &[(usize, f64)]) {
-    let params = IaParams::default();
+    // The default with the thesis scenarios' turn limit.
+    let params = IaParams {
+        turn_rate: 0.25,
+        ..IaParams::default()
+    };
     let mut g = c.benchmark_group(group);
     for &(k, thesis_ms) in cases {
         let input = scenes::<D>(0x1A_u64 + k as u64, k);
