@@ -13,6 +13,7 @@ to goal over the runs where every agent arrived, and the mean path-length ratio.
     .venv/bin/python benches/ia_scale.py --set small --runs 1000
     .venv/bin/python benches/ia_scale.py --set sweep --runs 200 --methods ia
     .venv/bin/python benches/ia_scale.py --table              # print what is stored
+    .venv/bin/python benches/ia_scale.py --table --plot curves.png  # and the sweep curves
 """
 
 from __future__ import annotations
@@ -34,6 +35,15 @@ SMALL = ["direct2d", "four_agent", "ten_agent", "overlap3d", "direct3d", "three_
 SWEEP = [f"concentric:{n}" for n in range(2, 21)] + [f"sphere:{n}" for n in range(2, 31)]
 SETS = {"small": SMALL, "sweep": SWEEP, "all": SMALL + SWEEP}
 SENSINGS = ("ideal", "representative")
+
+
+def start_collisions(scenario: str, runs: int) -> float:
+    """Agents already overlapping in the perturbed start states of the cell's seeds,
+    summed over the runs: collisions no method can avoid (the same for every method
+    and sensing condition)."""
+    seeds = list(range(SEED0, SEED0 + runs))
+    res = iavoid.run(scenario, "orca", sensing="ideal", seed=seeds, steps=0, record=False)
+    return float(np.asarray(res.metrics["collisions"]).sum())
 
 
 def run_cell(scenario: str, method: str, sensing: str, runs: int) -> Dict[str, Any]:
@@ -70,6 +80,7 @@ def run_cell(scenario: str, method: str, sensing: str, runs: int) -> Dict[str, A
         "all_arrived_runs": int(arrived.sum()),
         "path_ratio": float(np.nanmean(m["path_ratio"])),
         "deadlocked": float(m["deadlocked"].mean()),
+        "start_collisions": start_collisions(scenario, runs),
         "seconds": time.perf_counter() - started,
     }
 
@@ -85,8 +96,10 @@ def load(out: Path) -> Dict[Tuple[str, str, str, int], Dict[str, Any]]:
 
 
 def cell_text(c: Dict[str, Any]) -> str:
+    at_start = c["start_collisions"] / c["runs"]
+    start = f" [{at_start:.3f} at start]" if at_start > 0 else ""
     return (
-        f"{c['collisions']:.3f} ({c['collisions_worst']:.0f}) / "
+        f"{c['collisions']:.3f} ({c['collisions_worst']:.0f}){start} / "
         f"{100 * c['done']:.2f} % ({100 * c['done_worst']:.0f}) / "
         f"{c['min_sep']:.2f} ({c['min_sep_worst']:.2f}) / "
         f"{c['time_to_goal']:.1f} / {c['path_ratio']:.3f}"
@@ -96,7 +109,8 @@ def cell_text(c: Dict[str, Any]) -> str:
 def print_tables(cells: Dict[Tuple[str, str, str, int], Dict[str, Any]]) -> None:
     print(
         "cells: collisions/run (worst run) / agents arrived (worst run) / "
-        "min separation m (worst) / time to goal s (runs where all arrived) / path ratio"
+        "min separation m (worst) / time to goal s (runs where all arrived) / path ratio; "
+        "[at start]: agents overlapping in the perturbed start state, per run"
     )
     methods = sorted({k[1] for k in cells}, key=lambda m: (m != "ia", m))
     for sensing in SENSINGS:
@@ -119,14 +133,49 @@ def print_tables(cells: Dict[Tuple[str, str, str, int], Dict[str, Any]]) -> None
             print(f"| {scenario} | {runs} | " + " | ".join(texts) + " |")
     worst = [c for c in cells.values() if c["method"] == "ia"]
     if worst:
-        print("\nIA cells missing a target (0 collisions, >= 99 % arrived):")
+        print("\nIA cells missing a target (0 collisions after the start, >= 99 % arrived):")
         for c in worst:
-            if c["collisions"] > 0 or c["done"] < 0.99:
+            if c["collisions"] > c["start_collisions"] / c["runs"] or c["done"] < 0.99:
                 print(
                     f"- {c['scenario']} {c['sensing']} ({c['runs']} runs): "
                     f"{cell_text(c)}; worst seeds {c['collisions_worst_seed']} "
                     f"(collisions), {c['done_worst_seed']} (arrivals)"
                 )
+
+
+def plot_sweeps(cells: Dict[Tuple[str, str, str, int], Dict[str, Any]], path: Path) -> None:
+    """Collisions per run and agents arrived against N, per family, method and sensing."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex="col")
+    for col, family in enumerate(("concentric", "sphere")):
+        for method, sensing in sorted({(k[1], k[2]) for k in cells}):
+            style = {
+                "color": {"ia": "C0", "orca": "C1", "hrvo": "C2"}.get(method, "C3"),
+                "linestyle": "-" if sensing == "representative" else "--",
+                "marker": "o" if method == "ia" else ".",
+            }
+            pts = sorted(
+                (int(k[0].split(":")[1]), c)
+                for k, c in cells.items()
+                if k[0].startswith(family + ":") and k[1] == method and k[2] == sensing
+            )
+            if not pts:
+                continue
+            n = [p[0] for p in pts]
+            label = f"{method} {sensing}"
+            axes[0, col].plot(n, [p[1]["collisions"] for p in pts], label=label, **style)
+            axes[1, col].plot(n, [100 * p[1]["done"] for p in pts], label=label, **style)
+        axes[0, col].set_title(f"{family}:N")
+        axes[0, col].set_ylabel("collisions per run")
+        axes[1, col].set_ylabel("agents arrived (%)")
+        axes[1, col].set_xlabel("agents N")
+    axes[0, 0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
 
 
 def main(argv: List[str]) -> None:
@@ -138,8 +187,12 @@ def main(argv: List[str]) -> None:
     ap.add_argument("--sensing", default="ideal,representative")
     ap.add_argument("--out", type=Path, default=Path("benches/out/ia_scale.jsonl"))
     ap.add_argument("--table", action="store_true", help="only print the stored tables")
+    ap.add_argument("--plot", type=Path, help="write the sweep curves to this PNG")
     args = ap.parse_args(argv)
     cells = load(args.out)
+    for c in cells.values():  # cells stored before the start count was kept
+        if "start_collisions" not in c:
+            c["start_collisions"] = start_collisions(c["scenario"], c["runs"])
     if not args.table:
         scenarios = args.scenarios.split(",") if args.scenarios else SETS[args.set]
         args.out.parent.mkdir(parents=True, exist_ok=True)
@@ -163,6 +216,8 @@ def main(argv: List[str]) -> None:
                 flush=True,
             )
     print_tables(cells)
+    if args.plot is not None:
+        plot_sweeps(cells, args.plot)
 
 
 if __name__ == "__main__":
