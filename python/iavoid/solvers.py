@@ -280,7 +280,10 @@ def avoid(
     ``method`` is one of :data:`METHODS`. Point methods (VO, RVO, HRVO, ORCA,
     VS) use the box midpoints; IA uses the boxes. ``params`` are the method's
     own parameters (e.g. ``time_horizon`` for ORCA, ``share`` for IA); unknown
-    names are errors.
+    names are errors. IA without parameters runs iavoid's tested configuration
+    (its regions, then the interval cell guard: ``docs/ia-options.md``); the
+    thesis's exact method is ``**iavoid.IA_THESIS``. Give IA ``obs.heading`` and
+    ``turn_rate`` and the guard flies only headings reachable this step.
 
     Returns ``(v_new, info)``: ``v_new`` is ``(B, N, D)`` (or ``(N, D)``);
     ``info`` maps ``threats``, ``threats_skipped`` (int64) and
