@@ -72,6 +72,9 @@ fn unit<const D: usize>(a: &[f64; D]) -> Vector<D> {
     }
 }
 
+/// Box widths below / above the true relative position, then velocity.
+type Widths<const D: usize> = ([f64; D], [f64; D], [f64; D], [f64; D]);
+
 #[derive(Clone, Debug)]
 struct World<const D: usize> {
     pos: Vec<[f64; D]>,
@@ -79,7 +82,7 @@ struct World<const D: usize> {
     pref: Vec<[f64; D]>,
     heading: Vec<[f64; D]>,
     /// Per ordered pair: box widths below / above the true relative state.
-    widths: Vec<([f64; D], [f64; D], [f64; D], [f64; D])>,
+    widths: Vec<Widths<D>>,
     turn_rate: f64,
 }
 
