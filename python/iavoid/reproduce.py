@@ -30,7 +30,6 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 from iavoid import causes, verdicts
 from iavoid import montecarlo as mc
-from iavoid import presets as _presets
 from iavoid import simulate as _simulate
 from iavoid.montecarlo import Cell
 
@@ -49,10 +48,9 @@ OUR_COLUMNS = (
 COLLISION_DISTANCE = 1.0
 
 #: The IA parameters of the thesis's IA rows (tables and sweeps): the ``"thesis"`` preset
-#: of :mod:`iavoid.presets` (the thesis's method as printed) where the package has it,
-#: else None (iavoid's IA defaults). Verdicts apply to these rows only; the
-#: :data:`DEFAULT_IA_LABEL` rows run ``params=None``.
-IA_PARAMS: Optional[str] = "thesis" if "thesis" in _presets.PRESETS else None
+#: of :mod:`iavoid.presets` (the thesis's method as printed). Verdicts apply to these
+#: rows only; the :data:`DEFAULT_IA_LABEL` rows run ``params=None``.
+IA_PARAMS: Optional[str] = "thesis"
 
 
 #: The label of the extra rows and curves run with iavoid's default IA (``params=None``):
