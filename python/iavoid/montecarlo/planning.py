@@ -483,6 +483,8 @@ def replay_command(
     'iavoid run four_agent --method ia --sensing ideal --seed 12 --steps 300 --param share=0.5'
     >>> replay_command(Cell("x", "ia", "ideal"), 1, None, {"turn_rate": 0.5, "ignore_idle": False})
     'iavoid run x --method ia --sensing ideal --seed 1 --turn-rate 0.5 --keep-idle'
+    >>> replay_command(Cell("ten_agent", "ia", "ideal"), 3, None, {"params": "thesis"})
+    'iavoid run ten_agent --method ia --sensing ideal --seed 3 --preset thesis'
     """
     cmd = (
         f"iavoid run {cell.scenario} --method {cell.method} --sensing {cell.sensing} --seed {seed}"
@@ -491,7 +493,9 @@ def replay_command(
         cmd += f" --steps {steps}"
     rest = []
     for key, value in options.items():
-        if key == "params":
+        if key == "params" and isinstance(value, str):
+            cmd += f" --preset {value}"
+        elif key == "params":
             cmd += "".join(f" --param {k}={v}" for k, v in dict(value).items())
         elif key == "turn_rate":
             cmd += f" --turn-rate {value}"
