@@ -153,8 +153,16 @@ def test_ring3d_scenario_generalises_table_7_5() -> None:
     assert s7.max_neighbors == 6
 
 
+def _table_frame(out: Path, number: str) -> pd.DataFrame:
+    # One results file per option set (the thesis IA rows run the "thesis" preset, in
+    # options<k>/); the iavoid-default rows are apart.
+    where = out / "tables" / number
+    files = [where / mc.RESULTS_FILE] + sorted(where.glob(f"options*/{mc.RESULTS_FILE}"))
+    return pd.concat([pd.read_parquet(f) for f in files if f.exists()], ignore_index=True)
+
+
 def _means_from_parquet(out: Path, number: str) -> Dict[Tuple[str, str, str], pd.Series]:
-    df = pd.read_parquet(out / "tables" / number / mc.RESULTS_FILE)
+    df = _table_frame(out, number)
     return {k: g for k, g in df.groupby(["scenario", "method", "sensing"])}  # type: ignore[misc]
 
 
@@ -255,7 +263,7 @@ def test_report_trajectory_seed_replays_run_0(small_report: Path) -> None:
     text = (small_report / "README.md").read_text(encoding="utf-8")
     m = re.search(r"`iavoid run four_agent --method ia --sensing representative --seed (\d+)", text)
     assert m is not None
-    df = pd.read_parquet(small_report / "tables" / "6.6" / mc.RESULTS_FILE)
+    df = _table_frame(small_report, "6.6")
     row = df[(df["method"] == "ia") & (df["run"] == 0)].iloc[0]
     assert int(m.group(1)) == int(row["seed"])
 
@@ -345,7 +353,7 @@ def test_cli_reproduce_and_mc(tmp_path: Path, capsys: pytest.CaptureFixture[str]
 
 
 def test_our_numbers_are_finite(small_report: Path) -> None:
-    df = pd.read_parquet(small_report / "tables" / "6.4" / mc.RESULTS_FILE)
+    df = _table_frame(small_report, "6.4")
     for col in ("collisions", "waypoints", "min_separation", "solver_ms_mean"):
         assert np.all(np.isfinite(df[col].to_numpy())), col
     assert all(math.isfinite(x) for x in df["seed"].astype(float))
