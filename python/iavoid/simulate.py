@@ -756,9 +756,7 @@ class Simulation:
                     "rel_velocity": ob.rel_velocity,
                     "neighbor_radius": ob.neighbor_radius,
                     "mask": ob.mask,
-                    "heading": _agents.direction_of(
-                        sub.yaw[:, part], sub.pitch[:, part], sc.dim
-                    ),
+                    "heading": _agents.direction_of(sub.yaw[:, part], sub.pitch[:, part], sc.dim),
                 }
                 if self._obstacle_args:
                     obs["position"] = self._sensed_position(
