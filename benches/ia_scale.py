@@ -14,6 +14,7 @@ to goal over the runs where every agent arrived, and the mean path-length ratio.
     .venv/bin/python benches/ia_scale.py --set sweep --runs 200 --methods ia
     .venv/bin/python benches/ia_scale.py --table              # print what is stored
     .venv/bin/python benches/ia_scale.py --table --plot curves.png  # and the sweep curves
+    .venv/bin/python benches/ia_scale.py --table --summary    # the compact table of the docs
 """
 
 from __future__ import annotations
@@ -109,38 +110,83 @@ def cell_text(c: Dict[str, Any]) -> str:
 def print_tables(cells: Dict[Tuple[str, str, str, int], Dict[str, Any]]) -> None:
     print(
         "cells: collisions/run (worst run) / agents arrived (worst run) / "
-        "min separation m (worst) / time to goal s (runs where all arrived) / path ratio; "
-        "[at start]: agents overlapping in the perturbed start state, per run"
+        "min separation m (worst) / time to goal s (runs where all arrived) / path ratio "
+        "/ runs; [at start]: agents overlapping in the perturbed start state, per run"
     )
     methods = sorted({k[1] for k in cells}, key=lambda m: (m != "ia", m))
+    # Per (scenario, method, sensing) the cell with the most runs.
+    best: Dict[Tuple[str, str, str], Dict[str, Any]] = {}
+    for (scenario, method, sensing, runs), c in cells.items():
+        key = (scenario, method, sensing)
+        if key not in best or runs > best[key]["runs"]:
+            best[key] = c
+    order = SETS["all"]
     for sensing in SENSINGS:
         rows = sorted(
-            {(k[0], k[3]) for k in cells if k[2] == sensing},
-            key=lambda r: (SETS["all"].index(r[0]) if r[0] in SETS["all"] else 999, r[1]),
+            {k[0] for k in best if k[2] == sensing},
+            key=lambda r: order.index(r) if r in order else len(order),
         )
         if not rows:
             continue
         print(f"\n### {sensing} sensing\n")
-        print("| scenario | runs | " + " | ".join(methods) + " |")
-        print("|---" * (len(methods) + 2) + "|")
-        for scenario, runs in rows:
-            texts = [
-                cell_text(cells[(scenario, m, sensing, runs)])
-                if (scenario, m, sensing, runs) in cells
-                else "–"
-                for m in methods
-            ]
-            print(f"| {scenario} | {runs} | " + " | ".join(texts) + " |")
-    worst = [c for c in cells.values() if c["method"] == "ia"]
-    if worst:
-        print("\nIA cells missing a target (0 collisions after the start, >= 99 % arrived):")
-        for c in worst:
-            if c["collisions"] > c["start_collisions"] / c["runs"] or c["done"] < 0.99:
-                print(
-                    f"- {c['scenario']} {c['sensing']} ({c['runs']} runs): "
-                    f"{cell_text(c)}; worst seeds {c['collisions_worst_seed']} "
-                    f"(collisions), {c['done_worst_seed']} (arrivals)"
-                )
+        print("| scenario | " + " | ".join(methods) + " |")
+        print("|---" * (len(methods) + 1) + "|")
+        for scenario in rows:
+            found = [best.get((scenario, m, sensing)) for m in methods]
+            texts = [cell_text(c) + f" / {c['runs']}" if c else "–" for c in found]
+            print(f"| {scenario} | " + " | ".join(texts) + " |")
+    ia_cells = [c for c in best.values() if c["method"] == "ia"]
+    if ia_cells:
+        missing = [
+            c
+            for c in ia_cells
+            if c["collisions"] > c["start_collisions"] / c["runs"] or c["done"] < 0.99
+        ]
+        print(
+            f"\nIA cells missing a target (0 collisions after the start, >= 99 % arrived): "
+            f"{len(missing)} of {len(ia_cells)}"
+        )
+        for c in missing:
+            print(
+                f"- {c['scenario']} {c['sensing']} ({c['runs']} runs): "
+                f"{cell_text(c)}; worst seeds {c['collisions_worst_seed']} "
+                f"(collisions), {c['done_worst_seed']} (arrivals)"
+            )
+
+
+def print_summary(cells: Dict[Tuple[str, str, str, int], Dict[str, Any]]) -> None:
+    """One compact table for the docs: per scenario and sensing, IA's collisions
+    after the start, arrivals, worst separation, time to goal and path ratio, beside
+    ORCA's and HRVO's collisions per run and time to goal."""
+    best: Dict[Tuple[str, str, str], Dict[str, Any]] = {}
+    for (scenario, method, sensing, runs), c in cells.items():
+        key = (scenario, method, sensing)
+        if key not in best or runs > best[key]["runs"]:
+            best[key] = c
+    print(
+        "| scenario | sensing | IA runs | IA collisions | IA arrived (worst run) "
+        "| IA min sep (worst) | IA / ORCA / HRVO time to goal (s) | IA path ratio "
+        "| ORCA collisions | HRVO collisions |"
+    )
+    print("|---" * 10 + "|")
+    order = SETS["all"]
+    for scenario in sorted({k[0] for k in best}, key=order.index):
+        for sensing in SENSINGS:
+            ia = best.get((scenario, "ia", sensing))
+            if ia is None:
+                continue
+            peers = [best.get((scenario, m, sensing)) for m in ("orca", "hrvo")]
+            after = ia["collisions"] - ia["start_collisions"] / ia["runs"]
+            start = ia["start_collisions"] / ia["runs"]
+            ttg = " / ".join(f"{c['time_to_goal']:.1f}" if c else "–" for c in [ia, *peers])
+            coll = [f"{c['collisions']:.2f} ({c['runs']})" if c else "–" for c in peers]
+            print(
+                f"| {scenario} | {sensing} | {ia['runs']} | {after:.3f}"
+                + (f" (+{start:.3f} at start)" if start else "")
+                + f" | {100 * ia['done']:.2f} % ({100 * ia['done_worst']:.0f} %)"
+                f" | {ia['min_sep']:.2f} ({ia['min_sep_worst']:.2f}) | {ttg}"
+                f" | {ia['path_ratio']:.2f} | {coll[0]} | {coll[1]} |"
+            )
 
 
 def plot_sweeps(cells: Dict[Tuple[str, str, str, int], Dict[str, Any]], path: Path) -> None:
@@ -188,6 +234,7 @@ def main(argv: List[str]) -> None:
     ap.add_argument("--out", type=Path, default=Path("benches/out/ia_scale.jsonl"))
     ap.add_argument("--table", action="store_true", help="only print the stored tables")
     ap.add_argument("--plot", type=Path, help="write the sweep curves to this PNG")
+    ap.add_argument("--summary", action="store_true", help="print the compact docs table")
     args = ap.parse_args(argv)
     cells = load(args.out)
     for c in cells.values():  # cells stored before the start count was kept
@@ -205,7 +252,11 @@ def main(argv: List[str]) -> None:
         for i, key in enumerate(todo):
             if key in cells:
                 continue
-            cell = run_cell(*key)
+            try:
+                cell = run_cell(*key)
+            except ValueError as exc:  # e.g. a 2D-only method on a 3D scenario
+                print(f"[{i + 1}/{len(todo)}] {key}: skipped ({exc})", file=sys.stderr)
+                continue
             cells[key] = cell
             with args.out.open("a") as f:
                 f.write(json.dumps(cell) + "\n")
@@ -215,7 +266,10 @@ def main(argv: List[str]) -> None:
                 file=sys.stderr,
                 flush=True,
             )
-    print_tables(cells)
+    if args.summary:
+        print_summary(cells)
+    else:
+        print_tables(cells)
     if args.plot is not None:
         plot_sweeps(cells, args.plot)
 
