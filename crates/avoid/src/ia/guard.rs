@@ -39,7 +39,9 @@
 //! With a heading and a turn limit, only the fan of directions reachable
 //! this step is flown; a better direction outside it is commanded at the
 //! speed its fan edge allows, so the heading comes round, creeping at
-//! [`CREEP`] when that edge allows nothing.
+//! [`CREEP`] when that edge allows nothing. With `blocked_move` a blocked
+//! agent ranks every allowed step above a stop (its score's alignment term
+//! shifted to be non-negative), so it backs off rather than wait in a jam.
 
 use super::geom::unit;
 use super::options::IaParams;
@@ -315,10 +317,16 @@ pub(crate) fn guard<const D: usize>(
         unit(&r).unwrap_or(r)
     };
     let bias = if blocked { params.escape_right } else { 0.0 };
+    // Shifted so that every allowed step outranks a stop.
+    let offset = if blocked && params.blocked_move {
+        1.0 + bias
+    } else {
+        0.0
+    };
     let mut best = (f64::NEG_INFINITY, u, 0.0, true);
     let mut consider = |h: Vector<D>, flyable: bool| {
         let s = allowed(cells, &h, dt).min(speed);
-        let score = s * (h.dot(&u) + bias * h.dot(&right));
+        let score = s * (offset + h.dot(&u) + bias * h.dot(&right));
         if score > best.0 {
             best = (score, h, s, flyable);
         }
@@ -404,6 +412,35 @@ mod tests {
         for (x, y) in [(2.0, -0.1), (2.5, 0.1), (2.0, 0.1), (2.25, 0.0)] {
             let u = Vector::<2>::new(x, y).normalize();
             assert!(step.dot(&u) <= c.advance + 1e-12, "{v:?}");
+        }
+    }
+
+    /// Hand-derived: exact neighbours at the reach (1.1 m) south-west and
+    /// south, a third 1.42 m south-east; the proposal points south. Every
+    /// step with a southward part is closed (advance 0), so the aligned
+    /// candidates score 0 and, without `blocked_move`, the agent stops for
+    /// ever; with it, it backs off north (a step away from all three).
+    #[test]
+    fn blocked_move_backs_off_instead_of_stopping() {
+        let mut params = IaParams::default();
+        let a = agent(None);
+        let at = |x: f64, y: f64| neighbor(IVec::<2>::new(i(x, x), i(y, y)));
+        let nbs = [at(-0.989, -0.481), at(-0.078, -1.097), at(1.017, -0.992)];
+        let cells: Vec<RawCell> = nbs
+            .iter()
+            .filter_map(|nb| cell(&a, nb, None, &params).map(|c| c.raw()))
+            .collect();
+        let motion = Motion::new(&a, &params);
+        let south = Vector::<2>::new(0.0, -2.0);
+        assert_eq!(guard(south, &cells, &motion, &params).norm(), 0.0);
+        params.blocked_move = true;
+        let v = guard(south, &cells, &motion, &params);
+        assert!(v.norm() > 0.5 && v[1] > 0.0, "{v:?}");
+        for nb in &nbs {
+            let p = nb.rel_position.map(|x| x.mid());
+            let c = cell(&a, nb, None, &params).unwrap();
+            let advance = (v * params.dt).dot(&p.normalize());
+            assert!(advance <= c.advance + 1e-12, "{v:?} closes on {p:?}");
         }
     }
 }

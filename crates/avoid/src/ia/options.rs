@@ -274,6 +274,11 @@ pub struct IaParams {
     /// The proposal counts as blocked when the guard allows less than this
     /// fraction of its speed (in `[0, 1]`).
     pub blocked_fraction: f64,
+    /// When the proposal is blocked, rank every allowed step above a stop
+    /// (the score's alignment shifted to be non-negative), so an agent
+    /// boxed in toward its goal backs off instead of waiting for ever (a
+    /// heuristic against dead-locks of several stopped agents).
+    pub blocked_move: bool,
     /// The agent's heading-rate limit (rad/s, > 0; `inf`: none): with a
     /// heading in the observation the guard flies only the directions
     /// reachable within `turn_rate·dt` of it.
@@ -322,6 +327,7 @@ impl IaParams {
             yield_share: 0.1,
             escape_right: 0.5,
             blocked_fraction: 0.5,
+            blocked_move: false,
             turn_rate: f64::INFINITY,
         }
     }
@@ -384,6 +390,7 @@ pub(crate) const GUARD_NAMES: &[&str] = &[
     "yield_share",
     "escape_right",
     "blocked_fraction",
+    "blocked_move",
     "turn_rate",
 ];
 
@@ -524,6 +531,7 @@ impl Params for IaParams {
             "yield_share" => self.yield_share = fraction(name, value, 0.5)?,
             "escape_right" => self.escape_right = value.positive(name, true)?,
             "blocked_fraction" => self.blocked_fraction = fraction(name, value, 1.0)?,
+            "blocked_move" => self.blocked_move = bool_value(name, value)?,
             "turn_rate" => self.turn_rate = rate(name, value)?,
             _ => {
                 return Err(InvalidArgument::new(
