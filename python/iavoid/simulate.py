@@ -898,6 +898,7 @@ class Simulation:
                 "rel_velocity": ob.rel_velocity[None],
                 "neighbor_radius": ob.neighbor_radius[None],
                 "mask": ob.mask[None],
+                "heading": _agents.direction_of(sub.yaw[w, g], sub.pitch[w, g], sc.dim)[None],
             }
             if self._obstacle_args:
                 obs["position"] = self._sensed_position(
