@@ -151,7 +151,7 @@ def check_outputs(outputs: Dict[str, Optional[str]], formats: Sequence[str] = ()
     >>> check_outputs({"--plot": "x.png", "--csv": "./x.png"})
     Traceback (most recent call last):
     ...
-    ValueError: --csv and --plot name the same file x.png
+    ValueError: --csv and --plot name the same file ./x.png
     """
     seen: Dict[str, str] = {}
     for flag, name in outputs.items():
