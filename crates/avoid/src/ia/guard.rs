@@ -422,7 +422,10 @@ mod tests {
     /// ever; with it, it backs off north (a step away from all three).
     #[test]
     fn blocked_move_backs_off_instead_of_stopping() {
-        let mut params = IaParams::default();
+        let mut params = IaParams {
+            blocked_move: false,
+            ..IaParams::default()
+        };
         let a = agent(None);
         let at = |x: f64, y: f64| neighbor(IVec::<2>::new(i(x, x), i(y, y)));
         let nbs = [at(-0.989, -0.481), at(-0.078, -1.097), at(1.017, -0.992)];

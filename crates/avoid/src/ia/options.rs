@@ -339,7 +339,7 @@ impl Default for IaParams {
     /// ```
     /// use iavoid::ia::{IaParams, Selection};
     /// let d = IaParams::default();
-    /// assert!(d.guard && d.selection == Selection::PassRight);
+    /// assert!(d.guard && d.blocked_move && d.selection == Selection::PassRight);
     /// assert_eq!(d.tau_possible, Some(0.1));
     /// ```
     fn default() -> Self {
@@ -356,6 +356,7 @@ impl Default for IaParams {
             hold_possible: false,
             hold_at_rest: false,
             guard: true,
+            blocked_move: true,
             ..IaParams::thesis()
         }
     }
