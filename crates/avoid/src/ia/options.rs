@@ -74,8 +74,8 @@ pub enum Region {
 ///
 /// With exact sensing every region is a point, so two threats' regions never
 /// intersect and [`Disjoint::Skip`] keeps only the nearest threat's
-/// correction (IA becomes nearest-only Vector Sharing): in the four-agent
-/// scenario with perturbed starts that collides about twice per run.
+/// correction (IA becomes nearest-only Vector Sharing), which collides in
+/// the four-agent scenario (the figures: `docs/ia-options.md`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Disjoint {
     /// Skip the threat and count it in `threats_skipped` (§6.5.7: the
@@ -219,8 +219,8 @@ pub struct IaParams {
     /// down is what lets four turn-limited agents clear an intersection
     /// under exact sensing (`keep_speed` forbids it), while under noisy
     /// sensing the own-velocity feedback that random-walks the speed can no
-    /// longer push agents to `v_max` (three 3D agents at 3.9 m/s with
-    /// neither option). Off by default (§6.5.8 selects a velocity).
+    /// longer push agents to `v_max`. Off by default (§6.5.8 selects a
+    /// velocity).
     pub cap_speed: bool,
     /// What to do with a threat whose region is disjoint from the running
     /// intersection ([`Disjoint`]; default [`Disjoint::Skip`], the thesis's).
