@@ -347,3 +347,31 @@ def test_ia_explain_head_on_numbers() -> None:
     v, info = iavoid.avoid("ia", obs, radius=0.5, max_speed=2.0, dt=0.25)
     assert np.array_equal(v, ex["velocity"]) and info["threats"][0] == 1
     assert abs(v[0, 1]) > 0  # it deviates sideways
+
+
+@pytest.mark.parametrize("method", ["orca", "vs", "ia"])
+def test_a_run_checks_its_solver_arguments_once_and_solves_nothing_to_check(
+    monkeypatch: pytest.MonkeyPatch, method: str
+) -> None:
+    """iavoid.run validates the solver's parameters and obstacles with one
+    check_params call, before any work, and runs no solver to validate them."""
+    checked: list[str] = []
+    solved: list[str] = []
+    real_check = iavoid.solvers.check_params
+
+    def check(method: str, *args: Any, **kwargs: Any) -> None:
+        checked.append(method)
+        real_check(method, *args, **kwargs)
+
+    def avoid(method: str, *args: Any, **kwargs: Any) -> Any:
+        solved.append(method)
+        raise AssertionError("a solver ran")
+
+    monkeypatch.setattr(iavoid.solvers, "check_params", check)
+    monkeypatch.setattr(iavoid.solvers, "avoid", avoid)
+    scenario = "doorway" if method != "ia" else "four_agent"
+    iavoid.run(scenario, method, "representative", steps=0)
+    assert checked == [method] and solved == []
+    with pytest.raises(iavoid.InvalidArgumentError):
+        iavoid.run(scenario, method, "representative", steps=0, params={"no_such": 1.0})
+    assert checked == [method, method] and solved == []
