@@ -85,11 +85,13 @@ impl<const D: usize> Motion<D> {
     }
 }
 
-/// The neighbour's cell bound; `None` when it cannot bind this step.
+/// The neighbour's cell bound; `None` when it cannot bind a step of at
+/// most `speed` (the guard never commands more than its proposal's speed).
 pub(crate) fn cell<const D: usize>(
     agent: &BoxAgent<D>,
     nb: &BoxNeighbor<D>,
     norms: Norms,
+    speed: f64,
     params: &IaParams,
 ) -> Option<Cell<D>> {
     let p = &nb.rel_position;
@@ -105,8 +107,9 @@ pub(crate) fn cell<const D: usize>(
     };
     let gap = Interval::point(d_min) - Interval::point(reach);
     let advance = (gap * Interval::point(share)).inf();
-    // No step of this agent can reach the bound.
-    if advance >= agent.max_speed * params.dt {
+    // No step this agent may take can reach the bound: `Cell::speed` is at
+    // least `advance / (dt·(1 + 2·COS_SLACK))` in every direction.
+    if advance >= speed.min(agent.max_speed) * params.dt * (1.0 + 1e-9) {
         return None;
     }
     let advance = if advance.is_nan() { 0.0 } else { advance };
@@ -325,8 +328,14 @@ pub(crate) fn guard<const D: usize>(
     };
     let mut best = (f64::NEG_INFINITY, u, 0.0, true);
     let mut consider = |h: Vector<D>, flyable: bool| {
+        let weight = offset + h.dot(&u) + bias * h.dot(&right);
+        // The score is at most `speed·weight` (or 0 when weight ≤ 0): a
+        // direction that cannot beat the best so far is not evaluated.
+        if speed * weight.max(0.0) <= best.0 {
+            return;
+        }
         let s = allowed(cells, &h, dt).min(speed);
-        let score = s * (offset + h.dot(&u) + bias * h.dot(&right));
+        let score = s * weight;
         if score > best.0 {
             best = (score, h, s, flyable);
         }
@@ -378,7 +387,7 @@ mod tests {
         let params = IaParams::default();
         let a = agent(None);
         let nb = neighbor(IVec::<2>::new(i(3.0, 3.0), i(0.0, 0.0)));
-        let c = cell(&a, &nb, None, &params).unwrap();
+        let c = cell(&a, &nb, None, f64::INFINITY, &params).unwrap();
         assert!((c.advance - 0.19).abs() < 1e-12, "{}", c.advance);
         let east = Vector::<2>::new(1.0, 0.0);
         assert!((c.speed(&east, 0.25) - 0.76).abs() < 1e-9);
@@ -386,8 +395,8 @@ mod tests {
         // With right of way (the neighbour lies west) 0.9 of the gap, which
         // at 3 m no step of 1 m can use: no bound; at 1.5 m 0.9·0.4.
         let west = |x| neighbor(IVec::<2>::new(i(x, x), i(0.0, 0.0)));
-        assert!(cell(&a, &west(-3.0), None, &params).is_none());
-        let c = cell(&a, &west(-1.5), None, &params).unwrap();
+        assert!(cell(&a, &west(-3.0), None, f64::INFINITY, &params).is_none());
+        let c = cell(&a, &west(-1.5), None, f64::INFINITY, &params).unwrap();
         assert!((c.advance - 0.9 * 0.4).abs() < 1e-12, "{}", c.advance);
     }
 
@@ -399,7 +408,7 @@ mod tests {
         let params = IaParams::default();
         let a = agent(None);
         let nb = neighbor(IVec::<2>::new(i(2.0, 2.5), i(-0.1, 0.1)));
-        let c = cell(&a, &nb, None, &params).unwrap();
+        let c = cell(&a, &nb, None, f64::INFINITY, &params).unwrap();
         let cells = [c.raw()];
         let motion = Motion::new(&a, &params);
         let away = Vector::<2>::new(-2.0, 0.0);
@@ -431,7 +440,7 @@ mod tests {
         let nbs = [at(-0.989, -0.481), at(-0.078, -1.097), at(1.017, -0.992)];
         let cells: Vec<RawCell> = nbs
             .iter()
-            .filter_map(|nb| cell(&a, nb, None, &params).map(|c| c.raw()))
+            .filter_map(|nb| cell(&a, nb, None, f64::INFINITY, &params).map(|c| c.raw()))
             .collect();
         let motion = Motion::new(&a, &params);
         let south = Vector::<2>::new(0.0, -2.0);
@@ -441,9 +450,47 @@ mod tests {
         assert!(v.norm() > 0.5 && v[1] > 0.0, "{v:?}");
         for nb in &nbs {
             let p = nb.rel_position.map(|x| x.mid());
-            let c = cell(&a, nb, None, &params).unwrap();
+            let c = cell(&a, nb, None, f64::INFINITY, &params).unwrap();
             let advance = (v * params.dt).dot(&p.normalize());
             assert!(advance <= c.advance + 1e-12, "{v:?} closes on {p:?}");
+        }
+    }
+
+    /// Dropping the cells a step of the proposal's speed cannot reach
+    /// changes nothing: over random crowds the guarded command equals the
+    /// one computed from every cell.
+    #[test]
+    fn pruning_leaves_the_command_unchanged() {
+        let mut state = 0x9E37_79B9_7F4A_7C15_u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let params = IaParams {
+            turn_rate: 0.25,
+            ..IaParams::default()
+        };
+        for _ in 0..2000 {
+            let h = Vector::<2>::new(next() - 0.5, next() - 0.5).normalize();
+            let a = agent(Some(h));
+            let nbs: Vec<BoxNeighbor<2>> = (0..6)
+                .map(|_| {
+                    let (x, y, w) = (8.0 * next() - 4.0, 8.0 * next() - 4.0, next());
+                    neighbor(IVec::<2>::new(i(x - w, x + w), i(y - w, y + w)))
+                })
+                .collect();
+            let proposal = Vector::<2>::new(4.0 * next() - 2.0, 4.0 * next() - 2.0);
+            let motion = Motion::new(&a, &params);
+            let cells = |speed: f64| -> Vec<RawCell> {
+                nbs.iter()
+                    .filter_map(|nb| cell(&a, nb, None, speed, &params).map(|c| c.raw()))
+                    .collect()
+            };
+            let pruned = guard(proposal, &cells(proposal.norm()), &motion, &params);
+            let full = guard(proposal, &cells(f64::INFINITY), &motion, &params);
+            assert_eq!(pruned, full, "{proposal:?} {nbs:?}");
         }
     }
 }

@@ -329,11 +329,12 @@ fn solve<const D: usize>(
     let velocity = actuate(picked, reach, agent.max_speed);
     let velocity = if params.guard {
         scratch.cells.clear();
+        let speed = velocity.norm();
         scratch.cells.extend(
             neighbors
                 .iter()
                 .zip(&scratch.norms)
-                .filter_map(|(nb, &n)| guard::cell(agent, nb, n, params))
+                .filter_map(|(nb, &n)| guard::cell(agent, nb, n, speed, params))
                 .map(|c| c.raw()),
         );
         let motion = guard::Motion::new(agent, params);
