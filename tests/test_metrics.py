@@ -252,5 +252,14 @@ def test_norm_exact_in_range_rescued_out_of_range(dim: int) -> None:
             assert d[idx] == np.inf
         elif 1e-145 <= plain[idx] < np.inf:
             assert d[idx] == plain[idx]
-        else:
+        elif np.any(x != 0):
+            m = np.max(np.abs(x))
+            assert d[idx] == m * np.sqrt(np.sum((x / m) ** 2))  # the rescue's formula
             assert d[idx] == pytest.approx(math.hypot(*x), rel=1e-15, abs=0.0)
+        else:
+            assert d[idx] == 0.0
+    # Leading shapes: one vector, empty batches; a longer axis takes numpy's path.
+    assert norm(np.array([3.0, 4.0])).shape == () and float(norm(np.array([3.0, 4.0]))) == 5.0
+    assert norm(np.zeros((0, 4, dim))).shape == (0, 4)
+    long = rng.uniform(-1, 1, (6, 9))
+    assert np.array_equal(norm(long), np.sqrt(np.sum(long * long, axis=-1)))

@@ -216,5 +216,9 @@ def obstacle_distance(positions: ArrayLike, obstacles: Sequence[ArrayLike]) -> n
 
 # ---- world metrics (crates/avoid/src/python/world.rs) ----
 
+def norm(v: ArrayLike) -> np.ndarray:
+    """Euclidean norms over the last axis; squares out of range rescaled (iavoid._norm)."""
+    ...
+
 def proximity(positions: ArrayLike, radius: ArrayLike, tolerance: Any) -> dict[str, np.ndarray]:
     """Colliding pairs (P, 3) (world, i, j) and min/max separations (B,) of (B, N, D) worlds."""

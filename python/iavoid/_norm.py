@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from iavoid._native import norm as _native_norm
+
 #: Below this a norm computed from squares may have lost bits to underflow.
 _TINY = 1e-145
 
@@ -20,6 +22,10 @@ def norm(v: NDArray[np.float64]) -> NDArray[np.float64]:
     [5.0, 0.0]
     """
     v = np.asarray(v, dtype=np.float64)
+    if v.ndim and 1 <= v.shape[-1] <= 3:
+        # One native pass: the same sum in the same order (numpy adds a short axis
+        # element by element), the rescue below per row.
+        return _native_norm(v)
     with np.errstate(over="ignore", under="ignore"):
         d = np.sqrt((v * v).sum(axis=-1))
     if d.size == 0 or (_TINY <= d.min() and d.max() < np.inf):

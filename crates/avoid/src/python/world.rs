@@ -7,7 +7,7 @@ use super::errors::{catch_panic, to_py};
 use crate::agent::Vector;
 use crate::error::InvalidArgument;
 use crate::neighbors::{proximity as world_proximity, Proximity};
-use numpy::{PyArray1, PyArray2};
+use numpy::{PyArray1, PyArray2, PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
@@ -107,8 +107,67 @@ pub fn proximity<'py>(
     Ok(out)
 }
 
+/// Below this a norm computed from squares may have lost bits to underflow.
+const TINY: f64 = 1e-145;
+/// Rows above which the norms are split over the pool.
+const NORM_PAR_ROWS: usize = 1 << 16;
+
+/// The Euclidean norm of one row: `sqrt((x0² + x1²) + …)` in numpy's
+/// order for a short axis (`np.sqrt((v * v).sum(axis=-1))`, the same bits)
+/// when that is in `[TINY, inf)`; a finite nonzero row whose squares
+/// overflowed or underflowed is rescaled by its largest magnitude `m`:
+/// `m · sqrt(Σ (x/m)²)`.
+fn row_norm(x: &[f64]) -> f64 {
+    let Some((&first, rest)) = x.split_first() else {
+        return 0.0;
+    };
+    let s = rest.iter().fold(first * first, |s, &e| s + e * e);
+    let d = s.sqrt();
+    if (TINY..f64::INFINITY).contains(&d) || d.is_nan() {
+        return d;
+    }
+    if !x.iter().all(|e| e.is_finite()) || x.iter().all(|&e| e == 0.0) {
+        return d;
+    }
+    let m = x.iter().fold(0.0f64, |m, &e| m.max(e.abs()));
+    let (f, r) = (first / m, rest);
+    let t = r.iter().fold(f * f, |t, &e| {
+        let q = e / m;
+        t + q * q
+    });
+    m * t.sqrt()
+}
+
+/// `_native.norm(v)`: the Euclidean norms `(...)` over the last axis of
+/// `v` `(..., D)` (see `row_norm`), the GIL released.
+#[pyfunction]
+pub fn norm<'py>(py: Python<'py>, v: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let a = float_array(v, "v")?;
+    let Some((&d, lead)) = a.shape.split_last() else {
+        return Err(bad(
+            py,
+            InvalidArgument::new("v", "must have at least one axis"),
+        ));
+    };
+    let rows: usize = lead.iter().product();
+    let data: &[f64] = &a.data;
+    let out: Vec<f64> = py.detach(|| {
+        catch_panic("norm", || {
+            if d == 0 {
+                vec![0.0; rows]
+            } else if rows > NORM_PAR_ROWS {
+                data.par_chunks(d).map(row_norm).collect()
+            } else {
+                data.chunks(d).map(row_norm).collect()
+            }
+        })
+    })?;
+    PyArray1::from_vec(py, out).reshape(lead.to_vec())
+}
+
 /// Register the functions on `iavoid._native`.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(proximity, m)?)?;
+    m.add_function(wrap_pyfunction!(norm, m)?)?;
     Ok(())
 }
