@@ -187,10 +187,20 @@ def test_toml_obstacles_load_and_bad_ones_name_their_field() -> None:
 # ---- simulation --------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("method", ["ia"])
-def test_methods_without_obstacle_avoidance_refuse_obstacles(method: str) -> None:
-    with pytest.raises(iavoid.InvalidArgumentError, match="avoid static obstacles"):
-        iavoid.run("doorway", method, "ideal", steps=1)
+@pytest.mark.parametrize("name", ["doorway", "corridor", "window3d"])
+@pytest.mark.parametrize("sensing", ["ideal", "representative"])
+def test_ia_never_touches_an_obstacle(name: str, sensing: str) -> None:
+    # Under representative sensing too: the static guard on the sensed boxes (they hold
+    # the truth while every deviate is within k = 3 sigma; these seeded runs stay inside).
+    r = iavoid.run(name, "ia", sensing, seed=3, runs=2, steps=300, record=False)
+    assert r.metrics["obstacle_contacts"].tolist() == [0.0, 0.0]
+    assert np.all(r.metrics["min_obstacle_distance"] >= 0.0)
+
+
+def test_ia_passes_the_doorway_under_ideal_sensing() -> None:
+    # Most agents get through (a closed door would let none).
+    r = iavoid.run("doorway", "ia", "ideal", seed=3, runs=2, record=False)
+    assert r.metrics["agents_done"].sum() >= 12
 
 
 def test_contacts_count_an_agent_driven_into_a_wall() -> None:

@@ -265,9 +265,8 @@ _TETRA = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
 @pytest.mark.parametrize(
     ("method", "dim", "obstacles"),
     [
-        ("ia", 2, [_SQUARE]),  # IA does not avoid obstacles
-        ("ia", 3, [_TETRA]),  # in 3D either
-        ("orca", 3, [_SQUARE]),  # a polygon in 3D
+        ("ia", 3, [_SQUARE]),  # a polygon in 3D
+        ("orca", 3, [_SQUARE]),
         ("vo", 2, [_TETRA]),  # a convex body in 2D
         ("orca", 2, [[0.0, 1.0, 2.0]]),  # not (M, 2)
         ("orca", 2, "square"),  # not a sequence

@@ -134,9 +134,9 @@ def _report() -> None:
 #: The obstacles page's figures: one ideal-sensing run (seed 0) of each, per method.
 OBSTACLE_FIGURES = (
     ("doorway", "orca"),
-    ("doorway", "vs"),
+    ("doorway", "ia"),
     ("window3d", "orca"),
-    ("window3d", "vs"),
+    ("window3d", "ia"),
 )
 
 

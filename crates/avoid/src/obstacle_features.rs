@@ -421,6 +421,133 @@ fn body_bounds(body: &ConvexBody) -> (Vector<3>, Vector<3>) {
     (lo, hi)
 }
 
+/// How close (m) the static guard lets an agent's surface come to a piece.
+pub const GUARD_MARGIN: f64 = 0.02;
+
+/// The static guard: `velocity` scaled down (never turned) so that the step
+/// `velocity·dt` keeps the agent at least `radius + GUARD_MARGIN` from every
+/// point of every piece in `statics` (box neighbours at rest,
+/// [`box_statics`]), whatever point of the boxes is the true one.
+///
+/// Per piece, with `m = inf‖[p]‖` and the directions of `[p]` inside the cone
+/// of half-angle `δ` about `n̄ = mid([p])/‖mid([p])‖` (every direction when
+/// `[p]` may hold 0 or `δ ≥ 90°`), a step `x` satisfies
+/// `‖x‖·cos(max(0, θ − δ)) ≤ m − R` (`θ` the angle of `x` from `n̄`), so for
+/// every `q` in the box and `t ∈ [0, 1]`, `‖q − t·x‖ ≥ ‖q‖ − t·x·q̂ ≥ R`: the
+/// step never brings the agent closer than `R` to the piece. A step that
+/// does not approach the cone at all (`θ − δ ≥ 90°`) is left as it is. The
+/// pieces cover every obstacle surface within reach, far beyond one step.
+/// When a piece cuts the step, the velocity less its component toward that
+/// piece (a slide along it), guarded alike, is flown instead if it makes
+/// more progress along the wanted velocity.
+///
+/// ```
+/// use iavoid::agent::{BoxNeighbor, Vector};
+/// use iavoid::obstacle_features::guard_statics;
+/// use iavoid_interval::{IVec, Interval};
+/// let i = |lo, hi| Interval::new(lo, hi).unwrap();
+/// // A wall piece 0.8 m ahead (±0.1 m): at 2 m/s for 0.25 s the agent would
+/// // come within 0.3 m of it; the step is cut to 0.8 − 0.1 − 0.52 = 0.18 m.
+/// let piece = BoxNeighbor::<2> {
+///     rel_position: IVec::<2>::new(i(0.7, 0.9), i(-0.05, 0.05)),
+///     rel_velocity: IVec::<2>::new(i(-2.0, -2.0), i(0.0, 0.0)),
+///     radius: Interval::point(0.0),
+/// };
+/// let v = guard_statics(Vector::<2>::new(2.0, 0.0), &[piece], 0.5, 0.25);
+/// assert!(v.x > 0.0 && v.x * 0.25 <= 0.18 + 1e-9 && v.y == 0.0);
+/// // Moving away is never cut.
+/// let back = guard_statics(Vector::<2>::new(-2.0, 0.0), &[piece], 0.5, 0.25);
+/// assert_eq!(back, Vector::<2>::new(-2.0, 0.0));
+/// ```
+pub fn guard_statics<const D: usize>(
+    velocity: Vector<D>,
+    statics: &[BoxNeighbor<D>],
+    radius: f64,
+    dt: f64,
+) -> Vector<D> {
+    let (scale, binding) = static_scale(velocity, statics, radius, dt);
+    let kept = velocity * scale;
+    let Some(axis) = binding.filter(|_| scale < 1.0) else {
+        return kept;
+    };
+    // Blocked: also try sliding along the binding piece (the velocity less
+    // its component toward it), guarded the same way; keep whichever makes
+    // more progress along the wanted velocity.
+    let slide = velocity - axis * velocity.dot(&axis).max(0.0);
+    let (s2, _) = static_scale(slide, statics, radius, dt);
+    let slid = slide * s2;
+    if slid.dot(&velocity) > kept.dot(&velocity) * (1.0 + 1e-12) {
+        slid
+    } else {
+        kept
+    }
+}
+
+/// The largest scale in [0, 1] of `velocity` that [`guard_statics`] allows,
+/// and the axis of the piece that binds it.
+fn static_scale<const D: usize>(
+    velocity: Vector<D>,
+    statics: &[BoxNeighbor<D>],
+    radius: f64,
+    dt: f64,
+) -> (f64, Option<Vector<D>>) {
+    let step = velocity * dt;
+    let len = step.norm();
+    if len.is_nan() || len <= 0.0 || statics.is_empty() {
+        return (1.0, None);
+    }
+    let dir = step / len;
+    let reach = radius + GUARD_MARGIN;
+    let mut scale = 1.0f64;
+    let mut binding = None;
+    for piece in statics {
+        let b = &piece.rel_position;
+        // inf‖[p]‖, rounded down.
+        let m_sq: f64 = b.iter().map(|x| x.mig() * x.mig()).sum();
+        let m = m_sq.sqrt() * (1.0 - 4.0 * f64::EPSILON);
+        let slack = m - reach;
+        let centre = b.map(|x| x.mid());
+        let cn = centre.norm();
+        let holds_zero = b.iter().all(|x| x.contains(0.0));
+        let approach = if holds_zero || cn.is_nan() || cn <= 0.0 {
+            1.0
+        } else {
+            let axis = centre / cn;
+            let mut delta = 0.0f64;
+            for k in 0..(1usize << D) {
+                let corner = Vector::<D>::from_fn(|a, _| {
+                    if k >> a & 1 == 0 {
+                        b[a].inf()
+                    } else {
+                        b[a].sup()
+                    }
+                });
+                let c = corner.norm();
+                if c > 0.0 {
+                    delta = delta.max((corner.dot(&axis) / c).clamp(-1.0, 1.0).acos());
+                }
+            }
+            // A little wider than computed: the cone must hold every direction.
+            let delta = delta + 1e-9;
+            if delta >= std::f64::consts::FRAC_PI_2 {
+                1.0
+            } else {
+                let theta = dir.dot(&axis).clamp(-1.0, 1.0).acos();
+                (theta - delta).max(0.0).cos()
+            }
+        };
+        if approach <= 1e-12 {
+            continue;
+        }
+        let allowed = slack.max(0.0) / approach;
+        if allowed < len * scale {
+            scale = (allowed / len).max(0.0);
+            binding = (cn > 0.0).then(|| centre / cn);
+        }
+    }
+    (scale, binding)
+}
+
 /// The half-diagonal of a position box (0 for a point).
 pub fn spread<const D: usize>(position: &IVec<D>) -> f64 {
     position

@@ -4,7 +4,9 @@
 use crate::agent::{BoxAgent, BoxNeighbor, Decision, PointAgent, PointNeighbor};
 use crate::ia::{self, IaScratch};
 use crate::method::Solver;
-use crate::obstacle_features::{point_statics, FeatureScratch};
+use crate::obstacle_features::{
+    box_statics, guard_statics, point_statics, FeatureScratch, Surface,
+};
 use crate::orca::{self, Obstacles, OrcaScratch};
 use crate::vo::{self, VoScratch};
 use crate::vs::{self, VsScratch};
@@ -74,7 +76,7 @@ impl Dispatch<2> for Dim {
                 let d = vs::vs_among(agent, &s.points, statics, p, &mut s.vs);
                 vo::clear_of_obstacles2(agent, d, obstacles, p.core.dt, &mut s.vo)
             }
-            Solver::Ia(p) => ia_on_points(agent, p, s),
+            Solver::Ia(p) => ia_on_points(agent, obstacles, p, s),
         }
     }
 
@@ -109,23 +111,29 @@ impl Dispatch<3> for Dim {
                 let d = vs::vs_among(agent, &s.points, statics, p, &mut s.vs);
                 vo::clear_of_obstacles3(agent, d, obstacles.bodies(), p.core.dt, &mut s.vo)
             }
-            Solver::Ia(p) => ia_on_points(agent, p, s),
+            Solver::Ia(p) => ia_on_points(agent, obstacles, p, s),
         }
     }
 }
 
-/// IA from exact state: degenerate boxes around the point estimates.
+/// IA from exact state: degenerate boxes around the point estimates (the
+/// obstacles' pieces as boxes around an exact position).
 fn ia_on_points<const D: usize>(
     agent: &PointAgent<D>,
+    obstacles: &Obstacles,
     p: &ia::IaParams,
     s: &mut Scratch<D>,
-) -> Decision<D> {
+) -> Decision<D>
+where
+    Obstacles: Surface<D>,
+{
     s.boxes.clear();
     s.boxes.extend(s.points.iter().map(|n| BoxNeighbor {
         rel_position: n.rel_position.map(Interval::point),
         rel_velocity: n.rel_velocity.map(Interval::point),
         radius: Interval::point(n.radius),
     }));
+    let agent_position = agent.position;
     let agent = BoxAgent {
         velocity: agent.velocity.map(Interval::point),
         pref_velocity: agent.pref_velocity,
@@ -133,5 +141,11 @@ fn ia_on_points<const D: usize>(
         max_speed: agent.max_speed,
         heading: None,
     };
-    ia::ia(&agent, &s.boxes, p, &mut s.ia)
+    let position = agent_position.map(Interval::point);
+    let statics = box_statics(obstacles, &agent, &position, &mut s.features);
+    let d = ia::ia_among(&agent, &s.boxes, statics, p, &mut s.ia);
+    Decision {
+        velocity: guard_statics(d.velocity, statics, agent.radius, p.dt),
+        ..d
+    }
 }

@@ -10,6 +10,7 @@ use crate::agent::{BoxAgent, BoxNeighbor, Decision, PointAgent};
 use crate::error::InvalidArgument;
 use crate::ia::{self, Explanation};
 use crate::method::Solver;
+use crate::obstacle_features::{box_statics, guard_statics, Surface};
 use crate::orca::Obstacles;
 use rayon::prelude::*;
 
@@ -105,10 +106,18 @@ fn observed<const D: usize>(
 ) -> Decision<D>
 where
     Dim: Dispatch<D>,
+    Obstacles: Surface<D>,
 {
     if let Solver::Ia(p) = solver {
         gather::<D>(obs, i, true, s);
-        return ia::ia(&box_agent::<D>(obs, i), &s.boxes, p, &mut s.ia);
+        let agent = box_agent::<D>(obs, i);
+        let position = obs.position_box::<D>(i);
+        let statics = box_statics(obstacles, &agent, &position, &mut s.features);
+        let d = ia::ia_among(&agent, &s.boxes, statics, p, &mut s.ia);
+        return Decision {
+            velocity: guard_statics(d.velocity, statics, agent.radius, p.dt),
+            ..d
+        };
     }
     gather::<D>(obs, i, false, s);
     let agent = PointAgent {

@@ -27,21 +27,13 @@ pub(super) fn check_dims(dims: Dims) -> Result<(), InvalidArgument> {
     Ok(())
 }
 
-/// Polygons belong to 2D batches, convex bodies to 3D ones, and only ORCA,
-/// the VO family and VS avoid static obstacles so far (IA refuses them
-/// rather than ignore them).
+/// Polygons belong to 2D batches, convex bodies to 3D ones (every method
+/// avoids them).
 pub(crate) fn obstacles_fit(
-    solver: &Solver,
+    _solver: &Solver,
     obstacles: &Obstacles,
     dim: usize,
 ) -> Result<(), InvalidArgument> {
-    if !obstacles.is_empty() && !matches!(solver, Solver::Orca(_) | Solver::Vo(_) | Solver::Vs(_)) {
-        return Err(InvalidArgument::new(
-            "obstacles",
-            "only ORCA, VO, RVO, HRVO and VS avoid static obstacles so far; this method \
-             would ignore them",
-        ));
-    }
     if obstacles.has_polygons() && dim != 2 {
         return Err(InvalidArgument::new(
             "obstacles",

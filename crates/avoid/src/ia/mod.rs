@@ -88,6 +88,7 @@
 
 pub(crate) mod geom;
 pub mod guard;
+mod obstacles;
 pub(crate) mod options;
 mod select;
 mod threat;
@@ -95,6 +96,7 @@ mod threat;
 use crate::agent::{BoxAgent, BoxNeighbor, Decision, Vector};
 use geom::actuate;
 use iavoid_interval::{from_point, intersection, is_empty, normalize, IVec, Interval};
+pub use obstacles::ia_among;
 pub use options::{Disjoint, IaParams, Region, Selection, Share, Side};
 use threat::{empty_box, neighbor_work, norms, Norms};
 
@@ -164,7 +166,7 @@ pub fn ia<const D: usize>(
     params: &IaParams,
     scratch: &mut IaScratch,
 ) -> Decision<D> {
-    solve(agent, neighbors, params, scratch, None).0
+    solve(agent, neighbors, &[], params, scratch, None).0
 }
 
 /// IA decision for one agent, with its working (the same computation as
@@ -200,7 +202,7 @@ pub fn ia_explain<const D: usize>(
 ) -> (Decision<D>, Explanation<D>) {
     let mut rows = Vec::with_capacity(neighbors.len());
     let (d, final_region, feasible_region) =
-        solve(agent, neighbors, params, scratch, Some(&mut rows));
+        solve(agent, neighbors, &[], params, scratch, Some(&mut rows));
     let e = Explanation {
         neighbors: rows,
         final_region,
@@ -222,9 +224,12 @@ fn order_key(held: bool, proximity: f64, index: u32) -> u128 {
 }
 
 /// Algorithm 2. Returns the decision, `[U*]` and the feasible box.
+/// `statics` (static obstacles' pieces, [`ia_among`]) come after the
+/// neighbours and take the whole correction; `rows` explain the neighbours.
 fn solve<const D: usize>(
     agent: &BoxAgent<D>,
     neighbors: &[BoxNeighbor<D>],
+    statics: &[BoxNeighbor<D>],
     params: &IaParams,
     scratch: &mut IaScratch,
     mut rows: Option<&mut Vec<NeighborExplanation<D>>>,
@@ -243,10 +248,14 @@ fn solve<const D: usize>(
     scratch.norms.extend(
         neighbors
             .iter()
+            .chain(statics)
             .map(|nb| norms(&nb.rel_position, &nb.rel_velocity)),
     );
-    for (k, (nb, &pair)) in neighbors.iter().zip(&scratch.norms).enumerate() {
-        let w = neighbor_work(agent, nb, pair, params, side, &ctx, record);
+    let fixed = obstacles::static_params(params, statics);
+    let all = neighbors.iter().chain(statics);
+    for (k, (nb, &pair)) in all.zip(&scratch.norms).enumerate() {
+        let p = if k < neighbors.len() { params } else { &*fixed };
+        let w = neighbor_work(agent, nb, pair, p, side, &ctx, record);
         if w.threat {
             let slot = scratch.order.len() as u32;
             scratch
@@ -257,7 +266,7 @@ fn solve<const D: usize>(
                 scratch.shifts.extend(w.shift.iter().copied());
             }
         }
-        if let Some(rows) = rows.as_deref_mut() {
+        if let (Some(rows), true) = (rows.as_deref_mut(), k < neighbors.len()) {
             rows.push(NeighborExplanation {
                 tau: w.tau,
                 miss: w.miss,
@@ -295,8 +304,7 @@ fn solve<const D: usize>(
                 star = Some(IVec::<D>::from_fn(|k, _| s[k] + scratch.shifts[at + k]));
             }
         }
-        if let Some(rows) = rows.as_deref_mut() {
-            let row = &mut rows[index as usize];
+        if let Some(row) = rows.as_deref_mut().and_then(|r| r.get_mut(index as usize)) {
             row.priority = Some(rank as u32);
             row.skipped = !take;
         }
