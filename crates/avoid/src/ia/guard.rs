@@ -245,6 +245,18 @@ fn flown<const D: usize>(motion: &Motion<D>, want: &Vector<D>) -> Vector<D> {
     direction(yaw, pitch + (want_pitch - pitch).clamp(-m, m))
 }
 
+/// The 24 fixed 2D directions, every 15°, computed once (the same values
+/// `direction` gives).
+fn circle() -> &'static [(f64, f64); 24] {
+    static CIRCLE: std::sync::OnceLock<[(f64, f64); 24]> = std::sync::OnceLock::new();
+    CIRCLE.get_or_init(|| {
+        std::array::from_fn(|k| {
+            let h = direction::<2>(k as f64 * std::f64::consts::PI / 12.0, 0.0);
+            (h[0], h[1])
+        })
+    })
+}
+
 /// Visit the candidate directions, each with whether it is flown as
 /// commanded: the fan reachable this step (without a turn limit, nothing:
 /// every direction is flown), then a fixed set around the circle or sphere.
@@ -269,9 +281,11 @@ fn candidates<const D: usize>(motion: &Motion<D>, mut visit: impl FnMut(Vector<D
     }
     let free = motion.heading.is_none();
     if D == 2 {
-        for k in 0..24 {
-            let a = k as f64 * std::f64::consts::PI / 12.0;
-            visit(direction(a, 0.0), free);
+        for &(x, y) in circle() {
+            let mut v = Vector::<D>::zeros();
+            v[0] = x;
+            v[1] = y;
+            visit(v, free);
         }
     } else {
         for x in -1i32..=1 {
