@@ -249,7 +249,8 @@ fn read_obs(r: &mut Bytes<'_>, dims: Dims, limit: f64, with_position: bool) -> O
         neighbor_radius: pairs(r, bnk, limit, true),
         mask: (0..bnk).map(|_| r.below(4) != 0).collect(),
         position: with_position.then(|| values(r, bn * d, limit)),
-        heading: None,
+        // Any finite direction: the IA guard's turn-limited fan.
+        heading: r.flag().then(|| values(r, bn * d, limit)),
         radius: radii(r, bn, limit),
         max_speed: (0..bn).map(|_| r.non_negative(limit)).collect(),
     }
@@ -277,7 +278,7 @@ fn reversed(o: &Obs) -> Obs {
         neighbor_radius: rev(&o.neighbor_radius, 2 * k),
         mask,
         position: o.position.as_ref().map(|p| rev(p, d)),
-        heading: None,
+        heading: o.heading.as_ref().map(|h| rev(h, d)),
         radius: rev(&o.radius, 1),
         max_speed: rev(&o.max_speed, 1),
     }
