@@ -87,7 +87,7 @@ def check_params(
     >>> square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
     >>> check_params("orca", 2, obstacles=[square])
     >>> try:
-    ...     check_params("ia", 2, obstacles=[square])
+    ...     check_params("orca", 3, obstacles=[square])  # a polygon in 3D
     ... except ValueError as e:
     ...     print(e.argument)
     obstacles
