@@ -579,6 +579,9 @@ class Simulation:
         self._radius, self._vmax, self._vpref, self._reach = radius, vmax, vpref, reach
         self._noise, self._state, self._acc, self._memory = noise, state, acc, memory
         self._contacts, self._obstacle_args = contacts, obstacle_args
+        # Of the native methods only IA reads the heading (its guard's turn fan);
+        # a custom solver gets it as part of the observation.
+        self._pass_heading = not isinstance(method, str) or method_name == "ia"
         #: Sensed obstacles: the range/bearing deviates of each run (representative).
         self._obstacle_noise = (
             _obstacle_sensing.ObstacleNoise(gens, n, dim)
@@ -756,8 +759,11 @@ class Simulation:
                     "rel_velocity": ob.rel_velocity,
                     "neighbor_radius": ob.neighbor_radius,
                     "mask": ob.mask,
-                    "heading": _agents.direction_of(sub.yaw[:, part], sub.pitch[:, part], sc.dim),
                 }
+                if self._pass_heading:
+                    obs["heading"] = _agents.direction_of(
+                        sub.yaw[:, part], sub.pitch[:, part], sc.dim
+                    )
                 if self._obstacle_args:
                     obs["position"] = self._sensed_position(
                         sub.position[:, part], ob.position_estimate, zo, part
@@ -898,8 +904,9 @@ class Simulation:
                 "rel_velocity": ob.rel_velocity[None],
                 "neighbor_radius": ob.neighbor_radius[None],
                 "mask": ob.mask[None],
-                "heading": _agents.direction_of(sub.yaw[w, g], sub.pitch[w, g], sc.dim)[None],
             }
+            if self._pass_heading:
+                obs["heading"] = _agents.direction_of(sub.yaw[w, g], sub.pitch[w, g], sc.dim)[None]
             if self._obstacle_args:
                 obs["position"] = self._sensed_position(
                     sub.position[w, g], ob.position_estimate, zo, (w, g)
