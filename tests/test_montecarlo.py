@@ -8,6 +8,7 @@ metrics a pure function of each run's seed), so they test the harness alone; the
 
 from __future__ import annotations
 
+import inspect
 import os
 import random
 import signal
@@ -264,6 +265,41 @@ def test_unknown_names_fail_before_any_work(tmp_path: Path) -> None:
         with pytest.raises(ValueError, match=msg):
             _mc(tmp_path / "x", runner=None, **kw)
     assert not (tmp_path / "x").exists()
+
+
+@needs_run
+def test_cells_are_checked_once_each_without_a_simulation(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The plan checks each cell's arguments once, through ``check_run``: no
+    Simulation is built (no dry run), and a bad solver parameter still fails first."""
+    checked: list[tuple[str, str, str]] = []
+    real_check = iavoid.simulate.check_run
+
+    def check(scenario: str, method: str, sensing: str, **kw: Any) -> None:
+        checked.append((scenario, method, sensing))
+        real_check(scenario, method, sensing, **kw)
+
+    def no_simulation(*args: Any, **kwargs: Any) -> None:
+        raise AssertionError("a Simulation was built to check the arguments")
+
+    monkeypatch.setattr(iavoid.simulate, "check_run", check)
+    monkeypatch.setattr(iavoid.simulate, "Simulation", no_simulation)
+    cells = mc.cells_of("four_agent", "vo,orca", "ideal,representative")
+    plan = mc.plan(cells, 4, tmp_path / "ok", chunk_size=2)
+    assert len(plan.tasks) == 8
+    assert checked == [(c.scenario, c.method, c.sensing) for c in cells]
+    with pytest.raises(iavoid.InvalidArgumentError, match="horizon"):
+        mc.plan(cells, 4, tmp_path / "bad", options={"params": {"horizon": 1.0}})
+    assert len(checked) == 5  # the first cell fails, nothing else is checked
+    assert not (tmp_path / "bad").exists()
+
+
+def test_check_run_takes_run_s_arguments() -> None:
+    """``check_run`` checks exactly what ``run`` accepts (same names, defaults, kinds)."""
+    run = inspect.signature(iavoid.simulate.run)
+    check = inspect.signature(iavoid.simulate.check_run)
+    assert list(check.parameters.values()) == list(run.parameters.values())
 
 
 def test_dask_missing_gives_a_clear_error(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

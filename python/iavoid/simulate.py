@@ -57,9 +57,6 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 BoolArray = NDArray[np.bool_]
 
-#: The avoidance methods of ``iavoid.avoid`` (the Rust core's list).
-METHODS = _solvers.METHODS
-
 #: A solver: ``f(obs, *, radius, max_speed, dt, **params) -> (velocities, info)`` where
 #: ``obs`` maps the observation-API field names to arrays.  Strings name native methods.
 Solver = Callable[..., Tuple[Any, Mapping[str, Any]]]
@@ -337,6 +334,141 @@ def _resolve_sensing(
     return sensing, scenario.sensor(sensing)
 
 
+@dataclass
+class _Setup:
+    """A run's arguments resolved and checked: what :class:`Simulation` starts from."""
+
+    sc: Scenario
+    sensing_name: str
+    model: SensorModel
+    gens: List[np.random.Generator]
+    seeds: IntArray
+    limit: int
+    k: int
+    ignore_idle: bool
+    method_name: str
+    solver: Solver
+    solver_params: Dict[str, Any]
+    obstacle_args: Dict[str, Any]
+
+
+def _setup(
+    scenario: Union[str, Scenario],
+    method: Union[str, Solver],
+    sensing: Union[str, SensorModel],
+    seed: Union[int, Sequence[int]],
+    runs: Optional[int],
+    params: Union[None, str, Mapping[str, Any]],
+    guidance: Optional[str],
+    *,
+    steps: Optional[int],
+    record: bool,
+    ignore_idle: Optional[bool],
+    turn_rate: Optional[float],
+    scenario_params: Optional[Mapping[str, Any]],
+    deadlock_time: float,
+) -> _Setup:
+    """The one place a run's arguments are checked (solver parameters through
+    :func:`iavoid.solvers.check_params`): a bad one raises here, before any state is
+    built; :class:`Simulation` and :func:`check_run` both call it once."""
+    is_ia = method == "ia" or getattr(method, "__name__", None) == "ia"
+    hidden = True
+    if isinstance(params, str) and not is_ia:
+        raise ValueError(f"params: preset {params!r} is for method 'ia', got {method!r}")
+    if is_ia:
+        chosen = _presets.preset(params if isinstance(params, str) else "default")
+        base, guidance, hidden = chosen.resolve(guidance)
+        if params is not None and not isinstance(params, str):
+            base.update(params)
+        params = base
+    if ignore_idle is None:
+        ignore_idle = hidden
+    sc = get(scenario)
+    if turn_rate is not None:
+        sc = sc.with_params(turn_rate=turn_rate)
+    if scenario_params:
+        sc = sc.with_params(**dict(scenario_params))
+    if guidance is not None:
+        sc = sc.with_params(guidance=guidance)
+    sensing_name, model = _resolve_sensing(sc, sensing)
+    gens, seeds = _generators(seed, runs)
+    bsz, n, dim = len(gens), sc.n_agents, sc.dim
+    limit = sc.max_steps if steps is None else _integer("steps", steps)
+    if not deadlock_time > 0:
+        raise ValueError(f"deadlock_time must be > 0 (inf: never), got {deadlock_time!r}")
+    if limit < 0:
+        raise ValueError(f"steps must be >= 0, got {limit}")
+    # More neighbour slots than other agents are always empty (the native API
+    # clamps the same way); a huge max_neighbors must not size the arrays.
+    k = min(sc.max_neighbors, max(n - 1, 1))
+    per_run = n * (dim * 8 * 64 + k * (dim + 4) * 8 * 4)
+    if record:
+        per_run += (limit + 1) * n * (dim * 16 + 16)
+    _check_batch_memory(bsz, per_run)
+    if isinstance(method, str):
+        if method not in _solvers.METHODS:
+            raise ValueError(f"unknown method {method!r} (known: {', '.join(_solvers.METHODS)})")
+        method_name = method
+        solver = _native_solver(method)
+    else:
+        method_name = getattr(method, "__name__", "custom")
+        solver = method
+    solver_params: Dict[str, Any] = dict(sc.solver_params.get(method_name, {}))
+    if params and not isinstance(params, str):
+        solver_params.update(params)
+    obstacle_args = _contacts.solver_arguments(sc.obstacles)
+    if method_name == "ia" and isinstance(method, str):
+        # IA's guard flies only what the agent's turn limit reaches.
+        solver_params.setdefault("turn_rate", sc.turn_rate)
+    if isinstance(method, str):
+        # Bad solver parameters or obstacles (or a method that does not avoid
+        # them) fail now, before any work, with the solver call's error.
+        obstacles = obstacle_args.get("obstacles")
+        _solvers.check_params(method_name, dim, solver_params, dt=sc.dt, obstacles=obstacles)
+    return _Setup(
+        sc, sensing_name, model, gens, seeds, limit, k, ignore_idle,
+        method_name, solver, solver_params, obstacle_args,
+    )  # fmt: skip
+
+
+def check_run(
+    scenario: Union[str, Scenario],
+    method: Union[str, Solver],
+    sensing: Union[str, SensorModel] = "representative",
+    seed: Union[int, Sequence[int]] = 0,
+    runs: Optional[int] = None,
+    steps: Optional[int] = None,
+    record: bool = True,
+    *,
+    perturb: bool = True,
+    ignore_idle: Optional[bool] = None,
+    turn_rate: Optional[float] = None,
+    scenario_params: Optional[Mapping[str, Any]] = None,
+    code_position_lag: bool = False,
+    params: Union[None, str, Mapping[str, Any]] = None,
+    guidance: Optional[str] = None,
+    deadlock_time: float = 20.0,
+    stop_when_stuck: bool = False,
+) -> None:
+    """Raise what :func:`run` with these arguments would raise for a bad one, without
+    simulating: no initial state drawn, no solver called (``iavoid.montecarlo`` checks
+    every cell of an experiment with it before any chunk runs).
+
+    >>> check_run("four_agent", "orca", "ideal", params={"time_horizon": 5.0})
+    >>> try:
+    ...     check_run("four_agent", "orca", params={"horizon": 5.0})
+    ... except ValueError as e:
+    ...     print(e.argument)
+    horizon
+    """
+    del perturb, code_position_lag, stop_when_stuck  # flags run takes as they are
+    _setup(
+        scenario, method, sensing, seed, runs, params, guidance,
+        steps=steps, record=record, ignore_idle=ignore_idle, turn_rate=turn_rate,
+        scenario_params=scenario_params, deadlock_time=deadlock_time,
+    )  # fmt: skip
+
+
 def run(
     scenario: Union[str, Scenario],
     method: Union[str, Solver],
@@ -469,60 +601,15 @@ class Simulation:
         deadlock_time: float = 20.0,
         stop_when_stuck: bool = False,
     ) -> None:
-        is_ia = method == "ia" or getattr(method, "__name__", None) == "ia"
-        hidden = True
-        if isinstance(params, str) and not is_ia:
-            raise ValueError(f"params: preset {params!r} is for method 'ia', got {method!r}")
-        if is_ia:
-            chosen = _presets.preset(params if isinstance(params, str) else "default")
-            base, guidance, hidden = chosen.resolve(guidance)
-            if params is not None and not isinstance(params, str):
-                base.update(params)
-            params = base
-        if ignore_idle is None:
-            ignore_idle = hidden
-        sc = get(scenario)
-        if turn_rate is not None:
-            sc = sc.with_params(turn_rate=turn_rate)
-        if scenario_params:
-            sc = sc.with_params(**dict(scenario_params))
-        if guidance is not None:
-            sc = sc.with_params(guidance=guidance)
-        sensing_name, model = _resolve_sensing(sc, sensing)
-        gens, seeds = _generators(seed, runs)
+        s = _setup(
+            scenario, method, sensing, seed, runs, params, guidance,
+            steps=steps, record=record, ignore_idle=ignore_idle, turn_rate=turn_rate,
+            scenario_params=scenario_params, deadlock_time=deadlock_time,
+        )  # fmt: skip
+        sc, sensing_name, model, gens, seeds = s.sc, s.sensing_name, s.model, s.gens, s.seeds
+        limit, k, ignore_idle, obstacle_args = s.limit, s.k, s.ignore_idle, s.obstacle_args
+        method_name, solver, solver_params = s.method_name, s.solver, s.solver_params
         bsz, n, dim = len(gens), sc.n_agents, sc.dim
-        limit = sc.max_steps if steps is None else _integer("steps", steps)
-        if not deadlock_time > 0:
-            raise ValueError(f"deadlock_time must be > 0 (inf: never), got {deadlock_time!r}")
-        if limit < 0:
-            raise ValueError(f"steps must be >= 0, got {limit}")
-        # More neighbour slots than other agents are always empty (the native API
-        # clamps the same way); a huge max_neighbors must not size the arrays.
-        k = min(sc.max_neighbors, max(n - 1, 1))
-        per_run = n * (dim * 8 * 64 + k * (dim + 4) * 8 * 4)
-        if record:
-            per_run += (limit + 1) * n * (dim * 16 + 16)
-        _check_batch_memory(bsz, per_run)
-        if isinstance(method, str):
-            if method not in METHODS:
-                raise ValueError(f"unknown method {method!r} (known: {', '.join(METHODS)})")
-            method_name = method
-            solver = _native_solver(method)
-        else:
-            method_name = getattr(method, "__name__", "custom")
-            solver = method
-        solver_params: Dict[str, Any] = dict(sc.solver_params.get(method_name, {}))
-        if params and not isinstance(params, str):
-            solver_params.update(params)
-        obstacle_args = _contacts.solver_arguments(sc.obstacles)
-        if method_name == "ia" and isinstance(method, str):
-            # IA's guard flies only what the agent's turn limit reaches.
-            solver_params.setdefault("turn_rate", sc.turn_rate)
-        if isinstance(method, str):
-            # Bad solver parameters or obstacles (or a method that does not avoid
-            # them) fail now, before any work, with the solver call's error.
-            obstacles = obstacle_args.get("obstacles")
-            _solvers.check_params(method_name, dim, solver_params, dt=sc.dt, obstacles=obstacles)
 
         # Initial conditions (perturbation drawn first from each run's generator).
         w = sc.waypoints.shape[1]

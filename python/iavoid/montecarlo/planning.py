@@ -38,7 +38,6 @@ import numpy as np
 
 from iavoid import scenarios as _scenarios
 from iavoid import simulate as _simulate
-from iavoid import solvers as _solvers
 from iavoid._native import __version__ as _VERSION
 from iavoid.montecarlo import chunk_store as _store
 
@@ -377,11 +376,11 @@ def cells_of(
     ]
 
 
-def _check_cells(cells: Sequence[Cell], options: Mapping[str, Any]) -> None:
-    """Unknown methods, scenarios or sensing conditions of ``iavoid.run``, unknown or
-    invalid options and solver parameters fail here, before any work is done: each cell
-    is run once with ``steps=0`` (``iavoid.run`` validates every argument, solver
-    parameters through :func:`iavoid.solvers.check_params`, and simulates nothing)."""
+def _check_cells(cells: Sequence[Cell], steps: Optional[int], options: Mapping[str, Any]) -> None:
+    """Unknown methods, scenarios or sensing conditions, unknown or invalid options and
+    solver parameters fail here, before any work is done: each cell's arguments go
+    through :func:`iavoid.simulate.check_run`, which checks what ``iavoid.run`` would
+    and simulates nothing."""
     accepted = set(inspect.signature(_simulate.run).parameters)
     fixed = {"scenario", "method", "sensing", "seed", "runs", "steps", "record"}
     for key in options:
@@ -389,12 +388,8 @@ def _check_cells(cells: Sequence[Cell], options: Mapping[str, Any]) -> None:
             known = ", ".join(sorted(accepted - fixed))
             raise ValueError(f"options: unknown option {key!r} (known: {known})")
     for cell in cells:
-        if cell.method not in _solvers.METHODS:
-            known = ", ".join(_solvers.METHODS)
-            raise ValueError(f"unknown method {cell.method!r} (known: {known})")
-        _scenarios.get(cell.scenario).sensor(cell.sensing)
-        _simulate.run(
-            cell.scenario, cell.method, cell.sensing, seed=[0], steps=0, record=False, **options
+        _simulate.check_run(
+            cell.scenario, cell.method, cell.sensing, steps=steps, record=False, **options
         )
 
 
@@ -433,7 +428,7 @@ def plan(
     version = package_version()
     fingerprints = {c.scenario: scenario_fingerprint(c.scenario) for c in cells}
     if runner is None:
-        _check_cells(cells, opts)
+        _check_cells(cells, steps, opts)
     out_path = Path(out)
     chunks = out_path / "chunks" if chunk_dir is None else Path(chunk_dir)
     hashes: Dict[Cell, str] = {
