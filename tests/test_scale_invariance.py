@@ -70,6 +70,7 @@ def _at_a_wall(scale: float, method: str) -> tuple[float, np.ndarray]:
         dt=0.25,
         obstacles=[wall],
     )
+    _orca_horizons(method, kw)
     first = None
     closest = np.inf
     for _ in range(30):
@@ -83,13 +84,68 @@ def _at_a_wall(scale: float, method: str) -> tuple[float, np.ndarray]:
     return closest, first
 
 
-@pytest.mark.parametrize("method", ["vo", "rvo", "hrvo"])
-@pytest.mark.parametrize("scale", [1e-150, 1e-9, 1e9, 1e60])
+OBSTACLE_SCALES = [1e-150, 1e-9, 1e9, 1e60, 1e150]
+
+
+def _orca_horizons(method: str, kw: dict[str, Any]) -> dict[str, Any]:
+    if method == "orca":
+        kw["time_horizon"] = 2.0
+    return kw
+
+
+@pytest.mark.parametrize("method", list(METHODS))
+@pytest.mark.parametrize("scale", OBSTACLE_SCALES)
 def test_a_scaled_world_with_a_wall_avoids_as_at_unit_scale(method: str, scale: float) -> None:
-    # The obstacles' cones are built in metres and only their apexes change units.
-    # (Beyond ~1e77 m the obstacle tree's query squares an area and overflows, for
-    # ORCA too: a limit of the obstacle code, not of the VO family's units.)
+    # The obstacles' cones are built in metres and only their apexes change units;
+    # ORCA's obstacle lines are built in the agent's units. (Before, the tree query
+    # squared an area: beyond ~1e77 m it overflowed and the wall was not seen.)
     ref_close, ref_first = _at_a_wall(1.0, method)
     close, first = _at_a_wall(scale, method)
     np.testing.assert_allclose(first, ref_first, rtol=1e-9, atol=1e-12)
     assert close >= 0.99 * ref_close and ref_close > 0.9, (close, ref_close)
+
+
+def _square(x: float, y: float) -> np.ndarray:
+    return np.array([[x, y], [x + 1.0, y], [x + 1.0, y + 1.0], [x, y + 1.0]])
+
+
+def _among_blocks(scale: float, method: str, obstacles: bool = True) -> np.ndarray:
+    """Three agents crossing a 3 x 3 field of unit blocks above a floor, 40 steps:
+    their positions / scale after each step."""
+    pos = np.array([[-6.0, -5.5], [-6.0, 5.0], [5.0, -6.0]]) * scale
+    goal = np.array([[6.0, 5.5], [6.0, -5.0], [-5.0, 6.0]]) * scale
+    blocks = [_square(x, y) for x in (-3.5, -0.5, 2.5) for y in (-3.5, -0.5, 2.5)]
+    blocks.append(np.array([[-8.0, -8.0], [8.0, -8.0]]))
+    kw = _orca_horizons(
+        method,
+        dict(
+            radius=0.4 * scale,
+            max_speed=1.5 * scale,
+            neighbor_dist=6.0 * scale,
+            max_neighbors=2,
+            dt=0.25,
+            obstacles=[b * scale for b in blocks] if obstacles else None,
+        ),
+    )
+    vel = np.zeros_like(pos)
+    path = []
+    for _ in range(40):
+        to_goal = (goal - pos) / scale
+        dist = np.linalg.norm(to_goal, axis=1, keepdims=True)
+        pref = np.where(dist > 0.1, to_goal / np.maximum(dist, 0.1) * 1.5, 0.0) * scale
+        vel = METHODS[method](pos, vel, pref, **kw)
+        pos = pos + vel * 0.25
+        path.append(pos / scale)
+    return np.array(path)
+
+
+@pytest.mark.parametrize("method", list(METHODS))
+@pytest.mark.parametrize("scale", OBSTACLE_SCALES)
+def test_a_scaled_field_of_blocks_is_crossed_as_at_unit_scale(method: str, scale: float) -> None:
+    # Many polygons: the obstacle tree's build tolerance (RVO2's 1e-5 m², an area)
+    # is relative to the map's extent far from metre scale; with the fixed value
+    # every edge of the map scaled by 1e-9 was "on both sides" of every other and
+    # the tree lost edges (paths 0.8 to 4.7 m off, in units of the scale).
+    ref = _among_blocks(1.0, method)
+    assert np.abs(ref - _among_blocks(1.0, method, obstacles=False)).max() > 0.5
+    np.testing.assert_allclose(_among_blocks(scale, method), ref, rtol=0, atol=1e-9)

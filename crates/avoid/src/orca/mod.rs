@@ -282,12 +282,77 @@ fn finish<const D: usize>(
     Some(v)
 }
 
-/// Fill `scratch.lines` with `agent`'s half-planes, obstacle lines first
-/// (their count is returned), then one per neighbour in the given order;
-/// `scratch.edges` keeps the obstacle edges in range.
+/// The units one 2D agent's ORCA problem is solved in: lengths in a power
+/// of two of its radius, speeds of its speed limit, when these are more than
+/// 2^8 from 1 m and 1 m/s (as the VO family's): the linear programs' fixed
+/// tolerances (`EMPTY_TOL`, RVO2's `RVO_EPSILON` in the obstacles' covered
+/// test) are then relative to the problem's scale. The change of units is
+/// exact; ordinary problems keep units of 1 and their results bit for bit.
+#[derive(Clone, Copy)]
+struct Units {
+    /// Metres per unit of length.
+    length: f64,
+    /// Metres per second per unit of speed.
+    speed: f64,
+    /// `1 / length` and `1 / speed` (exact: powers of two).
+    inv_length: f64,
+    inv_speed: f64,
+}
+
+impl Units {
+    fn of(agent: &PointAgent<2>) -> Units {
+        let (mut length, mut speed) = (
+            crate::vo::unit(agent.radius),
+            crate::vo::unit(agent.max_speed),
+        );
+        // A time unit (length / speed) outside the normal range would make
+        // the horizons 0 or infinite: stay in metres then.
+        let time = length / speed;
+        if !(time.is_normal() && (1.0 / time).is_normal()) {
+            (length, speed) = (1.0, 1.0);
+        }
+        Units {
+            length,
+            speed,
+            inv_length: 1.0 / length,
+            inv_speed: 1.0 / speed,
+        }
+    }
+
+    fn agent(&self, a: &PointAgent<2>) -> PointAgent<2> {
+        let (l, v) = (self.inv_length, self.inv_speed);
+        PointAgent {
+            position: a.position * l,
+            velocity: a.velocity * v,
+            pref_velocity: a.pref_velocity * v,
+            radius: a.radius * l,
+            max_speed: a.max_speed * v,
+        }
+    }
+
+    fn neighbor(&self, nb: &PointNeighbor<2>) -> PointNeighbor<2> {
+        PointNeighbor {
+            rel_position: nb.rel_position * self.inv_length,
+            rel_velocity: nb.rel_velocity * self.inv_speed,
+            radius: nb.radius * self.inv_length,
+        }
+    }
+
+    /// 1 / `seconds`, in units of speed / length.
+    fn inv_time(&self, seconds: f64) -> f64 {
+        1.0 / seconds * (self.length / self.speed)
+    }
+}
+
+/// Fill `scratch.lines` with `agent`'s half-planes in the units `u`
+/// (`metres` is the agent in metres, `agent` in `u`), obstacle lines first
+/// (their count is returned), then one per neighbour (given in metres) in
+/// the given order; `scratch.edges` keeps the obstacle edges in range.
 #[inline(always)]
 fn build_lines(
+    metres: &PointAgent<2>,
     agent: &PointAgent<2>,
+    u: Units,
     neighbors: impl Iterator<Item = PointNeighbor<2>>,
     obstacles: &Obstacles,
     params: &OrcaParams,
@@ -297,19 +362,26 @@ fn build_lines(
     lines.clear();
     scratch.edges.clear();
     if !obstacles.is_empty() {
-        let range = params.time_horizon_obst * speed_limit(agent.max_speed) + agent.radius;
+        let range = params.time_horizon_obst * speed_limit(metres.max_speed) + metres.radius;
         obstacles.nearby_edges(
-            agent.position,
+            metres.position,
             range * range,
             &mut scratch.edges,
             &mut scratch.stack,
         );
-        obstacles.push_lines(agent, 1.0 / params.time_horizon_obst, &scratch.edges, lines);
+        obstacles.push_lines(
+            agent,
+            metres.position,
+            u.inv_length,
+            u.inv_time(params.time_horizon_obst),
+            &scratch.edges,
+            lines,
+        );
     }
     let n_hard = lines.len();
-    let inv_tau = 1.0 / params.time_horizon;
-    let inv_dt = 1.0 / params.dt;
-    lines.extend(neighbors.map(|nb| agent_line(agent, &nb, inv_tau, inv_dt)));
+    let inv_tau = u.inv_time(params.time_horizon);
+    let inv_dt = u.inv_time(params.dt);
+    lines.extend(neighbors.map(|nb| agent_line(agent, &u.neighbor(&nb), inv_tau, inv_dt)));
     n_hard
 }
 
@@ -354,13 +426,20 @@ pub fn orca2_constraints(
     params: &OrcaParams,
 ) -> Constraints2 {
     let mut scratch = OrcaScratch::new();
+    let u = Units::of(agent);
     let n_obstacle_lines = build_lines(
         agent,
+        &u.agent(agent),
+        u,
         neighbors.iter().copied(),
         obstacles,
         params,
         &mut scratch,
     );
+    // Back in metres per second (exact: a power of two).
+    for l in &mut scratch.lines {
+        l.point *= u.speed;
+    }
     Constraints2 {
         lines: scratch.lines,
         n_obstacle_lines,
@@ -421,8 +500,11 @@ pub(crate) fn orca2_from(
     params: &OrcaParams,
     scratch: &mut OrcaScratch,
 ) -> Decision<2> {
+    let metres = agent;
+    let u = Units::of(metres);
+    let agent = &u.agent(metres);
     let max_speed = speed_limit(agent.max_speed);
-    let n_hard = build_lines(agent, neighbors, obstacles, params, scratch);
+    let n_hard = build_lines(metres, agent, u, neighbors, obstacles, params, scratch);
     let lines = &mut scratch.lines;
 
     let mut v = V2::zeros();
@@ -446,7 +528,7 @@ pub(crate) fn orca2_from(
     let threats = lines.len() as u32;
     match finish(v, max_speed) {
         Some(velocity) => Decision {
-            velocity,
+            velocity: velocity * u.speed,
             threats,
             threats_skipped: skipped,
             region_empty,

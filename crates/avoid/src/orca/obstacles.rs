@@ -18,8 +18,14 @@ use crate::orca::lp2::{det, Line, V2};
 use crate::orca::obstacle3::Bodies;
 
 /// Tolerance on `left_of` (an area, m²) in the tree build and on the
-/// "already covered" test (RVO2's `RVO_EPSILON`).
+/// "already covered" test (RVO2's `RVO_EPSILON`). The build scales it with
+/// polygons far from metre size ([`area_tolerance`]); the covered test is
+/// done in the agent's own units (see `orca2`).
 const EPS: f64 = 1e-5;
+/// Polygon sets whose extent is within `2^EXTENT_LOW ..= 2^EXTENT_HIGH` m
+/// (4 mm to 17 000 km) keep RVO2's build tolerance [`EPS`] unchanged.
+const EXTENT_LOW: i32 = -8;
+const EXTENT_HIGH: i32 = 24;
 /// No node / no vertex.
 const NONE: u32 = u32::MAX;
 
@@ -122,6 +128,8 @@ pub struct Obstacles {
     nodes: Vec<Node>,
     root: u32,
     bodies: Bodies,
+    /// The build's tolerance on `left_of` ([`area_tolerance`]).
+    area_eps: f64,
 }
 
 impl Default for Obstacles {
@@ -134,6 +142,25 @@ impl Default for Obstacles {
 #[inline]
 fn left_of(a: V2, b: V2, c: V2) -> f64 {
     det(a - c, b - a)
+}
+
+/// RVO2's build tolerance [`EPS`] (m²) for polygons whose bounding box is
+/// `extent` across. Between `2^EXTENT_LOW` and `2^EXTENT_HIGH` m it is
+/// RVO2's 1e-5 m², unchanged; beyond, it is relative to the extent, as for
+/// a 16 m map (`EPS · (2^⌊log2 extent⌋ / 16)²`), so a polygon set scaled by
+/// a factor is split as at its own scale. (With a fixed 1e-5 m², every edge
+/// of a map scaled by 1e-9 is "on both sides" of every other.)
+fn area_tolerance(extent: f64) -> f64 {
+    if !(extent.is_finite() && extent > 0.0) {
+        return EPS;
+    }
+    let e = extent.log2().floor() as i32;
+    if (EXTENT_LOW..=EXTENT_HIGH).contains(&e) {
+        return EPS;
+    }
+    // 2^(2·(e − 4)) in two exact steps (each within the exponent range).
+    let half = f64::powi(2.0, e - 4);
+    EPS * half * half
 }
 
 /// `v / |v|`, or `fallback` when `v` is too short to normalise.
@@ -163,6 +190,7 @@ impl Obstacles {
             nodes: Vec::new(),
             root: NONE,
             bodies: Bodies::default(),
+            area_eps: EPS,
         }
     }
 
@@ -267,11 +295,18 @@ impl Obstacles {
         if vertices.len() >= (NONE as usize) / 4 {
             return Err(InvalidArgument::new("obstacles", "too many vertices"));
         }
+        let (mut lo, mut hi) = (V2::repeat(f64::INFINITY), V2::repeat(f64::NEG_INFINITY));
+        for v in &vertices {
+            lo = lo.inf(&v.point);
+            hi = hi.sup(&v.point);
+        }
+        let extent = (hi - lo).amax();
         Ok(Obstacles {
             vertices,
             nodes: Vec::new(),
             root: NONE,
             bodies: Bodies::default(),
+            area_eps: area_tolerance(extent),
         })
     }
 
@@ -320,8 +355,9 @@ impl Obstacles {
             let b = self.vertices[v.next as usize].point;
             let side1 = left_of(a, b, q1);
             let side2 = left_of(a, b, q2);
-            let inv_len = 1.0 / (b - a).norm_squared();
-            let clear = |s: f64| s * s * inv_len >= r_sq;
+            // Distances, not squared areas (s² overflows beyond ~1e77 m).
+            let len = (b - a).norm();
+            let clear = |s: f64| (s / len) * (s / len) >= r_sq;
             if side1 >= 0.0 && side2 >= 0.0 {
                 stack.push(node.left);
                 if !(clear(side1) && clear(side2)) {
@@ -339,10 +375,13 @@ impl Obstacles {
             } else {
                 let a_side = left_of(q1, q2, a);
                 let b_side = left_of(q1, q2, b);
-                let inv_len_q = 1.0 / (q2 - q1).norm_squared();
-                let apart = a_side * b_side >= 0.0
-                    && a_side * a_side * inv_len_q > r_sq
-                    && b_side * b_side * inv_len_q > r_sq;
+                let len_q = (q2 - q1).norm();
+                // Signs compared, not the product (which underflows to 0
+                // or overflows far from metre scale).
+                let same_side = a_side == 0.0 || b_side == 0.0 || (a_side > 0.0) == (b_side > 0.0);
+                let apart = same_side
+                    && (a_side / len_q) * (a_side / len_q) > r_sq
+                    && (b_side / len_q) * (b_side / len_q) > r_sq;
                 if !apart {
                     return false;
                 }
@@ -433,9 +472,10 @@ impl Obstacles {
         let a = self.vertices[i as usize].point;
         let b = self.vertices[self.vertices[i as usize].next as usize].point;
         let (s1, s2) = (left_of(a, b, p), left_of(a, b, q));
-        if s1 >= -EPS && s2 >= -EPS {
+        let eps = self.area_eps;
+        if s1 >= -eps && s2 >= -eps {
             (1, 0)
-        } else if s1 <= EPS && s2 <= EPS {
+        } else if s1 <= eps && s2 <= eps {
             (0, 1)
         } else {
             (1, 1)
@@ -595,9 +635,10 @@ impl Obstacles {
                 continue;
             }
             let (s1, s2) = self.sides(i, j);
-            if s1 >= -EPS && s2 >= -EPS {
+            let eps = self.area_eps;
+            if s1 >= -eps && s2 >= -eps {
                 left.push(j);
-            } else if s1 <= EPS && s2 <= EPS {
+            } else if s1 <= eps && s2 <= eps {
                 right.push(j);
             } else {
                 let end = self.segment(j).1;
@@ -688,8 +729,10 @@ impl Obstacles {
                 }
                 continue;
             }
-            let dist_sq_line = side * side / (b - a).norm_squared();
-            if dist_sq_line < range_sq {
+            // A distance squared, not an area squared (which overflows
+            // beyond ~1e77 m and underflows below ~1e-77 m).
+            let dist_line = side / (b - a).norm();
+            if dist_line * dist_line < range_sq {
                 if side < 0.0 {
                     self.insert_edge(node.vertex, position, range_sq, out);
                 }
@@ -728,15 +771,22 @@ impl Obstacles {
     /// Append the ORCA line of each edge in `edges` (from [`Self::nearby_edges`])
     /// to `lines`, skipping edges whose velocity obstacle the lines already
     /// cover (RVO2's obstacle half of `computeNewVelocity`).
+    ///
+    /// The lines are built in the agent's units: `agent` is given in them
+    /// (its position unused), `position` is its position in metres, and a
+    /// vertex relative to it is multiplied by `inv_length` (an exact power of
+    /// two; 1 at ordinary scale); `inv_tau` is 1/τ in those units.
     pub(crate) fn push_lines(
         &self,
         agent: &PointAgent<2>,
+        position: V2,
+        inv_length: f64,
         inv_tau: f64,
         edges: &[(f64, u32)],
         lines: &mut Vec<Line>,
     ) {
         for &(_, e) in edges {
-            if let Some(line) = self.edge_line(agent, inv_tau, e, lines) {
+            if let Some(line) = self.edge_line(agent, position, inv_length, inv_tau, e, lines) {
                 lines.push(line);
             }
         }
@@ -746,19 +796,21 @@ impl Obstacles {
     fn edge_line(
         &self,
         agent: &PointAgent<2>,
+        position: V2,
+        inv_length: f64,
         inv_tau: f64,
         e: u32,
         lines: &[Line],
     ) -> Option<Line> {
         let radius = agent.radius;
-        let position = agent.position;
         let velocity = agent.velocity;
+        let rel = |p: V2| (p - position) * inv_length;
         let mut left_id = e;
         let mut right_id = self.vertices[e as usize].next;
         let first = self.vertices[left_id as usize];
         let second = self.vertices[right_id as usize];
-        let rel_a = first.point - position;
-        let rel_b = second.point - position;
+        let rel_a = rel(first.point);
+        let rel_b = rel(second.point);
 
         // Covered: both end points' cut-off discs lie beyond an existing line.
         let covered = lines.iter().any(|l| {
@@ -773,6 +825,7 @@ impl Obstacles {
         let dist_sq_b = rel_b.norm_squared();
         let radius_sq = radius * radius;
         let edge = second.point - first.point;
+        let edge = edge * inv_length;
         let s = -rel_a.dot(&edge) / edge.norm_squared();
         let dist_sq_line = (-rel_a - s * edge).norm_squared();
         let perp = |v: V2| V2::new(-v.y, v.x);
@@ -852,8 +905,8 @@ impl Obstacles {
         }
 
         // Project the current velocity on the truncated obstacle.
-        let left_cutoff = inv_tau * (left_v.point - position);
-        let right_cutoff = inv_tau * (right_v.point - position);
+        let left_cutoff = inv_tau * rel(left_v.point);
+        let right_cutoff = inv_tau * rel(right_v.point);
         let cutoff_vec = right_cutoff - left_cutoff;
         let cutoff_sq = cutoff_vec.norm_squared();
         let single = left_id == right_id || cutoff_sq == 0.0;
@@ -1060,20 +1113,42 @@ mod tests {
 
     #[test]
     fn tree_query_matches_brute_force() {
-        let polys = vec![
+        // At metre scale and far from it (the query once squared an area:
+        // infinite beyond ~1e77 m, and a fixed build tolerance of 1e-5 m²
+        // mis-sorted every edge of a map scaled by 1e-9).
+        for scale in [1.0, 1e-150, 1e-9, 1e9, 1e150] {
+            tree_query_matches_brute_force_at(scale);
+        }
+    }
+
+    fn tree_query_matches_brute_force_at(scale: f64) {
+        let polys: Vec<Vec<[f64; 2]>> = vec![
             square(0.0, 0.0, 1.0),
             square(3.0, 0.0, 1.0),
             square(-2.0, 4.0, 2.0),
             vec![[-1.0, 0.5], [5.0, 0.5]],
             vec![[2.0, -3.0], [2.5, 3.0], [1.0, 6.0]],
-        ];
+        ]
+        .into_iter()
+        .map(|p| p.into_iter().map(|[x, y]| [x * scale, y * scale]).collect())
+        .collect();
         let obs = Obstacles::new(&polys).unwrap();
+        let at_unit = Obstacles::new(&[
+            square(0.0, 0.0, 1.0),
+            square(3.0, 0.0, 1.0),
+            square(-2.0, 4.0, 2.0),
+            vec![[-1.0, 0.5], [5.0, 0.5]],
+            vec![[2.0, -3.0], [2.5, 3.0], [1.0, 6.0]],
+        ])
+        .unwrap();
+        // The same splits as at metre scale.
+        assert_eq!(obs.edge_count(), at_unit.edge_count(), "scale {scale}");
         let mut out = Vec::new();
         let mut stack = Vec::new();
         for ix in -12..=12 {
             for iy in -12..=12 {
-                let p = V2::new(ix as f64 * 0.53, iy as f64 * 0.61);
-                for range in [0.5, 2.0, 20.0] {
+                let p = V2::new(ix as f64 * 0.53, iy as f64 * 0.61) * scale;
+                for range in [0.5 * scale, 2.0 * scale, 20.0 * scale] {
                     obs.nearby_edges(p, range * range, &mut out, &mut stack);
                     let mut got = out.clone();
                     let mut want = brute_edges(&obs, p, range * range);

@@ -455,7 +455,7 @@ impl Units {
 
 /// The power of two nearest below `x` when `x` is outside `2^±UNIT_WINDOW`,
 /// else 1 (and 1 for a zero, negative or non-finite `x`).
-fn unit(x: f64) -> f64 {
+pub(crate) fn unit(x: f64) -> f64 {
     if !(x.is_finite() && x > 0.0) {
         return 1.0;
     }
