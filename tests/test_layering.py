@@ -34,6 +34,7 @@ LAYERS: Dict[str, int] = {
     "iavoid.obstacles": 3,
     "iavoid.obstacle_contacts": 3,
     "iavoid.obstacle_sensing": 3,
+    "iavoid.animate": 3,
     "iavoid.scenarios": 4,
     "iavoid.simulate": 4,
     "iavoid.montecarlo": 5,
@@ -45,12 +46,6 @@ LAYERS: Dict[str, int] = {
     "iavoid.causes": 5,
 }
 FACE = 6
-
-#: Known violations still to be removed: (importer, imported). Each must still exist
-#: (test_known_violations_are_real), so fixing one means deleting its line here.
-KNOWN_VIOLATIONS = {
-    ("iavoid.simulate", "iavoid.animate"),  # Result.animate() calls the animation face
-}
 
 
 def _module_name(path: Path) -> str:
@@ -101,15 +96,48 @@ def test_imports_point_down(module: str) -> None:
     up = [
         t
         for t in sorted(GRAPH[module])
-        if _layer(t) > _layer(module)
-        and not module.startswith(t + ".")
-        and (module, t) not in KNOWN_VIOLATIONS
+        if _layer(t) > _layer(module) and not module.startswith(t + ".")
     ]
     assert not up, f"{module} (layer {_layer(module)}) imports higher layers: {up}"
 
 
-def test_known_violations_are_real() -> None:
-    assert all(t in GRAPH[m] for m, t in KNOWN_VIOLATIONS)
+def _is_own(node: ast.AST) -> bool:
+    if isinstance(node, ast.Import):
+        return any(a.name.split(".")[0] == "iavoid" for a in node.names)
+    if isinstance(node, ast.ImportFrom):
+        return node.level > 0 or (node.module or "").split(".")[0] == "iavoid"
+    return False
+
+
+def _late_imports(tree: ast.Module) -> List[int]:
+    """Lines of ``iavoid`` imports inside a function or class body (module-level
+    ``if``/``try`` blocks, such as ``if TYPE_CHECKING:``, count as the module's)."""
+    late: List[int] = []
+
+    def visit(node: ast.AST, nested: bool) -> None:
+        for child in ast.iter_child_nodes(node):
+            if _is_own(child) and nested:
+                late.append(child.lineno)
+            inner = isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))
+            visit(child, nested or inner)
+
+    visit(tree, False)
+    return late
+
+
+@pytest.mark.parametrize("module", sorted(MODULES))
+def test_imports_are_static(module: str) -> None:
+    """Every import of the package's own modules is made when the module is loaded:
+    none waits inside a function, so the graph above is the whole graph."""
+    late = _late_imports(ast.parse(MODULES[module].read_text(encoding="utf-8")))
+    assert not late, f"{module}: iavoid imports inside a function, lines {late}"
+
+
+def test_the_static_check_sees_a_late_import() -> None:
+    tree = ast.parse(
+        "import os\nfrom iavoid import sensors\ndef f():\n    from iavoid import solvers\n"
+    )
+    assert _late_imports(tree) == [4]
 
 
 def test_no_module_below_the_faces_imports_the_package() -> None:
@@ -169,4 +197,5 @@ def test_the_checks_see_the_graph() -> None:
 def test_the_harness_draws_nothing() -> None:
     """The harness writes data; the faces (report, cli, docs) draw its figures."""
     harness = [m for m in MODULES if _layer(m) == LAYERS["iavoid.reproduce"]]
-    assert harness and not [m for m in harness if "iavoid.plots" in GRAPH[m]]
+    drawing = {"iavoid.plots", "iavoid.obstacle_plots", "iavoid.animate"}
+    assert harness and not [m for m in harness if drawing & GRAPH[m]]

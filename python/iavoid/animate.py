@@ -25,12 +25,14 @@ from typing import Any, Optional, Sequence, Union
 
 import numpy as np
 
+from iavoid import sensors
+from iavoid._native import InvalidArgumentError
+from iavoid.solvers import neighbors
+
 __all__ = ["animate", "draw_frame", "render_rgb"]
 
 
 def _invalid(argument: str, message: str) -> Exception:
-    from iavoid._native import InvalidArgumentError
-
     e = InvalidArgumentError(f"{argument}: {message}")
     e.argument = argument
     return e
@@ -207,9 +209,6 @@ def _sensing_boxes(
     result: Any, traj: np.ndarray, vel: Optional[np.ndarray], seed: int
 ) -> np.ndarray:
     """(T + 1, N, K, 2, 2) plan-view relative-position boxes from the run's sensing model."""
-    from iavoid import sensors
-    from iavoid.solvers import neighbors
-
     sc = result.scenario
     k = min(sc.max_neighbors, sc.n_agents - 1)
     dim = traj.shape[-1]

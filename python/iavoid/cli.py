@@ -23,6 +23,7 @@ import numpy as np
 
 import iavoid
 from iavoid import montecarlo as _montecarlo
+from iavoid import plots as _plots
 from iavoid import presets as _presets
 from iavoid import report as _report
 from iavoid import scenarios as _scenarios
@@ -223,9 +224,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     )
     print(metrics_table(result))
     if args.plot is not None:
-        from iavoid.plots import trajectory_figure
-
-        trajectory_figure(result, run=args.plot_run, path=args.plot)
+        _plots.trajectory_figure(result, run=args.plot_run, path=args.plot)
         print(f"figure written to {args.plot}")
     if args.animate is not None:
         result.animate(args.animate, run=args.plot_run, boxes=args.animate_boxes)

@@ -48,6 +48,7 @@ from iavoid import sensors as _sensors
 from iavoid import solvers as _solvers
 from iavoid._native import avoid_world as _avoid_world
 from iavoid._norm import norm as _norm
+from iavoid.animate import animate as _animate
 from iavoid.metrics import METRICS, MetricsAccumulator
 from iavoid.observations import Observations
 from iavoid.scenarios import Scenario, get
@@ -312,9 +313,7 @@ class Result:
 
     def animate(self, path: Any, run: int = 0, **options: Any) -> Any:
         """Write run ``run`` as a GIF (or MP4 with ffmpeg); see :func:`iavoid.animate.animate`."""
-        from iavoid.animate import animate
-
-        return animate(self, path, run, **options)
+        return _animate(self, path, run, **options)
 
     def mean(self) -> Dict[str, float]:
         """Each metric averaged over runs (NaNs ignored; NaN if all are NaN)."""

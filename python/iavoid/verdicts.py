@@ -37,6 +37,8 @@ from typing import Any, Iterable, List, Mapping, Optional, Sequence, Tuple, Unio
 
 import numpy as np
 
+from iavoid.montecarlo.chunk_store import atomic_write
+
 #: The three verdicts, in report order.
 VERDICTS = ("match", "explained", "differs")
 
@@ -392,11 +394,9 @@ def to_csv(rows: Sequence[Row]) -> str:
 
 def write_csv(rows: Sequence[Row], path: Union[str, Path]) -> Path:
     """Write ``rows.csv`` (atomically) and return its path."""
-    from iavoid import montecarlo as mc
-
     p = Path(path)
     data = to_csv(rows).encode("utf-8")
-    mc.atomic_write(p, lambda f: f.write(data))
+    atomic_write(p, lambda f: f.write(data))
     return p
 
 

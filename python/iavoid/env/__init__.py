@@ -44,6 +44,7 @@ from typing import Any, Optional, Union
 
 import numpy as np
 
+from iavoid.animate import render_rgb
 from iavoid.env._worlds import REWARD, Worlds, commands, invalid, obs_size
 from iavoid.scenarios import Scenario
 from iavoid.sensors import SensorModel
@@ -74,8 +75,6 @@ def _render(worlds: Worlds, b: int, mode: Optional[str], state: dict[str, Any]) 
     one figure per environment, updated in place, closed by ``close()``)."""
     if mode is None:
         return None
-    from iavoid.animate import render_rgb
-
     ob = worlds.ob
     extents = state.setdefault("extent", {})
     if b not in extents:
