@@ -102,3 +102,29 @@ def test_the_cycle_finder_finds_a_cycle() -> None:
     graph = {k: set(v) for k, v in GRAPH.items()}
     graph["obstacle_features"].add("vo")
     assert any({"vo", "obstacle_features"} <= set(c) for c in _cycles(graph))
+
+
+_PY_IMPORT = re.compile(r"\bimport(?:_bound)?\(\s*(?:py\s*,\s*)?\"([^\"]+)\"")
+
+
+def _python_imports() -> Dict[str, Set[str]]:
+    """The Python modules each binding file imports (``py.import("x")`` and the
+    like), outside comments."""
+    found: Dict[str, Set[str]] = {}
+    for path in sorted((SRC / "python").glob("*.rs")):
+        names = set(_PY_IMPORT.findall(_code(path.read_text(encoding="utf-8"))))
+        if names:
+            found[path.name] = names
+    return found
+
+
+def test_the_binding_imports_nothing_of_the_python_package() -> None:
+    """The binding takes arrays and scalars; the only Python module it imports is
+    numpy (docs/architecture.md, the binding points one way)."""
+    imports = _python_imports()
+    assert imports == {"arrays.rs": {"numpy"}}, imports
+
+
+def test_the_binding_import_reader_finds_imports() -> None:
+    code = 'let m = py.import("iavoid.observations")?; PyModule::import(py, "numpy")?;'
+    assert set(_PY_IMPORT.findall(code)) == {"iavoid.observations", "numpy"}
