@@ -16,7 +16,8 @@ import iavoid
 from iavoid import cli, report, reproduce, scenarios
 from iavoid import montecarlo as mc
 
-THESIS = Path(os.environ.get("IAVOID_THESIS_TEXT", "/work/shared/seeds/000_99473a719a6dc699.txt"))
+#: The thesis as text (outside the repository): the path in IAVOID_THESIS_TEXT, if set.
+THESIS = Path(os.environ.get("IAVOID_THESIS_TEXT", ""))
 
 
 def _table(n: str) -> reproduce.ThesisTable:
@@ -104,7 +105,7 @@ def _numbers(cells: List[str]) -> List[float]:
     return [float(c) for c in cells if re.fullmatch(r"-?\d+\.\d+", c)]
 
 
-@pytest.mark.skipif(not THESIS.exists(), reason="the thesis text is not on this machine")
+@pytest.mark.skipif(not THESIS.is_file(), reason="IAVOID_THESIS_TEXT names no thesis text")
 def test_data_file_matches_the_thesis_tables_exactly() -> None:
     lines = THESIS.read_text(encoding="utf-8").splitlines()
     for t in reproduce.thesis_tables():
