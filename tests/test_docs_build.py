@@ -46,6 +46,49 @@ def _build(tmp_path: Path, link: str) -> subprocess.CompletedProcess[str]:
     )
 
 
+def _mkdocstrings(src: Path) -> dict:
+    """The project's mkdocstrings configuration (``mkdocs.yml``), reading ``src``."""
+    project = yaml.safe_load((ROOT / "mkdocs.yml").read_text(encoding="utf-8"))
+    entry = next(p for p in project["plugins"] if isinstance(p, dict) and "mkdocstrings" in p)
+    python = entry["mkdocstrings"]["handlers"]["python"]
+    python["paths"] = [str(src)]
+    options = python.get("options", {})
+    options["extensions"] = [str(ROOT / e) for e in options.get("extensions", [])]
+    return entry
+
+
+def _build_api(tmp_path: Path, docstring: str) -> subprocess.CompletedProcess[str]:
+    """A one-page site whose page renders ``tmod.f``, documented by ``docstring``."""
+    src = tmp_path / "src"
+    src.mkdir()
+    body = f'def f(x: int) -> int:\n    """{docstring}\n    """\n    return x\n'
+    (src / "tmod.py").write_text(body, encoding="utf-8")
+    project = yaml.safe_load((ROOT / "mkdocs.yml").read_text(encoding="utf-8"))
+    config = {"site_name": "t", "strict": project.get("strict", False)}
+    config["plugins"] = [_mkdocstrings(src)]
+    (tmp_path / "mkdocs.yml").write_text(yaml.safe_dump(config), encoding="utf-8")
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "index.md").write_text("# API\n\n::: tmod.f\n", encoding="utf-8")
+    env = {**os.environ, "NO_MKDOCS_2_WARNING": "1"}
+    command = [sys.executable, "-m", "mkdocs", *_docs_command(), "-d", str(tmp_path / "site")]
+    return subprocess.run(
+        command, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120
+    )
+
+
+def test_the_docs_command_renders_a_sound_docstring(tmp_path: Path) -> None:
+    good = "Twice.\n\n    Args:\n        x: a number.\n\n    >>> f(1)\n    1"
+    done = _build_api(tmp_path, good)
+    assert done.returncode == 0, done.stderr
+
+
+def test_the_docs_command_fails_on_a_docstring_it_cannot_render(tmp_path: Path) -> None:
+    """A malformed Google section (an argument line without its colon) stops the build."""
+    done = _build_api(tmp_path, "Twice.\n\n    Args:\n        x a number without a colon")
+    assert done.returncode != 0
+    assert "tmod.py" in done.stderr + done.stdout
+
+
 def test_the_docs_command_builds_a_site_whose_links_hold(tmp_path: Path) -> None:
     done = _build(tmp_path, "other.md")
     assert done.returncode == 0, done.stderr
