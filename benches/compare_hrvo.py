@@ -28,6 +28,10 @@ velocity: our candidate set is complete, the library's lacks e.g. apexes and the
 preferred direction on the speed circle) or ``unexplained``. Prints one table
 per velocity mode and ``agreement_after_deviations X`` per mode.
 
+Like for like: iavoid's HRVO with the library's behaviour (``hrvo_variant="snape"``,
+``fallback="snape"``) against the library as it is; prints
+``agreement_snape_variant[mode] X`` (100.00 for both modes at 1a13e4d).
+
 Usage: python benches/compare_hrvo.py [--src PATH_TO_HRVO_GIT] [--commit 1a13e4d]
        [--scenes 500] [--seed 0] [--build DIR]
 
@@ -180,7 +184,14 @@ def library(exe: Path, batch: List[Tuple[np.ndarray, np.ndarray, np.ndarray]]) -
     return out
 
 
-def ours(batch: List[Tuple[np.ndarray, np.ndarray, np.ndarray]]) -> List[Tuple[np.ndarray, Any]]:
+#: Our parameters for the library's behaviour (``hrvo_variant`` and ``fallback``).
+SNAPE = {"hrvo_variant": "snape", "fallback": "snape"}
+
+
+def ours(
+    batch: List[Tuple[np.ndarray, np.ndarray, np.ndarray]], params: Dict[str, str] | None = None
+) -> List[Tuple[np.ndarray, Any]]:
+    """Per scene, our HRVO's new velocities and which decisions found no free candidate."""
     from iavoid import _native
 
     out = []
@@ -198,7 +209,7 @@ def ours(batch: List[Tuple[np.ndarray, np.ndarray, np.ndarray]]) -> List[Tuple[n
             None,
             None,
             None,
-            {},
+            dict(params or {}),
             with_info=True,
         )
         out.append((vel, info["region_empty"]))
@@ -239,6 +250,19 @@ def compare(
     return counts
 
 
+def like_for_like(
+    batch: List[Tuple[np.ndarray, np.ndarray, np.ndarray]], exe: Path
+) -> Tuple[int, int]:
+    """(agreeing, total) decisions of our ``hrvo_variant="snape", fallback="snape"``
+    against the library as it is (``exe``)."""
+    lib = library(exe, batch)
+    agree = total = 0
+    for (p, _, _), (v, _), row in zip(batch, ours(batch, SNAPE), lib):
+        agree += int((np.linalg.norm(v - row[:, :2], axis=1) < TOL).sum())
+        total += len(p)
+    return agree, total
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--src", default="", help="a git repository of snape/HRVO (default: clone)")
@@ -269,6 +293,11 @@ def main() -> int:
         summary.append(f"agreement_after_deviations[{mode}] {100.0 * after / total:.2f}")
         summary.append(f"unexplained[{mode}] {c['unexplained']}")
     print("\n".join(summary))
+    print()
+    print('Like for like: hrvo_variant="snape", fallback="snape" against the library as it is')
+    for mode in ("pref", "random"):
+        agree, total = like_for_like(scenes(args.scenes, args.seed, mode), exes["library"])
+        print(f"agreement_snape_variant[{mode}] {100.0 * agree / total:.2f} ({agree}/{total})")
     return 0
 
 

@@ -4,7 +4,7 @@ use crate::error::InvalidArgument;
 use crate::ia::IaParams;
 use crate::orca::OrcaParams;
 use crate::params::{ParamValue, Params};
-use crate::vo::{ConeKind, VoParams};
+use crate::vo::{ConeKind, VoParams, VoScratch};
 use crate::vs::VsParams;
 
 /// An avoidance method.
@@ -150,6 +150,23 @@ impl Solver {
             Method::Vs => Solver::Vs(configured(VsParams::default(), params)?),
             Method::Ia => Solver::Ia(configured(IaParams::default(), params)?),
         })
+    }
+
+    /// Before one agent's decision in a world step: hands the neighbours'
+    /// preferred velocities (`found`: `(distance², j)` of the neighbour
+    /// search; `prefs`: the world's flat preferred velocities, agent `j` at
+    /// `first + j`) to the VO family's scratch when HRVO's library variant
+    /// reads them (`hrvo_variant = "snape"`); otherwise does nothing.
+    pub(crate) fn note_neighbor_prefs<const D: usize>(
+        &self,
+        found: &[(f64, u32)],
+        prefs: &[f64],
+        first: usize,
+        scratch: &mut VoScratch,
+    ) {
+        if let Solver::Vo(p) = self {
+            crate::vo::note_neighbor_prefs::<D>(p, found, prefs, first, scratch);
+        }
     }
 
     /// Whether the solver reads interval boxes (IA) rather than midpoints.

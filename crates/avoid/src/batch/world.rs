@@ -96,6 +96,7 @@ fn world_step<const D: usize>(
         let radius = &world.radius[w * n..(w + 1) * n];
         let mut found = std::mem::take(&mut s.found);
         index.nearest(pts, a, range_sq, world.max_neighbors, &mut found);
+        solver.note_neighbor_prefs::<D>(&found, world.pref_velocities, w * n, &mut s.vo);
         let (position, velocity) = (pts[a], vels[a]);
         let neighbors = found.iter().map(|&(_, j)| {
             let j = j as usize;

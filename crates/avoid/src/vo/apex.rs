@@ -122,15 +122,28 @@ pub(crate) fn edges(c: &Cone<2>) -> (Vector<2>, Vector<2>) {
 /// (snape/HRVO at 1a13e4d writes the second as det(w, e_r)/sin 2θ, the
 /// opposite sign, which puts the apex off the RVO edge; we follow the
 /// geometric definition and test that the apex lies on both lines.)
-pub(crate) fn hrvo(rvo: &Cone<2>, v_i: &Vector<2>, v_j: &Vector<2>) -> Cone<2> {
+///
+/// `side` is the relative velocity whose side of the centre line decides the
+/// branch: v_i − v_j for the paper's rule, the preferred velocities'
+/// difference for the library's ([`HrvoVariant::Snape`](super::HrvoVariant));
+/// `library_sign` takes the library's sign on the second branch.
+pub(crate) fn hrvo(
+    rvo: &Cone<2>,
+    v_i: &Vector<2>,
+    v_j: &Vector<2>,
+    side: &Vector<2>,
+    library_sign: bool,
+) -> Cone<2> {
     let sin_2theta = 2.0 * rvo.sin * rvo.cos;
     if rvo.is_half_space() || sin_2theta < HRVO_MIN_SIN_2THETA {
         return *rvo;
     }
     let (right, left) = edges(rvo);
     let w = (v_i - v_j) * 0.5;
-    let apex = if det(&rvo.axis, &(v_i - v_j)) > 0.0 {
+    let apex = if det(&rvo.axis, side) > 0.0 {
         v_j + right * (det(&w, &left) / sin_2theta)
+    } else if library_sign {
+        v_j + left * (det(&w, &right) / sin_2theta)
     } else {
         v_j + left * (det(&right, &w) / sin_2theta)
     };
@@ -226,7 +239,7 @@ mod tests {
             let v_j = v_i + n.rel_velocity;
             let vo = cone(&v_i, 0.5, &n, Base::Velocity, 0.25);
             let rvo = cone(&v_i, 0.5, &n, Base::Reciprocal, 0.25);
-            let h = hrvo(&rvo, &v_i, &v_j);
+            let h = hrvo(&rvo, &v_i, &v_j, &(v_i - v_j), false);
             let (er, el) = edges(&vo);
             // Distance of the apex from each edge line.
             let on_vo = det(&er, &(h.apex - vo.apex))
@@ -241,5 +254,32 @@ mod tests {
             let on_vo_right = det(&er, &(h.apex - vo.apex)).abs() < 1e-12;
             assert_eq!(left_of_centre, on_vo_right);
         }
+    }
+
+    #[test]
+    fn library_sign_moves_only_the_second_branch_apex_off_the_rvo_edge() {
+        let v_i = Vector::<2>::new(1.0, -0.3);
+        let n = nb((3.0, 0.2), (-2.0, -0.1), 0.5);
+        let v_j = v_i + n.rel_velocity;
+        let rvo = cone(&v_i, 0.5, &n, Base::Reciprocal, 0.25);
+        let vo = cone(&v_i, 0.5, &n, Base::Velocity, 0.25);
+        let (er, el) = edges(&vo);
+        let side = v_i - v_j;
+        assert!(det(&rvo.axis, &side) <= 0.0, "the second branch");
+        let ours = hrvo(&rvo, &v_i, &v_j, &side, false);
+        let lib = hrvo(&rvo, &v_i, &v_j, &side, true);
+        // Both on the VO's left edge, mirrored about v_j along it.
+        assert!(det(&el, &(ours.apex - v_j)).abs() < 1e-12);
+        assert!(det(&el, &(lib.apex - v_j)).abs() < 1e-12);
+        assert!(((ours.apex - v_j) + (lib.apex - v_j)).norm() < 1e-12);
+        // Only ours is on the RVO's right edge.
+        assert!(det(&er, &(ours.apex - rvo.apex)).abs() < 1e-12);
+        assert!(det(&er, &(lib.apex - rvo.apex)).abs() > 1e-3);
+        // The first branch is the same either way; the side vector picks it.
+        let flipped = -side;
+        let a = hrvo(&rvo, &v_i, &v_j, &flipped, false);
+        let b = hrvo(&rvo, &v_i, &v_j, &flipped, true);
+        assert_eq!(a.apex, b.apex);
+        assert!(det(&er, &(a.apex - v_j)).abs() < 1e-12);
     }
 }

@@ -13,15 +13,17 @@
 //!
 //! **HRVO against the authors' library** (snape/HRVO at 1a13e4d, built in
 //! double precision; candidates, validity test and selection otherwise agree
-//! decision for decision). Three deliberate deviations, each where ours
-//! follows the paper's geometry or what a sensing agent can know:
-//! (1) the side comes from the current velocities, det(p, v_i − v_j), as in
-//! Snape et al. 2011; the library uses both agents' *preferred* velocities,
-//! which an agent observing its neighbours cannot see; (2) on the second
-//! branch the library's apex has the opposite sign and leaves the RVO edge
-//! (see `apex::hrvo`; tested: the apex lies on both lines); (3) when no
-//! candidate is free, ours takes the least-penetrating one, the library the
-//! candidate whose first violated cone has the largest index.
+//! decision for decision). The default ([`HrvoVariant::Paper`]) deviates
+//! where the paper and the thesis's §6.2.3 define HRVO differently from the
+//! library: (1) the side comes from the current velocities, det(p, v_i − v_j)
+//! ("in accordance to the direction of v_i"), where the library uses both
+//! agents' *preferred* velocities, which an agent observing its neighbours
+//! cannot see; (2) on the second branch the library's apex has the opposite
+//! sign and leaves the RVO edge (see `apex::hrvo`; tested: the apex lies on
+//! both lines). The default fallback (3) takes the least-penetrating
+//! candidate; the library takes the candidate whose first violated cone
+//! comes latest. `hrvo_variant = "snape"` with `fallback = "snape"` is the
+//! library's behaviour, for like-for-like comparisons.
 //!
 //! Cones are not truncated by a time horizon: the thesis's VO family (and its
 //! reference code) uses untruncated cones, and so do we. Overlapping agents
@@ -100,18 +102,46 @@ pub enum Fallback {
     LeastPenetration,
     /// Zero velocity (what the thesis's reference code does).
     Stop,
+    /// snape/HRVO's rule: with the cones in neighbour order (nearest first),
+    /// the candidate whose first penetrated cone comes latest, i.e. that
+    /// clears the longest run of nearest neighbours; among equals the one
+    /// nearest the preferred velocity.
+    Snape,
+}
+
+/// Which HRVO: the paper's (and the thesis's) or its authors' library's.
+/// Only [`ConeKind::Hrvo`] reads it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum HrvoVariant {
+    /// Snape et al. 2011 and thesis §6.2.3: the side from the current
+    /// velocities, det(p, v_i − v_j), and the apex where the VO and RVO
+    /// edges cross. Default.
+    Paper,
+    /// snape/HRVO (at 1a13e4d, and its later versions): the side from the
+    /// preferred velocities, det(p, v_i* − v_j*), and the opposite sign on the
+    /// second branch, which moves that apex off the RVO edge (mirrored about
+    /// v_j along the VO edge). The neighbours' preferred velocities are read
+    /// where the caller knows them (a world step,
+    /// [`avoid_world`](crate::batch::avoid_world)); elsewhere a neighbour's
+    /// velocity stands in for its preferred velocity. For a like-for-like
+    /// comparison with the library, pair it with [`Fallback::Snape`].
+    Snape,
 }
 
 /// Parameters of the VO family.
 ///
 /// ```
 /// use iavoid::params::{ParamValue, Params};
-/// use iavoid::vo::{ConeKind, Fallback, VoParams};
+/// use iavoid::vo::{ConeKind, Fallback, HrvoVariant, VoParams};
 /// let mut p = VoParams::default();
 /// assert_eq!((p.kind, p.dt, p.fallback), (ConeKind::Vo, 0.25, Fallback::LeastPenetration));
 /// p.set("kind", &ParamValue::Str("hrvo".into())).unwrap();
 /// p.set("fallback", &ParamValue::Str("stop".into())).unwrap();
 /// assert_eq!((p.kind, p.fallback), (ConeKind::Hrvo, Fallback::Stop));
+/// assert_eq!(p.hrvo_variant, HrvoVariant::Paper);
+/// p.set("hrvo_variant", &ParamValue::Str("snape".into())).unwrap();
+/// assert_eq!(p.hrvo_variant, HrvoVariant::Snape);
+/// assert!(p.set("hrvo_variant", &ParamValue::Str("thesis".into())).is_err());
 /// assert!(p.set("dt", &ParamValue::Float(0.0)).is_err());
 /// assert!(p.set("time_horizon", &ParamValue::Float(5.0)).is_err());
 /// ```
@@ -124,8 +154,11 @@ pub struct VoParams {
     /// overlap; a non-positive value is treated as 1e-9.
     pub dt: f64,
     /// What to do when no free candidate exists (`"fallback"`:
-    /// `"least_penetration"`, `"stop"`). Default least penetration.
+    /// `"least_penetration"`, `"stop"`, `"snape"`). Default least penetration.
     pub fallback: Fallback,
+    /// HRVO's side rule and apex (`"hrvo_variant"`: `"paper"`, `"snape"`).
+    /// Default the paper's; VO and RVO ignore it.
+    pub hrvo_variant: HrvoVariant,
 }
 
 impl Default for VoParams {
@@ -134,6 +167,7 @@ impl Default for VoParams {
             kind: ConeKind::Vo,
             dt: 0.25,
             fallback: Fallback::LeastPenetration,
+            hrvo_variant: HrvoVariant::Paper,
         }
     }
 }
@@ -159,10 +193,25 @@ impl Params for VoParams {
                 self.fallback = match value.choice(name)? {
                     "least_penetration" => Fallback::LeastPenetration,
                     "stop" => Fallback::Stop,
+                    "snape" => Fallback::Snape,
                     other => {
                         return Err(InvalidArgument::new(
                             name,
-                            format!("must be \"least_penetration\" or \"stop\", got {other:?}"),
+                            format!(
+                            "must be \"least_penetration\", \"stop\" or \"snape\", got {other:?}"
+                        ),
+                        ))
+                    }
+                }
+            }
+            "hrvo_variant" => {
+                self.hrvo_variant = match value.choice(name)? {
+                    "paper" => HrvoVariant::Paper,
+                    "snape" => HrvoVariant::Snape,
+                    other => {
+                        return Err(InvalidArgument::new(
+                            name,
+                            format!("must be \"paper\" or \"snape\", got {other:?}"),
                         ))
                     }
                 }
@@ -177,7 +226,7 @@ impl Params for VoParams {
         Ok(())
     }
     fn names() -> &'static [&'static str] {
-        &["kind", "dt", "fallback"]
+        &["kind", "dt", "fallback", "hrvo_variant"]
     }
 }
 
@@ -192,6 +241,32 @@ pub struct VoScratch {
     edges: Vec<(f64, u32)>,
     stack: Vec<(u32, bool)>,
     cells: FeatureScratch<3>,
+    /// The neighbours' preferred velocities for the next 2D call, in
+    /// neighbour order (set by [`note_neighbor_prefs`], consumed by it).
+    neighbor_prefs: Vec<Vector<2>>,
+}
+
+/// Before one agent's decision in a world step: stores its neighbours'
+/// preferred velocities (`found`: the neighbour search's `(distance², j)`;
+/// `prefs`: the world's flat `N·D` preferred velocities, agent `j` at
+/// `first + j`) when `params` are HRVO's with [`HrvoVariant::Snape`], the only
+/// rule that reads them; otherwise does nothing. The next [`vo2_among`] call
+/// uses and clears them.
+pub(crate) fn note_neighbor_prefs<const D: usize>(
+    params: &VoParams,
+    found: &[(f64, u32)],
+    prefs: &[f64],
+    first: usize,
+    scratch: &mut VoScratch,
+) {
+    if D != 2 || params.kind != ConeKind::Hrvo || params.hrvo_variant != HrvoVariant::Snape {
+        return;
+    }
+    scratch.neighbor_prefs.clear();
+    scratch.neighbor_prefs.extend(found.iter().map(|&(_, j)| {
+        let k = (first + j as usize) * D;
+        Vector::<2>::new(prefs[k], prefs[k + 1])
+    }));
 }
 
 /// VO / RVO / HRVO in 2D: the new velocity for `agent` given its neighbours.
@@ -264,16 +339,32 @@ pub fn vo2_among(
     let u = Units::of(agent);
     let (agent, dt) = (&u.agent(agent), usable_dt(u.dt(params.dt)));
     scratch.cones2.clear();
-    for nb in neighbors.iter().filter(|nb| is_finite(nb)) {
+    let prefs = std::mem::take(&mut scratch.neighbor_prefs);
+    let library = params.hrvo_variant == HrvoVariant::Snape;
+    for (k, nb) in neighbors.iter().enumerate().filter(|(_, nb)| is_finite(nb)) {
         let nb = &u.neighbor(nb);
         let c = apex::cone(&agent.velocity, agent.radius, nb, base, dt);
         let c = if params.kind == ConeKind::Hrvo {
-            apex::hrvo(&c, &agent.velocity, &(agent.velocity + nb.rel_velocity))
+            let v_j = agent.velocity + nb.rel_velocity;
+            let side = if library {
+                // In these units; a missing or non-finite one: v_j.
+                let pref_j = prefs
+                    .get(k)
+                    .map(|p| p / u.speed)
+                    .filter(|p| p.iter().all(|x| x.is_finite()))
+                    .unwrap_or(v_j);
+                agent.pref_velocity - pref_j
+            } else {
+                agent.velocity - v_j
+            };
+            apex::hrvo(&c, &agent.velocity, &v_j, &side, library)
         } else {
             c
         };
         scratch.cones2.push(c);
     }
+    scratch.neighbor_prefs = prefs;
+    scratch.neighbor_prefs.clear();
     let n_agent_cones = scratch.cones2.len();
     // Obstacles are in metres: their cones are found there, then only the
     // apex (a velocity) changes units.

@@ -90,7 +90,10 @@ pub(crate) fn penetrated<const D: usize>(cones: &[Cone<D>], v: &Vector<D>) -> u3
 /// neighbour order. With no free candidate, [`Fallback::LeastPenetration`]
 /// takes the candidate whose deepest penetration (max over cones of the depth)
 /// is least — max, not sum, so the result is exact and order-independent —
-/// ties by distance then coordinates; [`Fallback::Stop`] commands zero.
+/// ties by distance then coordinates; [`Fallback::Stop`] commands zero;
+/// [`Fallback::Snape`] takes the candidate whose first penetrated cone (in
+/// `cones` order: neighbours nearest first, then obstacles) comes latest,
+/// ties by distance then coordinates.
 pub(crate) fn select<const D: usize>(
     candidates: &[Vector<D>],
     cones: &[Cone<D>],
@@ -131,6 +134,7 @@ pub(crate) fn select<const D: usize>(
     let velocity = match fallback {
         Fallback::Stop => Vector::<D>::zeros(),
         Fallback::LeastPenetration => least_penetration(candidates, cones, pref),
+        Fallback::Snape => latest_first_penetration(candidates, cones, pref),
     };
     Decision {
         velocity,
@@ -156,4 +160,76 @@ fn least_penetration<const D: usize>(
         .map(|c| (worst(c), ((c - pref).norm_squared(), *c)))
         .min_by(|a, b| a.0.total_cmp(&b.0).then_with(|| closer(&a.1, &b.1)))
         .map_or_else(Vector::<D>::zeros, |(_, (_, c))| c)
+}
+
+/// snape/HRVO's fallback: the library walks its candidates nearest the
+/// preferred velocity first and keeps one whenever the index of the first
+/// cone it violates exceeds every earlier candidate's, so it ends with the
+/// nearest of those whose first violated cone is the latest.
+fn latest_first_penetration<const D: usize>(
+    candidates: &[Vector<D>],
+    cones: &[Cone<D>],
+    pref: &Vector<D>,
+) -> Vector<D> {
+    let first = |c: &Vector<D>| {
+        cones
+            .iter()
+            .position(|k| k.penetrated_by(c))
+            .unwrap_or(cones.len())
+    };
+    candidates
+        .iter()
+        .map(|c| (first(c), ((c - pref).norm_squared(), *c)))
+        .min_by(|a, b| b.0.cmp(&a.0).then_with(|| closer(&a.1, &b.1)))
+        .map_or_else(Vector::<D>::zeros, |(_, (_, c))| c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 2D half-space {v : v·axis > offset} as a cone (θ = π/2).
+    fn wall(axis: (f64, f64), offset: f64) -> Cone<2> {
+        let axis = Vector::<2>::new(axis.0, axis.1);
+        Cone {
+            apex: axis * offset,
+            axis,
+            sin: 1.0,
+            cos: 0.0,
+        }
+    }
+
+    #[test]
+    fn snape_fallback_clears_the_longest_run_of_leading_cones() {
+        // Cone 0 forbids x > 0, cone 1 y > 0, cone 2 x < -1: every candidate
+        // is inside one.
+        let cones = [
+            wall((1.0, 0.0), 0.0),
+            wall((0.0, 1.0), 0.0),
+            wall((-1.0, 0.0), 1.0),
+        ];
+        let pref = Vector::<2>::new(1.0, 1.0);
+        let near = Vector::<2>::new(0.5, 0.5); // first inside cone 0
+        let mid = Vector::<2>::new(-0.5, 0.5); // clears 0, inside 1
+        let far = Vector::<2>::new(-2.0, -1.0); // clears 0 and 1, inside 2
+        let also_far = Vector::<2>::new(-3.0, -2.0); // the same, but farther
+        let cands = [near, mid, also_far, far];
+        for c in &cands {
+            assert!(penetrated(&cones, c) > 0);
+        }
+        let d = select(&cands, &cones, &pref, Fallback::Snape, 1, |_, _| 0.0);
+        assert!(d.region_empty);
+        assert_eq!(d.velocity, far);
+        // Least penetration picks differently here: the shallowest is `near`'s
+        // 0.5 beside `mid`'s 0.5 and `far`'s 1, the tie by distance.
+        let lp = select(
+            &cands,
+            &cones,
+            &pref,
+            Fallback::LeastPenetration,
+            1,
+            |_, _| 0.0,
+        );
+        assert_eq!(lp.velocity, near);
+    }
 }
