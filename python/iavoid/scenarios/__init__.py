@@ -890,7 +890,7 @@ def _crowd3d(n: int) -> Scenario:
 
 
 # ---------------------------------------------------------------------------------------
-# Scenarios with static obstacles (issue 17): doorway, corridor, RVO2's Blocks, a 3D wall
+# Scenarios with static obstacles: doorway, corridor, RVO2's Blocks, a 3D wall
 # with a window, a 3D pillar field. Agents are holonomic and, as in RVO2's examples, steer
 # to their waypoints at the preferred speed, slowing over the last metre (arrival_time
 # 1 s), and keep avoiding at their goals (idle_at_goal False). The 2D ones have Table
