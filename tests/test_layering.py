@@ -15,6 +15,8 @@ from typing import Dict, List, Set
 
 import pytest
 
+from iavoid.solvers import METHODS
+
 PACKAGE = Path(__file__).resolve().parent.parent / "python" / "iavoid"
 
 #: docs/architecture.md's Python layers, bottom up.
@@ -199,3 +201,28 @@ def test_the_harness_draws_nothing() -> None:
     harness = [m for m in MODULES if _layer(m) == LAYERS["iavoid.reproduce"]]
     drawing = {"iavoid.plots", "iavoid.obstacle_plots", "iavoid.animate"}
     assert harness and not [m for m in harness if drawing & GRAPH[m]]
+
+
+def _method_lists(tree: ast.AST, methods: Set[str]) -> List[int]:
+    """Lines of tuple, list or set literals that spell out every method name."""
+    return [
+        node.lineno
+        for node in ast.walk(tree)
+        if isinstance(node, (ast.Tuple, ast.List, ast.Set))
+        and node.elts
+        and all(isinstance(e, ast.Constant) and isinstance(e.value, str) for e in node.elts)
+        and {e.value for e in node.elts if isinstance(e, ast.Constant)} >= methods
+    ]
+
+
+def test_one_method_list() -> None:
+    """The package names its methods through ``iavoid.solvers.METHODS`` (Rust's
+    ``Method::ALL``); no module writes the whole list out again."""
+    found = {
+        m: lines
+        for m, p in MODULES.items()
+        if (lines := _method_lists(ast.parse(p.read_text(encoding="utf-8")), set(METHODS)))
+    }
+    assert not found, found
+    spelled = ast.parse("DEFAULT = ('vo', 'rvo', 'hrvo', 'orca', 'vs', 'ia')")
+    assert _method_lists(spelled, set(METHODS)) == [1]

@@ -34,6 +34,7 @@ from iavoid.montecarlo.planning import (
     plan,
     replay_command,
 )
+from iavoid.solvers import METHODS
 
 
 def compute_chunk(task: ChunkTask) -> Tuple[Any, float, float]:
@@ -205,15 +206,15 @@ def _write_manifest(
 
 def monte_carlo(
     scenarios: Union[str, Sequence[str]],
-    methods: Union[str, Sequence[str]] = ("vo", "rvo", "hrvo", "orca", "vs", "ia"),
+    methods: Union[str, Sequence[str]] = METHODS,
     sensing: Union[str, Sequence[str]] = ("ideal", "representative"),
     runs: int = 1000,
     out: Union[str, Path] = "results",
     **kwargs: Any,
 ) -> Path:
     """Run (or resume) every combination of ``scenarios`` x ``methods`` x ``sensing``
-    (names, or comma-separated strings); see :func:`run_cells` for the options.
-    Returns the path of ``results.parquet``."""
+    (names, or comma-separated strings; every method of ``iavoid.METHODS`` by default);
+    see :func:`run_cells` for the options. Returns the path of ``results.parquet``."""
     p = run_cells(cells_of(scenarios, methods, sensing), runs, out, **kwargs)
     return p.out / _store.RESULTS_FILE
 
