@@ -22,6 +22,7 @@ LAYERS: Dict[str, int] = {
     "error": 1,
     "agent": 1,
     "params": 1,
+    "units": 1,
     "orca": 2,
     "ia": 2,
     "vs": 2,

@@ -19,5 +19,7 @@ pub mod params;
 pub mod vo;
 pub mod vs;
 
+mod units;
+
 #[cfg(feature = "python")]
 mod python;

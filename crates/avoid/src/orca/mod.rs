@@ -302,8 +302,8 @@ struct Units {
 impl Units {
     fn of(agent: &PointAgent<2>) -> Units {
         let (mut length, mut speed) = (
-            crate::vo::unit(agent.radius),
-            crate::vo::unit(agent.max_speed),
+            crate::units::unit(agent.radius),
+            crate::units::unit(agent.max_speed),
         );
         // A time unit (length / speed) outside the normal range would make
         // the horizons 0 or infinite: stay in metres then.

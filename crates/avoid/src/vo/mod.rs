@@ -79,6 +79,7 @@ use crate::error::InvalidArgument;
 use crate::obstacle_features::FeatureScratch;
 use crate::orca::{Bodies, Obstacles};
 use crate::params::{ParamValue, Params};
+use crate::units::unit;
 use apex::Base;
 use cone::Cone;
 
@@ -484,9 +485,8 @@ pub fn vo3_among(
 /// are then relative to the problem's scale, and a world scaled by any factor
 /// gets the scaled velocities. Ordinary problems keep units of 1 (unchanged).
 /// Static obstacles stay in metres: their cones (apex, axis, half-angle) are
-/// built there and only the apex, a velocity, is converted.
-const UNIT_WINDOW: i32 = 8;
-
+/// built there and only the apex, a velocity, is converted. The window and
+/// the units are `crate::units::unit`'s (ORCA solves in the same units).
 #[derive(Clone, Copy)]
 struct Units {
     /// Metres per unit of length.
@@ -541,21 +541,6 @@ impl Units {
     fn back<const D: usize>(&self, mut d: Decision<D>) -> Decision<D> {
         d.velocity *= self.speed;
         d
-    }
-}
-
-/// The power of two nearest below `x` when `x` is outside `2^±UNIT_WINDOW`,
-/// else 1 (and 1 for a zero, negative or non-finite `x`).
-pub(crate) fn unit(x: f64) -> f64 {
-    if !(x.is_finite() && x > 0.0) {
-        return 1.0;
-    }
-    let e = x.log2().floor() as i32;
-    if (-UNIT_WINDOW..=UNIT_WINDOW).contains(&e) {
-        1.0
-    } else {
-        let e = e.clamp(-1022, 1022);
-        f64::from_bits(((e + 1023) as u64) << 52)
     }
 }
 
