@@ -149,3 +149,65 @@ def test_a_scaled_field_of_blocks_is_crossed_as_at_unit_scale(method: str, scale
     ref = _among_blocks(1.0, method)
     assert np.abs(ref - _among_blocks(1.0, method, obstacles=False)).max() > 0.5
     np.testing.assert_allclose(_among_blocks(scale, method), ref, rtol=0, atol=1e-9)
+
+
+def _box(lo: tuple[float, ...], hi: tuple[float, ...]) -> np.ndarray:
+    return np.array(
+        [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+    )
+
+
+def _among_bodies(scale: float, method: str, obstacles: bool = True) -> np.ndarray:
+    """Three agents in 3D past two convex bodies (a cube, a pillar), 40 steps: their
+    positions / scale after each step."""
+    pos = np.array([[-6.0, 0.2, 0.1], [-6.0, 2.5, -0.3], [0.3, -6.0, 0.0]]) * scale
+    goal = np.array([[6.0, 0.0, 0.0], [6.0, -2.0, 0.5], [0.0, 6.0, 0.2]]) * scale
+    bodies = [_box((-1, -1, -1), (1, 1, 1)), _box((2.5, 1.5, -2), (3.5, 2.5, 2))]
+    kw = _orca_horizons(
+        method,
+        dict(
+            radius=0.4 * scale,
+            max_speed=1.5 * scale,
+            neighbor_dist=6.0 * scale,
+            max_neighbors=2,
+            dt=0.25,
+            obstacles=[b * scale for b in bodies] if obstacles else None,
+        ),
+    )
+    vel = np.zeros_like(pos)
+    path = []
+    for _ in range(40):
+        to_goal = (goal - pos) / scale
+        dist = np.linalg.norm(to_goal, axis=1, keepdims=True)
+        pref = np.where(dist > 0.1, to_goal / np.maximum(dist, 0.1) * 1.5, 0.0) * scale
+        vel = METHODS[method](pos, vel, pref, **kw)
+        pos = pos + vel * 0.25
+        path.append(pos / scale)
+    return np.array(path)
+
+
+@pytest.mark.parametrize("method", ["vo", "orca"])
+@pytest.mark.parametrize(
+    "scale", [2.0**-500, 1e-150, 2.0**-30, 1e-9, 1e9, 2.0**30, 1e150, 2.0**500]
+)
+def test_a_scaled_3d_world_with_convex_bodies_is_crossed_as_at_unit_scale(
+    method: str, scale: float
+) -> None:
+    # The 3D convex-body path: the hull (its normals are cross products, areas,
+    # whose norms overflowed beyond ~1e150 m and underflowed below ~1e-150 m:
+    # "the points lie in one plane"), the nearest point on a triangle (products of
+    # dot products, areas squared), ORCA 3D's half-spaces (solved in metres, with
+    # absolute tolerances: 0.66 m off at 2^±500 without obstacles).
+    ref = _among_bodies(1.0, method)
+    assert np.abs(ref - _among_bodies(1.0, method, obstacles=False)).max() > 0.5
+    got = _among_bodies(scale, method)
+    if np.log2(scale).is_integer():
+        # An exact change of units: the same paths, bit for bit.
+        np.testing.assert_array_equal(got, ref)
+    else:
+        # Inputs rounded differently; VO's choice among candidates amplifies
+        # that (to ~1e-5 at 1e9 without obstacles), ORCA's does not.
+        np.testing.assert_allclose(got, ref, rtol=0, atol=1e-4 if method == "vo" else 1e-12)
+    # Clear of the cube (half-side 1) by the radius 0.4 at every step.
+    clearance = np.linalg.norm(np.maximum(np.abs(got) - 1.0, 0.0), axis=2).min()
+    assert clearance >= 0.4, clearance

@@ -282,7 +282,7 @@ fn finish<const D: usize>(
     Some(v)
 }
 
-/// The units one 2D agent's ORCA problem is solved in: lengths in a power
+/// The units one agent's ORCA problem is solved in: lengths in a power
 /// of two of its radius, speeds of its speed limit, when these are more than
 /// 2^8 from 1 m and 1 m/s (as the VO family's): the linear programs' fixed
 /// tolerances (`EMPTY_TOL`, RVO2's `RVO_EPSILON` in the obstacles' covered
@@ -300,7 +300,7 @@ struct Units {
 }
 
 impl Units {
-    fn of(agent: &PointAgent<2>) -> Units {
+    fn of<const D: usize>(agent: &PointAgent<D>) -> Units {
         let (mut length, mut speed) = (
             crate::units::unit(agent.radius),
             crate::units::unit(agent.max_speed),
@@ -319,7 +319,7 @@ impl Units {
         }
     }
 
-    fn agent(&self, a: &PointAgent<2>) -> PointAgent<2> {
+    fn agent<const D: usize>(&self, a: &PointAgent<D>) -> PointAgent<D> {
         let (l, v) = (self.inv_length, self.inv_speed);
         PointAgent {
             position: a.position * l,
@@ -330,7 +330,7 @@ impl Units {
         }
     }
 
-    fn neighbor(&self, nb: &PointNeighbor<2>) -> PointNeighbor<2> {
+    fn neighbor<const D: usize>(&self, nb: &PointNeighbor<D>) -> PointNeighbor<D> {
         PointNeighbor {
             rel_position: nb.rel_position * self.inv_length,
             rel_velocity: nb.rel_velocity * self.inv_speed,
@@ -599,24 +599,32 @@ pub fn orca3_among(
     params: &OrcaParams,
     scratch: &mut OrcaScratch,
 ) -> Decision<3> {
+    // Solved in the agent's units (see `Units`); the bodies' half-spaces
+    // are found in metres and only their points (velocities) converted.
+    let metres = agent;
+    let u = Units::of(metres);
+    let agent = &u.agent(metres);
     let max_speed = speed_limit(agent.max_speed);
-    let inv_tau = 1.0 / params.time_horizon;
-    let inv_dt = 1.0 / params.dt;
+    let inv_tau = u.inv_time(params.time_horizon);
+    let inv_dt = u.inv_time(params.dt);
     let planes = &mut scratch.planes;
     planes.clear();
     bodies.push_planes(
-        agent.position,
-        agent.radius,
-        max_speed,
+        metres.position,
+        metres.radius,
+        speed_limit(metres.max_speed),
         params.time_horizon_obst,
         params.dt,
         planes,
     );
+    for p in planes.iter_mut() {
+        p.point *= u.inv_speed;
+    }
     let n_hard = planes.len();
     planes.extend(
         neighbors
             .iter()
-            .map(|nb| agent_plane(agent, nb, inv_tau, inv_dt)),
+            .map(|nb| agent_plane(agent, &u.neighbor(nb), inv_tau, inv_dt)),
     );
 
     let mut v = V3::zeros();
@@ -640,7 +648,7 @@ pub fn orca3_among(
     let threats = planes.len() as u32;
     match finish(v, max_speed) {
         Some(velocity) => Decision {
-            velocity,
+            velocity: velocity * u.speed,
             threats,
             threats_skipped: skipped,
             region_empty,

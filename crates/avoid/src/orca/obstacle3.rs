@@ -48,6 +48,9 @@ pub struct ConvexBody {
     faces: Vec<Face>,
     centre: V3,
     bound: f64,
+    /// The power of two its nearest points are computed in (1 for bodies
+    /// of ordinary size; see [`ConvexBody::hull`]).
+    unit: f64,
 }
 
 fn bad(reason: impl Into<String>) -> InvalidArgument {
@@ -116,16 +119,45 @@ impl ConvexBody {
         if let Some(i) = points.iter().position(|q| !q.iter().all(|c| c.is_finite())) {
             return Err(bad("point coordinates must be finite").at(vec![i]));
         }
-        let all: Vec<V3> = points.iter().map(|&q| V3::from(q)).collect();
+        let metres: Vec<V3> = points.iter().map(|&q| V3::from(q)).collect();
+        let (mut lo, mut hi) = (metres[0], metres[0]);
+        for q in &metres {
+            lo = lo.inf(q);
+            hi = hi.sup(q);
+        }
+        let extent = (hi - lo).amax();
+        if !(extent.is_finite() && extent > 0.0) {
+            return Err(bad("the points coincide: a convex body needs a volume"));
+        }
+        // Far from metre size, built in units of a power of two of the extent
+        // (exact both ways): the normals' cross products are areas, whose
+        // squares overflow beyond ~1e77 m and underflow below ~1e-77 m.
+        let unit = crate::vo::unit(extent);
+        let mut body = Self::hull_in_units(&metres, unit)?;
+        if unit != 1.0 {
+            for v in &mut body.vertices {
+                *v *= unit;
+            }
+            for f in &mut body.faces {
+                f.offset *= unit;
+            }
+            body.centre *= unit;
+            body.bound *= unit;
+            body.unit = unit;
+        }
+        Ok(body)
+    }
+
+    /// [`ConvexBody::hull`] of `metres / unit`, in those units.
+    fn hull_in_units(metres: &[V3], unit: f64) -> Result<Self, InvalidArgument> {
+        let n = metres.len();
+        let all: Vec<V3> = metres.iter().map(|&q| q / unit).collect();
         let (mut lo, mut hi) = (all[0], all[0]);
         for q in &all {
             lo = lo.inf(q);
             hi = hi.sup(q);
         }
         let scale = (hi - lo).amax();
-        if !(scale.is_finite() && scale > 0.0) {
-            return Err(bad("the points coincide: a convex body needs a volume"));
-        }
         // Distances below this count as zero (points on a face).
         let eps = 1e-9 * scale.max(lo.amax().max(hi.amax()).max(-lo.amin().min(hi.amin())));
         let mut faces: Vec<Face> = Vec::new();
@@ -204,6 +236,7 @@ impl ConvexBody {
             faces,
             centre,
             bound,
+            unit: 1.0,
         })
     }
 
@@ -277,14 +310,17 @@ impl ConvexBody {
             return (p, true);
         }
         let mut best = (f64::INFINITY, p);
+        // Far from metre size in the body's units (exact: a power of two):
+        // the nearest point's test multiplies dot products, areas squared.
+        let (unit, inv) = (self.unit, 1.0 / self.unit);
         for t in &self.triangles {
             let q = closest_on_triangle(
-                p,
-                self.vertices[t[0] as usize],
-                self.vertices[t[1] as usize],
-                self.vertices[t[2] as usize],
-            );
-            let d = (q - p).norm_squared();
+                p * inv,
+                self.vertices[t[0] as usize] * inv,
+                self.vertices[t[1] as usize] * inv,
+                self.vertices[t[2] as usize] * inv,
+            ) * unit;
+            let d = ((q - p) * inv).norm_squared();
             if d < best.0 {
                 best = (d, q);
             }
@@ -480,6 +516,37 @@ mod tests {
         for (&(a, c), &k) in &edges {
             assert_eq!(k, 1);
             assert_eq!(edges.get(&(c, a)), Some(&1));
+        }
+    }
+
+    #[test]
+    fn far_from_metre_size_a_body_is_the_scaled_unit_body() {
+        // The hull's normals are cross products (areas) and the nearest point
+        // multiplies dot products: at 1e±150 m their norms overflowed or
+        // underflowed and a cube was "in one plane".
+        let corners = |scale: f64| -> Vec<[f64; 3]> {
+            (0..8)
+                .map(|c| [(c & 1) as f64, ((c >> 1) & 1) as f64, ((c >> 2) & 1) as f64])
+                .map(|q| q.map(|x| x * scale))
+                .collect()
+        };
+        let unit = ConvexBody::hull(&corners(1.0)).unwrap();
+        for scale in [1e-150, 2f64.powi(-500), 1e-9, 1e9, 1e150, 2f64.powi(500)] {
+            let b = ConvexBody::hull(&corners(scale)).unwrap();
+            assert_eq!((b.vertex_count(), b.face_count()), (8, 6), "scale {scale}");
+            for q in [
+                [2.0, 0.5, 0.5],
+                [1.5, 1.5, -0.5],
+                [0.5, 0.5, 0.75],
+                [-3.0, 2.0, 0.5],
+            ] {
+                let want = unit.signed_distance(q);
+                let got = b.signed_distance(q.map(|x| x * scale)) / scale;
+                assert!(
+                    (got - want).abs() <= 1e-12 * want.abs(),
+                    "{scale} {q:?}: {got} vs {want}"
+                );
+            }
         }
     }
 
