@@ -18,14 +18,14 @@ WALLS = (wall([[2.0, -5.0], [2.0, 5.0]]), polygon([[-3.0, -1.0], [-2.0, -1.0], [
 BODIES = (box([2.0, -1.0, -1.0], [3.0, 1.0, 1.0]), box([-4.0, 2.0, 0.0], [-3.0, 3.0, 4.0]))
 
 coord = st.floats(-1.5, 1.5)
-dev = st.floats(-3.0, 3.0)  # within the confidence k = 3
+dev = st.floats(-5.0, 5.0)  # within the obstacle confidence k = 5
 
 
 @settings(max_examples=200, deadline=None)
 @given(p=st.tuples(coord, coord), e=st.tuples(coord, coord), z=st.tuples(dev, dev))
 def test_box_holds_the_true_position_2d(p, e, z) -> None:  # type: ignore[no-untyped-def]
     true = np.array([[p]])
-    # The own estimate off by at most k sigma_p per axis.
+    # The own estimate off by at most 3 sigma_p per axis.
     estimate = true + np.array(e) * REPRESENTATIVE_2D.sigma_position * 2.0
     b = osn.position_box(REPRESENTATIVE_2D, WALLS, true, estimate, np.array([[z]]))
     assert b.shape == (1, 1, 2, 2)
@@ -44,10 +44,11 @@ def test_box_holds_the_true_position_3d(p, e, z) -> None:  # type: ignore[no-unt
 
 
 def test_a_deviate_beyond_the_confidence_can_leave_the_box() -> None:
-    # Not a box that holds everything: a 7-sigma range error (3.5 m, more than the
-    # 1.5 m own-position and 1.5 m range margins together) puts the truth outside.
+    # Not a box that holds everything: a 12-sigma range error (6 m, more than the
+    # 2.5 m own-position and 2.5 m range margins at k = 5 together) puts the truth outside.
+    assert osn.OBSTACLE_CONFIDENCE == 5.0
     true = np.zeros((1, 1, 2))
-    b = osn.position_box(REPRESENTATIVE_2D, WALLS, true, true, np.array([[[7.0, 0.0]]]))
+    b = osn.position_box(REPRESENTATIVE_2D, WALLS, true, true, np.array([[[12.0, 0.0]]]))
     assert not (np.all(b[..., 0] <= true) and np.all(true <= b[..., 1]))
 
 

@@ -23,8 +23,10 @@ at ``p_o = p^ - e``: the box's midpoint, which the point methods use. The box is
 
 ``X = position_box([d~ +- k sigma_r], [psi~ +- k sigma_c], [theta~ +- k sigma_c])``, in
 the rigorous interval arithmetic of ``iavoid.interval``: since ``p = p_o - (p^ - p) + e``,
-it holds the true position whenever every deviate is within ``k`` sigma (the same
-confidence as every box of ``iavoid.sensors``). IA builds each obstacle piece's
+it holds the true position whenever every deviate is within ``k`` sigma, with ``k`` the
+model's confidence or :data:`OBSTACLE_CONFIDENCE` (5) if larger: an agent flies along a
+wall for hundreds of steps, and with the 3 sigma of ``iavoid.sensors`` its guard, flying
+the box's edge, met the tail beyond it. IA builds each obstacle piece's
 relative box from it (``crates/avoid/src/obstacle_features.rs``).
 
 The deviates ``z_r, z_psi, z_theta`` come from a stream of their own per run, derived
@@ -58,10 +60,15 @@ from iavoid.sensors import position_box as _reading_box
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
-__all__ = ["ObstacleNoise", "position_box", "SPAWN_KEY"]
+__all__ = ["ObstacleNoise", "position_box", "OBSTACLE_CONFIDENCE", "SPAWN_KEY"]
 
 #: The spawn key of the obstacle-sensing stream under a run's seed sequence.
 SPAWN_KEY = 17
+
+#: The confidence factor of the obstacle box (at least the model's own): an agent may
+#: fly along a wall for hundreds of steps, and at 3 sigma (some of its 4 deviates beyond
+#: it in about 1 % of steps) a guard flying the box's edge met that tail (docs/obstacles.md).
+OBSTACLE_CONFIDENCE = 5.0
 
 #: Step of the central differences that give the nearest feature's direction (m).
 _H = 1e-5
@@ -113,7 +120,7 @@ def position_box(
     if model.is_ideal:
         return _iv.points(p)
     dim = p.shape[-1]
-    k = model.confidence
+    k = max(model.confidence, OBSTACLE_CONFIDENCE)
     d = np.maximum(signed_distance(obstacles, p), 0.0)
     u = _nearest_direction(obstacles, p)
     psi = np.arctan2(u[..., 1], u[..., 0])

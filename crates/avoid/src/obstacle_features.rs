@@ -424,22 +424,29 @@ fn body_bounds(body: &ConvexBody) -> (Vector<3>, Vector<3>) {
 /// How close (m) the static guard lets an agent's surface come to a piece.
 pub const GUARD_MARGIN: f64 = 0.02;
 
-/// The static guard: `velocity` scaled down (never turned) so that the step
-/// `velocity·dt` keeps the agent at least `radius + GUARD_MARGIN` from every
-/// point of every piece in `statics` (box neighbours at rest,
-/// [`box_statics`]), whatever point of the boxes is the true one.
+/// The static guard: `velocity` scaled down so that the step `velocity·dt`
+/// keeps the agent at least `radius + GUARD_MARGIN` from every point of every
+/// piece in `statics` (box neighbours at rest, [`box_statics`]), whatever
+/// point of the boxes is the true one.
 ///
-/// Per piece, with `m = inf‖[p]‖` and the directions of `[p]` inside the cone
-/// of half-angle `δ` about `n̄ = mid([p])/‖mid([p])‖` (every direction when
-/// `[p]` may hold 0 or `δ ≥ 90°`), a step `x` satisfies
-/// `‖x‖·cos(max(0, θ − δ)) ≤ m − R` (`θ` the angle of `x` from `n̄`), so for
-/// every `q` in the box and `t ∈ [0, 1]`, `‖q − t·x‖ ≥ ‖q‖ − t·x·q̂ ≥ R`: the
-/// step never brings the agent closer than `R` to the piece. A step that
-/// does not approach the cone at all (`θ − δ ≥ 90°`) is left as it is. The
-/// pieces cover every obstacle surface within reach, far beyond one step.
-/// When a piece cuts the step, the velocity less its component toward that
-/// piece (a slide along it), guarded alike, is flown instead if it makes
-/// more progress along the wanted velocity.
+/// Per piece `[p]` the test is exact: the agent's centre moves along the
+/// segment `t·x`, `t ∈ [0, s]`, and the distance from `t·x` to the box,
+/// `f(t)² = Σ_k max(lo_k − t·x_k, 0, t·x_k − hi_k)²`, is a convex piecewise
+/// quadratic in `t` (its pieces end where `t·x_k` meets `lo_k` or `hi_k`), so
+/// the first `t` where it falls below `R² = (radius + GUARD_MARGIN)²` is a
+/// root of one of at most `2D + 1` quadratics. The scale is that `t`
+/// (computed for `R` padded by 1e-9 m, which covers the rounding of a
+/// quadratic over boxes within reach), so for every `q` in the box and every
+/// `t ∈ [0, s]`, `‖q − t·x‖ ≥ R`. One threshold serves every piece: an agent
+/// that a step left inside the pad keeps its clearance (less 1e-14 of it
+/// for rounding, never below `R − 1e-10 m`), so it can slide along a wall
+/// cut into several pieces. When a piece is already closer than `R`
+/// (a box that grew, an overlapping start) only a step that approaches no
+/// point of it (`max over [p] of x·q ≤ 0`) is flown, else none. Moving along a wall at the margin is
+/// therefore allowed, as is turning a corner. When a piece cuts the step, the
+/// velocity less its component toward that piece's nearest point (a slide
+/// along it), guarded alike, is flown instead if it makes more progress along
+/// the wanted velocity.
 ///
 /// ```
 /// use iavoid::agent::{BoxNeighbor, Vector};
@@ -458,12 +465,51 @@ pub const GUARD_MARGIN: f64 = 0.02;
 /// // Moving away is never cut.
 /// let back = guard_statics(Vector::<2>::new(-2.0, 0.0), &[piece], 0.5, 0.25);
 /// assert_eq!(back, Vector::<2>::new(-2.0, 0.0));
+/// // Along a wall 0.52 m away, at the margin: not cut.
+/// let wall = BoxNeighbor::<2> {
+///     rel_position: IVec::<2>::new(i(0.52, 0.6), i(-2.0, 2.0)),
+///     ..piece
+/// };
+/// let along = guard_statics(Vector::<2>::new(0.0, 1.5), &[wall], 0.5, 0.25);
+/// assert_eq!(along, Vector::<2>::new(0.0, 1.5));
 /// ```
 pub fn guard_statics<const D: usize>(
     velocity: Vector<D>,
     statics: &[BoxNeighbor<D>],
     radius: f64,
     dt: f64,
+) -> Vector<D> {
+    guard_statics_within(velocity, statics, radius, dt, |_| f64::INFINITY)
+}
+
+/// [`guard_statics`] under a further speed limit per direction: `limit(u)`
+/// is the largest speed along the unit direction `u` that other bounds allow
+/// (any slower speed along `u` must be allowed too), e.g. IA's interval cell
+/// guard for its neighbours. `velocity` itself
+/// is taken as allowed; a slide is flown at most at `limit` of its direction.
+///
+/// ```
+/// use iavoid::agent::{BoxNeighbor, Vector};
+/// use iavoid::obstacle_features::guard_statics_within;
+/// use iavoid_interval::{IVec, Interval};
+/// let i = |lo, hi| Interval::new(lo, hi).unwrap();
+/// // A wall ahead at the margin: the slide along it (+y) is held to 0.4 m/s.
+/// let wall = BoxNeighbor::<2> {
+///     rel_position: IVec::<2>::new(i(0.52, 0.6), i(-2.0, 2.0)),
+///     rel_velocity: IVec::<2>::new(i(-1.0, -1.0), i(-1.0, -1.0)),
+///     radius: Interval::point(0.0),
+/// };
+/// let v = guard_statics_within(Vector::<2>::new(1.0, 1.0), &[wall], 0.5, 0.25, |u| {
+///     if u.y > 0.5 { 0.4 } else { f64::INFINITY }
+/// });
+/// assert!(v.x.abs() < 1e-12 && (v.y - 0.4).abs() < 1e-12);
+/// ```
+pub fn guard_statics_within<const D: usize>(
+    velocity: Vector<D>,
+    statics: &[BoxNeighbor<D>],
+    radius: f64,
+    dt: f64,
+    limit: impl Fn(&Vector<D>) -> f64,
 ) -> Vector<D> {
     let (scale, binding) = static_scale(velocity, statics, radius, dt);
     let kept = velocity * scale;
@@ -475,7 +521,14 @@ pub fn guard_statics<const D: usize>(
     // more progress along the wanted velocity.
     let slide = velocity - axis * velocity.dot(&axis).max(0.0);
     let (s2, _) = static_scale(slide, statics, radius, dt);
-    let slid = slide * s2;
+    let mut slid = slide * s2;
+    let n = slid.norm();
+    if n > 0.0 {
+        let cap = limit(&(slid / n));
+        if cap.is_nan() || cap < n {
+            slid *= cap.max(0.0) / n;
+        }
+    }
     if slid.dot(&velocity) > kept.dot(&velocity) * (1.0 + 1e-12) {
         slid
     } else {
@@ -483,8 +536,84 @@ pub fn guard_statics<const D: usize>(
     }
 }
 
+/// Padding (m) of the guard's reach that covers the rounding of its
+/// quadratics (boxes within reach are within tens of metres: their rounding
+/// is below 1e-12 m).
+const ROUNDING_PAD: f64 = 1e-9;
+
+/// The largest `s ∈ [0, 1]` such that the segment `[0, s·x]` stays at least
+/// `reach` from the box `[lo, hi]` (`f(0) ≥ reach` assumed), by the first
+/// root of the piecewise quadratic `f(t)²` ([`guard_statics`]).
+fn first_entry<const D: usize>(x: &Vector<D>, b: &IVec<D>, reach_sq: f64) -> f64 {
+    // Breakpoints in (0, 1) where an axis changes case.
+    let mut cuts = [1.0f64; 7];
+    let mut n = 0;
+    for k in 0..D {
+        if x[k] != 0.0 {
+            for edge in [b[k].inf(), b[k].sup()] {
+                let t = edge / x[k];
+                if t > 0.0 && t < 1.0 {
+                    cuts[n] = t;
+                    n += 1;
+                }
+            }
+        }
+    }
+    let cuts = &mut cuts[..=n];
+    cuts.sort_by(f64::total_cmp);
+    let mut a = 0.0f64;
+    for &b_end in cuts.iter() {
+        // The case of each axis over (a, b_end), read at its middle:
+        // g_k(t) = c_k + d_k t below the box, above it, or 0 inside.
+        let m = 0.5 * (a + b_end);
+        let (mut qa, mut qb, mut qc) = (0.0f64, 0.0f64, 0.0f64);
+        for k in 0..D {
+            let y = m * x[k];
+            let (c, d) = if y < b[k].inf() {
+                (b[k].inf(), -x[k])
+            } else if y > b[k].sup() {
+                (-b[k].sup(), x[k])
+            } else {
+                continue;
+            };
+            qa += d * d;
+            qb += c * d;
+            qc += c * c;
+        }
+        // f² = qa t² + 2 qb t + qc on [a, b_end]: the first t in it where
+        // f² < reach² (f² ≥ reach² on [0, a]). Touching is not entering.
+        let c0 = qc - reach_sq;
+        let entry = if qa > 0.0 {
+            let disc = qb * qb - qa * c0;
+            if disc > 0.0 {
+                // Both roots, each in its cancellation-free form.
+                let s = disc.sqrt();
+                let (t1, t2) = if qb < 0.0 {
+                    (c0 / (-qb + s), (-qb + s) / qa)
+                } else {
+                    ((-qb - s) / qa, c0 / (-qb - s))
+                };
+                (t2 >= a).then_some(t1.max(a))
+            } else {
+                None
+            }
+        } else if qb < 0.0 {
+            Some((-c0 / (2.0 * qb)).max(a))
+        } else {
+            None
+        };
+        if let Some(t) = entry {
+            if t <= b_end {
+                return t.clamp(0.0, 1.0);
+            }
+        }
+        a = b_end;
+    }
+    1.0
+}
+
 /// The largest scale in [0, 1] of `velocity` that [`guard_statics`] allows,
-/// and the axis of the piece that binds it.
+/// and the direction of the nearest point of the piece that binds it.
 fn static_scale<const D: usize>(
     velocity: Vector<D>,
     statics: &[BoxNeighbor<D>],
@@ -496,53 +625,52 @@ fn static_scale<const D: usize>(
     if len.is_nan() || len <= 0.0 || statics.is_empty() {
         return (1.0, None);
     }
-    let dir = step / len;
-    let reach = radius + GUARD_MARGIN;
+    let promised = radius + GUARD_MARGIN;
+    let target_sq = (promised + ROUNDING_PAD) * (promised + ROUNDING_PAD);
+    let floor = promised - 0.1 * ROUNDING_PAD;
+    let floor_sq = floor * floor;
+    // Each box's point nearest the agent; the agent's clearance f(0)² is the
+    // least of their squared norms.
+    let nearest = |b: &IVec<D>| b.map(|x| 0.0f64.clamp(x.inf(), x.sup()));
+    let clearance_sq = statics
+        .iter()
+        .map(|p| nearest(&p.rel_position).norm_squared())
+        .fold(f64::INFINITY, f64::min);
+    // One threshold for every piece: `promised + pad`, or, when a step left
+    // the agent inside the pad, its clearance now less a relative 1e-14 for
+    // rounding (≈ 3e-15 m a step), never below `promised` − 1e-10 m.
+    let thr_sq = target_sq.min(clearance_sq * (1.0 - 1e-14)).max(floor_sq);
     let mut scale = 1.0f64;
     let mut binding = None;
     for piece in statics {
         let b = &piece.rel_position;
-        // inf‖[p]‖, rounded down.
-        let m_sq: f64 = b.iter().map(|x| x.mig() * x.mig()).sum();
-        let m = m_sq.sqrt() * (1.0 - 4.0 * f64::EPSILON);
-        let slack = m - reach;
-        let centre = b.map(|x| x.mid());
-        let cn = centre.norm();
-        let holds_zero = b.iter().all(|x| x.contains(0.0));
-        let approach = if holds_zero || cn.is_nan() || cn <= 0.0 {
-            1.0
+        let near = nearest(b);
+        let f0_sq = near.norm_squared();
+        let allowed = if f0_sq >= floor_sq {
+            first_entry(&step, b, thr_sq)
         } else {
-            let axis = centre / cn;
-            let mut delta = 0.0f64;
-            for k in 0..(1usize << D) {
-                let corner = Vector::<D>::from_fn(|a, _| {
-                    if k >> a & 1 == 0 {
-                        b[a].inf()
-                    } else {
-                        b[a].sup()
-                    }
-                });
-                let c = corner.norm();
-                if c > 0.0 {
-                    delta = delta.max((corner.dot(&axis) / c).clamp(-1.0, 1.0).acos());
-                }
-            }
-            // A little wider than computed: the cone must hold every direction.
-            let delta = delta + 1e-9;
-            if delta >= std::f64::consts::FRAC_PI_2 {
+            // Already nearer than promised (a box that grew, an overlapping
+            // start): only a step that approaches no point of the box, so
+            // no point comes nearer than it is.
+            let approach: f64 = (0..D)
+                .map(|k| (step[k] * b[k].inf()).max(step[k] * b[k].sup()))
+                .sum();
+            if approach <= 0.0 {
                 1.0
             } else {
-                let theta = dir.dot(&axis).clamp(-1.0, 1.0).acos();
-                (theta - delta).max(0.0).cos()
+                0.0
             }
         };
-        if approach <= 1e-12 {
-            continue;
-        }
-        let allowed = slack.max(0.0) / approach;
-        if allowed < len * scale {
-            scale = (allowed / len).max(0.0);
-            binding = (cn > 0.0).then(|| centre / cn);
+        if allowed < scale {
+            scale = allowed;
+            let nn = near.norm();
+            binding = if nn > 0.0 {
+                Some(near / nn)
+            } else {
+                let centre = b.map(|x| x.mid());
+                let cn = centre.norm();
+                (cn > 0.0).then(|| centre / cn)
+            };
         }
     }
     (scale, binding)
@@ -565,6 +693,40 @@ mod tests {
         let ab = b - a;
         let t = ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
         (p - (a + ab * t)).norm()
+    }
+
+    /// An agent at the guard's margin from a wall (cut into pieces) slides
+    /// along it at full speed and turns round its end: the guard is exact
+    /// along the step, not a bound that stops tangential motion.
+    #[test]
+    fn guarded_agent_slides_along_a_wall_and_round_its_end() {
+        let wall = Obstacles::new(&[vec![[0.0, -6.0], [0.0, 3.0]]]).unwrap();
+        let r = 0.5;
+        let dt = 0.25;
+        let mut at = Vector::<2>::new(-(r + GUARD_MARGIN), -5.0);
+        let mut s = FeatureScratch::default();
+        let mut full = 0;
+        for _ in 0..60 {
+            let agent = BoxAgent::<2> {
+                velocity: iavoid_interval::from_point(&Vector::<2>::zeros()),
+                pref_velocity: Vector::<2>::new(1.0, 1.0),
+                radius: r,
+                max_speed: 2.0,
+                heading: None,
+            };
+            let position = iavoid_interval::from_point(&at);
+            let statics = box_statics(&wall, &agent, &position, &mut s).to_vec();
+            // Wanted: into the wall and up; the guard leaves the upward part.
+            let v = guard_statics(Vector::<2>::new(1.0, 1.0), &statics, r, dt);
+            if (v.y - 1.0).abs() < 1e-9 {
+                full += 1;
+            }
+            at += v * dt;
+            let d = seg_dist(at, Vector::<2>::new(0.0, -6.0), Vector::<2>::new(0.0, 3.0));
+            assert!(d >= r + GUARD_MARGIN - 1e-9, "{d} at {at:?}");
+        }
+        assert!(full >= 30, "{full} steps at full speed along the wall");
+        assert!(at.x > 0.0 && at.y > 3.0, "round the end: {at:?}");
     }
 
     /// The pieces cover every point of a facing edge within reach.

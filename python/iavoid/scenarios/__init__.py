@@ -957,9 +957,17 @@ def doorway(gap: float = 2.4, per_side: int = 4) -> Scenario:
     )
 
 
-def corridor(per_direction: int = 4, length: float = 30.0, width: float = 4.0) -> Scenario:
-    """Oncoming traffic in a corridor: two walls ``width`` m apart, ``per_direction``
-    agents entering from each end (two lanes, ranks of two) and flying to the other."""
+def corridor(per_direction: int = 4, length: float = 20.0, width: float = 4.0) -> Scenario:
+    """Oncoming traffic in a corridor: two walls ``width`` m apart and ``length`` m
+    long between two open areas, ``per_direction`` agents each way (two lanes, ranks
+    of two 2.5 m apart, the first rank 3 m outside the corridor's end) flying through
+    it to the other group's start.
+
+    Starts and goals lie outside the corridor: with them inside it (the first version,
+    walls 30 m long, ranks 3 m from the ends) the first group to arrive, waiting at its
+    goals two abreast, left a 1 m gap that the other group's pushed-back agents could
+    not pass, and agents pushed round a wall's end had their goal right behind the
+    wall, which straight-line guidance cannot leave (docs/obstacles.md)."""
     half_l, half_w = length / 2.0, width / 2.0
     obstacles = (
         wall([[-half_l, half_w], [half_l, half_w]]),
@@ -969,7 +977,7 @@ def corridor(per_direction: int = 4, length: float = 30.0, width: float = 4.0) -
     lanes = (-1.0, 1.0)
     pos: List[List[float]] = []
     wps: List[List[List[float]]] = []
-    start = half_l - 3.0
+    start = half_l + 3.0
     for side in (-1.0, 1.0):
         for i in range(per_direction):
             x, y = start + 2.5 * (i // 2), lanes[i % 2]

@@ -173,7 +173,7 @@ impl<const D: usize> Cell<D> {
     }
 }
 
-fn allowed<const D: usize>(cells: &[RawCell], h: &Vector<D>, dt: f64) -> f64 {
+pub(super) fn allowed<const D: usize>(cells: &[RawCell], h: &Vector<D>, dt: f64) -> f64 {
     cells.iter().fold(f64::INFINITY, |s, c| {
         s.min(Cell::<D>::from_raw(c).speed(h, dt))
     })

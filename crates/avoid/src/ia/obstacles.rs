@@ -15,11 +15,15 @@
 
 use super::{solve, IaParams, IaScratch, Share};
 use crate::agent::{BoxAgent, BoxNeighbor, Decision};
+use crate::obstacle_features::guard_statics_within;
 use std::borrow::Cow;
 
 /// IA's decision among neighbours and static obstacle pieces (`statics`,
 /// e.g. [`crate::obstacle_features::box_statics`]); [`super::ia`] is this
-/// without statics.
+/// without statics. With the interval cell guard on (`params.guard`), the
+/// command then passes the static guard
+/// ([`crate::obstacle_features::guard_statics_within`]), a slide along a
+/// piece held within the cell guard's bounds for the neighbours.
 ///
 /// ```
 /// use iavoid::agent::{BoxAgent, Vector};
@@ -51,7 +55,17 @@ pub fn ia_among<const D: usize>(
     params: &IaParams,
     scratch: &mut IaScratch,
 ) -> Decision<D> {
-    solve(agent, neighbors, statics, params, scratch, None).0
+    let d = solve(agent, neighbors, statics, params, scratch, None).0;
+    if statics.is_empty() || !params.guard {
+        return d;
+    }
+    // The static guard, its slide held within the cell guard's bounds for
+    // the neighbours (scratch.cells, filled by `solve`).
+    let cells = &scratch.cells;
+    let velocity = guard_statics_within(d.velocity, statics, agent.radius, params.dt, |u| {
+        super::guard::allowed(cells, u, params.dt)
+    });
+    Decision { velocity, ..d }
 }
 
 /// The parameters for the statics: share 1 (borrowed as they are when there
