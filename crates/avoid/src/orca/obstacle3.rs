@@ -132,7 +132,7 @@ impl ConvexBody {
         // Far from metre size, built in units of a power of two of the extent
         // (exact both ways): the normals' cross products are areas, whose
         // squares overflow beyond ~1e77 m and underflow below ~1e-77 m.
-        let unit = crate::vo::unit(extent);
+        let unit = crate::units::unit(extent);
         let mut body = Self::hull_in_units(&metres, unit)?;
         if unit != 1.0 {
             for v in &mut body.vertices {
