@@ -254,6 +254,30 @@ def test_reference_code_sensing_biases_only_the_own_velocity() -> None:
         sensors.SensorModel(noise_model="uniform")
 
 
+def test_2018_code_sensing_differences_the_fixes_and_changes_a_fixed_seed_run() -> None:
+    from iavoid import sensors
+
+    model = scenarios.get("ten_agent").sensor("code-2018")
+    assert (model.velocity_model, model.noise_model) == ("differenced", "gaussian")
+    code = sensors.REFERENCE_CODE
+    assert (model.sigma_range, model.sigma_velocity, model.sigma_position) == (
+        code.sigma_range,
+        code.sigma_velocity,
+        code.sigma_position,
+    )
+    # The defaults are untouched.
+    rep = scenarios.get("ten_agent").sensor("representative")
+    assert rep is sensors.REPRESENTATIVE_2D and rep.velocity_model == "measured"
+    for name in ("code-2018-sensing", "code-2018"):
+        assert causes.experiment(name).sensing == "code-2018"
+    assert causes.experiment("code-2018").options["turn_rate"] == math.inf
+    kw = dict(seed=11, runs=3, steps=200, record=True)
+    base = iavoid.run("ten_agent", "hrvo", "representative", **kw)
+    moved = iavoid.run("ten_agent", "hrvo", "code-2018", **kw)
+    assert base.trajectories is not None and moved.trajectories is not None
+    assert not np.array_equal(base.trajectories, moved.trajectories)
+
+
 def test_hrvo_as_vo_is_refuted_by_the_thesis_tables_and_never_run(tmp_path: Path) -> None:
     """Where a thesis table has both VO and HRVO rows under one condition, their mean
     collisions differ by far more than a 1000-run sampling error (counts of at most the

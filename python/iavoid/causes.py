@@ -192,6 +192,35 @@ EXPERIMENTS: Tuple[Experiment, ...] = (
         _rows(methods=("vo", "rvo", "hrvo")),
     ),
     Experiment(
+        "code-2018-sensing",
+        "VO family with the 2018 reference code's sensing",
+        "The one version of the reference code whose 2D VO-family agents ran its "
+        "'realistic information update' is OpenMAS c69b497 (May 2018, objects/agent_2D_VO.m "
+        "calls getSensorUpdate, later versions getAgentUpdate), from before the HRVO swap the "
+        "thesis's tables rule out. There each neighbour's relative position comes from a "
+        "range-finder (sigma 0.1 m) and camera fix, its relative velocity from differencing two "
+        "consecutive fixes over dt (objects/agent_2D.m, getSensorUpdate and "
+        "linearStateEstimation; a neighbour is skipped until it has two), and the agent's own "
+        "velocity reading has sigma 0.1 m/s (objects/agent_VO.m, getSensorParameters: "
+        "sigma_p 0.5, sigma_v 0.1, sigma_r 0.1). Rerun the condition-B rows under the "
+        "scenarios' `code-2018` sensing: those sigmas with the relative velocity differenced "
+        "(velocity_model 'differenced'; Gaussian own-state noise where the code adds a biased "
+        "uniform, and a first sighting seen as co-moving for one step, not skipped).",
+        {},
+        _rows(methods=VO_FAMILY, sensing=("representative",)),
+        sensing="code-2018",
+    ),
+    Experiment(
+        "code-2018",
+        "the 2018 reference code: its sensing, no turn-rate limit",
+        "The 2018 reference code's VO-family sensing (above) with that code's dynamics: no "
+        "turn-rate limit (objects/agent.m had angularVelocityLimits = [inf; inf; inf] until "
+        "October 2019).",
+        _UNLIMITED,
+        _rows(methods=VO_FAMILY, sensing=("representative",)),
+        sensing="code-2018",
+    ),
+    Experiment(
         "code-hrvo-as-vo",
         "2D HRVO ran as VO (reference code)",
         "In the reference code's 2D HRVO agent v_j is passed where v_i belongs "

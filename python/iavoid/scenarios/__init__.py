@@ -310,6 +310,7 @@ def _default_sensing(dim: int) -> Dict[str, SensorModel]:
         "ideal": IDEAL,
         "representative": REPRESENTATIVE_2D if dim == 2 else REPRESENTATIVE_3D,
         "code": REFERENCE_CODE,
+        "code-2018": REFERENCE_CODE.replace(noise_model="gaussian", velocity_model="differenced"),
     }
 
 
