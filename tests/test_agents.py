@@ -133,3 +133,87 @@ def test_waypoint_sequence_then_done() -> None:
     assert np.array_equal(moved.position[0, 0], s.position[0, 0])
     _, hit = advance_waypoints(moved, wps, counts, 0.1)
     assert not hit[0, 0]
+
+
+def _numpy_move(
+    s: AgentState,
+    cmd: np.ndarray,
+    vmax: np.ndarray,
+    wps: np.ndarray,
+    counts: np.ndarray,
+    reach: np.ndarray,
+    turn_rate: float,
+    dt: float,
+    idle_at_goal: bool,
+) -> tuple:
+    """The numpy agent model: step, advance_waypoints, the distance to the waypoint."""
+    frozen = s.done if idle_at_goal else np.zeros_like(s.done)
+    moved = step(s, cmd, max_speed=vmax, turn_rate=turn_rate, dt=dt, frozen=frozen)
+    new, _ = advance_waypoints(moved, wps, counts, reach, stop=idle_at_goal)
+    goal = current_waypoint(wps, new.waypoint_index, counts)
+    gap = np.sqrt(np.sum((new.position - goal) ** 2, axis=-1))
+    return new, moved.velocity, gap
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    st.sampled_from([2, 3]),
+    st.integers(1, 3),
+    st.sampled_from([0.25, 0.5, 3.0, math.inf]),
+    st.booleans(),
+    st.integers(0, 2**32 - 1),
+)
+def test_native_move_is_the_numpy_model_bit_for_bit(
+    dim: int, w: int, turn_rate: float, idle_at_goal: bool, seed: int
+) -> None:
+    """``_native.agents_step`` (the simulation's move) gives the numpy model's bits:
+    headings, speeds, positions, waypoints and done flags, and the waypoint distance."""
+    from iavoid._native import agents_step
+
+    rng = np.random.default_rng(seed)
+    b, n, dt = 3, 7, 0.25
+    p = rng.normal(0, 3, (b, n, dim))
+    # Zero, vertical and tiny commands beside ordinary ones.
+    cmd = rng.normal(0, 2, (b, n, dim)) * (rng.uniform(size=(b, n, 1)) < 0.85)
+    if dim == 3:
+        cmd[0, 1, :2] = 0.0
+    cmd[1, 2] *= 1e-170
+    v = rng.normal(0, 1, (b, n, dim))
+    yaw, pitch = heading_of(v)
+    if dim == 2:
+        pitch = np.zeros((b, n))
+    s = AgentState(
+        position=p,
+        velocity=v,
+        yaw=yaw + rng.choice([0.0, 2 * np.pi, -2 * np.pi], (b, n)),
+        pitch=pitch,
+        waypoint_index=rng.integers(0, w + 1, (b, n)),
+        done=np.zeros((b, n), dtype=bool),
+    )
+    counts = rng.integers(1, w + 1, n)
+    s.waypoint_index = np.minimum(s.waypoint_index, counts)
+    s.done = s.waypoint_index >= counts
+    wps = p[:, :, None, :] + rng.normal(0, 1.5, (b, n, w, dim))
+    reach = rng.uniform(0.2, 2.0, (b, n))
+    vmax = rng.uniform(0.5, 3.0, (b, n))
+    want, want_moved, want_gap = _numpy_move(
+        s, cmd, vmax, wps, counts, reach, turn_rate, dt, idle_at_goal
+    )
+    # Only some worlds active: the others stay as they are.
+    for runs in (None, [0, 2]):
+        got = AgentState(*(np.array(getattr(s, f)) for f in AgentState.__dataclass_fields__))
+        rows = slice(None) if runs is None else runs
+        a = b if runs is None else len(runs)
+        gap, moved = np.empty((a, n)), np.empty((a, n, dim))
+        agents_step(
+            got.position, got.velocity, got.yaw, got.pitch, got.waypoint_index, got.done,
+            np.ascontiguousarray(cmd[rows]), runs, vmax, wps, counts.astype(np.int64),
+            reach, turn_rate, dt, idle_at_goal, gap, moved,
+        )  # fmt: skip
+        for f in AgentState.__dataclass_fields__:
+            g, e = getattr(got, f), getattr(want, f)
+            assert np.array_equal(g[rows], e[rows]), f
+            if runs is not None:
+                assert np.array_equal(g[1], getattr(s, f)[1]), f
+        assert np.array_equal(moved, want_moved[rows])
+        assert np.array_equal(gap, want_gap[rows])

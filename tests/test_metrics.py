@@ -263,3 +263,54 @@ def test_norm_exact_in_range_rescued_out_of_range(dim: int) -> None:
     assert norm(np.zeros((0, 4, dim))).shape == (0, 4)
     long = rng.uniform(-1, 1, (6, 9))
     assert np.array_equal(norm(long), np.sqrt(np.sum(long * long, axis=-1)))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from([2, 3]))
+def test_native_update_is_the_numpy_definition(seed: int, dim: int) -> None:
+    """The per-agent part of ``update`` (one native pass) against its numpy
+    definition: path length, progress toward the waypoint (reset on a new one),
+    done times; some runs left out of some steps."""
+    rng = np.random.default_rng(seed)
+    b, n, w, steps, dt, progress = 3, 6, 3, 25, 0.5, 0.1
+    p = rng.normal(0, 4, (b, n, dim))
+    wps = rng.normal(0, 4, (b, n, w, dim))
+    acc = MetricsAccumulator(p, wps, [w] * n, 0.3, dt, progress=progress)
+    last, path = p.copy(), np.zeros((b, n))
+    best, last_progress = np.full((b, n), np.inf), np.zeros((b, n))
+    reached, done, done_time = (
+        np.zeros((b, n), int),
+        np.zeros((b, n), bool),
+        np.full((b, n), np.nan),
+    )
+    index = np.zeros((b, n), dtype=np.int64)
+    for t in range(1, steps + 1):
+        runs = None if t % 3 else np.array([0, 2])
+        r = slice(None) if runs is None else runs
+        p = p + rng.normal(0, 0.5, p.shape)
+        index = np.minimum(index + (rng.uniform(size=(b, n)) < 0.15), w)
+        now_done = index >= w
+        gap = rng.uniform(0, 10, (b, n))
+        time = t * dt
+        acc.update(p[r], index[r], now_done[r], gap[r], runs=runs)
+        # The definition, in numpy.
+        path[r] += np.sqrt(np.sum((p[r] - last[r]) ** 2, axis=-1))
+        last[r] = p[r]
+        new_wp = index[r] != reached[r]
+        b0 = np.where(new_wp, np.inf, best[r])
+        improved = (gap[r] < b0 - progress) | new_wp
+        best[r] = np.where(improved, np.minimum(b0, gap[r]), b0)
+        last_progress[r] = np.where(improved, time, last_progress[r])
+        reached[r] = index[r]
+        done_time[r] = np.where(now_done[r] & ~done[r], time, done_time[r])
+        done[r] = now_done[r]
+    for name, want in (
+        ("path", path),
+        ("best", best),
+        ("last_progress", last_progress),
+        ("waypoints_reached", reached),
+        ("done", done),
+        ("done_time", done_time),
+        ("last", last),
+    ):
+        assert np.array_equal(getattr(acc, name), want, equal_nan=True), name

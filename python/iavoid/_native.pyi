@@ -220,5 +220,49 @@ def norm(v: ArrayLike) -> np.ndarray:
     """Euclidean norms over the last axis; squares out of range rescaled (iavoid._norm)."""
     ...
 
-def proximity(positions: ArrayLike, radius: ArrayLike, tolerance: Any) -> dict[str, np.ndarray]:
-    """Colliding pairs (P, 3) (world, i, j) and min/max separations (B,) of (B, N, D) worlds."""
+def proximity(
+    positions: ArrayLike, radius: ArrayLike, tolerance: Any, at_least: Optional[ArrayLike] = None
+) -> dict[str, np.ndarray]:
+    """Colliding pairs (P, 3) (world, i, j) and min/max separations (B,) of (B, N, D) worlds
+    (the max at least ``at_least``, a running maximum, when given)."""
+
+def agents_step(
+    position: np.ndarray,
+    velocity: np.ndarray,
+    yaw: np.ndarray,
+    pitch: np.ndarray,
+    waypoint_index: np.ndarray,
+    done: np.ndarray,
+    command: np.ndarray,
+    runs: Optional[list[int]],
+    max_speed: np.ndarray,
+    waypoints: np.ndarray,
+    counts: np.ndarray,
+    reach: np.ndarray,
+    turn_rate: float,
+    dt: float,
+    idle_at_goal: bool,
+    gap: np.ndarray,
+    moved: Optional[np.ndarray] = None,
+) -> None:
+    """One step of the agents (iavoid.agents' step and advance_waypoints) in place."""
+    ...
+
+def metrics_step(
+    position: np.ndarray,
+    waypoint_index: np.ndarray,
+    done: np.ndarray,
+    gap: np.ndarray,
+    runs: Optional[list[int]],
+    last: np.ndarray,
+    path: np.ndarray,
+    best: np.ndarray,
+    last_progress: np.ndarray,
+    reached: np.ndarray,
+    was_done: np.ndarray,
+    done_time: np.ndarray,
+    time: float,
+    progress: float,
+) -> None:
+    """The per-agent part of MetricsAccumulator.update in place."""
+    ...

@@ -49,6 +49,7 @@ from typing import Dict, Optional, Tuple, Union
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from iavoid._native import metrics_step as _metrics_step
 from iavoid._native import proximity as _proximity
 from iavoid._norm import norm as _norm
 
@@ -92,14 +93,20 @@ def pair_distances(positions: FloatArray) -> FloatArray:
 
 
 def proximity(
-    positions: FloatArray, radius: ArrayLike, tolerance: float
+    positions: FloatArray,
+    radius: ArrayLike,
+    tolerance: float,
+    at_least: Optional[FloatArray] = None,
 ) -> Tuple[IntArray, FloatArray, FloatArray]:
     """Colliding pairs and separations of worlds ``(B, N, D)``, from one k-d tree per world.
 
     Returns ``(pairs, min_sep, max_sep)``: ``pairs`` (P, 3) rows ``(world, i, j)``, ``i < j``,
     of every pair closer than ``r_i + r_j - tolerance`` (centre to centre); ``min_sep`` /
     ``max_sep`` (B,) the smallest / largest pair distance (inf / NaN for fewer than two
-    agents).  The same numbers as :func:`pair_distances`, in O(N log N).
+    agents).  The same numbers as :func:`pair_distances`, in O(N log N).  With
+    ``at_least`` (B,) (a running maximum; NaN: none) ``max_sep`` is ``max(at_least,
+    largest pair distance)``, the same number found faster when the largest distance is
+    below it.
 
     >>> pairs, lo, hi = proximity(np.array([[[0.0, 0.0], [0.9, 0.0], [5.0, 0.0]]]), 0.5, 1e-3)
     >>> pairs.tolist(), lo.tolist(), hi.tolist()
@@ -112,10 +119,14 @@ def proximity(
     if np.isfinite(top) and (top > 2.0**500 or 0.0 < top < 2.0**-500):
         scale = math.ldexp(1.0, -math.frexp(top)[1])
     if scale == 1.0:
-        out = _proximity(positions, radius, tolerance)
+        out = _proximity(positions, radius, tolerance, at_least)
         return out["pairs"], out["min_separation"], out["max_separation"]
     r = np.asarray(radius, dtype=np.float64) * scale
-    out = _proximity(np.asarray(positions) * scale, r, tolerance * scale)
+    floor = None
+    if at_least is not None:
+        floor = np.asarray(at_least, dtype=np.float64) * scale
+        floor = np.where(np.isfinite(floor), floor, np.nan)  # (no floor past overflow)
+    out = _proximity(np.asarray(positions) * scale, r, tolerance * scale, floor)
     return out["pairs"], out["min_separation"] / scale, out["max_separation"] / scale
 
 
@@ -234,6 +245,7 @@ class MetricsAccumulator:
         """Account one step of the runs ``runs`` (A,) (default: all B, in order):
         positions after the move (A, N, D), the waypoint index (number reached so far)
         and done flags (A, N), and each agent's distance to its current waypoint (A, N).
+        (The positions, indices and flags may also be every run's (B, ...) rows.)
 
         Runs left out are finished: their metrics stay as they are.
         """
@@ -241,31 +253,38 @@ class MetricsAccumulator:
         self.step_count += 1
         self.time = self.step_count * self.dt
         self.end_time[r] = self.time
-        step_len = _norm(positions - self.last[r])
-        self.path[r] += step_len
-        self.last[r] = positions
-        pairs, lo, hi = proximity(positions, self.radius[r], self.tolerance)
+        # Path length, waypoint progress and done times: one native pass over the
+        # agents (the same operations as the numpy reference of the tests).
+        # Progress toward the current waypoint is reset when a new one is taken.
+        _metrics_step(
+            np.ascontiguousarray(positions, dtype=np.float64),
+            np.ascontiguousarray(waypoint_index, dtype=np.int64),
+            np.ascontiguousarray(done, dtype=np.bool_),
+            np.ascontiguousarray(waypoint_distance, dtype=np.float64),
+            None if runs is None else np.asarray(runs, dtype=np.int64).tolist(),
+            self.last,
+            self.path,
+            self.best,
+            self.last_progress,
+            self.waypoints_reached,
+            self.done,
+            self.done_time,
+            self.time,
+            self.progress,
+        )
+        # The state may hold every world's rows (B, ...): the proximity of the
+        # active ones.
+        if runs is not None and positions.shape[0] != len(runs):
+            positions = positions[r]
+        # The running maximum as the floor: the same numbers, the largest pair
+        # distance found faster when it is below.
+        at_least = self.max_sep[r] if self.n > 1 else None
+        pairs, lo, hi = proximity(positions, self.radius[r], self.tolerance, at_least)
         self._add_pairs(pairs, runs)
         self.separation[r] = lo
         if self.n > 1:
             self.min_sep[r] = np.minimum(self.min_sep[r], lo)
             self.max_sep[r] = np.maximum(self.max_sep[r], hi)
-        # Progress toward the current waypoint (reset when a new waypoint is taken).
-        # (The where-passes only when some agent took a new waypoint or finished.)
-        new_wp = waypoint_index != self.waypoints_reached[r]
-        taken = bool(new_wp.any())
-        best = np.where(new_wp, np.inf, self.best[r]) if taken else self.best[r]
-        improved = waypoint_distance < best - self.progress
-        if taken:
-            improved |= new_wp
-        self.best[r] = np.where(improved, np.minimum(best, waypoint_distance), best)
-        self.last_progress[r] = np.where(improved, self.time, self.last_progress[r])
-        if taken:
-            self.waypoints_reached[r] = waypoint_index
-        newly_done = done & ~self.done[r]
-        if newly_done.any():
-            self.done_time[r] = np.where(newly_done, self.time, self.done_time[r])
-        self.done[r] = done
 
     def _add_pairs(self, pairs: IntArray, runs: Optional[IntArray]) -> None:
         """Record colliding pairs (P, 3) ``(world in the call, i, j)`` of the runs ``runs``

@@ -46,6 +46,7 @@ from iavoid import obstacle_sensing as _obstacle_sensing
 from iavoid import presets as _presets
 from iavoid import sensors as _sensors
 from iavoid import solvers as _solvers
+from iavoid._native import agents_step as _agents_step
 from iavoid._native import avoid_world as _avoid_world
 from iavoid._norm import norm as _norm
 from iavoid.animate import animate as _animate
@@ -629,11 +630,12 @@ class Simulation:
             pos0 = np.broadcast_to(sc.positions, (bsz, n, dim)).copy()
             wps = np.broadcast_to(sc.waypoints, (bsz, n, w, dim)).copy()
             vel0 = np.broadcast_to(sc.velocities, (bsz, n, dim)).copy()
-        counts = np.asarray(sc.waypoint_counts)
+        counts = np.ascontiguousarray(sc.waypoint_counts, dtype=np.int64)
+        wps = np.ascontiguousarray(wps, dtype=np.float64)
         radius = np.broadcast_to(sc.radius, (bsz, n)).copy()
-        vmax = np.broadcast_to(sc.max_speed, (bsz, n)).copy()
+        vmax = np.broadcast_to(np.asarray(sc.max_speed, dtype=np.float64), (bsz, n)).copy()
         vpref = np.broadcast_to(sc.pref_speed, (bsz, n)).copy()
-        reach = np.broadcast_to(sc.reach_distance, (bsz, n))
+        reach = np.broadcast_to(np.asarray(sc.reach_distance, dtype=np.float64), (bsz, n)).copy()
         noise = _NoiseStream(gens, (n, _sensors.noise_size(dim, k)))
 
         state = _agents.AgentState.start(pos0, vel0)
@@ -731,7 +733,7 @@ class Simulation:
         finished, memory, noise = self._finished, self._memory, self._noise
         k, n, dim = self._k, sc.n_agents, sc.dim
         solver, solver_params, method_name = self._solver, self._solver_params, self._method_name
-        record, ignore_idle = self.record, self._ignore_idle
+        ignore_idle = self._ignore_idle
         finished |= state.done.all(axis=1)
         if self._stop_when_stuck:
             finished |= (state.done | acc.stuck()).all(axis=1)
@@ -884,22 +886,102 @@ class Simulation:
                 f"(expected {(a.size, n, dim)}) or non-finite values"
             )
         acc.record_solver(elapsed / max(decided, 1), runs, dict(info), ~idle)
+        if self._code_position_lag:
+            state = self._move_in_python(state, sub, v_cmd, idle, goal, rows, a, whole)
+        else:
+            state = self._move(state, v_cmd, a, whole)
+        self._state = state
+        if self._t >= self.limit:
+            self._over = True
+        return True
+
+    def _move(
+        self, state: _agents.AgentState, v_cmd: FloatArray, a: IntArray, whole: bool
+    ) -> _agents.AgentState:
+        """The agents' move and the metrics of the runs ``a`` under ``v_cmd`` (A, N, D):
+        one native pass for the agents (``iavoid.agents``' limit_command, step and
+        advance_waypoints, the same operations), one for the metrics.  Unrecorded, the
+        state is updated in place (views handed out stay current); recorded, the new
+        state is made of new arrays (recorded ones stay intact)."""
+        sc, acc = self._sc, self._acc
+        n, dim = sc.n_agents, sc.dim
+        if self.record:
+            state = _agents.AgentState(
+                position=state.position.copy(),
+                velocity=state.velocity.copy(),
+                yaw=state.yaw.copy(),
+                pitch=state.pitch.copy(),
+                waypoint_index=state.waypoint_index.copy(),
+                done=state.done.copy(),
+            )
+        gap = np.empty((a.size, n))
+        moved = np.empty((a.size, n, dim)) if self.record else None
+        runs = None if whole else a.tolist()
+        _agents_step(
+            state.position,
+            state.velocity,
+            state.yaw,
+            state.pitch,
+            state.waypoint_index,
+            state.done,
+            np.ascontiguousarray(v_cmd, dtype=np.float64),
+            runs,
+            self._vmax,
+            self._wps,
+            self._counts,
+            self._reach,
+            float(sc.turn_rate),
+            float(sc.dt),
+            bool(sc.idle_at_goal),
+            gap,
+            moved,
+        )
+        acc.update(state.position, state.waypoint_index, state.done, gap, runs=None if whole else a)
+        self._contacts.update(state.position if whole else state.position[a], a)
+        if self.record:
+            assert moved is not None
+            if not whole:
+                full = np.zeros_like(state.velocity)
+                full[a] = moved
+                moved = full
+            rec_p, rec_v, rec_d, rec_s = self._rec
+            rec_p.append(state.position)
+            rec_v.append(moved)
+            rec_d.append(state.done)
+            rec_s.append(acc.separation.copy())
+        return state
+
+    def _move_in_python(
+        self,
+        state: _agents.AgentState,
+        sub: _agents.AgentState,
+        v_cmd: FloatArray,
+        idle: BoolArray,
+        goal: FloatArray,
+        rows: Union[slice, IntArray],
+        a: IntArray,
+        whole: bool,
+    ) -> _agents.AgentState:
+        """:meth:`_move` with the numpy agent model, for the reference code's position
+        lag (an agent moves by its previous velocity, ``code_position_lag``)."""
+        sc, acc = self._sc, self._acc
+        runs = None if whole else a
         before = sub
         sub = _agents.step(
-            sub, v_cmd, max_speed=vmax, turn_rate=sc.turn_rate, dt=sc.dt, frozen=idle
+            sub, v_cmd, max_speed=self._vmax[rows], turn_rate=sc.turn_rate, dt=sc.dt, frozen=idle
         )
-        if self._code_position_lag:
-            lagged = np.where(idle[..., None], 0.0, before.velocity)
-            sub = replace(sub, position=before.position + sc.dt * lagged)
+        lagged = np.where(idle[..., None], 0.0, before.velocity)
+        sub = replace(sub, position=before.position + sc.dt * lagged)
         moved = sub.velocity  # recorded: the velocity of this step's move
         reach = self._reach[rows]
+        wps = self._wps[rows]
         sub, hit = _agents.advance_waypoints(sub, wps, self._counts, reach, stop=sc.idle_at_goal)
         if hit.any():
             goal = _agents.current_waypoint(wps, sub.waypoint_index, self._counts)
         gap = _norm(sub.position - goal)
         acc.update(sub.position, sub.waypoint_index, sub.done, gap, runs=runs)
         self._contacts.update(sub.position, a)
-        if record:
+        if self.record:
             # Recorded arrays stay intact: the new state is made of new arrays.
             if whole:
                 state = sub
@@ -924,10 +1006,7 @@ class Simulation:
             # Updated in place: views handed out stay current.
             for name in ("position", "velocity", "yaw", "pitch", "waypoint_index", "done"):
                 getattr(state, name)[rows] = getattr(sub, name)
-        self._state = state
-        if self._t >= self.limit:
-            self._over = True
-        return True
+        return state
 
     def _decide_live(
         self,

@@ -202,8 +202,15 @@ impl<const D: usize> KdTree<D> {
     /// boxes cannot hold a pair beyond the best so far (exact: the boxes' far
     /// corners bound their points' distances, rounding being monotone).
     pub fn diameter_sq(&self) -> f64 {
+        self.diameter_sq_above(f64::NEG_INFINITY).unwrap_or(0.0)
+    }
+
+    /// The largest `‖p_j − p_i‖²` over all pairs if it is above `floor_sq`,
+    /// else None: box pairs that cannot beat the floor are pruned from the
+    /// start (a simulation's running maximum separation is such a floor).
+    pub fn diameter_sq_above(&self, floor_sq: f64) -> Option<f64> {
         if self.nodes.is_empty() {
-            return 0.0;
+            return None;
         }
         // A double sweep (the farthest point from the farthest point from any
         // point) gives a pair at or near the diameter first, so the search
@@ -218,7 +225,9 @@ impl<const D: usize> KdTree<D> {
                 }
             })
         };
-        let mut best = farthest(&farthest(&self.sorted[0].0).1).0;
+        let sweep = farthest(&farthest(&self.sorted[0].0).1).0;
+        let mut best = sweep.max(floor_sq);
+        let mut found = (sweep > floor_sq).then_some(sweep);
         let mut stack: Vec<(u32, u32)> = vec![(0, 0)];
         while let Some((a, b)) = stack.pop() {
             let (na, nb) = (&self.nodes[a as usize], &self.nodes[b as usize]);
@@ -230,7 +239,11 @@ impl<const D: usize> KdTree<D> {
                 let pb = &self.sorted[nb.begin as usize..nb.end as usize];
                 for (p, _) in &self.sorted[na.begin as usize..na.end as usize] {
                     for (q, _) in pb {
-                        best = best.max((q - p).norm_squared());
+                        let e = (q - p).norm_squared();
+                        if e > best {
+                            best = e;
+                            found = Some(e);
+                        }
                     }
                 }
             } else if a == b {
@@ -245,7 +258,65 @@ impl<const D: usize> KdTree<D> {
                 stack.extend([(a, nb.left), (a, nb.right)]);
             }
         }
-        best
+        found
+    }
+
+    /// One pass over the points near `q` (index `me`, skipped) for
+    /// [`proximity`]: `f(‖p_j − q‖², j)` for every `j` closer than
+    /// `range_sq`, while `*min_sq` is lowered to the smallest squared
+    /// distance found below it (the search reaches `max(range_sq, *min_sq)`,
+    /// nearer boxes first, so both bounds prune together).
+    pub fn within_and_nearest(
+        &self,
+        q: &Vector<D>,
+        me: u32,
+        range_sq: f64,
+        min_sq: &mut f64,
+        mut f: impl FnMut(f64, u32),
+    ) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        let mut stack: [(u32, f64); 64] = [(0, 0.0); 64];
+        stack[0] = (0, box_dist_sq(q, &self.nodes[0]));
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let (id, dist) = stack[top];
+            if dist >= range_sq && dist >= *min_sq {
+                continue;
+            }
+            let node = &self.nodes[id as usize];
+            if node.left == u32::MAX {
+                for (p, j) in &self.sorted[node.begin as usize..node.end as usize] {
+                    if *j == me {
+                        continue;
+                    }
+                    let d = (p - q).norm_squared();
+                    if d < *min_sq {
+                        *min_sq = d;
+                    }
+                    if d < range_sq {
+                        f(d, *j);
+                    }
+                }
+            } else {
+                let (l, r) = (node.left, node.right);
+                let (dl, dr) = (
+                    box_dist_sq(q, &self.nodes[l as usize]),
+                    box_dist_sq(q, &self.nodes[r as usize]),
+                );
+                // The nearer child on top.
+                let (near, far) = if dl <= dr {
+                    ((l, dl), (r, dr))
+                } else {
+                    ((r, dr), (l, dl))
+                };
+                stack[top] = far;
+                stack[top + 1] = near;
+                top += 2;
+            }
+        }
     }
 }
 
@@ -743,6 +814,26 @@ pub fn proximity<const D: usize>(
     radius: &[f64],
     tolerance: f64,
 ) -> Proximity {
+    proximity_above(points, radius, tolerance, f64::NAN)
+}
+
+/// [`proximity`] with `max_separation` at least `floor` (a running maximum:
+/// `max(floor, diameter)`, the same number, found faster when the diameter
+/// is below it; NaN: no floor).
+///
+/// ```
+/// use iavoid::neighbors::proximity_above;
+/// use nalgebra::Vector2;
+/// let pts = [Vector2::new(0.0, 0.0), Vector2::new(0.9, 0.0), Vector2::new(5.0, 0.0)];
+/// assert_eq!(proximity_above(&pts, &[0.5; 3], 1e-3, 7.0).max_separation, 7.0);
+/// assert_eq!(proximity_above(&pts, &[0.5; 3], 1e-3, 2.0).max_separation, 5.0);
+/// ```
+pub fn proximity_above<const D: usize>(
+    points: &[Vector<D>],
+    radius: &[f64],
+    tolerance: f64,
+    floor: f64,
+) -> Proximity {
     let mut out = Proximity {
         pairs: Vec::new(),
         min_separation: f64::INFINITY,
@@ -758,27 +849,24 @@ pub fn proximity<const D: usize>(
     // search pruned by a block's closest so far still finds every closer pair).
     let block = |range: std::ops::Range<usize>| {
         let mut pairs = Vec::new();
-        let mut nearest = Vec::with_capacity(1);
         let mut min_sq = f64::INFINITY;
         for i in range {
             let q = &points[i];
-            // Only a pair closer than the closest so far matters: the search
-            // prunes by it.
-            tree.nearest_to(q, i as u32, min_sq, 1, &mut nearest);
-            if let Some(&(d, _)) = nearest.first() {
-                min_sq = min_sq.min(d);
-            }
             // Every pair's threshold is at most r_i + r_max − tolerance
-            // (rounding is monotone); the exact test follows.
+            // (rounding is monotone); the exact test follows. Only a pair
+            // closer than the closest so far matters for the minimum: one
+            // search prunes by both.
             let reach = (radius[i] + r_max) - tolerance;
-            if reach > 0.0 {
-                let reach_sq = (reach * reach).next_up();
-                tree.within(q, i as u32, reach_sq, |d, j| {
-                    if (j as usize) > i && d.sqrt() < (radius[i] + radius[j as usize]) - tolerance {
-                        pairs.push((i as u32, j));
-                    }
-                });
-            }
+            let reach_sq = if reach > 0.0 {
+                (reach * reach).next_up()
+            } else {
+                0.0
+            };
+            tree.within_and_nearest(q, i as u32, reach_sq, &mut min_sq, |d, j| {
+                if (j as usize) > i && d.sqrt() < (radius[i] + radius[j as usize]) - tolerance {
+                    pairs.push((i as u32, j));
+                }
+            });
         }
         (pairs, min_sq)
     };
@@ -801,7 +889,20 @@ pub fn proximity<const D: usize>(
     };
     out.pairs.sort_unstable();
     out.min_separation = min_sq.sqrt();
-    out.max_separation = tree.diameter_sq().sqrt();
+    // (A negative floor is no floor; NaN neither.)
+    let floor = if floor >= 0.0 { floor } else { f64::NAN };
+    let floor_sq = if floor.is_nan() {
+        f64::NEG_INFINITY
+    } else {
+        floor * floor
+    };
+    // Above floor² means above floor after the square root (sqrt is monotone
+    // and sqrt(fl(x²)) = x): the same number as max(floor, diameter).
+    out.max_separation = match tree.diameter_sq_above(floor_sq) {
+        Some(d) if floor.is_nan() => d.sqrt(),
+        Some(d) => d.sqrt().max(floor),
+        None => floor,
+    };
     out
 }
 
@@ -1022,6 +1123,7 @@ mod tests {
             pts in prop::collection::vec((-20i32..20, -20i32..20, 0u8..4), 0..90),
             scale in prop_oneof![Just(0.25f64), Just(1.0), 0.1f64..3.0],
             tolerance in prop_oneof![Just(1e-3f64), Just(0.0), -0.5f64..0.5],
+            floor_frac in prop_oneof![Just(1.0f64), 0.0f64..1.5],
         ) {
             let points: Vec<Vector2<f64>> = pts
                 .iter()
@@ -1044,6 +1146,15 @@ mod tests {
             prop_assert_eq!(&got.pairs, &pairs);
             prop_assert_eq!(got.min_separation, lo);
             prop_assert!(got.max_separation == hi || (hi.is_nan() && got.max_separation.is_nan()));
+            // A running maximum as the floor (at, below and above the
+            // diameter): max(floor, diameter), the rest unchanged.
+            if !hi.is_nan() {
+                let floor = hi * floor_frac;
+                let above = proximity_above(&points, &radius, tolerance, floor);
+                prop_assert_eq!(above.max_separation, hi.max(floor));
+                prop_assert_eq!(&above.pairs, &got.pairs);
+                prop_assert_eq!(above.min_separation, lo);
+            }
         }
 
         /// The pair branch and bound against all pairs, 3D, over enough

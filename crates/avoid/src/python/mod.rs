@@ -10,6 +10,7 @@ pub mod compat;
 pub mod errors;
 pub mod interval;
 pub mod interval_array;
+pub mod kinematics;
 pub mod methods;
 pub mod obstacles;
 pub mod pool;
@@ -28,6 +29,7 @@ fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     solvers::register(m)?;
     compat::register(m)?;
     world::register(m)?;
+    kinematics::register(m)?;
     obstacles::register(m)?;
     Ok(())
 }

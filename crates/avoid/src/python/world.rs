@@ -6,7 +6,7 @@ use super::arrays::{float_array, per_agent, scalar};
 use super::errors::{catch_panic, to_py};
 use crate::agent::Vector;
 use crate::error::InvalidArgument;
-use crate::neighbors::{proximity as world_proximity, Proximity};
+use crate::neighbors::{proximity as world_proximity, proximity_above, Proximity};
 use numpy::{PyArray1, PyArray2, PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -16,25 +16,36 @@ fn bad(py: Python<'_>, e: InvalidArgument) -> PyErr {
     to_py(py, &e)
 }
 
-fn run<const D: usize>(p: &[f64], r: &[f64], n: usize, tolerance: f64) -> Vec<Proximity> {
+fn run<const D: usize>(
+    p: &[f64],
+    r: &[f64],
+    n: usize,
+    tolerance: f64,
+    floor: &[f64],
+) -> Vec<Proximity> {
     p.par_chunks(n * D)
         .zip(r.par_chunks(n))
-        .map(|(w, rw)| {
+        .zip(floor.par_iter())
+        .map(|((w, rw), &f)| {
             let points: &[Vector<D>] = bytemuck::cast_slice(w);
-            world_proximity(points, rw, tolerance)
+            proximity_above(points, rw, tolerance, f)
         })
         .collect()
 }
 
-/// `_native.proximity(positions, radius, tolerance)` for positions `(B, N, D)`
-/// → `{"pairs": (P, 3) int64 rows (world, i, j) with i < j, "min_separation":
-/// (B,), "max_separation": (B,)}`.
+/// `_native.proximity(positions, radius, tolerance, at_least=None)` for
+/// positions `(B, N, D)` → `{"pairs": (P, 3) int64 rows (world, i, j) with
+/// i < j, "min_separation": (B,), "max_separation": (B,)}`; with `at_least`
+/// (B,) (a running maximum; NaN: none) each `max_separation` is
+/// `max(at_least, diameter)`, found faster when the diameter is below it.
 #[pyfunction]
+#[pyo3(signature = (positions, radius, tolerance, at_least=None))]
 pub fn proximity<'py>(
     py: Python<'py>,
     positions: &Bound<'py, PyAny>,
     radius: &Bound<'py, PyAny>,
     tolerance: &Bound<'py, PyAny>,
+    at_least: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let p = float_array(positions, "positions")?;
     let [b, n, d] = p.shape[..] else {
@@ -79,11 +90,27 @@ pub fn proximity<'py>(
             InvalidArgument::new("tolerance", format!("must be finite, got {tolerance}")),
         ));
     }
+    let floor: Vec<f64> = match at_least {
+        None => vec![f64::NAN; b],
+        Some(a) => {
+            let f = float_array(a, "at_least")?;
+            if f.shape != [b] {
+                return Err(bad(
+                    py,
+                    InvalidArgument::new(
+                        "at_least",
+                        format!("must have shape ({b},), got {:?}", f.shape),
+                    ),
+                ));
+            }
+            f.data.to_vec()
+        }
+    };
     let worlds = py.detach(|| {
         catch_panic("proximity", || match (n, d) {
             (0, _) => vec![world_proximity::<2>(&[], &[], tolerance); b],
-            (_, 2) => run::<2>(&p.data, &r.values, n, tolerance),
-            _ => run::<3>(&p.data, &r.values, n, tolerance),
+            (_, 2) => run::<2>(&p.data, &r.values, n, tolerance, &floor),
+            _ => run::<3>(&p.data, &r.values, n, tolerance, &floor),
         })
     })?;
     let mut pairs = Vec::new();
@@ -117,7 +144,7 @@ const NORM_PAR_ROWS: usize = 1 << 16;
 /// when that is in `[TINY, inf)`; a finite nonzero row whose squares
 /// overflowed or underflowed is rescaled by its largest magnitude `m`:
 /// `m · sqrt(Σ (x/m)²)`.
-fn row_norm(x: &[f64]) -> f64 {
+pub(super) fn row_norm(x: &[f64]) -> f64 {
     let Some((&first, rest)) = x.split_first() else {
         return 0.0;
     };
