@@ -217,3 +217,29 @@ def test_native_move_is_the_numpy_model_bit_for_bit(
                 assert np.array_equal(g[1], getattr(s, f)[1]), f
         assert np.array_equal(moved, want_moved[rows])
         assert np.array_equal(gap, want_gap[rows])
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    st.sampled_from([2, 3]),
+    st.sampled_from([None, 1.0, 0.3]),
+    st.integers(0, 2**32 - 1),
+)
+def test_native_preferred_velocity_is_eq_6_4_bit_for_bit(
+    dim: int, arrival: float | None, seed: int
+) -> None:
+    """``_native.preferred_velocity`` (the simulation's) gives preferred_velocity's bits,
+    zero for idle agents and at zero distance."""
+    from iavoid._native import preferred_velocity as native
+
+    rng = np.random.default_rng(seed)
+    p = rng.normal(0, 5, (2, 9, dim))
+    goal = p + rng.normal(0, 2, p.shape) * (rng.uniform(size=(2, 9, 1)) < 0.8)
+    speed = rng.uniform(0.0, 3.0, (2, 9))
+    idle = rng.uniform(size=(2, 9)) < 0.3
+    want = preferred_velocity(p, goal, speed, arrival)
+    assert np.array_equal(native(p, goal, speed, arrival), want)
+    assert np.array_equal(
+        native(p, goal[:, ::-1][:, ::-1], speed, arrival, idle),
+        np.where(idle[..., None], 0.0, want),
+    )

@@ -266,3 +266,13 @@ def metrics_step(
 ) -> None:
     """The per-agent part of MetricsAccumulator.update in place."""
     ...
+
+def preferred_velocity(
+    position: ArrayLike,
+    waypoint: ArrayLike,
+    speed: ArrayLike,
+    arrival_time: Optional[float] = None,
+    idle: Optional[ArrayLike] = None,
+) -> np.ndarray:
+    """Eq. 6.4 (iavoid.agents.preferred_velocity), zero for the idle agents."""
+    ...

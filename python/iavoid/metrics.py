@@ -213,16 +213,22 @@ class MetricsAccumulator:
         ``region_empty``; ``active_agents`` (A, N) the agents whose diagnostics count
         (those not done).
         """
-        r: Union[slice, IntArray] = slice(None) if runs is None else np.asarray(runs)
         ms = 1e3 * float(seconds_per_agent)
-        self.solver_sum[r] += ms
-        self.solver_calls[r] += 1
-        self.solver_min[r] = np.minimum(self.solver_min[r], ms)
-        self.solver_max[r] = np.maximum(self.solver_max[r], ms)
+        if runs is None:  # (every run: in place, without the gathers)
+            self.solver_sum += ms
+            self.solver_calls += 1
+            np.minimum(self.solver_min, ms, out=self.solver_min)
+            np.maximum(self.solver_max, ms, out=self.solver_max)
+        else:
+            r = np.asarray(runs)
+            self.solver_sum[r] += ms
+            self.solver_calls[r] += 1
+            self.solver_min[r] = np.minimum(self.solver_min[r], ms)
+            self.solver_max[r] = np.maximum(self.solver_max[r], ms)
         if info is None:
             return
         # (Every agent active: the sums without the masking passes.)
-        every = active_agents is None or bool(np.all(active_agents))
+        every = active_agents is None or bool(np.asarray(active_agents).all())
         for key, total in (
             ("threats", self.threats),
             ("threats_skipped", self.threats_skipped),
@@ -232,7 +238,11 @@ class MetricsAccumulator:
                 values = np.asarray(info[key])
                 if not every and active_agents is not None:
                     values = np.where(active_agents, values, 0)
-                total[r] += values.sum(axis=1, dtype=np.int64)
+                sums = np.add.reduce(values, axis=1, dtype=np.int64)
+                if runs is None:
+                    total += sums
+                else:
+                    total[r] += sums
 
     def update(
         self,

@@ -48,6 +48,7 @@ from iavoid import sensors as _sensors
 from iavoid import solvers as _solvers
 from iavoid._native import agents_step as _agents_step
 from iavoid._native import avoid_world as _avoid_world
+from iavoid._native import preferred_velocity as _preferred_velocity
 from iavoid._norm import norm as _norm
 from iavoid.animate import animate as _animate
 from iavoid.metrics import METRICS, MetricsAccumulator
@@ -1126,10 +1127,10 @@ class Simulation:
         speed = _agents.guidance_speed(
             sc.guidance, estimate, goal, yaw, pitch, vpref, sc.turn_rate, reach
         )
-        pref = _agents.preferred_velocity(estimate, goal, speed, sc.arrival_time)
-        if sc.idle_at_goal:
-            pref = np.where(idle[..., None], 0.0, pref)
-        return pref
+        # Eq. 6.4 in one native pass (agents.preferred_velocity's operations).
+        return _preferred_velocity(
+            estimate, goal, speed, sc.arrival_time, idle if sc.idle_at_goal else None
+        )
 
     def result(self) -> Result:
         """The :class:`Result` of the steps so far (metrics as of now)."""

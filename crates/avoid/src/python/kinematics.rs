@@ -8,11 +8,12 @@
 //! calls, `norm` as `_native.norm`), so they give the numpy code's bits.
 //! Worlds are rows of the state arrays; the active ones are listed by `runs`.
 
+use super::arrays::{bool_array, float_array};
 use super::errors::{catch_panic, to_py};
 use super::world::row_norm;
 use crate::error::InvalidArgument;
 use numpy::PyUntypedArrayMethods;
-use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyReadwriteArrayDyn};
+use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyReadwriteArrayDyn};
 use pyo3::prelude::*;
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -686,10 +687,103 @@ pub fn metrics_step<'py>(
     })
 }
 
+/// `_native.preferred_velocity(position, waypoint, speed, arrival_time=None,
+/// idle=None)`: `iavoid.agents.preferred_velocity` (eq. 6.4) for positions
+/// and waypoints `(..., D)` and speeds `(...)`, zero for the `idle` agents:
+/// the same operations, the same bits.
+#[pyfunction]
+#[pyo3(signature = (position, waypoint, speed, arrival_time=None, idle=None))]
+pub fn preferred_velocity<'py>(
+    py: Python<'py>,
+    position: &Bound<'py, PyAny>,
+    waypoint: &Bound<'py, PyAny>,
+    speed: &Bound<'py, PyAny>,
+    arrival_time: Option<f64>,
+    idle: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let p = float_array(position, "position")?;
+    let w = float_array(waypoint, "waypoint")?;
+    let sp = float_array(speed, "speed")?;
+    let Some((&d, lead)) = p.shape.split_last() else {
+        return Err(bad(py, "position", "must have at least one axis"));
+    };
+    if w.shape != p.shape {
+        return Err(bad(
+            py,
+            "waypoint",
+            format!(
+                "must have the positions' shape {:?}, got {:?}",
+                p.shape, w.shape
+            ),
+        ));
+    }
+    if sp.shape != lead {
+        return Err(bad(
+            py,
+            "speed",
+            format!("must have shape {lead:?}, got {:?}", sp.shape),
+        ));
+    }
+    let idle = match idle {
+        Some(i) => {
+            let (v, shape) = bool_array(i, "idle")?;
+            if shape != lead {
+                return Err(bad(
+                    py,
+                    "idle",
+                    format!("must have shape {lead:?}, got {shape:?}"),
+                ));
+            }
+            Some(v)
+        }
+        None => None,
+    };
+    if d > 3 {
+        return Err(bad(py, "position", format!("D must be at most 3, got {d}")));
+    }
+    let rows: usize = lead.iter().product();
+    let mut out = vec![0.0f64; rows * d];
+    let (pd, wd, sd): (&[f64], &[f64], &[f64]) = (&p.data, &w.data, &sp.data);
+    let idle: Option<&[bool]> = idle.as_deref().map(|v| &**v);
+    py.detach(|| {
+        catch_panic(
+            "preferred_velocity",
+            AssertUnwindSafe(|| {
+                for (i, o) in out.chunks_mut(d.max(1)).enumerate().take(rows) {
+                    let mut delta = [0.0f64; 3];
+                    for k in 0..d {
+                        delta[k] = wd[i * d + k] - pd[i * d + k];
+                    }
+                    let dist = row_norm(&delta[..d]);
+                    let mut s = sd[i];
+                    if let Some(t) = arrival_time {
+                        let r = dist / t;
+                        // numpy's minimum (NaN kept).
+                        s = if s.is_nan() || r.is_nan() {
+                            f64::NAN
+                        } else if r < s {
+                            r
+                        } else {
+                            s
+                        };
+                    }
+                    let scale = if dist > 0.0 { s / dist } else { 0.0 };
+                    let still = idle.is_some_and(|m| m[i]);
+                    for (k, ok) in o.iter_mut().enumerate() {
+                        *ok = if still { 0.0 } else { delta[k] * scale };
+                    }
+                }
+            }),
+        )
+    })?;
+    PyArray1::from_vec(py, out).reshape(p.shape.clone())
+}
+
 /// Register the functions on `iavoid._native`.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(agents_step, m)?)?;
     m.add_function(wrap_pyfunction!(metrics_step, m)?)?;
+    m.add_function(wrap_pyfunction!(preferred_velocity, m)?)?;
     Ok(())
 }
 
