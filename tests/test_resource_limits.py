@@ -7,8 +7,12 @@ from __future__ import annotations
 import subprocess
 import sys
 import textwrap
+from typing import Any
 
+import numpy as np
 import pytest
+
+import iavoid
 
 resource = pytest.importorskip("resource")
 
@@ -216,3 +220,86 @@ def test_ctrl_c_stops_a_long_obstacle_build() -> None:
     finally:
         proc.kill()
         proc.wait()
+
+
+_LONG_CALLS = {
+    # Uninterrupted, on 2 loaded cores: ~13 s, ~10 s, ~7 s (SIGINT handled after 11, 4
+    # and 5 s before the change); now ~0.3 s after the signal.
+    "world step": """
+        p = rng.uniform(0.0, 2000.0, (2_000_000, 2)); v = rng.normal(size=p.shape)
+        call = lambda: iavoid.orca(p, v, v, radius=0.5, max_speed=2.0, neighbor_dist=10.0,
+                                   max_neighbors=10, time_horizon=2.0, dt=0.25)
+        """,
+    "neighbours": """
+        p = rng.uniform(0.0, 2000.0, (4, 1_000_000, 2))
+        call = lambda: iavoid.neighbors(p, 10.0, 4)
+        """,
+    "interval array": """
+        x = rng.uniform(1e299, 1e300, 8_000_000); a = np.stack([x, x], axis=1)
+        call = lambda: iavoid.interval.sin(a)
+        """,
+}
+
+
+@pytest.mark.parametrize("call", list(_LONG_CALLS))
+def test_ctrl_c_stops_a_long_native_call(call: str) -> None:
+    # Issue 18: long native calls ran to the end before a KeyboardInterrupt was
+    # delivered. Calls of 2^16 units of work or more now run on a helper thread while
+    # the caller asks for signals every 20 ms; the work's chunks stop once asked.
+    import signal
+    import time
+
+    code = (
+        textwrap.dedent(
+            """
+        import time, numpy as np, iavoid, iavoid.interval
+        rng = np.random.default_rng(0)
+        """
+        )
+        + textwrap.dedent(_LONG_CALLS[call])
+        + textwrap.dedent(
+            """
+        print("start", flush=True)
+        t = time.monotonic()
+        try:
+            call()
+            print("finished", time.monotonic() - t)
+        except KeyboardInterrupt:
+            print("interrupted", time.monotonic() - t)
+        """
+        )
+    )
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout is not None and proc.stdout.readline().strip() == "start"
+        time.sleep(1.0)
+        sent = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        out, _ = proc.communicate(timeout=120)
+        waited = time.monotonic() - sent
+        assert out.split()[0] == "interrupted" and waited < 2.0, (out, waited)
+    finally:
+        proc.kill()
+        proc.wait()
+
+
+def test_a_watched_call_gives_the_same_result_on_any_thread() -> None:
+    # Calls above the watch threshold run on a helper thread; from a Python thread
+    # other than the main one (where no signal is delivered) as from the main one.
+    import threading
+
+    rng = np.random.default_rng(1)
+    p = rng.uniform(0.0, 300.0, (2, 20_000, 2))
+    v = rng.normal(size=p.shape)
+    kw: dict[str, Any] = dict(
+        radius=0.5, max_speed=2.0, neighbor_dist=10.0, max_neighbors=8, time_horizon=2.0, dt=0.25
+    )
+    want = (iavoid.neighbors(p, 10.0, 8), iavoid.orca(p, v, v, **kw))
+    got: list[Any] = []
+    t = threading.Thread(
+        target=lambda: got.append((iavoid.neighbors(p, 10.0, 8), iavoid.orca(p, v, v, **kw)))
+    )
+    t.start()
+    t.join()
+    np.testing.assert_array_equal(got[0][0], want[0])
+    np.testing.assert_array_equal(got[0][1], want[1])

@@ -23,6 +23,7 @@ LAYERS: Dict[str, int] = {
     "agent": 1,
     "params": 1,
     "units": 1,
+    "interrupt": 1,
     "orca": 2,
     "ia": 2,
     "vs": 2,

@@ -19,6 +19,7 @@ pub mod params;
 pub mod vo;
 pub mod vs;
 
+mod interrupt;
 mod units;
 
 #[cfg(feature = "python")]

@@ -782,9 +782,15 @@ where
         f(0, out);
         return;
     }
+    // Blocks are skipped once the call is abandoned (crate::interrupt).
+    let stop = crate::interrupt::Stop::current();
     out.par_chunks_mut(ROW_BLOCK * k)
         .enumerate()
-        .for_each(|(b, rows)| f(b * ROW_BLOCK, rows));
+        .for_each(|(b, rows)| {
+            if !stop.is_set() {
+                f(b * ROW_BLOCK, rows)
+            }
+        });
 }
 
 /// What the metrics need of one world's positions, from one k-d tree.

@@ -130,22 +130,29 @@ fn neighbor_table<const D: usize>(
     if n == 0 || k == 0 {
         return;
     }
+    // The caller's stop flag (crate::interrupt), for the worlds' tasks.
+    let stop = crate::interrupt::Stop::current();
     out.par_chunks_mut(n * k)
         .enumerate()
         .for_each(|(w, out_world)| {
+            if stop.is_set() {
+                return;
+            }
             let points = world_points::<D>(positions, n, w);
             let scaled = squares_safe(points, neighbor_dist);
             let (points, neighbor_dist) = match &scaled {
                 Some((p, nd)) => (p.as_slice(), *nd),
                 None => (points, neighbor_dist),
             };
-            table(
-                points,
-                mask.map(|m| &m[w * n..(w + 1) * n]),
-                neighbor_dist,
-                k,
-                out_world,
-            );
+            stop.enter(|| {
+                table(
+                    points,
+                    mask.map(|m| &m[w * n..(w + 1) * n]),
+                    neighbor_dist,
+                    k,
+                    out_world,
+                )
+            });
         });
 }
 

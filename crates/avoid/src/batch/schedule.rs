@@ -4,7 +4,8 @@
 
 use super::decisions::{store, DecisionBatch, DecisionView};
 use super::dispatch::Scratch;
-use crate::agent::Decision;
+use crate::agent::{Decision, Vector};
+use crate::interrupt::Stop;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -35,7 +36,11 @@ pub(super) fn for_each_agent<const D: usize>(
         )
         .collect();
     debug_assert_eq!(views.len(), total.div_ceil(CHUNK));
+    let stop = Stop::current();
     let run = |(c, mut view): (usize, DecisionView<'_>)| {
+        if stop.is_set() {
+            return; // the call is abandoned (crate::interrupt)
+        }
         let mut scratch = Scratch::<D>::default();
         for j in 0..view.threats.len() {
             let d = decide(c * CHUNK + j, &mut scratch);
@@ -71,6 +76,16 @@ pub(super) fn for_each_agent_in<const D: usize>(
     decide: impl Fn(usize, &mut Scratch<D>) -> Decision<D> + Sync,
 ) {
     let large = order.len() >= SHORT_STEP;
+    // Once the call is abandoned (crate::interrupt), placeholders.
+    let stop = Stop::current();
+    let skipped = Decision::<D>::free(Vector::<D>::zeros());
+    let decide = |i: usize, s: &mut Scratch<D>| {
+        if stop.is_set() {
+            skipped
+        } else {
+            decide(i, s)
+        }
+    };
     let decided: Vec<Decision<D>> = if !parallel(order.len()) {
         let mut scratch = Scratch::<D>::default();
         order.iter().map(|&i| decide(i, &mut scratch)).collect()

@@ -83,6 +83,71 @@ pub fn catch_panic<T>(
     crate::error::catch_panic(context, f).map_err(InternalError::new_err)
 }
 
+/// Calls estimated at this many units of work or more (agents × neighbour
+/// slots, array elements; milliseconds at least) can be stopped by Ctrl-C
+/// ([`detach_watched`]); shorter ones are not worth a thread.
+pub const WATCHED_WORK: usize = 1 << 16;
+
+/// Run `f` without the GIL, a panic becoming `InternalError`; when `work`
+/// is at least [`WATCHED_WORK`], on a helper thread while this one asks
+/// for pending signals every 20 ms (taking the GIL briefly): when a handler
+/// raises (Ctrl-C: `KeyboardInterrupt`), the call's stop flag is set
+/// ([`crate::interrupt`]), its loops skip their remaining chunks, and that
+/// exception is returned instead of the (incomplete) result. Signals are
+/// only delivered on Python's main thread, so elsewhere this only costs the
+/// thread. If no thread can be started, `f` runs here, unwatched.
+pub fn detach_watched<T: Send>(
+    py: Python<'_>,
+    context: &str,
+    work: usize,
+    f: impl FnOnce() -> T + Send + std::panic::UnwindSafe,
+) -> PyResult<T> {
+    if work < WATCHED_WORK {
+        return py.detach(|| catch_panic(context, f));
+    }
+    let stop = crate::interrupt::Stop::new();
+    let job = std::sync::Mutex::new(Some(f));
+    let take = || job.lock().unwrap_or_else(|p| p.into_inner()).take();
+    let (result, pending) = py.detach(|| {
+        let (done, finished) = std::sync::mpsc::channel::<()>();
+        std::thread::scope(|s| {
+            let worker = std::thread::Builder::new()
+                .name("iavoid-call".into())
+                .stack_size(8 << 20)
+                .spawn_scoped(s, || {
+                    let _done = done; // dropped when the work ends, however it ends
+                    let f = take();
+                    stop.enter(|| catch_panic(context, move || f.map(|f| f())))
+                });
+            let Ok(worker) = worker else {
+                let r = catch_panic(context, move || take().map(|f| f()));
+                return (r, None);
+            };
+            let mut pending: Option<PyErr> = None;
+            while let Err(std::sync::mpsc::RecvTimeoutError::Timeout) =
+                finished.recv_timeout(std::time::Duration::from_millis(20))
+            {
+                if pending.is_none() {
+                    if let Err(e) = Python::attach(|py| py.check_signals()) {
+                        stop.stop();
+                        pending = Some(e);
+                    }
+                }
+            }
+            let r = worker.join().unwrap_or_else(|_| {
+                Err(InternalError::new_err(format!(
+                    "{context}: the call's thread failed"
+                )))
+            });
+            (r, pending)
+        })
+    });
+    if let Some(e) = pending {
+        return Err(e);
+    }
+    result?.ok_or_else(|| InternalError::new_err(format!("{context}: the call did not run")))
+}
+
 /// The body of a Python entry point, with the GIL held: a panic anywhere in
 /// it (argument conversion included) becomes `InternalError`, never pyo3's
 /// `PanicException` (a `BaseException`).

@@ -8,7 +8,7 @@
 //! other pair with NaN, `lo > hi`, `lo = +inf` or `hi = -inf` is rejected.
 
 use super::arrays::float_array;
-use super::errors::{catch_panic, to_py, try_capacity, try_vec};
+use super::errors::{detach_watched, to_py, try_capacity, try_vec};
 use super::interval::PyInterval;
 use super::pool::{Pooled, FLOATS};
 use super::solvers::{out_array, result};
@@ -103,9 +103,14 @@ const GRAIN: usize = 8192;
 /// `out[k] = f(k)` for every element, in parallel for large arrays.
 fn fill<T: Copy + Send>(out: &mut [T], per: usize, f: impl Fn(usize, &mut [T]) + Sync) {
     if out.len() > per * GRAIN {
+        // Chunks are skipped once the call is abandoned (crate::interrupt).
+        let stop = crate::interrupt::Stop::current();
         out.par_chunks_mut(per * GRAIN)
             .enumerate()
             .for_each(|(c, chunk)| {
+                if stop.is_set() {
+                    return;
+                }
                 for (j, slot) in chunk.chunks_exact_mut(per).enumerate() {
                     f(c * GRAIN + j, slot);
                 }
@@ -302,27 +307,25 @@ pub fn interval_unary<'py>(
         shape.push(2);
     }
     let out = out_array(py, out, &shape, &[("a", a)])?;
-    let values = py
-        .detach(|| {
-            catch_panic("interval_unary", || {
-                check(&x, "a")?;
-                let (b, n) = (&x.bounds[..], x.bounds.len() / 2);
-                let mut o = Vec::new();
-                match (interval_op, real_op) {
-                    (Some(f), _) => {
-                        o.resize(2 * n, 0.0);
-                        fill(&mut o, 2, |k, slot| put(slot, f(at(b, k))));
-                    }
-                    (_, Some(f)) => {
-                        o.resize(n, 0.0);
-                        fill(&mut o, 1, |k, slot| slot[0] = f(at(b, k)));
-                    }
-                    _ => {}
-                }
-                Ok::<_, InvalidArgument>(o)
-            })
-        })?
-        .map_err(|e| to_py(py, &e))?;
+    let work = x.bounds.len() / 2;
+    let values = detach_watched(py, "interval_unary", work, || {
+        check(&x, "a")?;
+        let (b, n) = (&x.bounds[..], x.bounds.len() / 2);
+        let mut o = Vec::new();
+        match (interval_op, real_op) {
+            (Some(f), _) => {
+                o.resize(2 * n, 0.0);
+                fill(&mut o, 2, |k, slot| put(slot, f(at(b, k))));
+            }
+            (_, Some(f)) => {
+                o.resize(n, 0.0);
+                fill(&mut o, 1, |k, slot| slot[0] = f(at(b, k)));
+            }
+            _ => {}
+        }
+        Ok::<_, InvalidArgument>(o)
+    })?
+    .map_err(|e| to_py(py, &e))?;
     result(py, values, &shape, out)
 }
 
@@ -351,34 +354,32 @@ pub fn interval_binary<'py>(
     shape.push(2);
     let out = out_array(py, out, &shape, &[(na, a), (nb, b)])?;
     let mut o = try_vec("interval_binary result", 0.0, 2 * cast.len())?;
-    let values = py
-        .detach(|| {
-            catch_panic("interval_binary", move || {
-                check(&x, na)?;
-                check(&y, nb)?;
-                let (u, v) = (&x.bounds[..], &y.bounds[..]);
-                let (nu, nv) = (u.len() / 2, v.len() / 2);
-                if nu == cast.len() && nv == cast.len() {
-                    // Same shapes, or a scalar operand: no index arithmetic.
-                    fill(&mut o, 2, |k, slot| put(slot, f(at(u, k), at(v, k))));
-                } else if nu == 1 && nv == cast.len() {
-                    let a = at(u, 0);
-                    fill(&mut o, 2, |k, slot| put(slot, f(a, at(v, k))));
-                } else if nv == 1 && nu == cast.len() {
-                    let c = at(v, 0);
-                    fill(&mut o, 2, |k, slot| put(slot, f(at(u, k), c)));
-                } else {
-                    let mut slots = o.chunks_exact_mut(2);
-                    cast.for_each(|i, j| {
-                        if let Some(slot) = slots.next() {
-                            put(slot, f(at(u, i), at(v, j)));
-                        }
-                    });
+    let work = cast.len();
+    let values = detach_watched(py, "interval_binary", work, move || {
+        check(&x, na)?;
+        check(&y, nb)?;
+        let (u, v) = (&x.bounds[..], &y.bounds[..]);
+        let (nu, nv) = (u.len() / 2, v.len() / 2);
+        if nu == cast.len() && nv == cast.len() {
+            // Same shapes, or a scalar operand: no index arithmetic.
+            fill(&mut o, 2, |k, slot| put(slot, f(at(u, k), at(v, k))));
+        } else if nu == 1 && nv == cast.len() {
+            let a = at(u, 0);
+            fill(&mut o, 2, |k, slot| put(slot, f(a, at(v, k))));
+        } else if nv == 1 && nu == cast.len() {
+            let c = at(v, 0);
+            fill(&mut o, 2, |k, slot| put(slot, f(at(u, k), c)));
+        } else {
+            let mut slots = o.chunks_exact_mut(2);
+            cast.for_each(|i, j| {
+                if let Some(slot) = slots.next() {
+                    put(slot, f(at(u, i), at(v, j)));
                 }
-                Ok::<_, InvalidArgument>(o)
-            })
-        })?
-        .map_err(|e| to_py(py, &e))?;
+            });
+        }
+        Ok::<_, InvalidArgument>(o)
+    })?
+    .map_err(|e| to_py(py, &e))?;
     result(py, values, &shape, out)
 }
 
@@ -462,24 +463,22 @@ pub fn interval_vector<'py>(
         if y.is_some() { cast.len() } else { 0 },
     )?;
     let mut o = try_capacity("interval_vector result", 2 * cast.len() / d)?;
-    let values = py
-        .detach(|| {
-            catch_panic("interval_vector", move || {
-                check(&x, "a")?;
-                if let Some(y) = &y {
-                    check(y, "b")?;
-                }
-                cast.for_each(|i, j| {
-                    ue.push(at(&x.bounds, i));
-                    if let Some(y) = &y {
-                        ve.push(at(&y.bounds, j));
-                    }
-                });
-                reduce(&ue, y.as_ref().map(|_| ve.as_slice()), d, &mut o);
-                Ok::<_, InvalidArgument>(o)
-            })
-        })?
-        .map_err(|e| to_py(py, &e))?;
+    let work = cast.len();
+    let values = detach_watched(py, "interval_vector", work, move || {
+        check(&x, "a")?;
+        if let Some(y) = &y {
+            check(y, "b")?;
+        }
+        cast.for_each(|i, j| {
+            ue.push(at(&x.bounds, i));
+            if let Some(y) = &y {
+                ve.push(at(&y.bounds, j));
+            }
+        });
+        reduce(&ue, y.as_ref().map(|_| ve.as_slice()), d, &mut o);
+        Ok::<_, InvalidArgument>(o)
+    })?
+    .map_err(|e| to_py(py, &e))?;
     result(py, values, &shape, out)
 }
 

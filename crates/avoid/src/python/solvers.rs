@@ -7,7 +7,7 @@
 use super::arrays::{
     bool_array, caller_index, count, expect_shape, float_array, per_agent, scalar, FloatArray,
 };
-use super::errors::{catch_panic, guard, to_py, try_vec, InternalError};
+use super::errors::{catch_panic, detach_watched, guard, to_py, try_vec, InternalError};
 use super::pool::Pooled;
 use crate::batch::{self, DecisionBatch, Dims, ObservationBuffers, WorldBatch};
 use crate::error::InvalidArgument;
@@ -370,7 +370,8 @@ fn neighbors_impl<'py>(
             Some(values)
         }
     };
-    let table = compute(py, "neighbors", || {
+    let work = (b * n).saturating_mul(k.max(1));
+    let table = detach_watched(py, "neighbors", work, || {
         batch::neighbors_masked(&p.data, b, n, d, nd, k, mask.as_ref().map(|m| &m[..]))
     })?
     .map_err(|e| core_err(py, e, batched, [NONE, NONE]))?;
@@ -459,7 +460,9 @@ fn avoid_world_impl<'py>(
         neighbor_dist: nd,
         max_neighbors: k,
     };
-    let decided = compute(py, method, || {
+    // Ctrl-C stops a long call (python::errors::detach_watched).
+    let work = (b * n).saturating_mul(k.max(1));
+    let decided = detach_watched(py, method, work, || {
         batch::avoid_world(&solver, &world, &obstacles)
     })?
     .map_err(|e| {
@@ -701,7 +704,8 @@ fn avoid_impl<'py>(
     inputs.extend(heading.map(|h| ("heading", h)));
     let out_array = out_array(py, out, &shape, &inputs)?;
     let obs = o.buffers.batch();
-    let mut decided = compute(py, method, || {
+    let work = obs.dims.worlds * obs.dims.agents * obs.dims.slots.max(1);
+    let mut decided = detach_watched(py, method, work, || {
         batch::avoid_observations(&solver, &obs, &obstacles)
     })?
     .map_err(|e| core_err(py, e, o.batched, o.per_agent()))?;
