@@ -5,6 +5,13 @@ all members of its arguments; ``+ - * /``, ``sqr`` and ``sqrt`` return the
 tightest such interval of floats. Intervals may be empty or unbounded, and
 never have NaN bounds. Floats mix freely with intervals in arithmetic.
 
+The elementary functions (``exp log sin cos tan asin acos atan atan2``) widen
+the platform libm's values by 2 ulps, which encloses the exact result provided
+libm is within 1 ulp, the bound glibc documents (from its tests, not a proof);
+the test suite measures that bound over every binary exponent
+(``tests/test_libm_error_bound.py``). ``sin cos tan`` of ``|x| >= 2**19`` use
+the package's own reduction, with a proven bound.
+
 >>> from iavoid.interval import Interval, atan2
 >>> Interval(1, 2) * Interval(-1, 3)
 Interval(-2.0, 6.0)

@@ -15,9 +15,23 @@
 //! error bound is in ulps of the larger. Results are then clamped to the
 //! function's known range (e.g. `[-1, 1]`, or `≤ π/2` rounded up), which
 //! removes the widening where the exact bound is a range end. Exact special
-//! values (`exp 0 = 1`, `sin 0 = 0`, ...) are not widened. The ITF1788 vectors
-//! and the mpmath comparisons in the test suites check the assumption on the
-//! platform where they run.
+//! values (`exp 0 = 1`, `sin 0 = 0`, ...) are not widened.
+//!
+//! This is the one bound the enclosures assume rather than prove: libm's
+//! error is at most 1 ulp (of the exact value) for every argument at which
+//! the crate evaluates it: `exp`, `log`, `asin`, `acos`, `atan` anywhere in
+//! their domains, `atan2` on any pair, `sin`, `cos`, `tan` for `|x| < 2^19`
+//! and on reduced arguments in `[−π/4·(1 + 2⁻⁵⁰), π/4·(1 + 2⁻⁵⁰)]`. The
+//! glibc manual's table is of maxima found by glibc's test suite, not of
+//! proven bounds, and other platforms' libms promise less. So the bound is
+//! tested where the crate runs, over the whole exponent range:
+//! `tests/test_libm_error_bound.py` measures libm against mpmath at 320 bits
+//! at every binary exponent of the argument (subnormals included: both ends
+//! of each binade and seeded mantissas, both signs), at the doubles nearest
+//! multiples of π/2 below 2^19 and across the reduced range, and asserts at
+//! most 1 ulp (and that the crate's bounds are that libm's values widened);
+//! the ITF1788 vectors, `tests/test_elementary_reference.py` and the
+//! `interval_reference` fuzz target check the enclosures themselves.
 //!
 //! # Range reduction for sin, cos, tan
 //!
