@@ -328,3 +328,64 @@ def test_occupied_slots_alone_give_the_same_observation(
     for field in ("velocity", "rel_position", "rel_velocity", "neighbor_radius", "mask"):
         a, b = getattr(out["full"], field), getattr(out["compact"], field)
         assert a.shape == b.shape and a.tobytes() == b.tobytes(), field
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("observers", ["all", "slice", "pairs"])
+@pytest.mark.parametrize(
+    "model",
+    [
+        "representative",
+        IDEAL,
+        SensorModel(sigma_angle=0.3, sigma_range=2.0, sigma_velocity=0.1, confidence=2.0),
+        SensorModel(sigma_range=0.5),
+    ],
+)
+def test_native_boxes_are_the_numpy_boxes_bit_for_bit(
+    dim: int, observers: str, model: object
+) -> None:
+    """Measured velocities: ``observe`` builds every box in one native call. It gives
+    the numpy construction's bits (reading_box, position_box, radius_box on the
+    true_measurements, run here through the differenced model's path, which builds
+    position and radius boxes the same way), coincident agents and empty slots
+    included; the relative-velocity box is ``reading_box(v_j - v_i + sigma_v z)``."""
+    if model == "representative":
+        model = REPRESENTATIVE_2D if dim == 2 else REPRESENTATIVE_3D
+    assert isinstance(model, SensorModel)
+    rng = np.random.default_rng(11 + dim)
+    bsz, n, k = 3, 12, 5
+    pos = rng.uniform(-8, 8, (bsz, n, dim))
+    pos[0, 3] = pos[0, 4]  # coincident agents: a zero range
+    vel = rng.uniform(-2, 2, (bsz, n, dim))
+    radii = rng.uniform(0.2, 0.6, (bsz, n))
+    idx = rng.integers(0, n, (bsz, n, k))
+    idx[0, 3, 0] = 4
+    idx[rng.random((bsz, n, k)) < 0.3] = -1
+    vmax = np.full((bsz, n), 3.0)
+    pick: object = slice(None)
+    rows: object = (slice(None), slice(None))
+    if observers == "slice":
+        pick, rows = slice(2, 9), (slice(None), slice(2, 9))
+    elif observers == "pairs":
+        w, g = np.array([0, 2, 2, 1, 0]), np.array([3, 0, 11, 5, 4])
+        pick, rows = (w, g), (w, g)
+    z = rng.standard_normal(idx[rows].shape[:-1] + (noise_size(dim, k),))
+    kw = dict(dt=0.25, max_speed=vmax[rows], observers=pick)
+    got = observe(model, pos, vel, radii, idx[rows], z, **kw)  # type: ignore[arg-type]
+    ref = observe(model.replace(velocity_model="differenced"), pos, vel, radii, idx[rows], z, **kw)  # type: ignore[arg-type]
+    for field in ("velocity", "rel_position", "neighbor_radius", "mask", "position_estimate"):
+        a, b = getattr(got, field), getattr(ref, field)
+        assert a.shape == b.shape and a.tobytes() == b.tobytes(), field
+    # The relative-velocity box, from its definition.
+    layout = sensors.noise_layout(dim, k)
+    per = dim + (4 if dim == 3 else 3)
+    z_vel = z[..., layout["neighbors"]].reshape(z.shape[:-1] + (k, per))[..., per - dim :]
+    if isinstance(pick, tuple):
+        own, seen = vel[pick][..., None, :], vel[pick[0][:, None], np.maximum(idx[rows], 0)]
+    else:
+        own = vel[:, pick][..., None, :]
+        seen = vel[np.arange(bsz)[:, None, None], np.maximum(idx[rows], 0)]
+    half = float(sensors._half_width(model.confidence, model.sigma_velocity))
+    want = sensors.reading_box(seen - own + model.sigma_velocity * z_vel, half)
+    want = np.where(got.mask[..., None, None], want, 0.0)
+    assert got.rel_velocity.tobytes() == want.tobytes()

@@ -276,3 +276,17 @@ def preferred_velocity(
 ) -> np.ndarray:
     """Eq. 6.4 (iavoid.agents.preferred_velocity), zero for the idle agents."""
     ...
+
+def observe_boxes(
+    positions: ArrayLike,
+    velocities: ArrayLike,
+    radii: ArrayLike,
+    worlds: np.ndarray,
+    agents: np.ndarray,
+    neighbor_idx: np.ndarray,
+    noise: ArrayLike,
+    sigmas: tuple[float, float, float, float],
+    half_widths: tuple[float, float, float],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The sensor boxes of P observers (iavoid.sensors.observe, measured velocities)."""
+    ...

@@ -12,7 +12,8 @@ Cartesian boxes of the observation API:
 * position (eq. 6.7 / 7.1): ``[p] = [d] (cos[psi] cos[theta], sin[psi] cos[theta], sin[theta])``
   evaluated with the rigorous interval arrays of :mod:`iavoid.interval` (outward rounded,
   certified cos/sin ranges), so the box encloses every position consistent with the
-  measurement intervals;
+  measurement intervals (under the ``"measured"`` velocity model every box of a step is
+  built in one native call by the same interval operations, bit for bit);
 * radius: ``[r] = [d] sin(1/2 [alpha])``.  The thesis's eq. 6.2/6.8 divides by
   ``1 - sin(alpha/2)`` because it reads ``d`` as the range to j's *surface*; our range
   is the centre distance of eq. 2.10, for which ``sin(alpha/2) = r/d`` exactly;
@@ -55,6 +56,7 @@ from numpy.typing import NDArray
 
 from iavoid import interval as _iv
 from iavoid._native import InvalidArgumentError
+from iavoid._native import observe_boxes as _observe_boxes
 from iavoid._norm import norm as _norm
 
 FloatArray = NDArray[np.float64]
@@ -455,7 +457,13 @@ def observe(
             model, positions, velocities, radii, neighbor_idx, z_own, own_p, own_v, world
         )
 
-    # Own state.
+    if model.velocity_model == "measured":
+        return _observe_native(
+            model, positions, velocities, radii, neighbor_idx, noise, observers, lead, mask
+        )
+
+    # The "differenced" model: position and radius boxes here, velocity boxes from
+    # the previous step's position boxes.  Own state.
     z_p = noise[..., layout["own_position"]]
     z_v = noise[..., layout["own_velocity"]]
     position_estimate = own_p + model.sigma_position * z_p
@@ -468,37 +476,25 @@ def observe(
     z_n = noise[..., layout["neighbors"]].reshape(lead + (k, per_slot))
     occupied = int(np.count_nonzero(mask))
     compact = occupied < _COMPACT_BELOW * mask.size
-    rel_velocity: Optional[FloatArray]
     if compact:
         flat = np.flatnonzero(mask)
         row = flat // k  # the observer of each occupied slot
         j = neighbor_idx.reshape(-1)[flat]
         w = np.broadcast_to(world, lead + (1,)).reshape(-1)[row]
-        o_p, o_v = own_p.reshape(-1, dim)[row], own_v.reshape(-1, dim)[row]
+        o_p = own_p.reshape(-1, dim)[row]
         boxes = _neighbour_boxes(
-            model,
-            positions[w, j] - o_p,
-            velocities[w, j] - o_v,
-            radii[w, j],
-            z_n.reshape(-1, per_slot)[flat],
+            model, positions[w, j] - o_p, radii[w, j], z_n.reshape(-1, per_slot)[flat]
         )
         rel_position = _scatter(boxes[0], flat, lead + (k, dim, 2))
         neighbor_radius = _scatter(boxes[1], flat, lead + (k, 2))
-        rel_velocity = None if boxes[2] is None else _scatter(boxes[2], flat, lead + (k, dim, 2))
     else:
         apart = own_p.size < positions.size
-        p_j, v_j, r_j = _gather_states(positions, velocities, radii, neighbor_idx, world, apart)
-        rel_position, neighbor_radius, rel_velocity = _neighbour_boxes(
-            model, p_j - own_p[..., None, :], v_j - own_v[..., None, :], r_j, z_n
-        )
+        p_j, _, r_j = _gather_states(positions, velocities, radii, neighbor_idx, world, apart)
+        rel_position, neighbor_radius = _neighbour_boxes(model, p_j - own_p[..., None, :], r_j, z_n)
 
-    new_memory: Optional[SensorMemory] = None
-    if rel_velocity is None:  # the "differenced" model
-        rel_velocity = _differenced(rel_position, neighbor_idx, memory, dt, max_speed)
-        new_memory = SensorMemory(ids=neighbor_idx.copy(), box=rel_position.copy())
-        if occupied < mask.size:
-            rel_velocity = np.where(mask[..., None, None], rel_velocity, 0.0)
-    elif occupied < mask.size and not compact:
+    rel_velocity = _differenced(rel_position, neighbor_idx, memory, dt, max_speed)
+    new_memory = SensorMemory(ids=neighbor_idx.copy(), box=rel_position.copy())
+    if occupied < mask.size:
         rel_velocity = np.where(mask[..., None, None], rel_velocity, 0.0)
 
     # Empty slots: zero (degenerate) boxes, never NaN (scattered boxes already are).
@@ -513,6 +509,56 @@ def observe(
         mask=mask,
         position_estimate=position_estimate,
         memory=new_memory,
+    )
+
+
+def _observe_native(
+    model: SensorModel,
+    positions: FloatArray,
+    velocities: FloatArray,
+    radii: FloatArray,
+    neighbor_idx: IntArray,
+    noise: FloatArray,
+    observers: Union[slice, Tuple[IntArray, IntArray]],
+    lead: Tuple[int, ...],
+    mask: BoolArray,
+) -> Observation:
+    """:func:`observe` under measured relative velocities (the Gaussian noise model) in
+    one native call: every box by the operations of :func:`reading_box`,
+    :func:`position_box`, :func:`radius_box` and :func:`true_measurements` on the same
+    deviates, in the same order (the same bits)."""
+    bsz, n, dim = positions.shape
+    if isinstance(observers, tuple):
+        worlds, agents = (np.asarray(x, dtype=np.int64).reshape(-1) for x in observers)
+    else:
+        agents = np.arange(n, dtype=np.int64)[observers]
+        worlds = np.repeat(np.arange(bsz, dtype=np.int64), agents.size)
+        agents = np.tile(agents, bsz)
+    k = neighbor_idx.shape[-1]
+    conf = model.confidence
+    velocity, estimate, rel_position, rel_velocity, radius = _observe_boxes(
+        positions,
+        velocities,
+        radii,
+        np.ascontiguousarray(worlds),
+        np.ascontiguousarray(agents),
+        np.ascontiguousarray(neighbor_idx, dtype=np.int64).reshape(-1, k),
+        noise.reshape(worlds.size, -1),
+        (model.sigma_position, model.sigma_velocity, model.sigma_range, model.sigma_angle),
+        (
+            _half_width(conf, model.sigma_velocity),
+            _half_width(conf, model.sigma_range),
+            _half_width(conf, model.sigma_angle),
+        ),
+    )
+    return Observation(
+        velocity=velocity.reshape(lead + (dim, 2)),
+        rel_position=rel_position.reshape(lead + (k, dim, 2)),
+        rel_velocity=rel_velocity.reshape(lead + (k, dim, 2)),
+        neighbor_radius=radius.reshape(lead + (k, 2)),
+        mask=mask,
+        position_estimate=estimate.reshape(lead + (dim,)),
+        memory=None,
     )
 
 
@@ -531,21 +577,20 @@ def _scatter(values: FloatArray, flat: IntArray, shape: Tuple[int, ...]) -> Floa
 def _neighbour_boxes(
     model: SensorModel,
     rel_p: FloatArray,
-    rel_v: FloatArray,
     r_j: FloatArray,
     z_n: FloatArray,
-) -> Tuple[FloatArray, FloatArray, Optional[FloatArray]]:
+) -> Tuple[FloatArray, FloatArray]:
     """The relative-position (..., D, 2) and radius (..., 2) boxes of neighbour slots
-    from their true relative positions (..., D), velocities and radii (...) and their
-    deviates (..., per-slot layout of :func:`noise_layout`); and the measured relative
-    velocity box (None under the ``"differenced"`` model)."""
+    from their true relative positions (..., D) and radii (...) and their deviates
+    (..., per-slot layout of :func:`noise_layout`).  (Measured relative velocities:
+    ``observe`` builds these boxes and those natively, by the same operations.)"""
     dim = rel_p.shape[-1]
     conf = model.confidence
     z_range, z_bearing = z_n[..., 0], z_n[..., 1]
     if dim == 3:
-        z_elev, z_width, z_vel = z_n[..., 2], z_n[..., 3], z_n[..., 4:]
+        z_elev, z_width = z_n[..., 2], z_n[..., 3]
     else:
-        z_elev, z_width, z_vel = None, z_n[..., 2], z_n[..., 3:]
+        z_elev, z_width = None, z_n[..., 2]
     if model.sigma_range == 0.0 and model.sigma_angle == 0.0:
         # Nothing uncertain about position and size: the truth, exactly.
         rel_position = np.stack([rel_p, rel_p], axis=-1)
@@ -565,11 +610,7 @@ def _neighbour_boxes(
         rel_position = position_box(d, psi, theta)
         alpha = reading_box(m["width"] + model.sigma_angle * z_width, a_half)
         neighbor_radius = radius_box(d, alpha)
-    rel_velocity = None
-    if model.velocity_model == "measured":
-        v_read_rel = rel_v + model.sigma_velocity * z_vel
-        rel_velocity = reading_box(v_read_rel, _half_width(conf, model.sigma_velocity))
-    return rel_position, neighbor_radius, rel_velocity
+    return rel_position, neighbor_radius
 
 
 def _differenced(

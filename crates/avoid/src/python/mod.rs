@@ -14,6 +14,7 @@ pub mod kinematics;
 pub mod methods;
 pub mod obstacles;
 pub mod pool;
+pub mod sensing;
 pub mod solvers;
 pub mod world;
 
@@ -30,6 +31,7 @@ fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     compat::register(m)?;
     world::register(m)?;
     kinematics::register(m)?;
+    sensing::register(m)?;
     obstacles::register(m)?;
     Ok(())
 }
