@@ -15,8 +15,6 @@ from typing import Dict, List, Set
 
 import pytest
 
-from iavoid.solvers import METHODS
-
 PACKAGE = Path(__file__).resolve().parent.parent / "python" / "iavoid"
 
 #: docs/architecture.md's Python layers, bottom up.
@@ -218,6 +216,8 @@ def _method_lists(tree: ast.AST, methods: Set[str]) -> List[int]:
 def test_one_method_list() -> None:
     """The package names its methods through ``iavoid.solvers.METHODS`` (Rust's
     ``Method::ALL``); no module writes the whole list out again."""
+    from iavoid.solvers import METHODS  # the only test here that needs the extension
+
     found = {
         m: lines
         for m, p in MODULES.items()
