@@ -79,8 +79,10 @@ def test_representative_runs_are_reproducible(name: str) -> None:
         assert np.array_equal(a.metrics[k], b.metrics[k])
 
 
-def test_point_methods_fly_the_box_midpoint() -> None:
-    # A box given as the position decides as its midpoint does.
+def test_point_methods_fly_the_midpoint_grown_by_the_box() -> None:
+    # A box given as the position decides as its midpoint does with the radius grown
+    # by the box's half-diagonal against obstacles (neighbours unchanged): the ball
+    # that holds the agent's disc at every position in the box.
     w = [np.array([[1.0, -2.0], [1.0, 2.0]])]
     base = dict(
         velocity=[[1.0, 0.0]],
@@ -95,13 +97,40 @@ def test_point_methods_fly_the_box_midpoint() -> None:
         **{**boxed.__dict__, "position": np.array([[[-0.5, 0.1], [-0.2, 0.2]]])}
     )
     point = iavoid.Observations.exact(**base, position=[[-0.2, 0.0]])  # type: ignore[arg-type]
+    h = float(np.hypot(0.3, 0.2))
     for method in ("orca", "vo", "vs"):
-        kw = dict(radius=0.5, max_speed=2.0, dt=0.25, obstacles=w)
-        v_box, _ = iavoid.avoid(method, boxed, **kw)  # type: ignore[arg-type]
-        v_pt, _ = iavoid.avoid(method, point, **kw)  # type: ignore[arg-type]
-        assert np.array_equal(v_box, v_pt), method
+        kw = dict(max_speed=2.0, dt=0.25, obstacles=w)
+        v_box, _ = iavoid.avoid(method, boxed, radius=0.5, **kw)  # type: ignore[arg-type]
+        v_grown, _ = iavoid.avoid(method, point, radius=0.5 + h, **kw)  # type: ignore[arg-type]
+        v_pt, _ = iavoid.avoid(method, point, radius=0.5, **kw)  # type: ignore[arg-type]
+        np.testing.assert_allclose(v_box, v_grown, atol=1e-9, err_msg=method)
+        assert v_box[0, 0] < v_pt[0, 0], method  # slower toward the wall
     bad = iavoid.Observations(
         **{**boxed.__dict__, "position": np.array([[[0.5, 0.1], [0.2, 0.2]]])}
     )
     with pytest.raises(iavoid.InvalidArgumentError, match="position"):
         iavoid.avoid("orca", bad, radius=0.5, max_speed=2.0, dt=0.25, obstacles=w)
+
+
+@pytest.mark.parametrize("method", ["orca", "vo", "rvo", "hrvo", "vs"])
+def test_a_position_box_leaves_neighbour_avoidance_as_it_is(method: str) -> None:
+    # Far from every obstacle, a position box changes nothing: the radius moves from
+    # the neighbours to the agent only for the obstacles (grow_for_statics).
+    w = [np.array([[50.0, -2.0], [50.0, 2.0]])]
+    base = dict(
+        velocity=[[1.0, 0.0]],
+        pref_velocity=[[1.0, 0.0]],
+        rel_position=[[[3.0, 0.4]]],
+        rel_velocity=[[[-2.0, 0.0]]],
+        neighbor_radius=[[0.5]],
+        mask=[[True]],
+    )
+    point = iavoid.Observations.exact(**base, position=[[-0.2, 0.0]])  # type: ignore[arg-type]
+    boxed = iavoid.Observations(
+        **{**point.__dict__, "position": np.array([[[-0.5, 0.1], [-0.2, 0.2]]])}
+    )
+    kw = dict(radius=0.5, max_speed=2.0, dt=0.25, obstacles=w)
+    v_box, _ = iavoid.avoid(method, boxed, **kw)  # type: ignore[arg-type]
+    v_pt, _ = iavoid.avoid(method, point, **kw)  # type: ignore[arg-type]
+    assert not np.allclose(v_pt, [[1.0, 0.0]])  # the neighbour is avoided
+    np.testing.assert_allclose(v_box, v_pt, atol=1e-9)

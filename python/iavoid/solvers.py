@@ -278,7 +278,7 @@ def avoid(
     """Run ``method`` from per-agent observations.
 
     ``method`` is one of :data:`METHODS`. Point methods (VO, RVO, HRVO, ORCA,
-    VS) use the box midpoints; IA uses the boxes. ``params`` are the method's
+    VS) use midpoints, obstacles grown by a position box; IA boxes. ``params`` are the method's
     own parameters (e.g. ``time_horizon`` for ORCA, ``share`` for IA); unknown
     names are errors. IA without parameters runs iavoid's tested configuration
     (its regions, then the interval cell guard: ``docs/ia-options.md``); the

@@ -120,10 +120,18 @@ where
         };
     }
     gather::<D>(obs, i, false, s);
-    let agent = PointAgent {
+    let mut agent = PointAgent {
         position: obs.position_box::<D>(i).map(|x| x.mid()),
         ..box_agent::<D>(obs, i).midpoint()
     };
+    if !obstacles.is_empty() {
+        crate::obstacle_features::grow_for_statics(
+            solver,
+            &mut agent,
+            &mut s.points,
+            &obs.position_box::<D>(i),
+        );
+    }
     <Dim as Dispatch<D>>::point(solver, &agent, obstacles, s)
 }
 
