@@ -569,6 +569,126 @@ mod tests {
         assert_eq!(b.signed_distance([0.5, 0.0, 0.0]), -0.5);
     }
 
+    /// The point nearest `target` in `{v : ‖v‖ ≤ vmax, every plane}`, or
+    /// `None` when that set is empty, by enumerating the KKT points of the
+    /// convex program: the projections of `target` onto the intersection of
+    /// at most 3 boundary planes (ball inactive), and the points of the
+    /// sphere nearest `target` within at most 2 boundary planes (ball
+    /// active); the feasible one nearest `target` is the optimum. Independent
+    /// of the solver (no incremental LP, no projection of planes).
+    fn exact_optimum(planes: &[Plane], target: V3, vmax: f64) -> Option<V3> {
+        let tol = 1e-9;
+        let ok = |v: &V3| v.norm() <= vmax + tol && planes.iter().all(|p| p.violation(*v) <= tol);
+        let mut best: Option<V3> = None;
+        let mut consider = |c: V3| {
+            if c.iter().all(|x| x.is_finite())
+                && ok(&c)
+                && best.is_none_or(|b| (c - target).norm() < (b - target).norm())
+            {
+                best = Some(c);
+            }
+        };
+        // Subsets of at most 3 planes, as index lists.
+        let m = planes.len();
+        let mut subsets: Vec<Vec<usize>> = vec![vec![]];
+        for i in 0..m {
+            subsets.push(vec![i]);
+            for j in i + 1..m {
+                subsets.push(vec![i, j]);
+                for k in j + 1..m {
+                    subsets.push(vec![i, j, k]);
+                }
+            }
+        }
+        // The point of {n_k·v = n_k·p_k, k ∈ S} nearest `x`, when the
+        // normals are independent.
+        let project = |s: &[usize], x: V3| -> Option<V3> {
+            let n = s.len();
+            if n == 0 {
+                return Some(x);
+            }
+            let gram = nalgebra::DMatrix::<f64>::from_fn(n, n, |a, b| {
+                planes[s[a]].normal.dot(&planes[s[b]].normal)
+            });
+            let rhs = nalgebra::DVector::<f64>::from_fn(n, |a, _| {
+                let p = &planes[s[a]];
+                p.normal.dot(&x) - p.normal.dot(&p.point)
+            });
+            if gram.determinant().abs() < 1e-10 {
+                return None;
+            }
+            let lam = gram.lu().solve(&rhs)?;
+            Some(x - (0..n).map(|a| planes[s[a]].normal * lam[a]).sum::<V3>())
+        };
+        for s in &subsets {
+            // Ball inactive.
+            if let Some(c) = project(s, target) {
+                consider(c);
+            }
+            // Ball active, at most 2 planes.
+            match s.len() {
+                0 if target.norm() > 0.0 => consider(target * (vmax / target.norm())),
+                1 => {
+                    let p = &planes[s[0]];
+                    let b = p.normal.dot(&p.point);
+                    if b.abs() <= vmax {
+                        let o = p.normal * b;
+                        let rho = (vmax * vmax - b * b).max(0.0).sqrt();
+                        let t = target - p.normal * (p.normal.dot(&target) - b);
+                        let dir = t - o;
+                        if dir.norm() > 0.0 {
+                            consider(o + dir * (rho / dir.norm()));
+                        }
+                    }
+                }
+                2 => {
+                    let u = planes[s[0]].normal.cross(&planes[s[1]].normal);
+                    if u.norm() > 1e-9 {
+                        let u = u / u.norm();
+                        if let Some(q0) = project(s, V3::zeros()) {
+                            let h2 = vmax * vmax - q0.norm_squared();
+                            if h2 >= 0.0 {
+                                consider(q0 + u * h2.sqrt());
+                                consider(q0 - u * h2.sqrt());
+                            }
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
+        best
+    }
+
+    /// The enumeration finds the optimum of small programs known by hand.
+    #[test]
+    fn exact_optimum_by_hand() {
+        let z1 = Plane {
+            point: V3::new(0.0, 0.0, 1.0),
+            normal: V3::new(0.0, 0.0, 1.0),
+        };
+        // z ≥ 1 within the ball of 2: nearest to (3, 0, 0) is on the circle z = 1.
+        let g = exact_optimum(&[z1], V3::new(3.0, 0.0, 0.0), 2.0).unwrap();
+        assert!((g - V3::new(3.0f64.sqrt(), 0.0, 1.0)).norm() < 1e-12);
+        // z ≥ 1 and z ≤ -1: empty.
+        let zm = Plane {
+            point: V3::new(0.0, 0.0, -1.0),
+            normal: V3::new(0.0, 0.0, -1.0),
+        };
+        assert!(exact_optimum(&[z1, zm], V3::zeros(), 2.0).is_none());
+        // z ≥ 3 beyond the ball: empty.
+        let z3 = Plane {
+            point: V3::new(0.0, 0.0, 3.0),
+            normal: V3::new(0.0, 0.0, 1.0),
+        };
+        assert!(exact_optimum(&[z3], V3::zeros(), 2.0).is_none());
+        // Inside: the target itself.
+        assert_eq!(
+            exact_optimum(&[z1], V3::new(0.1, 0.2, 1.5), 2.0),
+            Some(V3::new(0.1, 0.2, 1.5))
+        );
+    }
+
     fn v3() -> impl Strategy<Value = V3> {
         (-4.0..4.0f64, -4.0..4.0f64, -4.0..4.0f64).prop_map(|(x, y, z)| V3::new(x, y, z))
     }
@@ -686,6 +806,57 @@ mod tests {
             }
             if hard_ok {
                 prop_assert!(worst(&hard, d.velocity) <= 1e-9, "obstacle half-space violated by {}", worst(&hard, d.velocity));
+            }
+        }
+
+        /// ORCA 3D among bodies and agents against an independent exact
+        /// solution of its program, min ‖v − v_pref‖ over the half-spaces and
+        /// the speed ball, by brute-force enumeration of the KKT points
+        /// ([`exact_optimum`]): when the feasible set is not empty the
+        /// solver's velocity lies in it and is as near v_pref as the optimum;
+        /// when it is empty the solver says so, and if the obstacle
+        /// half-spaces with the ball are not, its velocity keeps every one.
+        #[test]
+        fn orca3_agrees_with_an_exact_enumeration(
+            bodies in prop::collection::vec((v3(), 0.3..2.0f64), 1..4),
+            neighbours in prop::collection::vec((v3(), v3()), 0..4),
+            vel in v3(),
+            pref in v3(),
+        ) {
+            use crate::agent::{PointAgent, PointNeighbor};
+            use crate::orca::{orca3_among, OrcaParams, OrcaScratch};
+            let bodies = Bodies::new(bodies.iter().map(|&(c, h)| {
+                ConvexBody::aabb([c.x - h, c.y - h, c.z - h], [c.x + h, c.y + h, c.z + h]).unwrap()
+            }).collect());
+            let agent = PointAgent::<3> {
+                position: V3::new(0.0, 0.0, 0.0),
+                velocity: vel * 0.5,
+                pref_velocity: pref * 0.6,
+                radius: 0.3,
+                max_speed: 2.0,
+            };
+            let nbs: Vec<PointNeighbor<3>> = neighbours.iter().map(|&(p, v)| PointNeighbor {
+                rel_position: p * 2.0, rel_velocity: v * 0.5, radius: 0.3,
+            }).collect();
+            let params = OrcaParams { time_horizon: 3.0, time_horizon_obst: 2.0, dt: 0.25 };
+            let mut scratch = OrcaScratch::new();
+            let d = orca3_among(&agent, &nbs, &bodies, &params, &mut scratch);
+            let planes = scratch.planes.clone();
+            let mut hard = Vec::new();
+            bodies.push_planes(agent.position, agent.radius, 2.0, 2.0, 0.25, &mut hard);
+            prop_assert_eq!(&planes[..hard.len()], &hard[..]);
+            let worst = |ps: &[Plane], v: V3| ps.iter().map(|p| p.violation(v)).fold(f64::NEG_INFINITY, f64::max);
+            if let Some(g) = exact_optimum(&planes, agent.pref_velocity, 2.0) {
+                prop_assert!(!d.region_empty);
+                prop_assert!(worst(&planes, d.velocity) <= 1e-7, "left the feasible set by {}", worst(&planes, d.velocity));
+                prop_assert!(d.velocity.norm() <= 2.0 + 1e-9);
+                let (got, best) = ((d.velocity - agent.pref_velocity).norm(), (g - agent.pref_velocity).norm());
+                prop_assert!(got <= best + 1e-7, "{} farther from v_pref than the optimum {}", got, best);
+            } else {
+                prop_assert!(d.region_empty, "an empty program reported solved");
+                if exact_optimum(&hard, agent.pref_velocity, 2.0).is_some() {
+                    prop_assert!(worst(&hard, d.velocity) <= 1e-7, "obstacle half-space violated by {}", worst(&hard, d.velocity));
+                }
             }
         }
 
