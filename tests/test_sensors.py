@@ -389,3 +389,9 @@ def test_native_boxes_are_the_numpy_boxes_bit_for_bit(
     want = sensors.reading_box(seen - own + model.sigma_velocity * z_vel, half)
     want = np.where(got.mask[..., None, None], want, 0.0)
     assert got.rel_velocity.tobytes() == want.tobytes()
+    # World arrays that cannot be read in place (copied first): the same boxes.
+    other = observe(
+        model, np.asfortranarray(pos), vel[:, ::-1][:, ::-1], radii.T.T, idx[rows], z, **kw
+    )  # type: ignore[arg-type]
+    for field in ("velocity", "rel_position", "rel_velocity", "neighbor_radius"):
+        assert getattr(other, field).tobytes() == getattr(got, field).tobytes(), field

@@ -539,7 +539,7 @@ def _observe_native(
     velocity, estimate, rel_position, rel_velocity, radius = _observe_boxes(
         positions,
         velocities,
-        radii,
+        radii if radii.flags.c_contiguous else np.ascontiguousarray(radii),
         np.ascontiguousarray(worlds),
         np.ascontiguousarray(agents),
         np.ascontiguousarray(neighbor_idx, dtype=np.int64).reshape(-1, k),

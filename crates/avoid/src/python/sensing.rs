@@ -26,6 +26,44 @@ fn bad(py: Python<'_>, name: &str, reason: impl Into<String>) -> PyErr {
     to_py(py, &InvalidArgument::new(name, reason))
 }
 
+/// A float64 input read in place when it is a C-contiguous float64 ndarray
+/// (the simulation's state: each of a step's observer blocks reads the whole
+/// world, which must not be copied per block), else copied.
+enum Input<'py> {
+    Borrowed(numpy::PyReadonlyArrayDyn<'py, f64>),
+    Copied(super::arrays::FloatArray),
+}
+
+impl<'py> Input<'py> {
+    fn new(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Self> {
+        if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
+            if a.is_c_contiguous() {
+                if let Ok(ro) = a.try_readonly() {
+                    if ro.as_slice().is_ok() {
+                        return Ok(Input::Borrowed(ro));
+                    }
+                }
+            }
+        }
+        Ok(Input::Copied(float_array(obj, name)?))
+    }
+
+    fn shape(&self) -> Vec<usize> {
+        match self {
+            Input::Borrowed(a) => a.shape().to_vec(),
+            Input::Copied(a) => a.shape.clone(),
+        }
+    }
+
+    fn values(&self) -> &[f64] {
+        match self {
+            // (Checked contiguous and aligned in `new`.)
+            Input::Borrowed(a) => a.as_slice().unwrap_or(&[]),
+            Input::Copied(a) => &a.data,
+        }
+    }
+}
+
 /// The sensing condition: sigmas and the (rounded-up) box half-widths.
 #[derive(Clone, Copy)]
 struct Noise {
@@ -257,27 +295,28 @@ pub fn observe_boxes<'py>(
     Bound<'py, PyArrayDyn<f64>>,
     Bound<'py, PyArrayDyn<f64>>,
 )> {
-    let p = float_array(positions, "positions")?;
-    let v = float_array(velocities, "velocities")?;
-    let r = float_array(radii, "radii")?;
-    let [b, na, d] = p.shape[..] else {
+    let p = Input::new(positions, "positions")?;
+    let v = Input::new(velocities, "velocities")?;
+    let r = Input::new(radii, "radii")?;
+    let (p_shape, v_shape, r_shape) = (p.shape(), v.shape(), r.shape());
+    let [b, na, d] = p_shape[..] else {
         return Err(bad(
             py,
             "positions",
-            format!("must be (B, N, D), got {:?}", p.shape),
+            format!("must be (B, N, D), got {p_shape:?}"),
         ));
     };
     if d != 2 && d != 3 {
         return Err(bad(py, "positions", format!("D must be 2 or 3, got {d}")));
     }
-    if v.shape != p.shape {
+    if v_shape != p_shape {
         return Err(bad(
             py,
             "velocities",
-            format!("must have shape {:?}", p.shape),
+            format!("must have shape {p_shape:?}"),
         ));
     }
-    if r.shape != [b, na] {
+    if r_shape != [b, na] {
         return Err(bad(py, "radii", format!("must have shape ({b}, {na})")));
     }
     let index_of = |obj: &Bound<'py, PyAny>, name: &str| -> PyResult<Vec<i64>> {
@@ -354,9 +393,9 @@ pub fn observe_boxes<'py>(
         half_angle: half_widths.2,
     };
     let world = World {
-        positions: &p.data,
-        velocities: &v.data,
-        radii: &r.data,
+        positions: p.values(),
+        velocities: v.values(),
+        radii: r.values(),
         agents: na,
         slots: k,
     };
