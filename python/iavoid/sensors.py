@@ -46,6 +46,7 @@ True
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import numbers
 from dataclasses import dataclass
@@ -373,9 +374,22 @@ class Observation:
     memory: Optional[SensorMemory]
 
 
+@functools.lru_cache(maxsize=256)
 def _half_width(confidence: float, sigma: float) -> float:
     """``k sigma`` rounded up, so the reading box holds every value within k sigma."""
     return float(_iv.mul(confidence, sigma)[1])
+
+
+@functools.lru_cache(maxsize=64)
+def _observer_rows(bsz: int, n: int, start: int, stop: int, step: int) -> Tuple[IntArray, IntArray]:
+    """The (world, agent) index arrays of the observers ``agents[start:stop:step]`` of
+    every world, world-major (read-only: shared between calls)."""
+    agents = np.arange(n, dtype=np.int64)[start:stop:step]
+    worlds = np.repeat(np.arange(bsz, dtype=np.int64), agents.size)
+    agents = np.tile(agents, bsz)
+    worlds.flags.writeable = False
+    agents.flags.writeable = False
+    return worlds, agents
 
 
 def _gather_states(
@@ -531,9 +545,7 @@ def _observe_native(
     if isinstance(observers, tuple):
         worlds, agents = (np.asarray(x, dtype=np.int64).reshape(-1) for x in observers)
     else:
-        agents = np.arange(n, dtype=np.int64)[observers]
-        worlds = np.repeat(np.arange(bsz, dtype=np.int64), agents.size)
-        agents = np.tile(agents, bsz)
+        worlds, agents = _observer_rows(bsz, n, *observers.indices(n))
     k = neighbor_idx.shape[-1]
     conf = model.confidence
     velocity, estimate, rel_position, rel_velocity, radius = _observe_boxes(
