@@ -13,11 +13,35 @@ pub(crate) fn unit(x: f64) -> f64 {
     if !(x.is_finite() && x > 0.0) {
         return 1.0;
     }
-    let e = x.log2().floor() as i32;
+    // ⌊log2 x⌋ from the exponent bits (no libm call on a solver's hot path;
+    // a subnormal is below any window and clamped anyway).
+    let e = ((x.to_bits() >> 52) & 0x7FF) as i32 - 1023;
     if (-UNIT_WINDOW..=UNIT_WINDOW).contains(&e) {
         1.0
     } else {
         let e = e.clamp(-1022, 1022);
         f64::from_bits(((e + 1023) as u64) << 52)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn units_are_the_power_of_two_at_or_below_outside_the_window() {
+        assert_eq!(unit(1.0), 1.0);
+        assert_eq!(unit(300.0), 1.0);
+        assert_eq!(unit(2f64.powi(-8)), 1.0);
+        assert_eq!(unit(1024.0), 1024.0);
+        assert_eq!(unit(1500.0), 1024.0);
+        assert_eq!(unit(f64::from_bits(1024f64.to_bits() - 1)), 512.0);
+        assert_eq!(unit(1e-150), 2f64.powi(-499));
+        assert_eq!(unit(1e150), 2f64.powi(498));
+        assert_eq!(unit(f64::MAX), 2f64.powi(1022));
+        assert_eq!(unit(5e-324), 2f64.powi(-1022));
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert_eq!(unit(bad), 1.0);
+        }
     }
 }
