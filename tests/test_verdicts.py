@@ -268,6 +268,9 @@ def test_2018_code_sensing_differences_the_fixes_and_changes_a_fixed_seed_run() 
     # The defaults are untouched.
     rep = scenarios.get("ten_agent").sensor("representative")
     assert rep is sensors.REPRESENTATIVE_2D and rep.velocity_model == "measured"
+    exact = scenarios.get("ten_agent").sensor("exact-velocity")
+    assert exact == sensors.REPRESENTATIVE_2D.replace(sigma_velocity=0.0)
+    assert causes.experiment("exact-velocity").sensitivity
     for name in ("code-2018-sensing", "code-2018"):
         assert causes.experiment(name).sensing == "code-2018"
     assert causes.experiment("code-2018").options["turn_rate"] == math.inf

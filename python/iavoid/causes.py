@@ -128,6 +128,13 @@ SMALL_STEP_NOT_THESIS = (
     "is sensitive to, not the thesis's setup."
 )
 
+#: Why exact velocities are not the thesis's condition B.
+EXACT_VELOCITY_NOT_THESIS = (
+    "Table 6.1 gives condition B a velocity noise of 0.5 m/s and section 6.4.1 applies it to "
+    "the agent's and the obstacles' trajectories alike, so this shows how much of the "
+    "condition-B numbers the velocity noise causes, not the thesis's setup."
+)
+
 #: The hypotheses tested, in report order.
 EXPERIMENTS: Tuple[Experiment, ...] = (
     Experiment(
@@ -304,6 +311,20 @@ EXPERIMENTS: Tuple[Experiment, ...] = (
         method="vo",
         sensing="code",
         refuted=HRVO_AS_VO_REFUTED,
+    ),
+    Experiment(
+        "exact-velocity",
+        "condition B without velocity noise",
+        "Under representative sensing nine or ten of our ten agents collide in every "
+        "VO-family run. Condition B reads the velocities with sigma_v = 0.5 m/s (Table 6.1's "
+        "airspeed sigma, applied by eq. 2.9 to the neighbours' relative velocity too), which "
+        "moves a VO apex by about as much as the agents' speed difference. Rerun the VO "
+        "family's condition-B rows with every other noise of Table 6.1 but exact velocities "
+        "(the scenarios' `exact-velocity` sensing).",
+        {},
+        _rows(methods=VO_FAMILY, sensing=("representative",)),
+        sensing="exact-velocity",
+        sensitivity=EXACT_VELOCITY_NOT_THESIS,
     ),
     Experiment(
         "small-step",

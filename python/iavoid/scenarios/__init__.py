@@ -311,6 +311,9 @@ def _default_sensing(dim: int) -> Dict[str, SensorModel]:
         "representative": REPRESENTATIVE_2D if dim == 2 else REPRESENTATIVE_3D,
         "code": REFERENCE_CODE,
         "code-2018": REFERENCE_CODE.replace(noise_model="gaussian", velocity_model="differenced"),
+        "exact-velocity": (REPRESENTATIVE_2D if dim == 2 else REPRESENTATIVE_3D).replace(
+            sigma_velocity=0.0
+        ),
     }
 
 
