@@ -2,7 +2,8 @@
 scenario under both sensing conditions, at the scenarios' step limits.
 
 Runs ``iavoid mc`` once per group of cells (resumable: a finished chunk is not run
-again), then writes one Markdown table of the results: per (scenario, method,
+again), then writes one Markdown table of every finished chunk under ``--out`` (a run
+measured in two directories counts once): per (scenario, method,
 sensing) the runs, agent-obstacle contacts (summed over the runs), the runs with any,
 the smallest obstacle clearance, the mean agents in an agent-agent collision per run,
 the share of agents that arrived and the mean agents dead-locked (no progress for 20 s)
@@ -90,6 +91,8 @@ def run_group(
 def table(frames: List[pd.DataFrame]) -> str:
     """The Markdown table of the runs in ``frames``."""
     d = pd.concat(frames, ignore_index=True)
+    # A run measured twice (two directories, two chunkings) counts once, the first kept.
+    d = d.drop_duplicates(["scenario", "method", "sensing", "run"])
     agents = {"rvo_blocks": 100}
     rows = []
     for (sc, m, s), g in d.groupby(["scenario", "method", "sensing"]):
@@ -145,7 +148,8 @@ def main(argv: Sequence[str] | None = None) -> None:
                 10,
             )
             print(f"blocks: {secs:.0f} s", flush=True)
-    frames = [pd.read_parquet(p) for p in sorted(root.glob("*/results.parquet"))]
+    # Every finished chunk under the directory (a group cut short keeps its chunks).
+    frames = [pd.read_parquet(p) for p in sorted(root.glob("*/chunks/*.parquet"))]
     if not frames:
         raise SystemExit(f"no results under {root}")
     text = table(frames)
