@@ -398,3 +398,88 @@ proptest! {
         check_limits(&params, &vi, pref, max_speed, &nbs)?;
     }
 }
+
+/// `ia` and `ia_explain` decide alike: the decision path's shortcuts (a
+/// box too wide to be a certain threat goes straight to `tau_possible`,
+/// and never holds course) leave the command as the recorded path, which
+/// runs every test, computes it.
+fn check_explain_agrees<const D: usize>(
+    params: &IaParams,
+    vi: &BoxSpec<D>,
+    pref: [f64; D],
+    nbs: &[(BoxSpec<D>, BoxSpec<D>, f64)],
+) -> Result<(), TestCaseError> {
+    let agent = BoxAgent::<D> {
+        velocity: make_box(vi),
+        pref_velocity: Vector::<D>::from(pref),
+        radius: 0.5,
+        max_speed: 4.0,
+        heading: None,
+    };
+    let boxes: Vec<BoxNeighbor<D>> = nbs
+        .iter()
+        .map(|(p, v, r)| BoxNeighbor::<D> {
+            rel_position: make_box(p),
+            rel_velocity: make_box(v),
+            radius: Interval::around(*r, 0.1).unwrap(),
+        })
+        .collect();
+    let mut s = IaScratch::default();
+    let d = ia(&agent, &boxes, params, &mut s);
+    let (e, _) = ia_explain(&agent, &boxes, params, &mut s);
+    let bits = |v: &Vector<D>| v.map(f64::to_bits);
+    prop_assert_eq!(bits(&d.velocity), bits(&e.velocity));
+    prop_assert_eq!(
+        (d.threats, d.threats_skipped, d.region_empty),
+        (e.threats, e.threats_skipped, e.region_empty)
+    );
+    Ok(())
+}
+
+/// The default's options, with the hold and horizon choices varied.
+fn default_variants() -> impl Strategy<Value = IaParams> {
+    (any::<bool>(), any::<bool>(), any::<bool>(), any::<bool>()).prop_map(
+        |(hold, hold_possible, closing_bound, possible)| IaParams {
+            hold,
+            hold_possible,
+            closing_bound,
+            tau_possible: possible.then_some(0.1),
+            ..IaParams::default()
+        },
+    )
+}
+
+/// Position boxes from points to a few metres wide, around the `2·r_safe`
+/// width where the shortcut starts to apply.
+fn wide_box<const D: usize>() -> impl Strategy<Value = BoxSpec<D>> {
+    prop_oneof![
+        Just(([0.0; D], [0.0; D])),
+        box_spec::<D>(8.0, 0.4),
+        box_spec::<D>(8.0, 2.5),
+        box_spec::<D>(2.0, 2.5),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(400))]
+
+    #[test]
+    fn explain_decides_as_ia_2d(
+        params in default_variants(),
+        vi in small_box::<2>(),
+        pref in prop::array::uniform2(-3.0..3.0f64),
+        nbs in prop::collection::vec((wide_box::<2>(), small_box::<2>(), 0.1..1.0f64), 0..8),
+    ) {
+        check_explain_agrees(&params, &vi, pref, &nbs)?;
+    }
+
+    #[test]
+    fn explain_decides_as_ia_3d(
+        params in default_variants(),
+        vi in small_box::<3>(),
+        pref in prop::array::uniform3(-3.0..3.0f64),
+        nbs in prop::collection::vec((wide_box::<3>(), small_box::<3>(), 0.1..1.0f64), 0..6),
+    ) {
+        check_explain_agrees(&params, &vi, pref, &nbs)?;
+    }
+}

@@ -71,8 +71,9 @@ pub(crate) struct Cell<const D: usize> {
 /// How the agent can move this step.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Motion<const D: usize> {
-    /// Unit heading, when the turn limit applies.
-    pub heading: Option<Vector<D>>,
+    /// The heading's `(yaw, pitch)` (pitch 0 in 2D), when the turn limit
+    /// applies.
+    pub heading: Option<(f64, f64)>,
     /// Largest heading change this step (rad; yaw and pitch separately in 3D).
     pub max_turn: f64,
 }
@@ -80,7 +81,10 @@ pub(crate) struct Motion<const D: usize> {
 impl<const D: usize> Motion<D> {
     pub(crate) fn new(agent: &BoxAgent<D>, params: &IaParams) -> Motion<D> {
         let max_turn = params.turn_rate * params.dt;
-        let heading = agent.heading.filter(|_| max_turn < std::f64::consts::PI);
+        let heading = agent
+            .heading
+            .filter(|_| max_turn < std::f64::consts::PI)
+            .map(|h| angles(&h));
         Motion { heading, max_turn }
     }
 }
@@ -230,10 +234,9 @@ impl<const D: usize> Cell<D> {
 /// The direction flown when commanding the unit direction `want`: the
 /// heading turned toward it by at most `max_turn` in yaw (and pitch).
 fn flown<const D: usize>(motion: &Motion<D>, want: &Vector<D>) -> Vector<D> {
-    let Some(h) = motion.heading else {
+    let Some((yaw, pitch)) = motion.heading else {
         return *want;
     };
-    let (yaw, pitch) = angles(&h);
     let (want_yaw, want_pitch) = angles(want);
     let m = motion.max_turn;
     let vertical = D == 3 && want[0] == 0.0 && want[1] == 0.0;
@@ -245,60 +248,68 @@ fn flown<const D: usize>(motion: &Motion<D>, want: &Vector<D>) -> Vector<D> {
     direction(yaw, pitch + (want_pitch - pitch).clamp(-m, m))
 }
 
-/// The 24 fixed 2D directions, every 15°, computed once (the same values
-/// `direction` gives).
-fn circle() -> &'static [(f64, f64); 24] {
-    static CIRCLE: std::sync::OnceLock<[(f64, f64); 24]> = std::sync::OnceLock::new();
-    CIRCLE.get_or_init(|| {
-        std::array::from_fn(|k| {
-            let h = direction::<2>(k as f64 * std::f64::consts::PI / 12.0, 0.0);
-            (h[0], h[1])
-        })
-    })
-}
-
-/// Visit the candidate directions, each with whether it is flown as
-/// commanded: the fan reachable this step (without a turn limit, nothing:
-/// every direction is flown), then a fixed set around the circle or sphere.
-fn candidates<const D: usize>(motion: &Motion<D>, mut visit: impl FnMut(Vector<D>, bool)) {
-    const FAN2: [f64; 7] = [-1.0, -2.0 / 3.0, -1.0 / 3.0, 0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0];
-    const FAN3: [f64; 5] = [-1.0, -0.5, 0.0, 0.5, 1.0];
-    if let Some(h) = motion.heading {
-        let (yaw, pitch) = angles(&h);
-        let m = motion.max_turn;
-        let half = std::f64::consts::FRAC_PI_2;
-        if D == 2 {
-            FAN2.iter()
-                .for_each(|f| visit(direction(yaw + f * m, 0.0), true));
-        } else {
-            for fy in FAN3 {
-                for fp in FAN3 {
-                    let p = (pitch + fp * m).clamp(-half, half);
-                    visit(direction(yaw + fy * m, p), true);
-                }
-            }
-        }
-    }
-    let free = motion.heading.is_none();
+/// The fixed directions searched around the circle (2D: every 15°) or the
+/// sphere (3D: the 26 neighbours of a cube's centre, normalised), computed
+/// once (the same values `direction` and `v / ‖v‖` give), `z` = 0 in 2D.
+fn fixed_directions<const D: usize>() -> &'static [[f64; 3]] {
+    static CIRCLE: std::sync::OnceLock<Vec<[f64; 3]>> = std::sync::OnceLock::new();
+    static SPHERE: std::sync::OnceLock<Vec<[f64; 3]>> = std::sync::OnceLock::new();
     if D == 2 {
-        for &(x, y) in circle() {
-            let mut v = Vector::<D>::zeros();
-            v[0] = x;
-            v[1] = y;
-            visit(v, free);
-        }
+        CIRCLE.get_or_init(|| {
+            (0..24)
+                .map(|k| {
+                    let h = direction::<2>(k as f64 * std::f64::consts::PI / 12.0, 0.0);
+                    [h[0], h[1], 0.0]
+                })
+                .collect()
+        })
     } else {
-        for x in -1i32..=1 {
-            for y in -1i32..=1 {
-                for z in -1i32..=1 {
-                    if x != 0 || y != 0 || z != 0 {
-                        let mut v = Vector::<D>::zeros();
-                        v[0] = x as f64;
-                        v[1] = y as f64;
-                        v[2] = z as f64;
-                        visit(v / v.norm(), free);
+        SPHERE.get_or_init(|| {
+            let mut out = Vec::with_capacity(26);
+            for x in -1i32..=1 {
+                for y in -1i32..=1 {
+                    for z in -1i32..=1 {
+                        if x != 0 || y != 0 || z != 0 {
+                            let v = Vector::<3>::new(x as f64, y as f64, z as f64);
+                            let v = v / v.norm();
+                            out.push([v[0], v[1], v[2]]);
+                        }
                     }
                 }
+            }
+            out
+        })
+    }
+}
+
+fn from_fixed<const D: usize>(d: &[f64; 3]) -> Vector<D> {
+    Vector::<D>::from_fn(|k, _| d[k])
+}
+
+/// Visit the directions of the fan reachable this step, in a fixed order
+/// (without a turn limit there is no fan).
+fn fan<const D: usize>(motion: &Motion<D>, mut visit: impl FnMut(Vector<D>)) {
+    const FAN2: [f64; 7] = [-1.0, -2.0 / 3.0, -1.0 / 3.0, 0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0];
+    const FAN3: [f64; 5] = [-1.0, -0.5, 0.0, 0.5, 1.0];
+    let Some((yaw, pitch)) = motion.heading else {
+        return;
+    };
+    let m = motion.max_turn;
+    let half = std::f64::consts::FRAC_PI_2;
+    if D == 2 {
+        FAN2.iter().for_each(|f| visit(direction(yaw + f * m, 0.0)));
+    } else {
+        // `direction(yaw', pitch')` is (cos p'·cos y', cos p'·sin y', sin p'):
+        // each angle's sine and cosine formed once for the 5 × 5 grid.
+        let yaws = FAN3.map(|f| (yaw + f * m).sin_cos());
+        let pitches = FAN3.map(|f| (pitch + f * m).clamp(-half, half).sin_cos());
+        for (sy, cy) in yaws {
+            for (sp, cp) in pitches {
+                let mut v = Vector::<D>::zeros();
+                v[0] = cp * cy;
+                v[1] = cp * sy;
+                v[2] = sp;
+                visit(v);
             }
         }
     }
@@ -306,7 +317,8 @@ fn candidates<const D: usize>(motion: &Motion<D>, mut visit: impl FnMut(Vector<D
 
 /// The guarded command: `proposal` when its step keeps every cell bound,
 /// else the best step that does (see the [module docs](self)). `cells`
-/// holds the binding neighbours' bounds.
+/// holds the binding neighbours' bounds. The candidates are the direct
+/// command, the fan, then the fixed directions; the first best one wins.
 pub(crate) fn guard<const D: usize>(
     proposal: Vector<D>,
     cells: &[RawCell],
@@ -355,7 +367,11 @@ pub(crate) fn guard<const D: usize>(
         }
     };
     consider(direct, true);
-    candidates(motion, consider);
+    fan(motion, |h| consider(h, true));
+    let free = motion.heading.is_none();
+    for d in fixed_directions::<D>() {
+        consider(from_fixed(d), free);
+    }
     let (_, h, s, flyable) = best;
     if flyable {
         return h * s;

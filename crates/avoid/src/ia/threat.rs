@@ -320,91 +320,149 @@ fn norm_sqr_<const D: usize>(v: &IVec<D>) -> Interval {
     (1..D).fold(v[0].sqr(), |acc, k| acc + v[k].sqr())
 }
 
-/// The threat test. With `full` false it stops as soon as the answer is
-/// known to be "no threat" (the remaining fields are then `EMPTY` / `None`
-/// and never read): first when `[τ]` misses `[0, horizon]` (two dot
-/// products, no square root), then when the reach bound
-/// `‖[p]‖ − ‖[v]‖·horizon` alone keeps the miss beyond `r_safe` (before the
-/// perpendicular distance is formed). `closing` adds the closing-speed
-/// bound ([`IaParams::closing_bound`]).
-fn test<const D: usize>(
-    p: &IVec<D>,
-    v: &IVec<D>,
+/// The horizon-free part of the closest-approach analysis of `[p]`, `[v]`
+/// (`[τ]`, the norms, the perpendicular distance): formed once per
+/// neighbour and judged at every horizon the decision asks about, each
+/// piece only when a judgement first needs it.
+struct Approach<'a, const D: usize> {
+    p: &'a IVec<D>,
+    v: &'a IVec<D>,
     pair: Norms,
-    r_safe: Interval,
-    horizon: f64,
-    closing: bool,
-    full: bool,
-) -> Test {
-    let vv = pair.map_or_else(|| norm_sqr_(v), |n| n[2]);
-    let v_is_zero = vv.sup() == 0.0;
-    // eq. 6.11. With v ≡ 0 the separation is constant: every time is a
-    // closest approach.
-    let pv = dot_(p, v);
-    let tau = if v_is_zero {
-        Interval::ENTIRE
-    } else {
-        -(pv / vv)
-    };
-    let in_window = tau.sup() >= 0.0 && tau.inf() <= horizon;
-    let no_threat = |tau| Test {
-        tau,
-        proximity: f64::INFINITY,
-        signed_miss: None,
-        vv,
-        cross: [Interval::ZERO; 3],
-        resolution: Interval::EMPTY,
-        threat: false,
-    };
-    if !in_window && !full {
-        return no_threat(tau);
+    /// `[v]·[v]`.
+    vv: Interval,
+    /// `[p]·[v]`.
+    pv: Interval,
+    tau: Interval,
+    v_is_zero: bool,
+    /// `(‖[p]‖, ‖[v]‖)`, once formed.
+    lengths: Option<(Interval, Interval)>,
+    /// `(‖[r_m]‖, signed 2D miss, 3D cross product)`, once formed.
+    miss: Option<Perpendicular>,
+}
+
+impl<'a, const D: usize> Approach<'a, D> {
+    fn new(p: &'a IVec<D>, v: &'a IVec<D>, pair: Norms) -> Approach<'a, D> {
+        let vv = pair.map_or_else(|| norm_sqr_(v), |n| n[2]);
+        let v_is_zero = vv.sup() == 0.0;
+        // eq. 6.11. With v ≡ 0 the separation is constant: every time is a
+        // closest approach.
+        let pv = dot_(p, v);
+        let tau = if v_is_zero {
+            Interval::ENTIRE
+        } else {
+            -(pv / vv)
+        };
+        Approach {
+            p,
+            v,
+            pair,
+            vv,
+            pv,
+            tau,
+            v_is_zero,
+            lengths: None,
+            miss: None,
+        }
     }
-    let (p_norm, v_norm) = pair.map_or_else(|| (norm_sqr_(p).sqrt(), vv.sqrt()), |n| (n[1], n[3]));
-    // Over the velocities whose closest approach lies in [0, horizon],
-    // ‖r_m‖ = ‖p + vτ‖ ≥ ‖p‖ − ‖v‖·horizon, which bounds the miss of a box
-    // whose [v] contains 0 (pitfall 1). Only lower bounds are needed, so
-    // both reach bounds are directed scalar operations (the same bounds as
-    // the interval expressions, without the unused upper ones).
-    let mut reach = sub_down(p_norm.inf(), mul_up(v_norm.sup(), horizon));
-    // The closing-speed bound: for t ∈ [0, horizon],
-    // ‖p + vt‖ ≥ ⟨p̂, p + vt⟩ = ‖p‖ + t⟨p, v⟩/‖p‖ ≥ ‖p‖ − horizon·c with
-    // c = max(0, −inf[p·v]) / inf‖[p]‖ ≥ the closing speed. Unlike the
-    // bound above it ignores the velocity across the line of sight, so it
-    // rules out a receding neighbour whose [v] contains 0.
-    if closing && p_norm.inf() > 0.0 && pv.inf() > f64::NEG_INFINITY {
-        let d = p_norm.inf();
-        let c = div_up((-pv.inf()).max(0.0), d);
-        reach = reach.max(sub_down(d, mul_up(c, horizon)));
-    }
-    if !full && reach >= r_safe.sup() {
-        return no_threat(tau);
-    }
-    let (miss_norm, signed_miss, cross) = if v_is_zero {
-        (p_norm, None, [Interval::ZERO; 3])
-    } else {
-        perpendicular(p, v, v_norm).unwrap_or_else(|| {
-            let v_hat = normalize(v);
-            let pv = dot(p, &v_hat);
-            let m = IVec::<D>::from_fn(|k, _| p[k] - v_hat[k] * pv);
-            (norm(&m), None, [Interval::ZERO; 3])
+
+    fn lengths(&mut self) -> (Interval, Interval) {
+        let (p, vv, pair) = (self.p, self.vv, self.pair);
+        *self.lengths.get_or_insert_with(|| {
+            pair.map_or_else(|| (norm_sqr_(p).sqrt(), vv.sqrt()), |n| (n[1], n[3]))
         })
-    };
-    // ‖r_m‖ ≤ ‖p‖, and the reach bounds above.
-    let distance = between(
-        miss_norm.inf().max(reach),
-        miss_norm.sup().min(p_norm.sup()),
-    );
-    let resolution = r_safe - distance;
-    let threat = in_window && !distance.is_empty() && resolution.sup() > 0.0;
-    Test {
-        tau,
-        proximity: p_norm.inf(),
-        signed_miss,
-        vv,
-        cross,
-        resolution,
-        threat,
     }
+
+    fn miss(&mut self) -> Perpendicular {
+        if let Some(m) = self.miss {
+            return m;
+        }
+        let (p_norm, v_norm) = self.lengths();
+        let (p, v) = (self.p, self.v);
+        let m = if self.v_is_zero {
+            (p_norm, None, [Interval::ZERO; 3])
+        } else {
+            perpendicular(p, v, v_norm).unwrap_or_else(|| {
+                let v_hat = normalize(v);
+                let pv = dot(p, &v_hat);
+                let m = IVec::<D>::from_fn(|k, _| p[k] - v_hat[k] * pv);
+                (norm(&m), None, [Interval::ZERO; 3])
+            })
+        };
+        *self.miss.insert(m)
+    }
+
+    /// The threat test at `horizon`. With `full` false it stops as soon as
+    /// the answer is known to be "no threat" (the remaining fields are then
+    /// `EMPTY` / `None` and never read): first when `[τ]` misses
+    /// `[0, horizon]`, then when the reach bound `‖[p]‖ − ‖[v]‖·horizon`
+    /// alone keeps the miss beyond `r_safe` (before the perpendicular
+    /// distance is formed). `closing` adds the closing-speed bound
+    /// ([`IaParams::closing_bound`]).
+    fn test(&mut self, r_safe: Interval, horizon: f64, closing: bool, full: bool) -> Test {
+        let (tau, vv, pv) = (self.tau, self.vv, self.pv);
+        let in_window = tau.sup() >= 0.0 && tau.inf() <= horizon;
+        let no_threat = |tau| Test {
+            tau,
+            proximity: f64::INFINITY,
+            signed_miss: None,
+            vv,
+            cross: [Interval::ZERO; 3],
+            resolution: Interval::EMPTY,
+            threat: false,
+        };
+        if !in_window && !full {
+            return no_threat(tau);
+        }
+        let (p_norm, v_norm) = self.lengths();
+        // Over the velocities whose closest approach lies in [0, horizon],
+        // ‖r_m‖ = ‖p + vτ‖ ≥ ‖p‖ − ‖v‖·horizon, which bounds the miss of a
+        // box whose [v] contains 0 (pitfall 1). Only lower bounds are
+        // needed, so both reach bounds are directed scalar operations (the
+        // same bounds as the interval expressions, without the unused upper
+        // ones).
+        let mut reach = sub_down(p_norm.inf(), mul_up(v_norm.sup(), horizon));
+        // The closing-speed bound: for t ∈ [0, horizon],
+        // ‖p + vt‖ ≥ ⟨p̂, p + vt⟩ = ‖p‖ + t⟨p, v⟩/‖p‖ ≥ ‖p‖ − horizon·c with
+        // c = max(0, −inf[p·v]) / inf‖[p]‖ ≥ the closing speed. Unlike the
+        // bound above it ignores the velocity across the line of sight, so
+        // it rules out a receding neighbour whose [v] contains 0.
+        if closing && p_norm.inf() > 0.0 && pv.inf() > f64::NEG_INFINITY {
+            let d = p_norm.inf();
+            let c = div_up((-pv.inf()).max(0.0), d);
+            reach = reach.max(sub_down(d, mul_up(c, horizon)));
+        }
+        if !full && reach >= r_safe.sup() {
+            return no_threat(tau);
+        }
+        let (miss_norm, signed_miss, cross) = self.miss();
+        // ‖r_m‖ ≤ ‖p‖, and the reach bounds above.
+        let distance = between(
+            miss_norm.inf().max(reach),
+            miss_norm.sup().min(p_norm.sup()),
+        );
+        let resolution = r_safe - distance;
+        let threat = in_window && !distance.is_empty() && resolution.sup() > 0.0;
+        Test {
+            tau,
+            proximity: p_norm.inf(),
+            signed_miss,
+            vv,
+            cross,
+            resolution,
+            threat,
+        }
+    }
+}
+
+/// True when no state in the boxes can make `[p]` a certain threat
+/// (`inf[r_res] > 0`) whatever `[v]` is: every width of `[p]` is at least
+/// `2·inf[r_safe]`. The box's extent across any line of approach is at
+/// least its smallest width (`Σ w_k·|n_k| ≥ min w_k` for a unit `n`), so
+/// some position in it misses by at least half that, and `sup‖[r_m]‖`,
+/// `sup‖[p]‖` enclose those misses: `inf[r_res] ≤ inf[r_safe] − min w/2 ≤ 0`.
+fn never_certain<const D: usize>(p: &IVec<D>, r_safe: Interval) -> bool {
+    let floor = 2.0 * r_safe.inf();
+    (0..D).all(|k| sub_down(p[k].sup(), p[k].inf()) >= floor)
 }
 
 /// The direction part: `[r_m]` and what [`direction`] reads.
@@ -545,26 +603,40 @@ pub(crate) fn neighbor_work<const D: usize>(
     let horizon = params.tau_max;
     let r_safe = agent.radius + params.safety_factor * nb.radius;
     let closing = params.closing_bound;
-    let mut t = test(p, v, pair, r_safe, horizon, closing, record);
+    let mut approach = Approach::new(p, v, pair);
+    let uncertain = never_certain(p, r_safe);
+    // Only a certain threat holds course unless `hold_possible`.
+    let can_hold = params.hold && (params.hold_possible || !uncertain);
     // A possible threat (its box also holds safe misses) only counts within
-    // the shorter horizon `tau_possible`.
-    let horizon = match params.tau_possible {
-        Some(h) if h < horizon && t.threat && t.resolution.inf() <= 0.0 => {
-            t = test(p, v, pair, r_safe, h, closing, record);
-            h
+    // the shorter horizon `tau_possible`. A box that is never a certain
+    // threat goes straight to that horizon: a threat there is one at
+    // `tau_max` too (the test is monotone in the horizon), so the outcome
+    // is the two tests', unless the hold rule needs to know which horizon
+    // applied (the explanation still shows both tests).
+    let (t, horizon) = match params.tau_possible {
+        Some(h) if h < horizon && uncertain && !can_hold && !record => {
+            (approach.test(r_safe, h, closing, false), h)
         }
-        _ => horizon,
+        Some(h) if h < horizon => {
+            let t = approach.test(r_safe, horizon, closing, record);
+            if t.threat && t.resolution.inf() <= 0.0 {
+                (approach.test(r_safe, h, closing, record), h)
+            } else {
+                (t, horizon)
+            }
+        }
+        _ => (approach.test(r_safe, horizon, closing, record), horizon),
     };
     // Hold course when turning back to the preferred velocity would bring the
     // conflict back, assuming the neighbour (running the same rule) turns back
     // by as much: relative velocity [v] + 2([v_i] − v_pref).
-    let moving = || params.hold_at_rest || norm(&agent.velocity).inf() > 0.0;
+    let moving = || params.hold_at_rest || ctx.speed_box.inf() > 0.0;
     let held =
-        !t.threat && params.hold && t.tau.sup() >= 0.0 && t.tau.inf() <= horizon && moving() && {
+        !t.threat && can_hold && t.tau.sup() >= 0.0 && t.tau.inf() <= horizon && moving() && {
             let vp = IVec::<D>::from_fn(|k, _| {
                 v[k] + (agent.velocity[k] - agent.pref_velocity[k]) * 2.0
             });
-            let back = test(p, &vp, norms(p, &vp), r_safe, horizon, closing, false);
+            let back = Approach::new(p, &vp, norms(p, &vp)).test(r_safe, horizon, closing, false);
             back.threat && (params.hold_possible || back.resolution.inf() > 0.0)
         };
     let threat = t.threat || held;
@@ -748,7 +820,7 @@ mod tests {
                     v[k] = v[k].hull(-v[k]);
                 }
             }
-            let t = test(&p, &v, norms(&p, &v), i(0.5, 1.5), 10.0, true, true);
+            let t = Approach::new(&p, &v, norms(&p, &v)).test(i(0.5, 1.5), 10.0, true, true);
             let short = t.signed_miss.is_some() && has_zero(&v) && !has_zero(&p);
             if !short {
                 continue;
@@ -765,6 +837,52 @@ mod tests {
             }
         }
         assert!(seen > 5_000, "{seen}");
+    }
+
+    /// `never_certain` is a sound claim: whenever it holds, the full test
+    /// (every stage, any horizon) finds `inf[r_res] ≤ 0`, over seeded boxes
+    /// of every kind; and it does hold for boxes a little wider than
+    /// `2·inf[r_safe]` (hand case: 3 m boxes against `r_safe = [1.3, 1.7]`).
+    #[test]
+    fn never_certain_boxes_are_never_certain_threats() {
+        let r_safe = i(1.3, 1.7);
+        let wide = IVec::<2>::new(i(4.0, 7.0), i(-1.5, 1.5));
+        assert!(never_certain(&wide, r_safe));
+        assert!(!never_certain(
+            &IVec::<2>::new(i(4.0, 7.0), i(-1.0, 1.0)),
+            r_safe
+        ));
+        let mut state = 0x5DEE_CE66_D1CE_4E5Du64;
+        let mut claimed = 0;
+        for _ in 0..200_000 {
+            let (p, v) = (boxes_2d(&mut state), boxes_2d(&mut state));
+            let r = (state >> 12) as f64 / (1u64 << 52) as f64;
+            let r_safe = i(r, r + 0.4);
+            if !never_certain(&p, r_safe) {
+                continue;
+            }
+            claimed += 1;
+            for horizon in [0.1, 6.0, f64::INFINITY] {
+                let t = Approach::new(&p, &v, norms(&p, &v)).test(r_safe, horizon, true, true);
+                assert!(
+                    t.resolution.is_empty() || t.resolution.inf() <= 0.0,
+                    "{p:?} {v:?} {r_safe:?}: {:?}",
+                    t.resolution
+                );
+            }
+        }
+        assert!(claimed > 10_000, "{claimed}");
+        // 3D: a cube 3 m wide, every velocity box.
+        let p = IVec::<3>::new(i(2.0, 5.0), i(-1.5, 1.5), i(-1.5, 1.5));
+        assert!(never_certain(&p, r_safe));
+        for v in [
+            IVec::<3>::new(i(-2.0, -1.0), i(-0.1, 0.1), i(0.0, 0.0)),
+            IVec::<3>::new(i(0.0, 0.0), i(0.0, 0.0), i(0.0, 0.0)),
+            IVec::<3>::new(i(-1.0, 1.0), i(-1.0, 1.0), i(-1.0, 1.0)),
+        ] {
+            let t = Approach::new(&p, &v, norms(&p, &v)).test(r_safe, 6.0, true, true);
+            assert!(t.resolution.inf() <= 0.0, "{v:?}: {:?}", t.resolution);
+        }
     }
 
     /// Quotients in the subnormal range have no relative error bound.
