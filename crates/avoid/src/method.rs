@@ -173,4 +173,22 @@ impl Solver {
     pub fn uses_boxes(&self) -> bool {
         matches!(self, Solver::Ia(_))
     }
+
+    /// The weight `f` of a neighbour's radius in what a point method keeps
+    /// clear (`r_i + f·r_j`: VS's safety factor, 1 for the VO family and
+    /// ORCA); `None` for IA, which reads boxes (see
+    /// [`crate::obstacle_features::grow_for_statics`]).
+    ///
+    /// ```
+    /// use iavoid::method::{Method, Solver};
+    /// assert_eq!(Solver::new(Method::Orca, &[]).unwrap().radius_weight(), Some(1.0));
+    /// assert_eq!(Solver::new(Method::Ia, &[]).unwrap().radius_weight(), None);
+    /// ```
+    pub fn radius_weight(&self) -> Option<f64> {
+        match self {
+            Solver::Ia(_) => None,
+            Solver::Vs(p) => Some(p.core.safety_factor),
+            Solver::Vo(_) | Solver::Orca(_) => Some(1.0),
+        }
+    }
 }

@@ -55,7 +55,6 @@
 //! ```
 
 use crate::agent::{BoxAgent, BoxNeighbor, PointAgent, PointNeighbor, Vector};
-use crate::method::Solver;
 use crate::orca::{Bodies, ConvexBody, Obstacles};
 use iavoid_interval::{IVec, Interval};
 
@@ -685,13 +684,13 @@ fn static_scale<const D: usize>(
 /// planes, the VO family's static cones) keeps the true disc clear too. The
 /// point methods read the neighbours only through `r_i + r_j` (VS through
 /// `r_i + f·r_j`, its safety factor `f`), so each neighbour's radius is
-/// lowered by `h` (VS: `h / f`) and avoiding them is unchanged. A point
-/// position (`h = 0`), no obstacles, or IA leave everything as it is; so does
-/// VS with `f = 0`, whose agent radius then also grows for neighbours.
+/// lowered by `h` (VS: `h / f`) and avoiding them is unchanged. `weight` is
+/// that `f` ([`crate::method::Solver::radius_weight`]); `None` (IA, which
+/// reads boxes) or a point position (`h = 0`) leave everything as it is; so
+/// does VS with `f = 0`, whose agent radius then also grows for neighbours.
 ///
 /// ```
 /// use iavoid::agent::{PointAgent, PointNeighbor, Vector};
-/// use iavoid::method::{Method, Solver};
 /// use iavoid::obstacle_features::grow_for_statics;
 /// use iavoid_interval::{IVec, Interval};
 /// let mut agent = PointAgent::<2> {
@@ -708,26 +707,23 @@ fn static_scale<const D: usize>(
 /// }];
 /// // The position known to ±0.3 m, ±0.4 m: h = 0.5 m.
 /// let at = IVec::<2>::new(Interval::new(-0.3, 0.3).unwrap(), Interval::new(-0.4, 0.4).unwrap());
-/// let orca = Solver::new(Method::Orca, &[]).unwrap();
-/// grow_for_statics(&orca, &mut agent, &mut nbs, &at);
+/// grow_for_statics(Some(1.0), &mut agent, &mut nbs, &at); // ORCA's weight
 /// assert!(agent.radius >= 1.0 && agent.radius < 1.0 + 1e-12);
 /// assert!((agent.radius + nbs[0].radius - 1.0).abs() < 1e-12);
 /// ```
 pub fn grow_for_statics<const D: usize>(
-    solver: &Solver,
+    weight: Option<f64>,
     agent: &mut PointAgent<D>,
     neighbors: &mut [PointNeighbor<D>],
     position: &IVec<D>,
 ) {
+    let Some(weight) = weight else {
+        return;
+    };
     let h = spread(position) * (1.0 + 4.0 * f64::EPSILON);
     if h.is_nan() || h <= 0.0 || !h.is_finite() {
         return;
     }
-    let weight = match solver {
-        Solver::Ia(_) => return,
-        Solver::Vs(p) => p.core.safety_factor,
-        Solver::Vo(_) | Solver::Orca(_) => 1.0,
-    };
     agent.radius += h;
     if weight > 0.0 {
         let shift = h / weight;

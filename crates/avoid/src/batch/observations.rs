@@ -126,7 +126,7 @@ where
     };
     if !obstacles.is_empty() {
         crate::obstacle_features::grow_for_statics(
-            solver,
+            solver.radius_weight(),
             &mut agent,
             &mut s.points,
             &obs.position_box::<D>(i),
