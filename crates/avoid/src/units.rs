@@ -24,6 +24,23 @@ pub(crate) fn unit(x: f64) -> f64 {
     }
 }
 
+/// A velocity solved in units of `speed` (a power of two), back in m/s.
+/// The speed limit's clip may round a hair above a limit near `f64::MAX`,
+/// which back in m/s would be infinite: such a velocity is first scaled to
+/// just inside the limit (its direction kept).
+pub(crate) fn speed_to_metres<const D: usize>(
+    v: nalgebra::SVector<f64, D>,
+    speed: f64,
+) -> nalgebra::SVector<f64, D> {
+    let back = v * speed;
+    if back.iter().all(|c| c.is_finite()) || !v.iter().all(|c| c.is_finite()) {
+        return back;
+    }
+    // |v|∞ · speed > MAX: bring the largest component to (1 − 4ε)·MAX/speed.
+    let inside = (f64::MAX / speed) / v.amax() * (1.0 - 4.0 * f64::EPSILON);
+    v * inside * speed
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -43,5 +60,19 @@ mod tests {
         for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
             assert_eq!(unit(bad), 1.0);
         }
+    }
+
+    #[test]
+    fn a_velocity_at_a_limit_near_max_comes_back_finite() {
+        let speed = unit(f64::MAX);
+        let limit = f64::MAX / speed;
+        // A clip that rounded an ulp above the limit.
+        let v = nalgebra::Vector2::new(f64::from_bits(limit.to_bits() + 1), 0.5);
+        let back = speed_to_metres(v, speed);
+        assert!(back.x.is_finite() && back.x > 0.99 * f64::MAX, "{back}");
+        assert_eq!(
+            speed_to_metres(nalgebra::Vector2::new(1.5, -2.0), 4.0),
+            nalgebra::Vector2::new(6.0, -8.0)
+        );
     }
 }

@@ -210,3 +210,53 @@ fn subnormal_range_neighbour_search() {
     index.nearest(&same, 0, range, 4, &mut out);
     assert_eq!(out.iter().map(|&(_, j)| j).collect::<Vec<_>>(), vec![1]);
 }
+
+/// Found by `solver_orca2_obstacles` (issue 18's ten-minute reruns; input
+/// `regressions/solver_orca2_obstacles/bug-units-overflow-at-max-speed`):
+/// with a speed limit of `f64::MAX`, ORCA (solved in units of 2^1022 m/s
+/// since it became scale-invariant) clipped to the limit with a rounding an
+/// ulp above it, and back in m/s that was `+inf`. The same for every method
+/// that changes units (VO/RVO/HRVO, ORCA 2D/3D), with or without obstacles.
+#[test]
+fn a_speed_limit_of_max_comes_back_finite() {
+    let wall = Obstacles::new(&[vec![
+        [-57.35546875, -213000.0],
+        [-5e-324, -12.25],
+        [-109.6015625, -6.875],
+        [-2.0, 3.349797807812641e-207],
+    ]])
+    .unwrap();
+    for (method, obstacles) in [
+        (Method::Orca, &wall),
+        (Method::Orca, &Obstacles::empty()),
+        (Method::Vo, &wall),
+        (Method::Hrvo, &Obstacles::empty()),
+    ] {
+        let dt = iavoid::params::ParamValue::Float(45.515625);
+        let solver = Solver::new(method, &[("dt".into(), dt)]).unwrap();
+        let world = WorldBatch {
+            dims: Dims {
+                worlds: 1,
+                agents: 1,
+                slots: 0,
+                dim: 2,
+            },
+            positions: &[0.0, 0.0],
+            velocities: &[-5.5, 8.875],
+            pref_velocities: &[f64::MAX, -93.5078125],
+            radius: &[7.25],
+            max_speed: &[f64::MAX],
+            neighbor_dist: 33.44921875,
+            max_neighbors: 1,
+        };
+        let out = avoid_world(&solver, &world, obstacles).unwrap();
+        assert!(
+            out.velocity.iter().all(|c| c.is_finite()),
+            "{method:?}: {out:?}"
+        );
+        assert!(
+            out.velocity[0] > 1e307,
+            "{method:?}: direction kept: {out:?}"
+        );
+    }
+}

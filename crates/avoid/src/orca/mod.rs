@@ -528,7 +528,7 @@ pub(crate) fn orca2_from(
     let threats = lines.len() as u32;
     match finish(v, max_speed) {
         Some(velocity) => Decision {
-            velocity: velocity * u.speed,
+            velocity: crate::units::speed_to_metres(velocity, u.speed),
             threats,
             threats_skipped: skipped,
             region_empty,
@@ -648,7 +648,7 @@ pub fn orca3_among(
     let threats = planes.len() as u32;
     match finish(v, max_speed) {
         Some(velocity) => Decision {
-            velocity: velocity * u.speed,
+            velocity: crate::units::speed_to_metres(velocity, u.speed),
             threats,
             threats_skipped: skipped,
             region_empty,

@@ -539,7 +539,7 @@ impl Units {
     }
 
     fn back<const D: usize>(&self, mut d: Decision<D>) -> Decision<D> {
-        d.velocity *= self.speed;
+        d.velocity = crate::units::speed_to_metres(d.velocity, self.speed);
         d
     }
 }
