@@ -333,7 +333,13 @@ fn check_limits<const D: usize>(
     let d = ia(&agent, &bn, params, &mut s);
     prop_assert!(d.velocity.iter().all(|x| x.is_finite()), "{:?}", d);
     prop_assert!(d.velocity.norm() <= max_speed + 1e-9, "{:?}", d);
+    // Bit for bit (the signs of zeros too): the decision path's shortcuts
+    // (a box too wide to be a certain threat goes straight to
+    // `tau_possible`) leave the command as the recorded path, which runs
+    // every test, computes it.
     let (d2, e) = ia_explain(&agent, &bn, params, &mut s);
+    let bits = |v: &Vector<D>| v.map(f64::to_bits);
+    prop_assert_eq!(bits(&d.velocity), bits(&d2.velocity));
     prop_assert_eq!(d, d2);
     prop_assert_eq!(e.selected, d.velocity);
     prop_assert_eq!(e.neighbors.len(), bn.len());
@@ -399,43 +405,6 @@ proptest! {
     }
 }
 
-/// `ia` and `ia_explain` decide alike: the decision path's shortcuts (a
-/// box too wide to be a certain threat goes straight to `tau_possible`,
-/// and never holds course) leave the command as the recorded path, which
-/// runs every test, computes it.
-fn check_explain_agrees<const D: usize>(
-    params: &IaParams,
-    vi: &BoxSpec<D>,
-    pref: [f64; D],
-    nbs: &[(BoxSpec<D>, BoxSpec<D>, f64)],
-) -> Result<(), TestCaseError> {
-    let agent = BoxAgent::<D> {
-        velocity: make_box(vi),
-        pref_velocity: Vector::<D>::from(pref),
-        radius: 0.5,
-        max_speed: 4.0,
-        heading: None,
-    };
-    let boxes: Vec<BoxNeighbor<D>> = nbs
-        .iter()
-        .map(|(p, v, r)| BoxNeighbor::<D> {
-            rel_position: make_box(p),
-            rel_velocity: make_box(v),
-            radius: Interval::around(*r, 0.1).unwrap(),
-        })
-        .collect();
-    let mut s = IaScratch::default();
-    let d = ia(&agent, &boxes, params, &mut s);
-    let (e, _) = ia_explain(&agent, &boxes, params, &mut s);
-    let bits = |v: &Vector<D>| v.map(f64::to_bits);
-    prop_assert_eq!(bits(&d.velocity), bits(&e.velocity));
-    prop_assert_eq!(
-        (d.threats, d.threats_skipped, d.region_empty),
-        (e.threats, e.threats_skipped, e.region_empty)
-    );
-    Ok(())
-}
-
 /// The default's options, with the hold and horizon choices varied.
 fn default_variants() -> impl Strategy<Value = IaParams> {
     (any::<bool>(), any::<bool>(), any::<bool>(), any::<bool>()).prop_map(
@@ -470,7 +439,7 @@ proptest! {
         pref in prop::array::uniform2(-3.0..3.0f64),
         nbs in prop::collection::vec((wide_box::<2>(), small_box::<2>(), 0.1..1.0f64), 0..8),
     ) {
-        check_explain_agrees(&params, &vi, pref, &nbs)?;
+        check_limits(&params, &vi, pref, 4.0, &nbs)?;
     }
 
     #[test]
@@ -480,6 +449,6 @@ proptest! {
         pref in prop::array::uniform3(-3.0..3.0f64),
         nbs in prop::collection::vec((wide_box::<3>(), small_box::<3>(), 0.1..1.0f64), 0..6),
     ) {
-        check_explain_agrees(&params, &vi, pref, &nbs)?;
+        check_limits(&params, &vi, pref, 4.0, &nbs)?;
     }
 }
