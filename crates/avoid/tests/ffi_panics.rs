@@ -44,6 +44,7 @@ fn matching_brace(src: &str, open: usize) -> Option<usize> {
 fn guarded(body: &str) -> bool {
     body.contains("compute(")
         || body.contains("catch_panic(")
+        || body.contains("detach_watched(")
         || body.contains("guard(")
         || body.contains("// no-panic:")
 }
